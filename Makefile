@@ -1,0 +1,33 @@
+# Two commands on a fresh clone: `make demo` and `make test`. Both create the venv and install what is
+# missing (the ROS 2 Kilted wheels from PyPI among it) before they run.
+PYTHON ?= python3
+VENV ?= .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.panhard_ros-installed
+DEMO_ARGS ?=
+PYTEST_ARGS ?=
+
+.PHONY: demo test reproduce bench venv clean
+
+$(STAMP): setup.py package.xml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet '.[ros,test]'
+	touch $@
+
+venv: $(STAMP)
+
+demo: $(STAMP)
+	$(BIN)/python -m panhard_ros.cli.demo $(DEMO_ARGS)
+
+test: $(STAMP)
+	$(BIN)/python -m pytest $(PYTEST_ARGS)
+
+reproduce: $(STAMP)
+	$(BIN)/python -m panhard_ros.cli.reproduce --out out/reproduce
+
+bench: $(STAMP)
+	$(BIN)/python bench/bench_sim_node.py
+
+clean:
+	rm -rf $(VENV) build install log out *.egg-info

@@ -1,0 +1,1 @@
+"""panhard_ros."""

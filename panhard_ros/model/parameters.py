@@ -1,0 +1,374 @@
+"""
+Vehicle and model parameters: one typed structure, its YAML schema and its validation.
+
+The defaults are the candidate highway bus of Yin (1997), Tables 2.1 and 2.2, lumped into the roll
+plane. Every field carries its unit, meaning, source and allowed range; `schema()` lists them so
+the
+README, the ROS parameter descriptors and the validation all come from the same table.
+
+Axes are REP 103 (y left, z up, roll about +x positive lifting the left side), units SI.
+"""
+
+from dataclasses import dataclass, field, fields, replace
+import math
+from pathlib import Path
+from typing import Any, Mapping
+
+import yaml
+
+THESIS = 'Yin 1997'
+
+
+class ParameterError(ValueError):
+    """A parameter value of the wrong type, out of range, or geometrically impossible."""
+
+
+def _p(default, unit, description, source, low=None, high=None, low_open=False, choices=None):
+    meta = {
+        'unit': unit,
+        'description': description,
+        'source': source,
+        'low': low,
+        'high': high,
+        'low_open': low_open,
+        'choices': choices,
+    }
+    return field(default=default, metadata=meta)
+
+
+_POS = {'low': 0.0, 'low_open': True}
+_NONNEG = {'low': 0.0}
+
+
+@dataclass(frozen=True)
+class VehicleParameters:
+    """Roll-plane parameters of a beam-axle vehicle located by a Panhard rod (SI units)."""
+
+    sprung_mass_kg: float = _p(14111.0, 'kg', 'sprung mass', f'{THESIS}, Table 2.2', **_POS)
+    unsprung_mass_kg: float = _p(
+        3616.0, 'kg', 'composite (front, drive, tag) axle mass', f'{THESIS}, Table 2.2', **_POS
+    )
+    sprung_roll_inertia_kg_m2: float = _p(
+        19300.0, 'kg m^2', 'sprung roll inertia about its cg', f'{THESIS}, Table 2.2', **_POS
+    )
+    unsprung_roll_inertia_kg_m2: float = _p(
+        3814.0, 'kg m^2', 'axle roll inertia about its cg', f'{THESIS}, Table 2.2', **_POS
+    )
+    spring_rate_n_per_m: float = _p(
+        480e3, 'N/m', 'suspension spring rate, each side', f'{THESIS}, Table 2.2', **_POS
+    )
+    damping_n_s_per_m: float = _p(
+        32.92e3,
+        'N s/m',
+        'suspension damping, each side (4 x 8230)',
+        f'{THESIS}, Table 2.1',
+        **_NONNEG,
+    )
+    tyre_vertical_stiffness_n_per_m: float = _p(
+        3755e3,
+        'N/m',
+        'tyre vertical stiffness, each side (4 x 938.7 kN/m)',
+        f'{THESIS}, Table 2.2',
+        **_POS,
+    )
+    tyre_vertical_damping_n_s_per_m: float = _p(
+        0.0,
+        'N s/m',
+        'tyre vertical damping, each side',
+        'estimated: not legible in the thesis, taken as 0',
+        **_NONNEG,
+    )
+    tyre_lateral_stiffness_n_per_m: float = _p(
+        3504e3,
+        'N/m',
+        'tyre lateral stiffness, each side (4 x 875.9 kN/m)',
+        f'{THESIS}, Table 2.2',
+        **_POS,
+    )
+    tyre_lateral_damping_n_s_per_m: float = _p(
+        0.0,
+        'N s/m',
+        'tyre lateral damping, each side',
+        'estimated: not legible in the thesis, taken as 0',
+        **_NONNEG,
+    )
+    half_spring_track_m: float = _p(
+        0.7, 'm', 'half spring track a_s', f'{THESIS}, Table 2.2', **_POS
+    )
+    half_damper_track_m: float = _p(
+        0.75,
+        'm',
+        'half damper track a_d',
+        'estimated: not legible; 0.75 m reproduces the reported response peaks',
+        **_POS,
+    )
+    half_tyre_track_m: float = _p(1.03, 'm', 'half tyre track b', f'{THESIS}, Table 2.2', **_POS)
+    unsprung_cg_height_m: float = _p(
+        0.5, 'm', 'axle cg height above ground R_0', f'{THESIS}, Table 2.2', **_POS
+    )
+    sprung_cg_above_rod_m: float = _p(
+        0.62, 'm', 'sprung cg above the Panhard rod centre H', f'{THESIS}, Table 2.2', **_POS
+    )
+    rod_above_unsprung_cg_m: float = _p(
+        0.1, 'm', 'Panhard rod centre above the axle cg h (= d_2)', f'{THESIS}, Table 2.2'
+    )
+    rod_axle_half_track_m: float = _p(
+        0.4,
+        'm',
+        'lateral distance of the rod axle-end joint E from the axle cg e',
+        f'{THESIS}, Table 2.2',
+        **_POS,
+    )
+    rod_body_half_track_m: float = _p(
+        0.4,
+        'm',
+        "lateral distance of the rod body-end joint S from the sprung cg's axis c",
+        f'{THESIS}, Table 2.2',
+        **_POS,
+    )
+    rod_installation_angle_rad: float = _p(
+        0.0,
+        'rad',
+        'elevation of the body-end joint S over the axle-end joint E, from horizontal',
+        f'{THESIS}, ch. 2 (0 nominal, -3..+3 deg studied)',
+        low=-math.radians(30),
+        high=math.radians(30),
+    )
+    rod_axle_end_side: str = _p(
+        'right',
+        '',
+        'side (REP 103) of the rod axle-end joint E; "left" mirrors the vehicle',
+        f'{THESIS}, Fig. 2.3 (E at -X, i.e. on the right)',
+        choices=('right', 'left'),
+    )
+    sprung_cg_above_base_m: float = _p(
+        0.2,
+        'm',
+        'sprung cg above the spring-top plane h_s (kinetostatic model only)',
+        f'{THESIS}, ch. 2, checked against section 2.4',
+        **_NONNEG,
+    )
+    sprung_cg_lateral_offset_m: float = _p(
+        0.0,
+        'm',
+        'lateral offset of the sprung cg (asymmetric payload), + to the left',
+        'seeds 001/002 (e.g. 5.19 mm); 0 for the thesis bus',
+        low=-0.5,
+        high=0.5,
+    )
+    rod_mass_kg: float = _p(
+        8.0,
+        'kg',
+        'Panhard rod mass (9-DOF only)',
+        'estimated: steel bar 0.8 m x 40 mm (thesis: < 0.06 % of sprung mass)',
+        **_POS,
+    )
+    rod_roll_inertia_kg_m2: float = _p(
+        0.4267,
+        'kg m^2',
+        'Panhard rod roll inertia about its centre (9-DOF only)',
+        'estimated: m L^2 / 12 of the rod above',
+        **_POS,
+    )
+    bushing_stiffness_n_per_m: float = _p(
+        5.0e8,
+        'N/m',
+        'radial stiffness of each rod bushing (9-DOF only)',
+        'estimated: thesis says "extremely stiff"; 500 kN/mm puts the 9-DOF lateral mode within '
+        '1 % of the 5-DOF (thesis: the models agree within 1.32 %)',
+        **_POS,
+    )
+    bushing_damping_n_s_per_m: float = _p(
+        5.0e3,
+        'N s/m',
+        'radial damping of each rod bushing (9-DOF only)',
+        'estimated: not legible; rubber bushing, loss factor about 0.1 at 100 Hz',
+        **_NONNEG,
+    )
+    gravity_m_per_s2: float = _p(9.81, 'm/s^2', 'gravitational acceleration', f'{THESIS}', **_POS)
+
+    def __post_init__(self):
+        validate(self)
+
+    @property
+    def rod_length_m(self) -> float:
+        """Panhard rod length L = e + c."""
+        return self.rod_axle_half_track_m + self.rod_body_half_track_m
+
+    @property
+    def axle_end_sign(self) -> float:
+        """Lateral sign (REP 103 y) of the rod's axle-end joint E: -1 on the right."""
+        return -1.0 if self.rod_axle_end_side == 'right' else 1.0
+
+    @property
+    def sprung_cg_height_m(self) -> float:
+        """Return the static sprung cg height above the road, R_0 + h + H."""
+        return (
+            self.unsprung_cg_height_m + self.rod_above_unsprung_cg_m + self.sprung_cg_above_rod_m
+        )
+
+    def mirrored(self) -> 'VehicleParameters':
+        """Return the vehicle reflected in its centre plane (rod side swapped, offset negated)."""
+        side = 'left' if self.rod_axle_end_side == 'right' else 'right'
+        return replace(
+            self,
+            rod_axle_end_side=side,
+            sprung_cg_lateral_offset_m=-self.sprung_cg_lateral_offset_m,
+        )
+
+    def with_values(self, **changes) -> 'VehicleParameters':
+        """Return a validated copy with some values changed."""
+        return replace(self, **changes)
+
+
+@dataclass(frozen=True)
+class ModelOptions:
+    """Choices of model that are not properties of the vehicle."""
+
+    dof: int = _p(
+        5,
+        '',
+        'roll-plane model: 5 (rigid massless rod) or 9 (rod mass, bushings)',
+        f'{THESIS}, section 3.2',
+        choices=(5, 9),
+    )
+    overturning_moment: bool = _p(
+        False,
+        '',
+        'include -m_s g H of the sprung mass rolling about a roll centre below its cg',
+        'off reproduces the thesis frequencies (spec note a); on is physically complete',
+        choices=(False, True),
+    )
+
+    def __post_init__(self):
+        validate(self)
+
+
+def schema(cls=VehicleParameters):
+    """List the fields of a parameter structure with unit, source, range and choices."""
+    return [
+        {
+            'name': f.name,
+            'default': f.default,
+            'type': f.type if isinstance(f.type, str) else f.type.__name__,
+            **f.metadata,
+        }
+        for f in fields(cls)
+    ]
+
+
+def _check_number(name, value, meta):
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ParameterError(f'{name} = {value!r}: expected a number')
+    if not math.isfinite(value):
+        raise ParameterError(f'{name} = {value!r}: must be finite')
+    low, high = meta['low'], meta['high']
+    if low is not None and (value < low or (meta['low_open'] and value == low)):
+        bound = f'> {low}' if meta['low_open'] else f'>= {low}'
+        raise ParameterError(f'{name} = {value!r} {meta["unit"]}: must be {bound}')
+    if high is not None and value > high:
+        raise ParameterError(f'{name} = {value!r} {meta["unit"]}: must be <= {high}')
+
+
+def validate(params):
+    """Check every field and the geometry; raise ParameterError naming the parameter."""
+    for f in fields(params):
+        value = getattr(params, f.name)
+        meta = f.metadata
+        if meta['choices'] is not None:
+            if value not in meta['choices'] or type(value) is not type(meta['choices'][0]):
+                raise ParameterError(
+                    f'{f.name} = {value!r}: must be one of {", ".join(map(repr, meta["choices"]))}'
+                )
+        else:
+            _check_number(f.name, value, meta)
+    if isinstance(params, VehicleParameters):
+        _validate_geometry(params)
+
+
+def _validate_geometry(p: VehicleParameters):
+    spring_length = (
+        p.rod_above_unsprung_cg_m
+        + p.rod_length_m * math.sin(p.rod_installation_angle_rad)
+        + p.sprung_cg_above_rod_m
+        - p.sprung_cg_above_base_m
+    )
+    if spring_length <= 0.0:
+        raise ParameterError(
+            f'spring length at rest = {spring_length:.4g} m (rod_above_unsprung_cg_m + rod rise + '
+            'sprung_cg_above_rod_m - sprung_cg_above_base_m): the spring tops must lie above the '
+            'axle'
+        )
+    if p.sprung_cg_above_base_m > p.sprung_cg_above_rod_m:
+        raise ParameterError(
+            f'sprung_cg_above_base_m = {p.sprung_cg_above_base_m} m exceeds '
+            f'sprung_cg_above_rod_m = {p.sprung_cg_above_rod_m} m: the spring tops would lie '
+            'below the rod joint S'
+        )
+    if p.unsprung_cg_height_m + p.rod_above_unsprung_cg_m <= 0.0:
+        raise ParameterError(
+            f'rod_above_unsprung_cg_m = {p.rod_above_unsprung_cg_m} m puts the rod below the road'
+        )
+    if abs(p.sprung_cg_lateral_offset_m) >= p.half_spring_track_m:
+        raise ParameterError(
+            f'sprung_cg_lateral_offset_m = {p.sprung_cg_lateral_offset_m} m lies outside the '
+            'springs '
+            f'(half_spring_track_m = {p.half_spring_track_m} m)'
+        )
+
+
+def _coerce(cls, values: Mapping[str, Any], section: str):
+    known = {f.name: f for f in fields(cls)}
+    unknown = sorted(set(values) - set(known))
+    if unknown:
+        raise ParameterError(
+            f'{section}: unknown parameter(s) {", ".join(unknown)}; ' f'known: {", ".join(known)}'
+        )
+    out = {}
+    for name, value in values.items():
+        default = known[name].default
+        if isinstance(default, float) and isinstance(value, int) and not isinstance(value, bool):
+            value = float(value)
+        out[name] = value
+    return cls(**out)
+
+
+def from_mapping(values: Mapping[str, Any]):
+    """
+    Build (VehicleParameters, ModelOptions) from a mapping with `vehicle` and `model` keys.
+
+    Accepts the flat mapping itself, or a ROS 2 parameters file (`<node>: {ros__parameters:
+    {...}}`),
+    so the library and the node read the same file.
+    """
+    if not isinstance(values, Mapping):
+        raise ParameterError(f'parameters: expected a mapping, got {type(values).__name__}')
+    body = values
+    for node_section in values.values():
+        if isinstance(node_section, Mapping) and 'ros__parameters' in node_section:
+            body = node_section['ros__parameters']
+            break
+    vehicle = body.get('vehicle', {}) or {}
+    model = body.get('model', {}) or {}
+    for section, mapping in (('vehicle', vehicle), ('model', model)):
+        if not isinstance(mapping, Mapping):
+            raise ParameterError(f'{section}: expected a mapping, got {mapping!r}')
+    return _coerce(VehicleParameters, vehicle, 'vehicle'), _coerce(ModelOptions, model, 'model')
+
+
+def load(path):
+    """Load (VehicleParameters, ModelOptions) from YAML; missing values take the defaults."""
+    path = Path(path)
+    try:
+        values = yaml.safe_load(path.read_text()) or {}
+    except (OSError, yaml.YAMLError) as exc:
+        raise ParameterError(f'{path}: cannot read parameters: {exc}') from exc
+    try:
+        return from_mapping(values)
+    except ParameterError as exc:
+        raise ParameterError(f'{path}: {exc}') from exc
+    except TypeError as exc:
+        raise ParameterError(f'{path}: {exc}') from exc
+
+
+HIGHWAY_BUS = VehicleParameters()

@@ -1,0 +1,131 @@
+"""
+Fixed-step integration up to a clock, from timestamped input samples.
+
+The node calls `ClockedSimulation.advance_to(now)` on every timer tick: it takes as many fixed
+steps
+as fit before `now` (at most `max_substeps`; the rest is skipped and counted, so the simulation
+keeps
+the clock instead of counting ticks). Inputs at each step time come from `SampleTrack`s: linear
+interpolation between the accepted samples that bracket the step time, the last sample held after
+it,
+and the vehicle's rest (zero) before the first. A road track without rates uses the slope of its
+interpolant. The same code replays a recorded sample sequence offline, so the two agree to
+rounding.
+"""
+
+from bisect import bisect_right
+from collections import deque
+
+import numpy as np
+
+from .roll_plane import (
+    LATERAL_ACCELERATION,
+    N_INPUTS,
+    RATE_LEFT,
+    RATE_RIGHT,
+    ROAD_LEFT,
+    ROAD_RIGHT,
+)
+from .simulate import Stepper
+
+
+class SampleTrack:
+    """Time-ordered samples of a vector input; keeps the last `capacity` samples."""
+
+    def __init__(self, width: int, capacity: int = 256):
+        self.width = width
+        self._times = deque(maxlen=capacity)
+        self._values = deque(maxlen=capacity)
+
+    def __len__(self):
+        return len(self._times)
+
+    @property
+    def last_time(self):
+        """Stamp of the latest sample, or None."""
+        return self._times[-1] if self._times else None
+
+    def add(self, time_s: float, values) -> None:
+        """Append a sample; its time must not precede the latest one (the caller rejects those)."""
+        if self._times and time_s < self._times[-1]:
+            raise ValueError(
+                f'sample at {time_s} s precedes the latest one at {self._times[-1]} s'
+            )
+        if self._times and time_s == self._times[-1]:
+            self._values[-1] = np.asarray(values, dtype=float)
+            return
+        self._times.append(float(time_s))
+        self._values.append(np.asarray(values, dtype=float))
+
+    def clear(self):
+        """Forget all samples."""
+        self._times.clear()
+        self._values.clear()
+
+    def value(self, time_s: float):
+        """(value, slope): the piecewise-linear interpolant and its slope at `time_s`."""
+        times = self._times
+        if not times:
+            return np.zeros(self.width), np.zeros(self.width)
+        if time_s >= times[-1]:
+            return self._values[-1], np.zeros(self.width)
+        if time_s < times[0]:
+            # Before the first sample the input is the rest value (zero), ramping in to the first
+            # one.
+            return np.zeros(self.width), np.zeros(self.width)
+        i = bisect_right(times, time_s) - 1
+        t0, t1 = times[i], times[i + 1]
+        v0, v1 = self._values[i], self._values[i + 1]
+        slope = (v1 - v0) / (t1 - t0)
+        return v0 + slope * (time_s - t0), slope
+
+
+class ClockedSimulation:
+    """A Stepper driven by a clock and two sample tracks (road and lateral acceleration)."""
+
+    def __init__(self, stepper: Stepper, start_time_s: float, max_substeps: int = 200):
+        self.stepper = stepper
+        self.time_s = float(start_time_s)
+        self.max_substeps = int(max_substeps)
+        # Road: [left, right, left_rate, right_rate, has_rate]; lateral acceleration: [a_y].
+        self.road = SampleTrack(5)
+        self.lateral = SampleTrack(1)
+        self.steps_total = 0
+        self.steps_skipped = 0
+        self.overruns = 0
+
+    @property
+    def dt_s(self) -> float:
+        """Return the fixed step, s."""
+        return self.stepper.discrete.dt_s
+
+    def inputs_at(self, time_s: float) -> np.ndarray:
+        """Model input vector at a time, from the tracks."""
+        u = np.zeros(N_INPUTS)
+        road, slope = self.road.value(time_s)
+        u[ROAD_LEFT], u[ROAD_RIGHT] = road[0], road[1]
+        if road[4] > 0.5:
+            u[RATE_LEFT], u[RATE_RIGHT] = road[2], road[3]
+        else:
+            u[RATE_LEFT], u[RATE_RIGHT] = slope[0], slope[1]
+        u[LATERAL_ACCELERATION] = self.lateral.value(time_s)[0][0]
+        return u
+
+    def advance_to(self, now_s: float) -> int:
+        """Take the steps that fit before `now_s` (at most max_substeps); return the count."""
+        dt = self.dt_s
+        due = int(np.floor((now_s - self.time_s) / dt + 1e-9))
+        if due <= 0:
+            return 0
+        taken = min(due, self.max_substeps)
+        if due > taken:
+            # Late: skip the excess and jump, rather than fall ever further behind the clock.
+            self.overruns += 1
+            self.steps_skipped += due - taken
+            self.time_s += (due - taken) * dt
+            self.stepper.reset(self.stepper.x.copy(), self.inputs_at(self.time_s))
+        for _ in range(taken):
+            self.time_s += dt
+            self.stepper.step(self.inputs_at(self.time_s))
+        self.steps_total += taken
+        return taken

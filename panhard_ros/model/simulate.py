@@ -1,0 +1,122 @@
+"""
+Time stepping of the discretised roll-plane model.
+
+Two ways through the same discrete model: `Stepper` advances one step at a time (the node), and
+`simulate` runs a whole input record at once (replay, studies). `simulate` diagonalises Ad and
+filters each mode with scipy.signal.lfilter, so there is no Python loop per step; it matches the
+stepper to rounding. Both take inputs u = [road_left_m, road_right_m, road_rate_left_m_per_s,
+road_rate_right_m_per_s, lateral_acceleration_m_per_s2] sampled at the model's step.
+"""
+
+import numpy as np
+from scipy.signal import lfilter
+
+from .discretize import DiscreteModel, discretize
+from .roll_plane import N_INPUTS, RollPlaneModel
+
+
+def discrete_model(model: RollPlaneModel, dt_s: float, hold: str = 'foh') -> DiscreteModel:
+    """Exact discretisation of a roll-plane model."""
+    return discretize(model.a, model.b, model.b0, dt_s, hold)
+
+
+class Stepper:
+    """State of one simulation advanced by fixed steps; x = [q, q'] about the rest state."""
+
+    def __init__(self, discrete: DiscreteModel, x0, u0=None):
+        self.discrete = discrete
+        self._matrix = discrete.step_matrix
+        nx = discrete.ad.shape[0]
+        self._z = np.zeros(nx + 2 * N_INPUTS)
+        self._out = np.empty(nx)
+        self.reset(x0, u0)
+
+    @property
+    def x(self) -> np.ndarray:
+        """Return the current state (a view: copy it to keep it)."""
+        return self._z[: self._nx]
+
+    @property
+    def u(self) -> np.ndarray:
+        """Return the input at the current state's time."""
+        return self._z[self._nx:self._nx + N_INPUTS]
+
+    def reset(self, x0, u0=None):
+        """Set the state and the input at its time."""
+        self._nx = self.discrete.ad.shape[0]
+        self._z[: self._nx] = x0
+        self._z[self._nx:self._nx + N_INPUTS] = 0.0 if u0 is None else u0
+
+    def set_discrete(self, discrete: DiscreteModel):
+        """Change the transition (new parameters or step) keeping the state."""
+        if discrete.ad.shape != self.discrete.ad.shape:
+            raise ValueError('the new model has a different number of states; reset instead')
+        self.discrete = discrete
+        self._matrix = discrete.step_matrix
+
+    def step(self, u_next):
+        """Advance one step to the time of input `u_next`; returns the new state (a view)."""
+        nx = self._nx
+        self._z[nx + N_INPUTS:] = u_next
+        np.dot(self._matrix, self._z, out=self._out)
+        self._out += self.discrete.constant
+        self._z[:nx] = self._out
+        self._z[nx:nx + N_INPUTS] = self._z[nx + N_INPUTS:]
+        return self._z[:nx]
+
+
+class ModalFilter:
+    """Whole-record simulation by modal decomposition of Ad; chunks can be chained (see `run`)."""
+
+    def __init__(self, discrete: DiscreteModel):
+        self.discrete = discrete
+        lam, vec = np.linalg.eig(discrete.ad)
+        cond = np.linalg.cond(vec)
+        if not np.isfinite(cond) or cond > 1e8:
+            raise ValueError(
+                f'Ad is nearly defective (eigenvector condition {cond:.3g}); use Stepper'
+            )
+        self._lam = lam
+        self._vec = vec
+        inv = np.linalg.inv(vec)
+        self._w0 = inv @ discrete.b_current
+        self._w1 = inv @ discrete.b_next
+        self._wc = inv @ discrete.constant
+        self._inv = inv
+
+    def run(self, x0, u):
+        """
+        States at each input sample: x[0] = x0 at u[0]; x[k+1] from x[k], u[k], u[k+1].
+
+        To continue a run, pass its last state and last input row as the first of the next chunk.
+        """
+        u = np.asarray(u, dtype=float)
+        if u.ndim != 2 or u.shape[1] != N_INPUTS:
+            raise ValueError(f'u has shape {u.shape}: expected (samples, {N_INPUTS})')
+        n = u.shape[0]
+        nx = self.discrete.ad.shape[0]
+        x = np.empty((n, nx))
+        x[0] = x0
+        if n == 1:
+            return x
+        drive = u[:-1] @ self._w0.T + u[1:] @ self._w1.T + self._wc
+        xi0 = self._inv @ np.asarray(x0, dtype=float)
+        xi = np.empty((n - 1, nx), dtype=complex)
+        for i, lam in enumerate(self._lam):
+            xi[:, i] = lfilter([1.0], [1.0, -lam], drive[:, i], zi=[lam * xi0[i]])[0]
+        x[1:] = (xi @ self._vec.T).real
+        return x
+
+
+def simulate(model: RollPlaneModel, u, dt_s, x0=None, hold='foh'):
+    """Simulate a record of inputs sampled every dt_s from x0 (default: rest at u[0])."""
+    u = np.asarray(u, dtype=float)
+    x0 = model.static_state(u[0]) if x0 is None else x0
+    return ModalFilter(discrete_model(model, dt_s, hold)).run(x0, u)
+
+
+def outputs(model: RollPlaneModel, x, u):
+    """Evaluate the named outputs, a dict of arrays, for states x and inputs u."""
+    names, c, d, e = model.output_maps()
+    y = np.asarray(x) @ c.T + np.asarray(u) @ d.T + e
+    return {name: y[..., i] for i, name in enumerate(names)}

@@ -1,0 +1,609 @@
+"""
+sim_node: the roll-plane model integrated in real time (or on /clock) from subscribed inputs.
+
+Inputs (sensor-data QoS): `road_profile` (sensor_msgs/JointState, names left/right, position m,
+velocity m/s or empty) and `lateral_acceleration` (geometry_msgs/AccelStamped, or sensor_msgs/Imu
+by
+parameter). Outputs (reliable, depth 10), stamped with the simulation time on the node clock:
+`sprung/odometry`, `unsprung/odometry`, `sprung/acceleration`, `unsprung/acceleration`,
+`roll_centre`,
+`forces`, `load_transfer`, `markers`, and `/diagnostics`. Services `~/reset` and `~/pause`.
+The README documents every topic, frame, unit, sign and parameter.
+"""
+
+from collections import Counter
+import math
+import sys
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from geometry_msgs.msg import AccelStamped, PointStamped
+from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    ParameterType,
+    SetParametersResult,
+)
+import rclpy
+from rclpy.exceptions import ParameterException
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import Imu, JointState
+from std_srvs.srv import SetBool, Trigger
+from visualization_msgs.msg import MarkerArray
+
+from . import messages
+from ..model.kinetostatics import KinetostaticModel, RollCentreTable
+from ..model.parameters import ModelOptions, ParameterError, schema, VehicleParameters
+from ..model.realtime import ClockedSimulation
+from ..model.roll_plane import RollPlaneModel
+from ..model.simulate import discrete_model, Stepper
+
+G = 9.80665
+
+# Node parameters beyond the vehicle/model schema: name -> (default, description, range or choices,
+# read_only).
+NODE_PARAMETERS = {
+    'frame_id': ('road', 'frame of poses, accelerations, the roll centre and markers', None, True),
+    'integration.step_s': (0.001, 'fixed integration step, s', (1e-4, 0.02), True),
+    'integration.hold': (
+        'foh',
+        'input hold between samples: foh (linear) or zoh',
+        ('foh', 'zoh'),
+        True,
+    ),
+    'integration.max_substeps_per_tick': (
+        200,
+        'most steps per timer tick; beyond it the simulation jumps to the clock (counted)',
+        (1, 100000),
+        False,
+    ),
+    'publish_rate_hz': (100.0, 'rate of the state outputs, Hz', (1.0, 1000.0), True),
+    'markers_rate_hz': (20.0, 'rate of the MarkerArray, Hz (0: off)', (0.0, 100.0), True),
+    'diagnostics_period_s': (1.0, 'period of /diagnostics, s', (0.1, 60.0), True),
+    'input.lateral_acceleration_type': (
+        'accel_stamped',
+        'message type on lateral_acceleration: accel_stamped or imu',
+        ('accel_stamped', 'imu'),
+        True,
+    ),
+    'input.max_age_s': (
+        0.5,
+        'samples older (or further ahead) than this versus the clock are rejected, s',
+        (1e-3, 3600.0),
+        False,
+    ),
+    'input.max_road_elevation_m': (
+        0.5,
+        'largest |road elevation| accepted, m',
+        (1e-3, 10.0),
+        False,
+    ),
+    'input.max_road_rate_m_per_s': (
+        10.0,
+        'largest |road elevation rate| accepted, m/s',
+        (1e-3, 1000.0),
+        False,
+    ),
+    'input.max_lateral_acceleration_m_per_s2': (
+        2 * G,
+        'largest |lateral acceleration| accepted, m/s^2',
+        (0.1, 100.0),
+        False,
+    ),
+    'rollover.ltr_warning_threshold': (
+        0.8,
+        '|LTR| above which the rollover warning is raised',
+        (0.0, 1.0),
+        False,
+    ),
+}
+
+_REBUILD_PREFIXES = ('vehicle.', 'model.')
+
+
+def _descriptor(name, description, bounds, read_only, kind):
+    d = ParameterDescriptor(name=name, description=description, read_only=read_only)
+    if kind is float and bounds is not None:
+        d.floating_point_range = [
+            FloatingPointRange(from_value=float(bounds[0]), to_value=float(bounds[1]), step=0.0)
+        ]
+    elif kind is int and bounds is not None:
+        step = bounds[2] if len(bounds) > 2 else 1
+        d.integer_range = [
+            IntegerRange(from_value=int(bounds[0]), to_value=int(bounds[1]), step=step)
+        ]
+    elif kind is str and bounds is not None:
+        d.additional_constraints = 'one of: ' + ', '.join(bounds)
+    return d
+
+
+class SimNode(Node):
+    """Roll-plane simulation node (see the module docstring and the README for the interface)."""
+
+    def __init__(self, **kwargs):
+        super().__init__('sim_node', **kwargs)
+        self._declare_all()
+        self._load_settings()
+        vehicle, options = self._vehicle_from_parameters()
+        self._rejected = {'road_profile': Counter(), 'lateral_acceleration': Counter()}
+        self._accepted = Counter()
+        self._last_receive = {}
+        self._warned = {}
+        self._paused = False
+        self._started = False
+        self._build(vehicle, options, keep_state=False)
+
+        reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+        self._pub = {
+            'sprung_odom': self.create_publisher(Odometry, 'sprung/odometry', reliable),
+            'unsprung_odom': self.create_publisher(Odometry, 'unsprung/odometry', reliable),
+            'sprung_accel': self.create_publisher(AccelStamped, 'sprung/acceleration', reliable),
+            'unsprung_accel': self.create_publisher(
+                AccelStamped, 'unsprung/acceleration', reliable
+            ),
+            'roll_centre': self.create_publisher(PointStamped, 'roll_centre', reliable),
+            'forces': self.create_publisher(JointState, 'forces', reliable),
+            'load_transfer': self.create_publisher(JointState, 'load_transfer', reliable),
+            'markers': self.create_publisher(MarkerArray, 'markers', reliable),
+            'diagnostics': self.create_publisher(DiagnosticArray, '/diagnostics', reliable),
+        }
+        self._msg = {
+            'sprung_odom': Odometry(),
+            'unsprung_odom': Odometry(),
+            'sprung_accel': AccelStamped(),
+            'unsprung_accel': AccelStamped(),
+            'roll_centre': PointStamped(),
+            'forces': JointState(),
+            'load_transfer': JointState(),
+        }
+        self.create_subscription(
+            JointState, 'road_profile', self._on_road, qos_profile_sensor_data
+        )
+        if self._settings['input.lateral_acceleration_type'] == 'imu':
+            self.create_subscription(
+                Imu, 'lateral_acceleration', self._on_imu, qos_profile_sensor_data
+            )
+        else:
+            self.create_subscription(
+                AccelStamped, 'lateral_acceleration', self._on_accel, qos_profile_sensor_data
+            )
+        self.create_service(Trigger, '~/reset', self._on_reset)
+        self.create_service(SetBool, '~/pause', self._on_pause)
+        self.add_on_set_parameters_callback(self._validate_parameters)
+        self.add_post_set_parameters_callback(self._apply_parameters)
+
+        self._tick_count = 0
+        markers_hz = self._settings['markers_rate_hz']
+        publish_hz = self._settings['publish_rate_hz']
+        self._markers_every = max(1, round(publish_hz / markers_hz)) if markers_hz > 0 else 0
+        self.create_timer(1.0 / publish_hz, self._on_tick)
+        self._diag_wall = time.monotonic()
+        self._diag_clock = None
+        self._diag_steps = 0
+        self._diag_overruns = 0
+        self._diag_rejected = 0
+        self.create_timer(self._settings['diagnostics_period_s'], self._publish_diagnostics)
+        self.get_logger().info(
+            f'{options.dof}-DOF model, step {self._settings["integration.step_s"] * 1e3:g} ms '
+            f'({self._settings["integration.hold"]}), publishing at {publish_hz:g} Hz in frame '
+            f'"{self._settings["frame_id"]}"'
+        )
+
+    # --- parameters ---------------------------------------------------------------------------
+    def _declare_all(self):
+        for row in schema(VehicleParameters):
+            kind = type(row['default'])
+            bounds = (
+                row['choices']
+                if kind is str
+                else (
+                    None
+                    if row['low'] is None and row['high'] is None
+                    else (
+                        row['low'] if row['low'] is not None else -math.inf,
+                        row['high'] if row['high'] is not None else math.inf,
+                    )
+                )
+            )
+            desc = f'{row["description"]} [{row["unit"] or "-"}]; {row["source"]}'
+            if row['low_open']:
+                desc += f'; must be > {row["low"]}'
+            self.declare_parameter(
+                f'vehicle.{row["name"]}',
+                row['default'],
+                _descriptor(f'vehicle.{row["name"]}', desc, bounds, False, kind),
+            )
+        self.declare_parameter(
+            'model.dof',
+            5,
+            _descriptor(
+                'model.dof',
+                'roll-plane model: 5 (rigid massless rod) or 9 (rod mass and bushings)',
+                (5, 9, 4),
+                False,
+                int,
+            ),
+        )
+        self.declare_parameter(
+            'model.overturning_moment',
+            False,
+            _descriptor(
+                'model.overturning_moment',
+                'include -m_s g H (off reproduces the thesis)',
+                None,
+                False,
+                bool,
+            ),
+        )
+        for name, (default, description, bounds, read_only) in NODE_PARAMETERS.items():
+            self.declare_parameter(
+                name, default, _descriptor(name, description, bounds, read_only, type(default))
+            )
+
+    def _load_settings(self):
+        self._settings = {name: self.get_parameter(name).value for name in NODE_PARAMETERS}
+        for name, (_, _, bounds, _) in NODE_PARAMETERS.items():
+            value = self._settings[name]
+            if isinstance(value, str) and bounds is not None and value not in bounds:
+                raise ParameterError(f'{name} = {value!r}: must be one of {", ".join(bounds)}')
+
+    def _vehicle_from_parameters(self, overrides=None):
+        overrides = overrides or {}
+        sections = []
+        for prefix in ('vehicle', 'model'):
+            values = {k: p.value for k, p in self.get_parameters_by_prefix(prefix).items()}
+            values.update(
+                {
+                    k[len(prefix) + 1:]: v
+                    for k, v in overrides.items()
+                    if k.startswith(prefix + '.')
+                }
+            )
+            sections.append(values)
+        return VehicleParameters(**sections[0]), ModelOptions(**sections[1])
+
+    def _validate_parameters(self, params):
+        overrides = {p.name: p.value for p in params}
+        for p in params:
+            name = p.name
+            if name in NODE_PARAMETERS and p.type_ == ParameterType.PARAMETER_STRING:
+                bounds = NODE_PARAMETERS[name][2]
+                if bounds is not None and p.value not in bounds:
+                    return SetParametersResult(
+                        successful=False,
+                        reason=f'{name} = {p.value!r}: must be one of {", ".join(bounds)}',
+                    )
+        if any(n.startswith(_REBUILD_PREFIXES) for n in overrides):
+            try:
+                vehicle, options = self._vehicle_from_parameters(overrides)
+                RollPlaneModel(vehicle, options)
+            except (ParameterError, ValueError, TypeError) as exc:
+                return SetParametersResult(successful=False, reason=str(exc))
+        return SetParametersResult(successful=True)
+
+    def _apply_parameters(self, params):
+        names = [p.name for p in params]
+        for name in names:
+            if name in self._settings:
+                self._settings[name] = self.get_parameter(name).value
+        if self._sim is not None:
+            self._sim.max_substeps = self._settings['integration.max_substeps_per_tick']
+        if any(n.startswith(_REBUILD_PREFIXES) for n in names):
+            vehicle, options = self._vehicle_from_parameters()
+            self._build(vehicle, options, keep_state=True)
+            self.get_logger().info(f'model rebuilt for {", ".join(names)}')
+
+    # --- model --------------------------------------------------------------------------------
+    def _build(self, vehicle, options, keep_state):
+        """Rebuild model, discretisation, roll-centre table and stepper, keeping the state."""
+        model = RollPlaneModel(vehicle, options)
+        discrete = discrete_model(
+            model, self._settings['integration.step_s'], self._settings['integration.hold']
+        )
+        max_force = (
+            vehicle.sprung_mass_kg * self._settings['input.max_lateral_acceleration_m_per_s2']
+        )
+        self._table = RollCentreTable(KinetostaticModel(vehicle), max_force, nodes_per_side=40)
+        names, c, d, e = model.output_maps()
+        self._out_names = names
+        self._out_index = {n: i for i, n in enumerate(names)}
+        self._c, self._d, self._e = c, d, e
+        old = getattr(self, '_sim', None)
+        self._model = model
+        if keep_state and old is not None and old.stepper.x.shape[0] == model.n_states:
+            old.stepper.set_discrete(discrete)
+            return
+        now = self._now_s()
+        stepper = Stepper(discrete, model.static_state())
+        sim = ClockedSimulation(stepper, now, self._settings['integration.max_substeps_per_tick'])
+        if old is not None:
+            sim.road, sim.lateral = old.road, old.lateral
+            sim.time_s = old.time_s
+            stepper.reset(model.static_state(sim.inputs_at(sim.time_s)), sim.inputs_at(sim.time_s))
+        self._sim = sim
+
+    def _now_s(self):
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    # --- inputs -------------------------------------------------------------------------------
+    def _reject(self, topic, exc):
+        self._rejected[topic][exc.reason] += 1
+        key = (topic, exc.reason)
+        wall = time.monotonic()
+        if wall - self._warned.get(key, -math.inf) > 5.0:
+            self._warned[key] = wall
+            self.get_logger().warning(f'rejected {topic} sample ({exc}); counted on /diagnostics')
+
+    def _sample_time(self, stamp, now):
+        t = messages.stamp_to_s(stamp)
+        return now if t == 0.0 else t
+
+    def _accept(self, topic, track, stamp, values):
+        now = self._now_s()
+        t = self._sample_time(stamp, now)
+        messages.check_stamp(t, track.last_time, now, self._settings['input.max_age_s'], topic)
+        track.add(t, values)
+        self._accepted[topic] += 1
+        self._last_receive[topic] = t
+
+    def _on_road(self, msg):
+        try:
+            values = messages.parse_road_profile(
+                msg,
+                self._settings['input.max_road_elevation_m'],
+                self._settings['input.max_road_rate_m_per_s'],
+            )
+            self._accept('road_profile', self._sim.road, msg.header.stamp, values)
+        except messages.InputRejected as exc:
+            self._reject('road_profile', exc)
+
+    def _on_lateral(self, value, field, stamp):
+        try:
+            a_y = messages.parse_lateral_acceleration(
+                value, field, self._settings['input.max_lateral_acceleration_m_per_s2']
+            )
+            self._accept('lateral_acceleration', self._sim.lateral, stamp, [a_y])
+        except messages.InputRejected as exc:
+            self._reject('lateral_acceleration', exc)
+
+    def _on_accel(self, msg):
+        self._on_lateral(
+            msg.accel.linear.y, 'lateral_acceleration.accel.linear.y', msg.header.stamp
+        )
+
+    def _on_imu(self, msg):
+        self._on_lateral(
+            msg.linear_acceleration.y,
+            'lateral_acceleration.linear_acceleration.y',
+            msg.header.stamp,
+        )
+
+    # --- services -----------------------------------------------------------------------------
+    def _on_reset(self, request, response):
+        sim = self._sim
+        u = sim.inputs_at(sim.time_s)
+        sim.stepper.reset(self._model.static_state(u), u)
+        response.success = True
+        response.message = (
+            f'state reset to the static equilibrium for the inputs at t = {sim.time_s:.6f} s'
+        )
+        self.get_logger().info(response.message)
+        return response
+
+    def _on_pause(self, request, response):
+        self._paused = bool(request.data)
+        response.success = True
+        response.message = 'paused' if self._paused else 'running'
+        return response
+
+    # --- stepping and outputs -----------------------------------------------------------------
+    def outputs(self):
+        """Return the simulation's named outputs now, as a dict."""
+        sim = self._sim
+        y = self._c @ sim.stepper.x + self._d @ sim.stepper.u + self._e
+        return dict(zip(self._out_names, y.tolist()))
+
+    def _on_tick(self):
+        now = self._now_s()
+        sim = self._sim
+        if not self._started:
+            if now <= 0.0:
+                return  # sim time not yet received
+            sim.time_s = now
+            sim.stepper.reset(self._model.static_state(sim.inputs_at(now)), sim.inputs_at(now))
+            self._started = True
+            self._diag_clock = now
+        if self._paused:
+            sim.time_s = now - (now - sim.time_s) % sim.dt_s
+        else:
+            sim.advance_to(now)
+        self._publish(sim.time_s)
+
+    def _publish(self, stamp_s):
+        y = self.outputs()
+        frame = self._settings['frame_id']
+        m = self._msg
+        messages.fill_odometry(m['sprung_odom'], y, frame, 'sprung_mass', 'sprung', stamp_s)
+        messages.fill_odometry(m['unsprung_odom'], y, frame, 'unsprung_mass', 'unsprung', stamp_s)
+        messages.fill_acceleration(m['sprung_accel'], y, frame, 'sprung', stamp_s)
+        messages.fill_acceleration(m['unsprung_accel'], y, frame, 'unsprung', stamp_s)
+        messages.fill_forces(m['forces'], y, stamp_s)
+        rc = self.roll_centre(y)
+        messages.fill_point(m['roll_centre'], frame, rc[0], rc[1], stamp_s)
+        self._ltr = messages.load_transfer_ratio(y['tyre_left'], y['tyre_right'])
+        messages.fill_load_transfer(
+            m['load_transfer'],
+            self._ltr,
+            self._settings['rollover.ltr_warning_threshold'],
+            stamp_s,
+        )
+        for key in (
+            'sprung_odom',
+            'unsprung_odom',
+            'sprung_accel',
+            'unsprung_accel',
+            'forces',
+            'roll_centre',
+            'load_transfer',
+        ):
+            self._pub[key].publish(m[key])
+        self._tick_count += 1
+        if self._markers_every and self._tick_count % self._markers_every == 0:
+            self._pub['markers'].publish(self._markers(y, rc, stamp_s))
+
+    def roll_centre(self, y):
+        """Roll centre (y, z), road frame, from the table at the sprung mass's lateral load."""
+        force = -self._model.params.sprung_mass_kg * y['sprung_ay_m_per_s2']
+        rc_y, rc_z, self._rc_clipped = self._table(force)
+        roll = y['unsprung_roll_rad']
+        c, s = math.cos(roll), math.sin(roll)
+        return (y['unsprung_y_m'] + c * rc_y - s * rc_z, y['unsprung_z_m'] + s * rc_y + c * rc_z)
+
+    def _markers(self, y, rc, stamp_s):
+        p, g = self._model.params, self._model.geometry
+        u = self._sim.stepper.u
+
+        def on(body, point):
+            rest = g.sprung_cg if body == 'sprung' else g.unsprung_cg
+            roll = y[f'{body}_roll_rad']
+            dy, dz = point[0] - rest[0], point[1] - rest[1]
+            c, s = math.cos(roll), math.sin(roll)
+            return (y[f'{body}_y_m'] + c * dy - s * dz, y[f'{body}_z_m'] + s * dy + c * dz)
+
+        base = g.sprung_cg[1] - p.sprung_cg_above_base_m
+        body = messages.body_outline(
+            *on('sprung', (g.sprung_cg[0], base + 0.5 * 1.8)),
+            y['sprung_roll_rad'],
+            p.half_tyre_track_m + 0.2,
+            0.9,
+            0.9,
+        )
+        r0 = p.unsprung_cg_height_m
+        axle = [
+            on('unsprung', (-p.half_tyre_track_m, 0.0)),
+            on('unsprung', (-p.half_tyre_track_m, r0)),
+            on('unsprung', (p.half_tyre_track_m, r0)),
+            on('unsprung', (p.half_tyre_track_m, 0.0)),
+        ]
+        springs = [
+            [
+                on('unsprung', (sgn * p.half_spring_track_m, r0)),
+                on('sprung', (sgn * p.half_spring_track_m, base)),
+            ]
+            for sgn in (1.0, -1.0)
+        ]
+        rod = [on('unsprung', g.rod_axle_joint), on('sprung', g.rod_body_joint)]
+        w = p.half_tyre_track_m + 0.4
+        road = [(-w, u[1]), (-p.half_tyre_track_m, u[1]), (p.half_tyre_track_m, u[0]), (w, u[0])]
+        return messages.roll_plane_markers(
+            self._settings['frame_id'], stamp_s, body, axle, springs, rod, rc, road
+        )
+
+    # --- diagnostics --------------------------------------------------------------------------
+    def _publish_diagnostics(self):
+        sim = self._sim
+        wall = time.monotonic()
+        now = self._now_s()
+        dwall = max(wall - self._diag_wall, 1e-9)
+        steps = sim.steps_total - self._diag_steps
+        sim_advance = steps * sim.dt_s
+        clock_advance = (now - self._diag_clock) if self._diag_clock is not None else 0.0
+        overruns = sim.overruns - self._diag_overruns
+        rejected_total = sum(sum(c.values()) for c in self._rejected.values())
+        new_rejections = rejected_total - self._diag_rejected
+        values = [
+            ('real_time_factor', sim_advance / dwall),
+            ('sim_time_per_clock_time', sim_advance / clock_advance if clock_advance > 0 else 0.0),
+            ('step_rate_hz', steps / dwall),
+            ('steps_total', sim.steps_total),
+            ('step_overruns', sim.overruns),
+            ('steps_skipped', sim.steps_skipped),
+            ('paused', self._paused),
+            ('model_dof', self._model.options.dof),
+            ('recording', 'off'),
+        ]
+        stale = []
+        for topic in ('road_profile', 'lateral_acceleration'):
+            last = self._last_receive.get(topic)
+            age = now - last if last is not None else math.inf
+            values.append((f'{topic}.age_s', age if last is not None else 'never received'))
+            values.append((f'{topic}.accepted', self._accepted[topic]))
+            if last is not None and age > self._settings['input.max_age_s']:
+                stale.append(topic)
+            for reason in messages.REJECT_REASONS:
+                values.append((f'{topic}.rejected.{reason}', self._rejected[topic][reason]))
+        ltr = getattr(self, '_ltr', 0.0)
+        threshold = self._settings['rollover.ltr_warning_threshold']
+        values += [
+            ('load_transfer_ratio', ltr),
+            ('rollover_warning', abs(ltr) > threshold),
+            ('roll_centre_table_clipped', getattr(self, '_rc_clipped', False)),
+        ]
+        problems = []
+        if new_rejections:
+            problems.append(f'{new_rejections} input samples rejected')
+        if overruns:
+            problems.append(f'{overruns} ticks over integration.max_substeps_per_tick')
+        if stale:
+            problems.append('stale input: ' + ', '.join(stale) + ' (last value held)')
+        level = DiagnosticStatus.WARN if problems else DiagnosticStatus.OK
+        hw = self.get_fully_qualified_name()
+        arr = DiagnosticArray()
+        messages.s_to_stamp(now, arr.header.stamp)
+        arr.status.append(
+            messages.diagnostic_status(
+                f'{hw}: simulation',
+                hw,
+                level,
+                '; '.join(problems) if problems else 'running',
+                values,
+            )
+        )
+        rollover = abs(ltr) > threshold
+        arr.status.append(
+            messages.diagnostic_status(
+                f'{hw}: rollover',
+                hw,
+                DiagnosticStatus.WARN if rollover else DiagnosticStatus.OK,
+                (
+                    f'|LTR| = {abs(ltr):.3f} > {threshold:g}: rollover warning'
+                    if rollover
+                    else f'|LTR| = {abs(ltr):.3f}'
+                ),
+                [('load_transfer_ratio', ltr), ('warning_threshold', threshold)],
+            )
+        )
+        self._pub['diagnostics'].publish(arr)
+        self._diag_wall, self._diag_clock = wall, now
+        self._diag_steps, self._diag_overruns, self._diag_rejected = (
+            sim.steps_total,
+            sim.overruns,
+            rejected_total,
+        )
+
+
+def main(args=None):
+    """Entry point of `ros2 run panhard_ros sim_node`."""
+    rclpy.init(args=args)
+    try:
+        node = SimNode()
+    except (ParameterError, ParameterException, ValueError) as exc:
+        print(f'sim_node: invalid parameters: {exc}', file=sys.stderr)
+        rclpy.try_shutdown()
+        return 2
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

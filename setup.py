@@ -1,0 +1,70 @@
+"""ament_python package setup for panhard_ros."""
+
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'panhard_ros'
+
+# The ROS 2 Kilted wheels from PyPI, for use outside a ROS installation: pip install '.[ros]'.
+ros_wheels = [
+    'ros-rclpy',
+    'ros-std-msgs',
+    'ros-std-srvs',
+    'ros-geometry-msgs',
+    'ros-nav-msgs',
+    'ros-sensor-msgs',
+    'ros-diagnostic-msgs',
+    'ros-visualization-msgs',
+    'ros-rosgraph-msgs',
+    'ros-rcl-interfaces',
+    'ros-rmw-fastrtps-cpp',
+]
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test', 'test.*']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/config', glob('config/*.yaml')),
+    ],
+    install_requires=['setuptools', 'numpy', 'scipy', 'pyyaml', 'matplotlib'],
+    extras_require={
+        'ros': ros_wheels,
+        'test': [
+            'pytest',
+            'flake8',
+            'pydocstyle',
+            'flake8-blind-except',
+            'flake8-builtins',
+            'flake8-class-newline',
+            'flake8-comprehensions',
+            'flake8-deprecated',
+            'flake8-docstrings',
+            'flake8-import-order',
+            'flake8-quotes',
+            'ros-ament-flake8',
+            'ros-ament-pep257',
+            'colcon-common-extensions',
+            'mcap',
+            'mcap-ros2-support',
+            'rosbags',
+        ],
+    },
+    python_requires='>=3.10',
+    zip_safe=True,
+    maintainer='panhard_ros developers',
+    maintainer_email='panhard-ros@example.com',
+    description='Real-time roll-plane dynamics of a Panhard-rod beam-axle vehicle for ROS 2.',
+    license='Apache-2.0',
+    tests_require=['pytest'],
+    entry_points={
+        'console_scripts': [
+            'sim_node = panhard_ros.ros.sim_node:main',
+            'reproduce = panhard_ros.cli.reproduce:main',
+            'panhard-reproduce = panhard_ros.cli.reproduce:main',
+        ],
+    },
+)
