@@ -2,8 +2,7 @@
 Steady-state harmonic response through the model's named outputs.
 
 For an input phasor u(omega), X = (j omega I - A)^-1 (B u) and Y = C X + D u, with the output maps
-of
-the model, so the amplitudes are those of the quantities the node publishes (positions, inertial
+of the model, so the amplitudes are those of the quantities the node publishes (positions, inertial
 accelerations, forces). Road rates are the derivatives of the road phasors (j omega f).
 """
 

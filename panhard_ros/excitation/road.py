@@ -3,17 +3,14 @@ Random road profiles under the two tyre tracks: spectra and synthesis.
 
 A `RoadSpectrum` gives the one-sided temporal PSD G(f) of each track's elevation (m^2/Hz, so that
 the variance is the integral of G over f >= 0) at a forward speed, and the left/right cross-
-spectral
-density. Two families:
+spectral density. Two families:
 
-- the thesis's exponential PSD (Yin 1997 eq. 3.25, Table 3.1),
-  Phi(omega) = (sigma^2 / pi) alpha u / (omega^2 + (alpha u)^2), read as a two-sided density in
-  omega whose variance is sigma^2; the right track is the left with a random phase
-  2 pi (0.5 - rnd) per frequency line (eq. 3.26);
+- the thesis's exponential PSD (Yin 1997 eq. 3.25, Table 3.1), Phi(omega) = (sigma^2 / pi) alpha u
+  / (omega^2 + (alpha u)^2), read as a two-sided density in omega whose variance is sigma^2; the
+  right track is the left with a random phase 2 pi (0.5 - rnd) per frequency line (eq. 3.26);
 - ISO 8608 classes A-H, Gd(n) = Gd(n0) (n / n0)^-2 with n0 = 0.1 cycle/m and the class means, with
   a   left/right coherency gamma(Omega) = [1 + (Omega B / Omega_p)^w]^-p (Loehe and Zehelein 2005;
-  class
-  constants as in Project Chrono's RandomSurfaceTerrain, classes F-H taking class E's).
+  class constants as in Project Chrono's RandomSurfaceTerrain, classes F-H taking class E's).
 
 `synthesize` draws a stationary Gaussian record with these spectra by inverse FFT (periodic over
 its length, so its rate is exact), deterministic for a seed.
@@ -180,9 +177,9 @@ def synthesize(
     Draw a Gaussian two-track record with `spectrum` by inverse FFT, n = duration / dt samples.
 
     Lines lie at k / duration; those outside [min_frequency_hz, max_frequency_hz] (default Nyquist)
-    are
-    left out. Amplitudes are Rayleigh (complex Gaussian lines), phases uniform, for the spectrum's
-    seed.
+    are left out. Phases are uniform, drawn from the spectrum's seed; the right track is the left
+    one shifted by the thesis's cross-slope phase, or mixed with its own phases by the ISO
+    coherency.
     """
     n = int(round(duration_s / dt_s))
     if n < 4:
@@ -196,21 +193,21 @@ def synthesize(
     g = np.where(keep, spectrum.psd(np.where(keep, freq, 1.0)), 0.0)
     var = g * df
     rng = np.random.default_rng([spectrum.seed, 0])
-    # Complex Gaussian line with E|c|^2 = var: the record's variance matches the spectrum's
-    # integral.
-    white_l = (rng.standard_normal(len(freq)) + 1j * rng.standard_normal(len(freq))) / np.sqrt(2)
-    white_r = (rng.standard_normal(len(freq)) + 1j * rng.standard_normal(len(freq))) / np.sqrt(2)
+    # Each line a cosine of amplitude sqrt(2 G df) and uniform random phase (Shinozuka): the
+    # record's line spectrum equals the target, and the sum of many lines is Gaussian.
+    phase_left = np.exp(2j * np.pi * rng.random(len(freq)))
     amp = np.sqrt(var)
-    left = amp * white_l
+    left = amp * phase_left
     phase = None
     if spectrum.kind == 'thesis':
         phase = spectrum.cross_phase_rad(len(freq))
         right = left * np.exp(1j * phase)
     else:
         gamma = spectrum.coherency(freq)
-        right = amp * (gamma * white_l + np.sqrt(np.clip(1.0 - gamma**2, 0.0, 1.0)) * white_r)
+        phase_own = np.exp(2j * np.pi * rng.random(len(freq)))
+        right = amp * (gamma * phase_left + np.sqrt(np.clip(1.0 - gamma**2, 0.0, 1.0)) * phase_own)
     omega = 2j * np.pi * freq
-    # x(t) = sum over lines of sqrt(2) Re(c e^{i w t}): irfft with c n / sqrt(2).
+    # x(t) = sum over lines of sqrt(2) Re(c e^{i w t}) with |c|^2 = G df: irfft of c n / sqrt(2).
     scale = n / np.sqrt(2)
     series = [np.fft.irfft(spec * scale, n) for spec in (left, right, omega * left, omega * right)]
     return RoadRecord(

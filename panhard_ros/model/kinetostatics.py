@@ -4,17 +4,13 @@ Nonlinear kinetostatic roll-plane model (Yin 1997, chapter 2).
 The sprung mass rests on two linear springs and is located laterally by the Panhard rod, a rigid
 two-force link from E on the axle to S on the body. For a lateral force F at the sprung cg, an axle
 roll psi and the rod's installation angle, the equilibrium gives the sprung roll theta_s and the
-rod
-angle alpha (Newton iteration on the force and moment balance, as eq. 2.9-2.11). From the
-equilibrium
-path follow the suspension roll centre (the sprung mass's instantaneous centre for a change of F,
-on the
-rod axis at L dalpha/dtheta_s from S) and the roll stiffness (eq. 2.24-2.27).
+rod angle alpha (Newton iteration on the force and moment balance, as eq. 2.9-2.11). From the
+equilibrium path follow the suspension roll centre (the sprung mass's instantaneous centre for a
+change of F, on the rod axis at L dalpha/dtheta_s from S) and the roll stiffness (eq. 2.24-2.27).
 
 Frame (REP 103) with its origin at the axle cg: y left, z up, angles positive about +x. F is
-positive to
-the left; a left turn loads the body with F < 0. The rod angle alpha is the elevation of S over E.
-Tyres are rigid and there is no damping.
+positive to the left; a left turn loads the body with F < 0. The rod angle alpha is the elevation
+of S over E. Tyres are rigid and there is no damping.
 """
 
 from dataclasses import dataclass
@@ -187,7 +183,11 @@ class KinetostaticModel:
                 f'roll does not respond to lateral force at lateral_force_n = {force_n!r}'
             )
         dalpha_dtheta = dalpha_df / dtheta_df
-        centre = s_joint - p.rod_length_m * dalpha_dtheta * u
+        # S moves on a circle about E; the body's instantaneous centre lies on the rod axis at
+        # rho from S, with the sign of the rod's lateral direction (E on the right:
+        # rho = +L dalpha/dtheta).
+        rho = -self._s * p.rod_length_m * dalpha_dtheta
+        centre = s_joint - rho * u
         # Lateral cg motion along the path: d(cg_y)/dtheta by a central difference of the solution.
         h = 1.0
         cg_plus = self._cg(force_n + h, axle_roll_rad, z)
@@ -240,12 +240,11 @@ class RollCentreTable:
     Roll centre (relative to the axle cg) tabulated over lateral force, for run-time lookup.
 
     The table is solved outward from F = 0 on each side, by continuation, up to `max_force_n` or
-    the last
-    force with an equilibrium (beyond it the suspension cannot hold the load), so its range
-    [`min_force_n`, `max_force_n`] may be narrower than asked. Cubic interpolation between nodes;
-    `max_error_m` is the largest deviation from a direct solve at the midpoints between nodes,
-    measured
-    when the table is built. Outside the range the end values are held and `clipped` is true.
+    the last force with an equilibrium (beyond it the suspension cannot hold the load), so its
+    range [`min_force_n`, `max_force_n`] may be narrower than asked. Cubic interpolation between
+    nodes; `max_error_m` is the largest deviation from a direct solve at the midpoints between
+    nodes, measured when the table is built. Outside the range the end values are held and
+    `clipped` is true.
     """
 
     def __init__(self, model: KinetostaticModel, max_force_n: float, nodes_per_side: int = 40):

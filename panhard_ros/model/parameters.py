@@ -3,8 +3,7 @@ Vehicle and model parameters: one typed structure, its YAML schema and its valid
 
 The defaults are the candidate highway bus of Yin (1997), Tables 2.1 and 2.2, lumped into the roll
 plane. Every field carries its unit, meaning, source and allowed range; `schema()` lists them so
-the
-README, the ROS parameter descriptors and the validation all come from the same table.
+the README, the ROS parameter descriptors and the validation all come from the same table.
 
 Axes are REP 103 (y left, z up, roll about +x positive lifting the left side), units SI.
 """
@@ -287,6 +286,10 @@ def validate(params):
 
 
 def _validate_geometry(p: VehicleParameters):
+    if p.unsprung_cg_height_m + p.rod_above_unsprung_cg_m <= 0.0:
+        raise ParameterError(
+            f'rod_above_unsprung_cg_m = {p.rod_above_unsprung_cg_m} m puts the rod below the road'
+        )
     spring_length = (
         p.rod_above_unsprung_cg_m
         + p.rod_length_m * math.sin(p.rod_installation_angle_rad)
@@ -304,10 +307,6 @@ def _validate_geometry(p: VehicleParameters):
             f'sprung_cg_above_base_m = {p.sprung_cg_above_base_m} m exceeds '
             f'sprung_cg_above_rod_m = {p.sprung_cg_above_rod_m} m: the spring tops would lie '
             'below the rod joint S'
-        )
-    if p.unsprung_cg_height_m + p.rod_above_unsprung_cg_m <= 0.0:
-        raise ParameterError(
-            f'rod_above_unsprung_cg_m = {p.rod_above_unsprung_cg_m} m puts the rod below the road'
         )
     if abs(p.sprung_cg_lateral_offset_m) >= p.half_spring_track_m:
         raise ParameterError(
@@ -338,8 +337,7 @@ def from_mapping(values: Mapping[str, Any]):
     Build (VehicleParameters, ModelOptions) from a mapping with `vehicle` and `model` keys.
 
     Accepts the flat mapping itself, or a ROS 2 parameters file (`<node>: {ros__parameters:
-    {...}}`),
-    so the library and the node read the same file.
+    {...}}`), so the library and the node read the same file.
     """
     if not isinstance(values, Mapping):
         raise ParameterError(f'parameters: expected a mapping, got {type(values).__name__}')

@@ -2,15 +2,12 @@
 Fixed-step integration up to a clock, from timestamped input samples.
 
 The node calls `ClockedSimulation.advance_to(now)` on every timer tick: it takes as many fixed
-steps
-as fit before `now` (at most `max_substeps`; the rest is skipped and counted, so the simulation
-keeps
-the clock instead of counting ticks). Inputs at each step time come from `SampleTrack`s: linear
-interpolation between the accepted samples that bracket the step time, the last sample held after
-it,
-and the vehicle's rest (zero) before the first. A road track without rates uses the slope of its
-interpolant. The same code replays a recorded sample sequence offline, so the two agree to
-rounding.
+steps as fit before `now` (at most `max_substeps`; the rest is skipped and counted, so the
+simulation keeps the clock instead of counting ticks). Inputs at each step time come from
+`SampleTrack`s: linear interpolation between the accepted samples that bracket the step time, the
+last sample held after it, and the vehicle's rest (zero) before the first. A road track without
+rates uses the slope of its interpolant. The same code replays a recorded sample sequence offline,
+so the two agree to rounding.
 """
 
 from bisect import bisect_right

@@ -2,24 +2,20 @@
 Linear roll-plane models of a Panhard-rod beam-axle vehicle (Yin 1997, section 3.2).
 
 Both models are linearised about the static equilibrium of the symmetric vehicle, small angles.
-They
-are assembled the same way: every spring and damper is a row vector giving its deflection from the
-coordinates (and the road inputs), K = sum k v^T v, C = sum c v^T v, and M comes from the kinematic
-map of each mass's cg. The 9-DOF model carries the rod as a third body held by two radial bushings;
-the 5-DOF model treats the rod as a rigid massless link, i.e. a linear constraint that eliminates
-the
-sprung lateral coordinate.
+They are assembled the same way: every spring and damper is a row vector giving its deflection from
+the coordinates (and the road inputs), K = sum k v^T v, C = sum c v^T v, and M comes from the
+kinematic map of each mass's cg. The 9-DOF model carries the rod as a third body held by two radial
+bushings; the 5-DOF model treats the rod as a rigid massless link, i.e. a linear constraint that
+eliminates the sprung lateral coordinate.
 
 Road frame (REP 103): origin on the road, on the centreline, under the static axle cg; y left, z
-up,
-roll about +x (positive lifts the left side). Coordinates are displacements from the rest position:
-the sprung mass at its reference point P (on the centreline at the rod's joint height, the nominal
-roll centre), the axle and the rod at their cgs.
+up, roll about +x (positive lifts the left side). Coordinates are displacements from the rest
+position: the sprung mass at its reference point P (on the centreline at the rod's joint height,
+the nominal roll centre), the axle and the rod at their cgs.
 
 Inputs u = [road_left_m, road_right_m, road_rate_left_m_per_s, road_rate_right_m_per_s,
 lateral_acceleration_m_per_s2]; the lateral acceleration is that of the vehicle (positive to the
-left,
-a left turn) and acts as a d'Alembert force -m a_y on every mass.
+left, a left turn) and acts as a d'Alembert force -m a_y on every mass.
 """
 
 from dataclasses import dataclass
@@ -295,6 +291,7 @@ class RollPlaneModel:
         }
         self.cg_maps = {name: j @ t for name, (j, _) in maps.items()}
         self.masses_kg = {name: m[0] for name, (_, m) in maps.items()}
+        self.roll_inertias_kg_m2 = {name: m[2] for name, (_, m) in maps.items()}
 
         n = len(keep)
         minv = np.linalg.inv(self.mass)
@@ -339,10 +336,9 @@ class RollPlaneModel:
 
         Positions are in the road frame (m, rad); accelerations are inertial (the vehicle's lateral
         acceleration a_y added to the lateral ones); forces in N: springs, dampers and tyres
-        positive in
-        compression and including the static share, `tyre_lateral` the road's lateral force on both
-        tyres
-        (+ to the left), `panhard_rod` the rod's axial force (positive in tension).
+        positive in compression and including the static share, `tyre_lateral` the road's lateral
+        force on both tyres (+ to the left), `panhard_rod` the rod's axial force (positive in
+        tension).
         """
         n = self.n_coordinates
         p, g = self.params, self.geometry

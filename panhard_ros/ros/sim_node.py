@@ -3,12 +3,10 @@ sim_node: the roll-plane model integrated in real time (or on /clock) from subsc
 
 Inputs (sensor-data QoS): `road_profile` (sensor_msgs/JointState, names left/right, position m,
 velocity m/s or empty) and `lateral_acceleration` (geometry_msgs/AccelStamped, or sensor_msgs/Imu
-by
-parameter). Outputs (reliable, depth 10), stamped with the simulation time on the node clock:
+by parameter). Outputs (reliable, depth 10), stamped with the simulation time on the node clock:
 `sprung/odometry`, `unsprung/odometry`, `sprung/acceleration`, `unsprung/acceleration`,
-`roll_centre`,
-`forces`, `load_transfer`, `markers`, and `/diagnostics`. Services `~/reset` and `~/pause`.
-The README documents every topic, frame, unit, sign and parameter.
+`roll_centre`, `forces`, `load_transfer`, `markers`, and `/diagnostics`. Services `~/reset` and
+`~/pause`. The README documents every topic, frame, unit, sign and parameter.
 """
 
 from collections import Counter
