@@ -1,0 +1,65 @@
+"""Stepping to a clock from timestamped samples."""
+
+import numpy as np
+from panhard_ros.model.parameters import VehicleParameters
+from panhard_ros.model.realtime import ClockedSimulation, SampleTrack
+from panhard_ros.model.roll_plane import RollPlaneModel
+from panhard_ros.model.simulate import discrete_model, Stepper
+import pytest
+
+
+def make(max_substeps=1000):
+    model = RollPlaneModel(VehicleParameters())
+    stepper = Stepper(discrete_model(model, 1e-3), model.static_state())
+    return model, ClockedSimulation(stepper, 10.0, max_substeps)
+
+
+def test_track_interpolates_holds_and_rests():
+    track = SampleTrack(1)
+    assert track.value(0.0)[0][0] == 0.0
+    track.add(1.0, [2.0])
+    track.add(2.0, [4.0])
+    assert track.value(0.5)[0][0] == 0.0          # before the first sample: rest
+    value, slope = track.value(1.25)
+    assert value[0] == pytest.approx(2.5) and slope[0] == pytest.approx(2.0)
+    assert track.value(5.0)[0][0] == 4.0 and track.value(5.0)[1][0] == 0.0
+    with pytest.raises(ValueError, match='precedes'):
+        track.add(1.5, [0.0])
+
+
+def test_advance_keeps_the_clock_not_the_ticks():
+    _, sim = make()
+    assert sim.advance_to(10.0105) == 10
+    assert sim.time_s == pytest.approx(10.010)
+    assert sim.advance_to(10.0105) == 0
+    assert sim.advance_to(10.0500) == 40
+    assert sim.steps_total == 50
+
+
+def test_substep_cap_skips_and_counts():
+    _, sim = make(max_substeps=20)
+    sim.advance_to(10.1)
+    assert sim.steps_total == 20 and sim.steps_skipped == 80 and sim.overruns == 1
+    assert sim.time_s == pytest.approx(10.1)
+
+
+def test_road_rate_from_slope_when_not_given():
+    _, sim = make()
+    sim.road.add(10.0, [0.0, 0.0, 0.0, 0.0, 0.0])
+    sim.road.add(10.1, [0.01, -0.02, 0.0, 0.0, 0.0])
+    u = sim.inputs_at(10.05)
+    np.testing.assert_allclose(u[:4], [0.005, -0.01, 0.1, -0.2])
+    sim.road.add(10.2, [0.01, -0.02, 0.5, 0.6, 1.0])
+    u = sim.inputs_at(10.3)
+    np.testing.assert_allclose(u[:4], [0.01, -0.02, 0.5, 0.6])
+
+
+def test_steady_input_settles_to_the_static_state():
+    model, sim = make(max_substeps=20000)
+    sim.lateral.add(10.0, [2.943])
+    sim.advance_to(25.0)
+    # After 15 s the slowest mode (roll, zeta omega = 0.62 1/s) has decayed to 1e-4 of the step.
+    target = model.static_state([0, 0, 0, 0, 2.943])
+    n = model.n_coordinates
+    np.testing.assert_allclose(sim.stepper.x[:n], target[:n], rtol=0, atol=2e-4 * target[1])
+    assert np.abs(sim.stepper.x[n:]).max() < 1e-4

@@ -1,0 +1,49 @@
+"""Whole-record simulation: modal filtering against the step loop, chunking and outputs."""
+
+import numpy as np
+from panhard_ros.model.parameters import ModelOptions, VehicleParameters
+from panhard_ros.model.roll_plane import RollPlaneModel
+from panhard_ros.model.simulate import discrete_model, ModalFilter, outputs, simulate, Stepper
+import pytest
+
+
+@pytest.mark.parametrize('dof', [5, 9])
+def test_modal_filter_equals_step_loop(dof):
+    model = RollPlaneModel(VehicleParameters(), ModelOptions(dof=dof))
+    dt = 1e-3
+    rng = np.random.default_rng(0)
+    u = np.cumsum(rng.normal(size=(5000, 5)) * [1e-4, 1e-4, 1e-3, 1e-3, 0.05], axis=0)
+    d = discrete_model(model, dt)
+    x0 = model.static_state(u[0])
+    stepper = Stepper(d, x0, u[0])
+    loop = np.array([x0] + [stepper.step(row).copy() for row in u[1:]])
+    modal = ModalFilter(d).run(x0, u)
+    assert np.max(np.abs(modal - loop)) <= 1e-9 * np.max(np.abs(loop))
+
+
+def test_chunks_chain_to_the_whole_run():
+    model = RollPlaneModel(VehicleParameters())
+    dt = 1e-3
+    t = np.arange(0, 6, dt)
+    u = np.zeros((len(t), 5))
+    u[:, 4] = 3 * np.sin(2 * np.pi * 0.6 * t)
+    whole = simulate(model, u, dt)
+    mf = ModalFilter(discrete_model(model, dt))
+    first = mf.run(whole[0], u[:2500])
+    second = mf.run(first[-1], u[2499:])
+    np.testing.assert_allclose(np.vstack([first, second[1:]]), whole, rtol=0, atol=1e-12)
+
+
+def test_outputs_of_a_rest_state_are_the_rest_positions():
+    p = VehicleParameters()
+    model = RollPlaneModel(p)
+    y = outputs(model, model.static_state(), np.zeros(5))
+    assert y['sprung_z_m'] == pytest.approx(p.sprung_cg_height_m)
+    assert y['unsprung_z_m'] == pytest.approx(p.unsprung_cg_height_m)
+    assert y['sprung_y_m'] == 0.0 and y['sprung_roll_rad'] == 0.0
+
+
+def test_bad_input_shape_is_refused():
+    model = RollPlaneModel(VehicleParameters())
+    with pytest.raises(ValueError, match=r'expected \(samples, 5\)'):
+        ModalFilter(discrete_model(model, 1e-3)).run(model.static_state(), np.zeros((10, 4)))
