@@ -93,12 +93,7 @@ def parse_lateral_acceleration(value: float, field: str, max_m_per_s2: float) ->
 
 
 def check_stamp(time_s: float, last_s, now_s: float, max_age_s: float, topic: str) -> None:
-    """Reject a stamp before the latest one, or more than max_age_s off the clock."""
-    if last_s is not None and time_s < last_s:
-        raise InputRejected(
-            'out_of_order',
-            f'{topic} stamp {time_s:.6f} s precedes the latest accepted ' f'{last_s:.6f} s',
-        )
+    """Reject a stamp more than max_age_s off the clock, or before the latest accepted one."""
     if time_s < now_s - max_age_s:
         raise InputRejected(
             'stale',
@@ -108,8 +103,13 @@ def check_stamp(time_s: float, last_s, now_s: float, max_age_s: float, topic: st
     if time_s > now_s + max_age_s:
         raise InputRejected(
             'future',
-            f'{topic} stamp {time_s:.6f} s is {time_s - now_s:.3f} s ahead of the '
-            f'clock: > input.max_age_s = {max_age_s}',
+            f'{topic} stamp {time_s:.6f} s is {time_s - now_s:.3f} s ahead of the clock: > '
+            f'input.max_age_s = {max_age_s}',
+        )
+    if last_s is not None and time_s < last_s:
+        raise InputRejected(
+            'out_of_order',
+            f'{topic} stamp {time_s:.6f} s precedes the latest accepted {last_s:.6f} s',
         )
 
 

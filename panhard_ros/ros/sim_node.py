@@ -133,6 +133,7 @@ class SimNode(Node):
         self._warned = {}
         self._paused = False
         self._started = False
+        self.start_time_s = None
         self._build(vehicle, options, keep_state=False)
 
         reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -414,6 +415,7 @@ class SimNode(Node):
             sim.time_s = now
             sim.stepper.reset(self._model.static_state(sim.inputs_at(now)), sim.inputs_at(now))
             self._started = True
+            self.start_time_s = now
             self._diag_clock = now
         if self._paused:
             sim.time_s = now - (now - sim.time_s) % sim.dt_s

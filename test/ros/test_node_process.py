@@ -1,0 +1,87 @@
+"""sim_node as a process: invalid parameters at start, clean exit on signals, namespacing."""
+
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import time
+
+from nav_msgs.msg import Odometry
+from panhard_ros.ros.sim_node import SimNode
+import pytest
+import rclpy
+
+pytestmark = pytest.mark.ros
+ROOT = Path(__file__).resolve().parents[2]
+CONFIG = ROOT / 'config' / 'highway_bus.yaml'
+
+
+def start(*ros_args):
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    return subprocess.Popen([sys.executable, '-m', 'panhard_ros.ros.sim_node', '--ros-args',
+                             *ros_args], env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+
+
+@pytest.mark.parametrize('override,fragment', [
+    ('vehicle.sprung_mass_kg:=-1.0', 'vehicle.sprung_mass_kg'),
+    ('vehicle.sprung_cg_above_base_m:=0.9', 'sprung_cg_above_base_m (0.9)'),
+    ('vehicle.rod_axle_end_side:=middle', "rod_axle_end_side = 'middle'"),
+    ('integration.hold:=cubic', "integration.hold = 'cubic'"),
+    ('model.dof:=7', 'model.dof'),
+    ('vehicle.spring_rate_n_per_m:=480000', 'vehicle.spring_rate_n_per_m'),
+])
+def test_invalid_parameter_at_start_exits_non_zero_naming_it(override, fragment):
+    proc = start('--params-file', str(CONFIG), '-p', override)
+    out, err = proc.communicate(timeout=30)
+    assert proc.returncode == 2, (out, err)
+    assert fragment in err
+
+
+def wait_for_message(topic, timeout_s=20.0):
+    from rclpy.context import Context
+    context = Context()
+    rclpy.init(context=context)
+    try:
+        node = rclpy.create_node('probe', context=context)
+        got = []
+        node.create_subscription(Odometry, topic, got.append, 10)
+        executor = rclpy.executors.SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        end = time.monotonic() + timeout_s
+        while not got and time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.05)
+        executor.shutdown()
+        node.destroy_node()
+        return got[0] if got else None
+    finally:
+        rclpy.shutdown(context=context)
+
+
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
+def test_signal_gives_clean_exit(sig):
+    proc = start('--params-file', str(CONFIG), '-r', '__ns:=/sig_test')
+    try:
+        assert wait_for_message('/sig_test/sprung/odometry') is not None
+        proc.send_signal(sig)
+        out, err = proc.communicate(timeout=5)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, err
+    assert 'Traceback' not in err
+
+
+def test_namespace_puts_a_second_vehicle_beside_the_first(ros_context):
+    a = SimNode(context=ros_context, namespace='bus_a')
+    b = SimNode(context=ros_context, namespace='bus_b')
+    try:
+        names = {n for n, _ in a.get_publisher_names_and_types_by_node('sim_node', '/bus_a')}
+        assert {'/bus_a/sprung/odometry', '/bus_a/forces', '/bus_a/roll_centre',
+                '/bus_a/load_transfer', '/bus_a/markers', '/diagnostics'} <= names
+        subs = {n for n, _ in b.get_subscriber_names_and_types_by_node('sim_node', '/bus_b')}
+        assert {'/bus_b/road_profile', '/bus_b/lateral_acceleration'} <= subs
+    finally:
+        a.destroy_node()
+        b.destroy_node()

@@ -1,0 +1,266 @@
+"""sim_node on real rclpy with a test-driven /clock: determinism, physics, bad inputs."""
+
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PointStamped
+from harness import Harness
+from nav_msgs.msg import Odometry
+import numpy as np
+from panhard_ros.model.kinetostatics import KinetostaticModel
+from panhard_ros.model.parameters import VehicleParameters
+from panhard_ros.model.roll_plane import RollPlaneModel
+from panhard_ros.model.simulate import outputs, simulate
+import pytest
+from rcl_interfaces.msg import ParameterType
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import JointState
+from std_srvs.srv import SetBool, Trigger
+
+pytestmark = pytest.mark.ros
+G = 9.80665
+DT = 0.001
+
+
+@pytest.fixture
+def rig(ros_context):
+    h = Harness(ros_context)
+    yield h
+    h.close()
+
+
+def road_at(t):
+    return 0.01 * np.sin(2 * np.pi * 1.3 * t), 0.006 * np.sin(2 * np.pi * 2.1 * t + 0.4)
+
+
+def ay_at(t):
+    return 2.5 * np.sin(2 * np.pi * 0.6 * t)
+
+
+def test_node_matches_offline_library(rig):
+    """The same input samples through the node and through simulate() agree within 1e-9."""
+    t0 = rig.start()
+    samples = np.round(t0 + 0.02 * np.arange(1, 101), 9)
+    for k, t in enumerate(samples):
+        left, right = road_at(t - t0)
+        rig.deliver(lambda: rig.road(t, left, right), 'road_profile')
+        rig.deliver(lambda: rig.lateral(t, ay_at(t - t0)), 'lateral_acceleration')
+        # Advance the clock in uneven strides: ticks must not matter, only the clock.
+        rig.advance(t - (0.007 if k % 3 else 0.0))
+    end = samples[-1]
+    rig.advance(end)
+    node = rig.node
+    assert node._sim.overruns == 0
+
+    # Offline: the inputs the node saw, interpolated to the step grid, through the modal filter.
+    n = int(round((node._sim.time_s - t0) / DT))
+    grid = t0 + DT * np.arange(n + 1)
+    road = np.array([road_at(t - t0) for t in samples])
+    u = np.zeros((n + 1, 5))
+    for col, values in ((0, road[:, 0]), (1, road[:, 1])):
+        u[:, col] = np.interp(grid, samples, values, left=0.0)
+        slope = np.diff(values) / np.diff(samples)
+        idx = np.clip(np.searchsorted(samples, grid, side='right') - 1, -1, len(samples) - 1)
+        rate = np.where((idx >= 0) & (idx < len(samples) - 1),
+                        slope[np.clip(idx, 0, len(slope) - 1)], 0.0)
+        u[:, col + 2] = rate
+    u[:, 4] = np.interp(grid, samples, [ay_at(t - t0) for t in samples], left=0.0)
+    model = RollPlaneModel(VehicleParameters())
+    x = simulate(model, u, DT, model.static_state())
+    scale = np.abs(x).max(axis=0) + 1e-12
+    np.testing.assert_array_less(np.abs(node._sim.stepper.x - x[-1]) / scale, 1e-9)
+    assert np.max(np.abs(x[:, 1])) > 0.01   # it did roll
+
+
+def test_published_messages_carry_the_state(rig):
+    got = {}
+    rig.driver.create_subscription(Odometry, 'sprung/odometry', lambda m: got.update(odom=m), 10)
+    rig.driver.create_subscription(JointState, 'forces', lambda m: got.update(forces=m), 10)
+    rig.driver.create_subscription(JointState, 'load_transfer', lambda m: got.update(ltr=m), 10)
+    t0 = rig.start()
+    rig.deliver(lambda: rig.lateral(t0 + 0.01, 0.3 * G), 'lateral_acceleration')
+    for k in range(1, 60):
+        rig.advance(t0 + 0.5 * k)
+    assert rig.spin_until(lambda: {'odom', 'forces', 'ltr'} <= set(got))
+    y = rig.node.outputs()
+    odom = got['odom']
+    assert odom.header.frame_id == 'road' and odom.child_frame_id == 'sprung_mass'
+    roll = 2 * np.arctan2(odom.pose.pose.orientation.x, odom.pose.pose.orientation.w)
+    assert roll == pytest.approx(y['sprung_roll_rad'], rel=1e-6) and roll > 0
+    assert odom.pose.pose.position.z == pytest.approx(y['sprung_z_m'], rel=1e-9)
+    forces = dict(zip(got['forces'].name, got['forces'].effort))
+    assert list(forces) == ['spring_left', 'spring_right', 'damper_left', 'damper_right',
+                            'tyre_left', 'tyre_right', 'tyre_lateral', 'panhard_rod']
+    assert forces['tyre_right'] > forces['tyre_left'] > 0
+    ltr = dict(zip(got['ltr'].name, got['ltr'].position))
+    expected = (forces['tyre_right'] - forces['tyre_left']) / (forces['tyre_right']
+                                                               + forces['tyre_left'])
+    assert ltr['load_transfer_ratio'] == pytest.approx(expected, rel=1e-6)
+    assert ltr['rollover_warning'] == 0.0
+
+
+def test_steady_lateral_acceleration_gives_library_static_roll_and_roll_centre(rig):
+    got = {}
+    rig.driver.create_subscription(PointStamped, 'roll_centre', lambda m: got.update(rc=m), 10)
+    t0 = rig.start()
+    a_y = 0.3 * G
+    rig.deliver(lambda: rig.lateral(t0 + 0.001, a_y), 'lateral_acceleration')
+    for k in range(1, 61):
+        rig.advance(t0 + 0.5 * k)
+    model = RollPlaneModel(VehicleParameters())
+    static = outputs(model, model.static_state([0, 0, 0, 0, a_y]), np.array([0, 0, 0, 0, a_y]))
+    y = rig.node.outputs()
+    assert y['sprung_roll_rad'] == pytest.approx(static['sprung_roll_rad'], rel=1e-6)
+    assert y['unsprung_y_m'] == pytest.approx(static['unsprung_y_m'], rel=1e-6)
+    # Roll centre from the kinetostatic model at the sprung mass's lateral load.
+    got.clear()
+    rig.advance(t0 + 30.5)
+    assert rig.spin_until(lambda: 'rc' in got)
+    ks = KinetostaticModel(VehicleParameters()).solve(-VehicleParameters().sprung_mass_kg * a_y)
+    rc = got['rc'].point
+    c, s = np.cos(y['unsprung_roll_rad']), np.sin(y['unsprung_roll_rad'])
+    expected_y = y['unsprung_y_m'] + c * ks.roll_centre_y_m - s * ks.roll_centre_z_m
+    expected_z = y['unsprung_z_m'] + s * ks.roll_centre_y_m + c * ks.roll_centre_z_m
+    assert rc.y == pytest.approx(expected_y, abs=1e-3)
+    assert rc.z == pytest.approx(expected_z, abs=1e-3)
+    # It moved: at rest the roll centre is on the centreline at the rod's height.
+    assert rc.y < -0.05
+
+
+def test_out_of_phase_road_rolls_without_bounce(rig):
+    t0 = rig.start()
+    z_rest = VehicleParameters().sprung_cg_height_m
+    zs, rolls = [], []
+    for k in range(1, 80):
+        t = t0 + 0.02 * k
+        a = 0.01 * np.sin(2 * np.pi * 1.0 * (t - t0))
+        rig.deliver(lambda: rig.road(t, a, -a), 'road_profile')
+        rig.advance(t)
+        y = rig.node.outputs()
+        zs.append(y['sprung_z_m'])
+        rolls.append(y['sprung_roll_rad'])
+    assert np.max(np.abs(np.array(zs) - z_rest)) < 1e-12
+    assert np.max(np.abs(rolls)) > 1e-3
+
+
+def run_lateral(context, a_y, road):
+    h = Harness(context)
+    try:
+        t0 = h.start()
+        h.deliver(lambda: h.lateral(t0 + 0.001, a_y), 'lateral_acceleration')
+        h.deliver(lambda: h.road(t0 + 0.001, *road), 'road_profile')
+        for k in range(1, 9):
+            h.advance(t0 + 0.25 * k)
+        return h.node.outputs()
+    finally:
+        h.close()
+
+
+def test_mirrored_inputs_give_mirrored_outputs(ros_context):
+    a = run_lateral(ros_context, 2.0, (0.01, -0.004))
+    b = run_lateral(ros_context, -2.0, (-0.004, 0.01))
+    for key in ('sprung_roll_rad', 'sprung_y_m', 'unsprung_roll_rad', 'sprung_ay_m_per_s2',
+                'tyre_lateral'):
+        assert b[key] == pytest.approx(-a[key], rel=1e-9, abs=1e-12), key
+    assert b['sprung_z_m'] == pytest.approx(a['sprung_z_m'], rel=1e-12)
+    assert b['tyre_left'] == pytest.approx(a['tyre_right'], rel=1e-9)
+
+
+BAD = [
+    ('road_profile', 'malformed', lambda h, t: h.road(t, 0.0, 0.0, names=('left', 'centre'))),
+    ('road_profile', 'malformed', lambda h, t: h.road(t, 0.0, 0.0, rates=[1.0])),
+    ('road_profile', 'non_finite', lambda h, t: h.road(t, float('nan'), 0.0)),
+    ('road_profile', 'out_of_range', lambda h, t: h.road(t, 0.0, 0.7)),
+    ('road_profile', 'out_of_range', lambda h, t: h.road(t, 0.0, 0.0, rates=[0.0, 50.0])),
+    ('road_profile', 'stale', lambda h, t: h.road(t - 5.0, 0.0, 0.0)),
+    ('road_profile', 'future', lambda h, t: h.road(t + 5.0, 0.0, 0.0)),
+    ('road_profile', 'out_of_order', lambda h, t: h.road(t - 0.2, 0.0, 0.0)),
+    ('lateral_acceleration', 'non_finite', lambda h, t: h.lateral(t, float('inf'))),
+    ('lateral_acceleration', 'out_of_range', lambda h, t: h.lateral(t, 3 * G)),
+    ('lateral_acceleration', 'out_of_order', lambda h, t: h.lateral(t - 0.2, 0.0)),
+]
+
+
+def test_bad_inputs_are_rejected_counted_and_reported(rig):
+    diagnostics = []
+    rig.driver.create_subscription(DiagnosticArray, '/diagnostics', diagnostics.append, 10)
+    t0 = rig.start()
+    rig.advance(t0 + 1.0)
+    now = rig.now
+    rig.deliver(lambda: rig.road(now, 0.001, 0.002), 'road_profile')
+    rig.deliver(lambda: rig.lateral(now, 0.5), 'lateral_acceleration')
+    expected = {'road_profile': {}, 'lateral_acceleration': {}}
+    for topic, reason, send in BAD:
+        rig.deliver(lambda: send(rig, now), topic)
+        expected[topic][reason] = expected[topic].get(reason, 0) + 1
+    for topic, reasons in expected.items():
+        assert dict(rig.node._rejected[topic]) == reasons
+    # The last good values are still the ones in use, and the node keeps stepping.
+    rig.advance(now + 2.0)
+    assert rig.node._sim.inputs_at(rig.node._sim.time_s)[[0, 1, 4]] == pytest.approx(
+        [0.001, 0.002, 0.5])
+    assert rig.spin_until(lambda: any(
+        any(kv.key == 'road_profile.rejected.out_of_range' and kv.value == '2'
+            for kv in s.values) for d in diagnostics for s in d.status), 15.0)
+    simulation = [s for d in diagnostics for s in d.status if s.name.endswith('simulation')][-1]
+    values = {kv.key: kv.value for kv in simulation.values}
+    assert values['lateral_acceleration.rejected.non_finite'] == '1'
+    assert values['road_profile.accepted'] == '1'
+    assert int(values['steps_total']) > 2000
+
+
+def test_invalid_parameter_at_run_time_is_refused_and_valid_one_rebuilds(rig):
+    t0 = rig.start()
+    node = rig.node
+    result = node.set_parameters([Parameter('vehicle.spring_rate_n_per_m', value=-5.0)])[0]
+    assert not result.successful and 'vehicle.spring_rate_n_per_m' in result.reason
+    result = node.set_parameters([Parameter('vehicle.sprung_cg_above_base_m', value=0.9)])[0]
+    assert not result.successful and 'sprung_cg_above_base_m (0.9)' in result.reason
+    result = node.set_parameters([Parameter('integration.step_s', value=0.002)])[0]
+    assert not result.successful   # read-only
+    assert node._model.params.spring_rate_n_per_m == 480e3
+    result = node.set_parameters([Parameter('vehicle.spring_rate_n_per_m', value=350e3)])[0]
+    assert result.successful
+    assert node._model.params.spring_rate_n_per_m == 350e3
+    rig.deliver(lambda: rig.lateral(t0 + 0.01, 0.2 * G), 'lateral_acceleration')
+    for k in range(1, 61):
+        rig.advance(t0 + 0.5 * k)
+    soft = RollPlaneModel(VehicleParameters(spring_rate_n_per_m=350e3))
+    expected = soft.static_coordinates([0, 0, 0, 0, 0.2 * G])[1]
+    assert node.outputs()['sprung_roll_rad'] == pytest.approx(expected, rel=1e-6)
+    result = node.set_parameters([Parameter('model.dof', value=9)])[0]
+    assert result.successful and node._model.n_coordinates == 9
+    rig.advance(t0 + 31.0)
+    assert node.outputs()['sprung_roll_rad'] == pytest.approx(expected, rel=1e-3)
+
+
+def test_declared_parameters_have_descriptors_and_ranges(rig):
+    node = rig.node
+    d = node.describe_parameter('vehicle.sprung_mass_kg')
+    assert 'sprung mass' in d.description and d.type == ParameterType.PARAMETER_DOUBLE
+    assert d.floating_point_range[0].from_value == 0.0
+    assert node.describe_parameter('integration.step_s').read_only
+    assert node.describe_parameter('model.dof').integer_range[0].step == 4
+
+
+def test_reset_and_pause_services(rig):
+    t0 = rig.start()
+    rig.deliver(lambda: rig.lateral(t0 + 0.001, 0.3 * G), 'lateral_acceleration')
+    rig.advance(t0 + 0.3)
+    pause = rig.driver.create_client(SetBool, 'sim_node/pause')
+    reset = rig.driver.create_client(Trigger, 'sim_node/reset')
+    assert rig.spin_until(lambda: pause.service_is_ready() and reset.service_is_ready())
+
+    def call(client, request):
+        future = client.call_async(request)
+        assert rig.spin_until(future.done)
+        return future.result()
+
+    assert call(pause, SetBool.Request(data=True)).success
+    frozen = rig.node._sim.stepper.x.copy()
+    rig.set_clock(t0 + 1.0)
+    rig.spin_until(lambda: False, 0.3)
+    np.testing.assert_array_equal(rig.node._sim.stepper.x, frozen)
+    assert call(pause, SetBool.Request(data=False)).success
+    response = call(reset, Trigger.Request())
+    assert response.success and 'static equilibrium' in response.message
+    model = RollPlaneModel(VehicleParameters())
+    np.testing.assert_allclose(rig.node._sim.stepper.x, model.static_state([0, 0, 0, 0, 0.3 * G]))

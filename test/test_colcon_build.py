@@ -1,0 +1,92 @@
+"""The package as a ROS user gets it: colcon build, the install tree ros2 run needs, a run."""
+
+import os
+from pathlib import Path
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+from nav_msgs.msg import Odometry
+import pytest
+import rclpy
+
+ROOT = Path(__file__).resolve().parents[1]
+EXECUTABLES = ('sim_node', 'reproduce')
+
+
+def colcon():
+    found = shutil.which('colcon', path=str(Path(sys.executable).parent))
+    return found or shutil.which('colcon')
+
+
+@pytest.fixture(scope='module')
+def install(tmp_path_factory):
+    ws = tmp_path_factory.mktemp('ws')
+    result = subprocess.run(
+        [colcon(), 'build', '--base-paths', str(ROOT), '--build-base', str(ws / 'build'),
+         '--install-base', str(ws / 'install')],
+        cwd=ws, capture_output=True, text=True, timeout=600)
+    assert result.returncode == 0, result.stdout + result.stderr
+    return ws / 'install'
+
+
+@pytest.mark.colcon
+def test_install_tree_is_what_ros2_run_needs(install):
+    prefix = install / 'panhard_ros'
+    assert (prefix / 'share/ament_index/resource_index/packages/panhard_ros').is_file()
+    assert (prefix / 'share/panhard_ros/package.xml').is_file()
+    configs = sorted((prefix / 'share/panhard_ros/config').glob('*.yaml'))
+    assert [c.name for c in configs] == sorted(p.name for p in (ROOT / 'config').glob('*.yaml'))
+    for exe in EXECUTABLES:
+        path = prefix / 'lib/panhard_ros' / exe
+        assert path.is_file() and os.access(path, os.X_OK), exe
+    assert (install / 'setup.bash').is_file()
+
+
+@pytest.mark.colcon
+def test_installed_sim_node_runs_publishes_and_exits_cleanly_on_sigint(install, ros_context):
+    # What `ros2 run panhard_ros sim_node` does: source the install, find <prefix>/lib/<pkg>/<exe>.
+    script = (
+        f'source {install}/setup.bash && '
+        'prefix=$(echo "$AMENT_PREFIX_PATH" | tr ":" "\\n" | while read p; do '
+        '[ -x "$p/lib/panhard_ros/sim_node" ] && echo "$p" && break; done) && '
+        'exec "$prefix/lib/panhard_ros/sim_node" --ros-args --params-file '
+        '"$prefix/share/panhard_ros/config/highway_bus.yaml" -r __ns:=/colcon_test'
+    )
+    env = {k: v for k, v in os.environ.items() if k != 'PYTHONPATH'}
+    proc = subprocess.Popen(['bash', '-c', script], env=env, cwd='/', stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        node = rclpy.create_node('probe', context=ros_context)
+        got = []
+        node.create_subscription(Odometry, '/colcon_test/sprung/odometry', got.append, 10)
+        executor = rclpy.executors.SingleThreadedExecutor(context=ros_context)
+        executor.add_node(node)
+        end = time.monotonic() + 30
+        while not got and time.monotonic() < end and proc.poll() is None:
+            executor.spin_once(timeout_sec=0.05)
+        assert got, proc.stderr.read() if proc.poll() is not None else 'no message in 30 s'
+        assert got[0].header.frame_id == 'road' and got[0].child_frame_id == 'sprung_mass'
+        executor.shutdown()
+        node.destroy_node()
+        sent = time.monotonic()
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=2)
+        assert time.monotonic() - sent < 2.0
+        assert proc.returncode == 0, err
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+
+
+@pytest.mark.colcon
+def test_installed_reproduce_runs(install, tmp_path):
+    exe = install / 'panhard_ros/lib/panhard_ros/reproduce'
+    script = f'source {install}/setup.bash && exec {exe} --out {tmp_path}'
+    env = {k: v for k, v in os.environ.items() if k != 'PYTHONPATH'}
+    result = subprocess.run(['bash', '-c', script], env=env, cwd='/', capture_output=True,
+                            text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    assert (tmp_path / 'table_4_1.csv').is_file() and (tmp_path / 'kinetostatics.csv').is_file()
