@@ -301,8 +301,8 @@ def _validate_geometry(p: VehicleParameters):
             f'spring length at rest = {spring_length:.4g} m = rod_above_unsprung_cg_m '
             f'({p.rod_above_unsprung_cg_m}) + rod rise L sin(rod_installation_angle_rad) '
             f'({p.rod_length_m * math.sin(p.rod_installation_angle_rad):.4g}) + '
-            f'sprung_cg_above_rod_m ({p.sprung_cg_above_rod_m}) - sprung_cg_above_base_m ({p.sprung_cg_above_base_m}): '
-            'the spring tops must lie above the axle'
+            f'sprung_cg_above_rod_m ({p.sprung_cg_above_rod_m}) - sprung_cg_above_base_m '
+            f'({p.sprung_cg_above_base_m}): the spring tops must lie above the axle'
         )
     if p.sprung_cg_above_base_m > p.sprung_cg_above_rod_m:
         raise ParameterError(
