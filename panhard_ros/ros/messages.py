@@ -166,20 +166,23 @@ def fill_point(msg: PointStamped, frame_id, y_m, z_m, stamp_s):
 
 
 def load_transfer_ratio(tyre_left_n: float, tyre_right_n: float) -> float:
-    """LTR = (F_R - F_L) / (F_R + F_L); +-1 is lift-off of the left/right tyres."""
-    total = tyre_left_n + tyre_right_n
-    return (
-        (tyre_right_n - tyre_left_n) / total
-        if total > 0
-        else math.copysign(1.0, tyre_right_n - tyre_left_n)
-    )
+    """
+    LTR = (F_R - F_L) / (F_R + F_L), in [-1, 1]; +-1 is lift-off of the left/right tyres.
+
+    The linear model lets a tyre force go negative: that tyre has lifted, so it carries nothing.
+    With both tyres off the road (F_R + F_L <= 0) the ratio is undefined and 0 is returned.
+    """
+    left, right = max(tyre_left_n, 0.0), max(tyre_right_n, 0.0)
+    total = left + right
+    return (right - left) / total if total > 0 else 0.0
 
 
-def fill_load_transfer(msg: JointState, ltr: float, threshold: float, stamp_s):
-    """Fill the `load_transfer` JointState: position = [LTR, threshold, warning 0 or 1]."""
+def fill_load_transfer(msg: JointState, ltr: float, threshold: float, lift_off: bool, stamp_s):
+    """Fill `load_transfer`: position = [LTR, threshold, warning 0/1, tyre lift-off 0/1]."""
     s_to_stamp(stamp_s, msg.header.stamp)
-    msg.name = ['load_transfer_ratio', 'warning_threshold', 'rollover_warning']
-    msg.position = [float(ltr), float(threshold), 1.0 if abs(ltr) > threshold else 0.0]
+    msg.name = ['load_transfer_ratio', 'warning_threshold', 'rollover_warning', 'tyre_lift_off']
+    msg.position = [float(ltr), float(threshold), 1.0 if abs(ltr) > threshold else 0.0,
+                    1.0 if lift_off else 0.0]
     msg.velocity = []
     msg.effort = []
 

@@ -134,6 +134,7 @@ class SimNode(Node):
         self._paused = False
         self._started = False
         self.start_time_s = None
+        self._lift_offs = 0
         self._build(vehicle, options, keep_state=False)
 
         reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -435,10 +436,13 @@ class SimNode(Node):
         rc = self.roll_centre(y)
         messages.fill_point(m['roll_centre'], frame, rc[0], rc[1], stamp_s)
         self._ltr = messages.load_transfer_ratio(y['tyre_left'], y['tyre_right'])
+        lift_off = y['tyre_left'] < 0.0 or y['tyre_right'] < 0.0
+        self._lift_offs += lift_off
         messages.fill_load_transfer(
             m['load_transfer'],
             self._ltr,
             self._settings['rollover.ltr_warning_threshold'],
+            lift_off,
             stamp_s,
         )
         for key in (
@@ -542,6 +546,7 @@ class SimNode(Node):
             ('load_transfer_ratio', ltr),
             ('rollover_warning', abs(ltr) > threshold),
             ('roll_centre_table_clipped', getattr(self, '_rc_clipped', False)),
+            ('tyre_lift_off_publishes', self._lift_offs),
         ]
         problems = []
         if new_rejections:

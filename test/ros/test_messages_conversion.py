@@ -1,0 +1,30 @@
+"""Message conversions and input checks, without a running node."""
+
+import math
+
+from panhard_ros.ros import messages
+import pytest
+from sensor_msgs.msg import JointState
+
+
+def test_load_transfer_ratio_is_bounded_and_counts_lift_off_as_one():
+    assert messages.load_transfer_ratio(50e3, 150e3) == pytest.approx(0.5)
+    assert messages.load_transfer_ratio(-2e3, 120e3) == 1.0
+    assert messages.load_transfer_ratio(120e3, -1.0) == -1.0
+    assert messages.load_transfer_ratio(-1.0, -1.0) == 0.0
+
+
+def test_road_profile_names_in_either_order():
+    msg = JointState(name=['right', 'left'], position=[0.02, 0.01], velocity=[0.2, 0.1])
+    assert messages.parse_road_profile(msg, 0.5, 10.0) == [0.01, 0.02, 0.1, 0.2, 1.0]
+    msg = JointState(name=['left', 'right'], position=[0.01, 0.02])
+    assert messages.parse_road_profile(msg, 0.5, 10.0)[4] == 0.0
+
+
+def test_quaternion_about_x_and_stamps():
+    x, y, z, w = messages.quaternion_about_x(0.1)
+    assert 2 * math.atan2(x, w) == pytest.approx(0.1) and y == z == 0.0
+    msg = JointState()
+    messages.s_to_stamp(12.345678901, msg.header.stamp)
+    assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (12, 345678901)
+    assert messages.stamp_to_s(msg.header.stamp) == pytest.approx(12.345678901, abs=1e-9)
