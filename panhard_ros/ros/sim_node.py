@@ -12,6 +12,7 @@ by parameter). Outputs (reliable, depth 10), stamped with the simulation time on
 from collections import Counter
 import math
 import sys
+import threading
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
@@ -25,8 +26,12 @@ from rcl_interfaces.msg import (
     SetParametersResult,
 )
 import rclpy
+from rclpy._rclpy_pybind11 import RCLError
+from rclpy.clock import JumpThreshold
+from rclpy.duration import Duration
+from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu, JointState
@@ -34,7 +39,7 @@ from std_srvs.srv import SetBool, Trigger
 from visualization_msgs.msg import MarkerArray
 
 from . import messages
-from ..model.kinetostatics import KinetostaticModel, RollCentreTable
+from ..model.kinetostatics import ConvergenceError, KinetostaticModel, RollCentreTable
 from ..model.parameters import ModelOptions, ParameterError, schema, VehicleParameters
 from ..model.realtime import ClockedSimulation
 from ..model.roll_plane import RollPlaneModel
@@ -60,7 +65,7 @@ NODE_PARAMETERS = {
         False,
     ),
     'publish_rate_hz': (100.0, 'rate of the state outputs, Hz', (1.0, 1000.0), True),
-    'markers_rate_hz': (20.0, 'rate of the MarkerArray, Hz (0: off)', (0.0, 100.0), True),
+    'markers_rate_hz': (10.0, 'rate of the MarkerArray, Hz (0: off)', (0.0, 100.0), True),
     'diagnostics_period_s': (1.0, 'period of /diagnostics, s', (0.1, 60.0), True),
     'input.lateral_acceleration_type': (
         'accel_stamped',
@@ -131,6 +136,7 @@ class SimNode(Node):
         self._accepted = Counter()
         self._last_receive = {}
         self._warned = {}
+        self._lock = threading.RLock()
         self._paused = False
         self._started = False
         self.start_time_s = None
@@ -138,18 +144,25 @@ class SimNode(Node):
         self._build(vehicle, options, keep_state=False)
 
         reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+        # Outputs without rclpy's default QoS-event handlers: each handler joins every executor
+        # wait (100 per second), which cost a third of the node's CPU. The inputs keep theirs, so a
+        # QoS mismatch on road_profile or lateral_acceleration is still reported.
+        outputs = {
+            'sprung_odom': (Odometry, 'sprung/odometry'),
+            'unsprung_odom': (Odometry, 'unsprung/odometry'),
+            'sprung_accel': (AccelStamped, 'sprung/acceleration'),
+            'unsprung_accel': (AccelStamped, 'unsprung/acceleration'),
+            'roll_centre': (PointStamped, 'roll_centre'),
+            'forces': (JointState, 'forces'),
+            'load_transfer': (JointState, 'load_transfer'),
+            'markers': (MarkerArray, 'markers'),
+            'diagnostics': (DiagnosticArray, '/diagnostics'),
+        }
         self._pub = {
-            'sprung_odom': self.create_publisher(Odometry, 'sprung/odometry', reliable),
-            'unsprung_odom': self.create_publisher(Odometry, 'unsprung/odometry', reliable),
-            'sprung_accel': self.create_publisher(AccelStamped, 'sprung/acceleration', reliable),
-            'unsprung_accel': self.create_publisher(
-                AccelStamped, 'unsprung/acceleration', reliable
-            ),
-            'roll_centre': self.create_publisher(PointStamped, 'roll_centre', reliable),
-            'forces': self.create_publisher(JointState, 'forces', reliable),
-            'load_transfer': self.create_publisher(JointState, 'load_transfer', reliable),
-            'markers': self.create_publisher(MarkerArray, 'markers', reliable),
-            'diagnostics': self.create_publisher(DiagnosticArray, '/diagnostics', reliable),
+            key: self.create_publisher(
+                kind, topic, reliable,
+                event_callbacks=PublisherEventCallbacks(use_default_callbacks=False))
+            for key, (kind, topic) in outputs.items()
         }
         self._msg = {
             'sprung_odom': Odometry(),
@@ -180,13 +193,24 @@ class SimNode(Node):
         markers_hz = self._settings['markers_rate_hz']
         publish_hz = self._settings['publish_rate_hz']
         self._markers_every = max(1, round(publish_hz / markers_hz)) if markers_hz > 0 else 0
-        self.create_timer(1.0 / publish_hz, self._on_tick)
         self._diag_wall = time.monotonic()
         self._diag_clock = None
         self._diag_steps = 0
         self._diag_overruns = 0
         self._diag_rejected = 0
         self.create_timer(self._settings['diagnostics_period_s'], self._publish_diagnostics)
+        # The stepping loop runs in its own thread, not on an executor timer: each executor wake
+        # costs about 0.4 ms of rclpy bookkeeping, as much as the simulation itself. It waits on
+        # the node clock: a jump callback wakes it on each /clock message under use_sim_time.
+        self._period_s = 1.0 / publish_hz
+        self._stop = threading.Event()
+        self._wake = threading.Event()
+        self._jump_handle = self.get_clock().create_jump_callback(
+            JumpThreshold(min_forward=Duration(nanoseconds=1), min_backward=None,
+                          on_clock_change=True),
+            post_callback=lambda jump: self._wake.set())
+        self._loop = threading.Thread(target=self._run, name='sim_node_loop', daemon=True)
+        self._loop.start()
         self.get_logger().info(
             f'{options.dof}-DOF model, step {self._settings["integration.step_s"] * 1e3:g} ms '
             f'({self._settings["integration.hold"]}), publishing at {publish_hz:g} Hz in frame '
@@ -286,6 +310,10 @@ class SimNode(Node):
         return SetParametersResult(successful=True)
 
     def _apply_parameters(self, params):
+        with self._lock:
+            self._apply_parameters_locked(params)
+
+    def _apply_parameters_locked(self, params):
         names = [p.name for p in params]
         for name in names:
             if name in self._settings:
@@ -351,6 +379,10 @@ class SimNode(Node):
         self._last_receive[topic] = t
 
     def _on_road(self, msg):
+        with self._lock:
+            self._on_road_locked(msg)
+
+    def _on_road_locked(self, msg):
         try:
             values = messages.parse_road_profile(
                 msg,
@@ -362,6 +394,10 @@ class SimNode(Node):
             self._reject('road_profile', exc)
 
     def _on_lateral(self, value, field, stamp):
+        with self._lock:
+            self._on_lateral_locked(value, field, stamp)
+
+    def _on_lateral_locked(self, value, field, stamp):
         try:
             a_y = messages.parse_lateral_acceleration(
                 value, field, self._settings['input.max_lateral_acceleration_m_per_s2']
@@ -384,9 +420,10 @@ class SimNode(Node):
 
     # --- services -----------------------------------------------------------------------------
     def _on_reset(self, request, response):
-        sim = self._sim
-        u = sim.inputs_at(sim.time_s)
-        sim.stepper.reset(self._model.static_state(u), u)
+        with self._lock:
+            sim = self._sim
+            u = sim.inputs_at(sim.time_s)
+            sim.stepper.reset(self._model.static_state(u), u)
         response.success = True
         response.message = (
             f'state reset to the static equilibrium for the inputs at t = {sim.time_s:.6f} s'
@@ -395,7 +432,8 @@ class SimNode(Node):
         return response
 
     def _on_pause(self, request, response):
-        self._paused = bool(request.data)
+        with self._lock:
+            self._paused = bool(request.data)
         response.success = True
         response.message = 'paused' if self._paused else 'running'
         return response
@@ -403,9 +441,41 @@ class SimNode(Node):
     # --- stepping and outputs -----------------------------------------------------------------
     def outputs(self):
         """Return the simulation's named outputs now, as a dict."""
-        sim = self._sim
-        y = self._c @ sim.stepper.x + self._d @ sim.stepper.u + self._e
-        return dict(zip(self._out_names, y.tolist()))
+        with self._lock:
+            sim = self._sim
+            y = self._c @ sim.stepper.x + self._d @ sim.stepper.u + self._e
+            return dict(zip(self._out_names, y.tolist()))
+
+    def _run(self):
+        """Tick at publish_rate_hz on the node clock until stopped (the stepping loop)."""
+        clock = self.get_clock()
+        next_tick = None
+        while not self._stop.is_set() and self.context.ok():
+            self._wake.clear()
+            now = self._now_s()
+            if now > 0.0 and (next_tick is None or now >= next_tick):
+                with self._lock:
+                    self._on_tick()
+                next_tick = (now if next_tick is None else next_tick) + self._period_s
+                if next_tick <= now:
+                    # Late: realign to the clock instead of bursting ticks to catch up.
+                    next_tick = now + self._period_s
+                continue
+            if clock.ros_time_is_active:
+                self._wake.wait(0.05)
+            else:
+                remaining = self._period_s if next_tick is None else next_tick - now
+                self._stop.wait(min(max(remaining, 0.0), 0.05))
+
+    def destroy_node(self):
+        """Stop the stepping loop, then destroy the node."""
+        loop = getattr(self, '_loop', None)   # absent if construction failed
+        if loop is not None:
+            self._stop.set()
+            self._wake.set()
+            if loop.is_alive() and loop is not threading.current_thread():
+                loop.join(timeout=2.0)
+        return super().destroy_node()
 
     def _on_tick(self):
         now = self._now_s()
@@ -425,39 +495,35 @@ class SimNode(Node):
         self._publish(sim.time_s)
 
     def _publish(self, stamp_s):
+        """Publish the state outputs; a topic nobody subscribes to is neither filled nor sent."""
         y = self.outputs()
         frame = self._settings['frame_id']
-        m = self._msg
-        messages.fill_odometry(m['sprung_odom'], y, frame, 'sprung_mass', 'sprung', stamp_s)
-        messages.fill_odometry(m['unsprung_odom'], y, frame, 'unsprung_mass', 'unsprung', stamp_s)
-        messages.fill_acceleration(m['sprung_accel'], y, frame, 'sprung', stamp_s)
-        messages.fill_acceleration(m['unsprung_accel'], y, frame, 'unsprung', stamp_s)
-        messages.fill_forces(m['forces'], y, stamp_s)
+        m, pub = self._msg, self._pub
+        # Roll centre and LTR feed /diagnostics too, so they are computed on every tick.
         rc = self.roll_centre(y)
-        messages.fill_point(m['roll_centre'], frame, rc[0], rc[1], stamp_s)
         self._ltr = messages.load_transfer_ratio(y['tyre_left'], y['tyre_right'])
         lift_off = y['tyre_left'] < 0.0 or y['tyre_right'] < 0.0
         self._lift_offs += lift_off
-        messages.fill_load_transfer(
-            m['load_transfer'],
-            self._ltr,
-            self._settings['rollover.ltr_warning_threshold'],
-            lift_off,
-            stamp_s,
+        fills = (
+            ('sprung_odom', messages.fill_odometry,
+             (y, frame, 'sprung_mass', 'sprung', stamp_s)),
+            ('unsprung_odom', messages.fill_odometry,
+             (y, frame, 'unsprung_mass', 'unsprung', stamp_s)),
+            ('sprung_accel', messages.fill_acceleration, (y, frame, 'sprung', stamp_s)),
+            ('unsprung_accel', messages.fill_acceleration, (y, frame, 'unsprung', stamp_s)),
+            ('forces', messages.fill_forces, (y, stamp_s)),
+            ('roll_centre', messages.fill_point, (frame, rc[0], rc[1], stamp_s)),
+            ('load_transfer', messages.fill_load_transfer,
+             (self._ltr, self._settings['rollover.ltr_warning_threshold'], lift_off, stamp_s)),
         )
-        for key in (
-            'sprung_odom',
-            'unsprung_odom',
-            'sprung_accel',
-            'unsprung_accel',
-            'forces',
-            'roll_centre',
-            'load_transfer',
-        ):
-            self._pub[key].publish(m[key])
+        for key, fill, args in fills:
+            if pub[key].get_subscription_count() > 0:
+                fill(m[key], *args)
+                pub[key].publish(m[key])
         self._tick_count += 1
-        if self._markers_every and self._tick_count % self._markers_every == 0:
-            self._pub['markers'].publish(self._markers(y, rc, stamp_s))
+        if (self._markers_every and self._tick_count % self._markers_every == 0
+                and pub['markers'].get_subscription_count() > 0):
+            pub['markers'].publish(self._markers(y, rc, stamp_s))
 
     def roll_centre(self, y):
         """Roll centre (y, z), road frame, from the table at the sprung mass's lateral load."""
@@ -509,6 +575,10 @@ class SimNode(Node):
 
     # --- diagnostics --------------------------------------------------------------------------
     def _publish_diagnostics(self):
+        with self._lock:
+            self._publish_diagnostics_locked()
+
+    def _publish_diagnostics_locked(self):
         sim = self._sim
         wall = time.monotonic()
         now = self._now_s()
@@ -592,20 +662,26 @@ class SimNode(Node):
 
 
 def main(args=None):
-    """Entry point of `ros2 run panhard_ros sim_node`."""
+    """Run `ros2 run panhard_ros sim_node`: exit 0 on SIGINT/SIGTERM, 2 on bad parameters."""
     rclpy.init(args=args)
+    node = None
     try:
+        executor = SingleThreadedExecutor()
         node = SimNode()
-    except (ParameterError, ParameterException, ValueError) as exc:
+        executor.add_node(node)
+        executor.spin()
+    except (ParameterError, ParameterException, ValueError, ConvergenceError) as exc:
         print(f'sim_node: invalid parameters: {exc}', file=sys.stderr)
-        rclpy.try_shutdown()
         return 2
-    try:
-        rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except RCLError:
+        if rclpy.ok():
+            raise
+        # A signal shut the context down while the node was starting: that is a clean stop.
     finally:
-        node.destroy_node()
+        if node is not None:
+            node.destroy_node()
         rclpy.try_shutdown()
     return 0
 

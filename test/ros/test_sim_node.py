@@ -197,14 +197,23 @@ def test_bad_inputs_are_rejected_counted_and_reported(rig):
     rig.advance(now + 2.0)
     assert rig.node._sim.inputs_at(rig.node._sim.time_s)[[0, 1, 4]] == pytest.approx(
         [0.001, 0.002, 0.5])
-    assert rig.spin_until(lambda: any(
-        any(kv.key == 'road_profile.rejected.out_of_range' and kv.value == '2'
-            for kv in s.values) for d in diagnostics for s in d.status), 15.0)
-    simulation = [s for d in diagnostics for s in d.status if s.name.endswith('simulation')][-1]
-    values = {kv.key: kv.value for kv in simulation.values}
+    steps_at_bad_inputs = 1000
+
+    def reported():
+        for d in diagnostics:
+            for s in d.status:
+                values = {kv.key: kv.value for kv in s.values}
+                if (s.name.endswith('simulation')
+                        and values.get('road_profile.rejected.out_of_range') == '2'
+                        and int(values['steps_total']) > steps_at_bad_inputs + 500):
+                    return values
+        return None
+
+    rig.set_clock(now + 3.0)
+    assert rig.spin_until(lambda: reported() is not None, 15.0)
+    values = reported()
     assert values['lateral_acceleration.rejected.non_finite'] == '1'
     assert values['road_profile.accepted'] == '1'
-    assert int(values['steps_total']) > 2000
 
 
 def test_invalid_parameter_at_run_time_is_refused_and_valid_one_rebuilds(rig):

@@ -1,0 +1,254 @@
+"""
+Benchmark sim_node in real time: real-time factor, step rate, CPU and input-to-output latency.
+
+sim_node runs as its own process (1 kHz integration, 100 Hz publishing, the built-in bus) for
+--duration seconds while this script publishes a 0.3 g / 0.3 Hz lane change and the road at
+100 Hz.
+Latency probes: at random times (0.05-0.15 s apart) the left road elevation toggles by 5 mm; the
+tyre force responds through its direct feedthrough (k_t times the step), so the first `forces`
+message whose tyre_left has jumped is the first output that reflects that input. Baselines in the
+same run: a raw rclpy ping-pong (std_msgs/Float64, reliable) with an echo process, and the CPU of a
+bare rclpy node subscribed to the same input stream. Prints the figures and issue 4's targets.
+
+    .venv/bin/python bench/bench_sim_node.py [--duration 60]
+"""
+
+import argparse
+import math
+import os
+from pathlib import Path
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+BARE = """
+import rclpy, sys
+from geometry_msgs.msg import AccelStamped
+from rclpy.qos import qos_profile_sensor_data
+from sensor_msgs.msg import JointState
+rclpy.init()
+n = rclpy.create_node('bench_bare')
+n.create_subscription(JointState, 'road_profile', lambda m: None, qos_profile_sensor_data)
+sensor = qos_profile_sensor_data
+n.create_subscription(AccelStamped, 'lateral_acceleration', lambda m: None, sensor)
+print('ready', flush=True)
+try:
+    rclpy.spin(n)
+except BaseException:
+    pass
+"""
+ECHO = """
+import rclpy, sys
+from std_msgs.msg import Float64
+rclpy.init()
+n = rclpy.create_node('bench_echo')
+pub = n.create_publisher(Float64, 'bench_pong', 10)
+n.create_subscription(Float64, 'bench_ping', pub.publish, 10)
+print('ready', flush=True)
+try:
+    rclpy.spin(n)
+except BaseException:
+    pass
+"""
+
+
+def cpu_seconds(pid):
+    """User plus system CPU time of a process, from /proc."""
+    fields = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
+
+
+def percentile(values, q):
+    return float(np.percentile(np.asarray(values), q)) if values else float('nan')
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
+    parser.add_argument('--duration', type=float, default=60.0)
+    parser.add_argument('--pings', type=int, default=2000)
+    args = parser.parse_args()
+    os.environ.setdefault('ROS_DOMAIN_ID', str(150 + os.getpid() % 50))
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+
+    import rclpy
+    from geometry_msgs.msg import AccelStamped
+    from rclpy.qos import qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
+    from sensor_msgs.msg import JointState
+    from std_msgs.msg import Float64
+
+    sys.path.insert(0, str(ROOT))
+    from panhard_ros.model.parameters import VehicleParameters
+    from panhard_ros.ros.messages import s_to_stamp, stamp_to_s
+
+    rclpy.init()
+    node = rclpy.create_node('bench_driver')
+    reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+
+    # --- baseline: ping-pong with an echo process ------------------------------------------------
+    echo = subprocess.Popen(
+        [sys.executable, '-c', ECHO], env=env, stdout=subprocess.PIPE, text=True
+    )
+    echo.stdout.readline()
+    ping_pub = node.create_publisher(Float64, 'bench_ping', reliable)
+    pongs = []
+    node.create_subscription(
+        Float64, 'bench_pong', lambda m: pongs.append(time.perf_counter()), reliable
+    )
+    end = time.monotonic() + 20
+    while ping_pub.get_subscription_count() == 0 and time.monotonic() < end:
+        rclpy.spin_once(node, timeout_sec=0.05)
+    rtts = []
+    for i in range(args.pings + 50):
+        before = len(pongs)
+        sent = time.perf_counter()
+        ping_pub.publish(Float64(data=float(i)))
+        deadline = sent + 0.5
+        while len(pongs) == before and time.perf_counter() < deadline:
+            rclpy.spin_once(node, timeout_sec=0.01)
+        if len(pongs) > before and i >= 50:
+            rtts.append(pongs[-1] - sent)
+    echo.terminate()
+    echo.wait()
+
+    # --- sim_node under load ------
+    sim = subprocess.Popen(
+        [
+            sys.executable,
+            '-m',
+            'panhard_ros.ros.sim_node',
+            '--ros-args',
+            '--params-file',
+            str(ROOT / 'config/highway_bus.yaml'),
+            '--log-level',
+            'warn',
+        ],
+        env=env,
+    )
+    road_pub = node.create_publisher(JointState, 'road_profile', qos_profile_sensor_data)
+    ay_pub = node.create_publisher(AccelStamped, 'lateral_acceleration', qos_profile_sensor_data)
+    forces = []  # (receive wall time, stamp, tyre_left)
+    node.create_subscription(
+        JointState,
+        'forces',
+        lambda m: forces.append((time.perf_counter(), stamp_to_s(m.header.stamp), m.effort[4])),
+        reliable,
+    )
+    end = time.monotonic() + 30
+    while (road_pub.get_subscription_count() == 0 or not forces) and time.monotonic() < end:
+        rclpy.spin_once(node, timeout_sec=0.05)
+    k_t = VehicleParameters().tyre_vertical_stiffness_n_per_m
+    step_m = 0.005
+
+    def stream(pid, duration):
+        """Publish the inputs at 100 Hz plus probes for `duration`; return (probes, wall, cpu)."""
+        road, ay = JointState(), AccelStamped()
+        road.name = ['left', 'right']
+        probes = []  # send wall times
+        level = 0.0
+        cpu0, wall0 = cpu_seconds(pid), time.perf_counter()
+        k = 0
+        rng = np.random.default_rng(1)
+        next_probe = 0.5
+        while True:
+            elapsed = time.perf_counter() - wall0
+            if elapsed >= duration:
+                break
+            probe = elapsed >= next_probe
+            if probe:
+                # At random times, not locked to either side's 100 Hz: toggle the road level.
+                level = step_m - level
+                next_probe = elapsed + rng.uniform(0.05, 0.15)
+                probes.append(time.perf_counter())
+            if k / 100.0 <= elapsed or probe:
+                stamp = node.get_clock().now().nanoseconds * 1e-9
+                s_to_stamp(stamp, road.header.stamp)
+                road.position = [level, 0.0]
+                road_pub.publish(road)
+                s_to_stamp(stamp, ay.header.stamp)
+                ay.accel.linear.y = 0.3 * 9.81 * math.sin(2 * math.pi * 0.3 * k / 100.0)
+                ay_pub.publish(ay)
+                if k / 100.0 <= elapsed:
+                    k += 1
+            rclpy.spin_once(node, timeout_sec=0.001)
+        return probes, time.perf_counter() - wall0, cpu_seconds(pid) - cpu0
+
+    first_force = len(forces)
+    probes, wall, cpu = stream(sim.pid, args.duration)
+    sim.send_signal(2)
+    sim.wait(timeout=10)
+
+    # --- baseline: a bare rclpy node subscribed to the same input stream ------
+    bare = subprocess.Popen(
+        [sys.executable, '-c', BARE], env=env, stdout=subprocess.PIPE, text=True
+    )
+    bare.stdout.readline()
+    end = time.monotonic() + 20
+    while road_pub.get_subscription_count() == 0 and time.monotonic() < end:
+        rclpy.spin_once(node, timeout_sec=0.05)
+    time.sleep(1.0)
+    _, bare_wall, bare_cpu = stream(bare.pid, min(args.duration, 20.0))
+    bare.terminate()
+    bare.wait()
+
+    # --- figures ------
+    run = forces[first_force:]
+    times = np.array([r[0] for r in run])
+    stamps = np.array([r[1] for r in run])
+    tyre = np.array([r[2] for r in run])
+    # Slope of simulation time against receive time (least squares): robust to the delivery jitter
+    # of single messages, which the end points alone are not.
+    rtf = float(np.polyfit(times - times[0], stamps - stamps[0], 1)[0])
+    # Step rate: the simulation time advanced per wall second, at 1 ms per step.
+    step_rate = rtf * 1000.0
+    jumps = np.abs(np.diff(tyre)) > 0.5 * k_t * step_m
+    jump_times = times[1:][jumps]
+    latencies = []
+    for sent in probes:
+        after = jump_times[jump_times > sent]
+        if len(after) and after[0] - sent < 0.1:
+            latencies.append(after[0] - sent)
+    publish_period = 0.01
+    ping_p99 = percentile(rtts, 99)
+    lat_p99 = percentile(latencies, 99)
+    print(
+        f'run: {wall:.1f} s wall, {len(run)} force messages, {len(probes)} probes, '
+        f'{len(latencies)} detected'
+    )
+    print(
+        f'real-time factor (published stamps / wall): {rtf:.5f}  '
+        f'(|RTF - 1| = {abs(rtf - 1) * 100:.3f} %, target <= 0.5 %)'
+    )
+    print(f'achieved step rate: {step_rate:.1f} steps/s (1 ms steps)')
+    print(f'publish rate: {len(run) / wall:.1f} Hz')
+    print(
+        f'sim_node CPU: {100 * cpu / wall:.1f} % of one core (target <= 10 %); bare rclpy '
+        f'node on the same input stream: {100 * bare_cpu / bare_wall:.1f} % '
+        f'(ratio {cpu / wall / (bare_cpu / bare_wall):.2f})'
+    )
+    print(
+        f'ping-pong RTT (Float64, reliable): median {percentile(rtts, 50) * 1e3:.3f} ms, '
+        f'p99 {ping_p99 * 1e3:.3f} ms ({len(rtts)} pings)'
+    )
+    print(
+        f'input -> first output reflecting it: median {percentile(latencies, 50) * 1e3:.3f} ms, '
+        f'p99 {lat_p99 * 1e3:.3f} ms, max {max(latencies) * 1e3:.3f} ms'
+    )
+    bound = 1.5 * ping_p99 + publish_period
+    print(
+        f'latency target: p99 <= 1.5 x ping-pong p99 + one publish period = {bound * 1e3:.3f} ms'
+        f' -> {"met" if lat_p99 <= bound else "NOT met"}'
+    )
+    print(
+        f'RTF target {"met" if abs(rtf - 1) <= 0.005 else "NOT met"}; CPU target '
+        f'{"met" if cpu / wall <= 0.10 else "NOT met"}'
+    )
+    node.destroy_node()
+    rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()
