@@ -1,0 +1,35 @@
+"""The README documents every declared parameter, topic and executable the code has."""
+
+from pathlib import Path
+
+from panhard_ros.model.parameters import ModelOptions, schema, VehicleParameters
+from panhard_ros.model.roll_plane import FORCE_NAMES
+from panhard_ros.ros.messages import REJECT_REASONS
+from panhard_ros.ros.sim_node import NODE_PARAMETERS
+
+README = (Path(__file__).resolve().parents[1] / 'README.md').read_text()
+
+
+def test_readme_starts_with_the_two_commands():
+    head = README.split('\n\n', 2)[1]
+    assert 'make demo' in head and 'make test' in head
+
+
+def test_every_parameter_is_documented_with_its_default():
+    for prefix, cls in (('vehicle', VehicleParameters), ('model', ModelOptions)):
+        for row in schema(cls):
+            assert f'`{prefix}.{row["name"]}`' in README, row['name']
+    for name, (default, *_rest) in NODE_PARAMETERS.items():
+        line = next(line for line in README.splitlines() if line.startswith(f'| `{name}` |'))
+        shown = default if isinstance(default, str) else f'{default:g}'
+        assert f'| {shown} |' in line, name
+
+
+def test_topics_forces_and_reject_reasons_are_documented():
+    for topic in ('road_profile', 'lateral_acceleration', 'sprung/odometry', 'unsprung/odometry',
+                  'sprung/acceleration', 'roll_centre', 'forces', 'load_transfer', 'markers',
+                  '/diagnostics', '~/reset', '~/pause'):
+        assert f'`{topic}`' in README, topic
+    assert ', '.join(FORCE_NAMES) in README
+    for reason in REJECT_REASONS:
+        assert f'`{reason}`' in README, reason
