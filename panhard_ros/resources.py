@@ -1,5 +1,6 @@
 """Locate the package's config files in a source checkout, a colcon install or a pip install."""
 
+import os
 from pathlib import Path
 import sys
 
@@ -28,3 +29,10 @@ def config_path(name: str = 'highway_bus.yaml') -> Path:
     if not path.is_file():
         raise FileNotFoundError(f'no config {name!r} in {path.parent}')
     return path
+
+
+def definition_prefixes():
+    """Return the prefixes whose share/ holds message definitions: ament prefixes, sys.prefix."""
+    prefixes = [Path(p) for p in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep) if p]
+    prefixes.append(Path(sys.prefix))
+    return prefixes

@@ -34,9 +34,11 @@ from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import serialize_message
 from sensor_msgs.msg import Imu, JointState
 from std_srvs.srv import SetBool, Trigger
 from visualization_msgs.msg import MarkerArray
+import yaml
 
 from . import messages
 from ..model.kinetostatics import ConvergenceError, KinetostaticModel, RollCentreTable
@@ -44,6 +46,9 @@ from ..model.parameters import ModelOptions, ParameterError, schema, VehiclePara
 from ..model.realtime import ClockedSimulation
 from ..model.roll_plane import RollPlaneModel
 from ..model.simulate import discrete_model, Stepper
+from ..recording.definitions import message_definition, type_hash
+from ..recording.writer import McapRecorder, qos_yaml, RecordingError, Topic
+from ..resources import definition_prefixes
 
 G = 9.80665
 
@@ -97,6 +102,19 @@ NODE_PARAMETERS = {
         (0.1, 100.0),
         False,
     ),
+    'recording.path': (
+        '', 'MCAP file (*.mcap) or folder to record inputs, outputs and parameters to; empty: off',
+        None, True),
+    'recording.split_size_mb': (
+        0.0, 'start a new file when the current one reaches this size, MB (0: never)', (0.0, 1e6),
+        True),
+    'recording.split_duration_s': (
+        0.0, 'start a new file after this much recorded time, s (0: never)', (0.0, 1e7), True),
+    'recording.flush_period_s': (
+        0.5, 'close the open chunk this often: at most this much is lost if the process is killed',
+        (0.05, 10.0), True),
+    'recording.compression': ('zstd', 'chunk compression: zstd, lz4 or none',
+                              ('zstd', 'lz4', 'none'), True),
     'rollover.ltr_warning_threshold': (
         0.8,
         '|LTR| above which the rollover warning is raised',
@@ -173,17 +191,18 @@ class SimNode(Node):
             'forces': JointState(),
             'load_transfer': JointState(),
         }
-        self.create_subscription(
-            JointState, 'road_profile', self._on_road, qos_profile_sensor_data
-        )
+        self._inputs = {'road_profile': self.create_subscription(
+            JointState, 'road_profile', self._on_road, qos_profile_sensor_data)}
         if self._settings['input.lateral_acceleration_type'] == 'imu':
-            self.create_subscription(
-                Imu, 'lateral_acceleration', self._on_imu, qos_profile_sensor_data
-            )
+            self._inputs['lateral_acceleration'] = self.create_subscription(
+                Imu, 'lateral_acceleration', self._on_imu, qos_profile_sensor_data)
         else:
-            self.create_subscription(
-                AccelStamped, 'lateral_acceleration', self._on_accel, qos_profile_sensor_data
-            )
+            self._inputs['lateral_acceleration'] = self.create_subscription(
+                AccelStamped, 'lateral_acceleration', self._on_accel, qos_profile_sensor_data)
+        self._recorder = None
+        self._recording_state = 'off'
+        if self._settings['recording.path']:
+            self._start_recording()
         self.create_service(Trigger, '~/reset', self._on_reset)
         self.create_service(SetBool, '~/pause', self._on_pause)
         self.add_on_set_parameters_callback(self._validate_parameters)
@@ -320,6 +339,8 @@ class SimNode(Node):
                 self._settings[name] = self.get_parameter(name).value
         if self._sim is not None:
             self._sim.max_substeps = self._settings['integration.max_substeps_per_tick']
+        if self._recorder is not None:
+            self._record_parameters()
         if any(n.startswith(_REBUILD_PREFIXES) for n in names):
             vehicle, options = self._vehicle_from_parameters()
             self._build(vehicle, options, keep_state=True)
@@ -380,6 +401,7 @@ class SimNode(Node):
 
     def _on_road(self, msg):
         with self._lock:
+            self._record_input('road_profile', msg)
             self._on_road_locked(msg)
 
     def _on_road_locked(self, msg):
@@ -407,11 +429,15 @@ class SimNode(Node):
             self._reject('lateral_acceleration', exc)
 
     def _on_accel(self, msg):
+        with self._lock:
+            self._record_input('lateral_acceleration', msg)
         self._on_lateral(
             msg.accel.linear.y, 'lateral_acceleration.accel.linear.y', msg.header.stamp
         )
 
     def _on_imu(self, msg):
+        with self._lock:
+            self._record_input('lateral_acceleration', msg)
         self._on_lateral(
             msg.linear_acceleration.y,
             'lateral_acceleration.linear_acceleration.y',
@@ -475,6 +501,11 @@ class SimNode(Node):
             self._wake.set()
             if loop.is_alive() and loop is not threading.current_thread():
                 loop.join(timeout=2.0)
+        lock = getattr(self, '_lock', None)
+        if lock is not None and getattr(self, '_recorder', None) is not None:
+            with lock:
+                self._recording_call(self._recorder.close)
+                self._recorder = None
         return super().destroy_node()
 
     def _on_tick(self):
@@ -516,14 +547,22 @@ class SimNode(Node):
             ('load_transfer', messages.fill_load_transfer,
              (self._ltr, self._settings['rollover.ltr_warning_threshold'], lift_off, stamp_s)),
         )
+        recording = self._recorder is not None
         for key, fill, args in fills:
-            if pub[key].get_subscription_count() > 0:
+            if recording or pub[key].get_subscription_count() > 0:
                 fill(m[key], *args)
                 pub[key].publish(m[key])
+                self._record_output(key, m[key], stamp_s)
         self._tick_count += 1
         if (self._markers_every and self._tick_count % self._markers_every == 0
-                and pub['markers'].get_subscription_count() > 0):
-            pub['markers'].publish(self._markers(y, rc, stamp_s))
+                and (recording or pub['markers'].get_subscription_count() > 0)):
+            markers = self._markers(y, rc, stamp_s)
+            pub['markers'].publish(markers)
+            self._record_output('markers', markers, stamp_s)
+        flush_period = self._settings['recording.flush_period_s']
+        if self._recorder is not None and stamp_s - self._last_flush_s >= flush_period:
+            self._last_flush_s = stamp_s
+            self._recording_call(self._recorder.flush)
 
     def roll_centre(self, y):
         """Roll centre (y, z), road frame, from the table at the sprung mass's lateral load."""
@@ -573,6 +612,75 @@ class SimNode(Node):
             self._settings['frame_id'], stamp_s, body, axle, springs, rod, rc, road
         )
 
+    # --- recording ----------------------------------------------------------------------------
+    def _start_recording(self):
+        settings = self._settings
+        try:
+            self._recorder = McapRecorder(
+                settings['recording.path'],
+                split_size_bytes=int(settings['recording.split_size_mb'] * 1e6),
+                split_duration_s=settings['recording.split_duration_s'],
+                compression=settings['recording.compression'],
+                stamp=time.strftime('panhard_ros_%Y%m%d_%H%M%S'))
+        except ValueError as exc:
+            raise ParameterError(f'recording: {exc}') from exc
+        prefixes = definition_prefixes()
+        sensor = qos_yaml(reliable=False, depth=5)
+        reliable = qos_yaml(reliable=True, depth=10)
+        entries = [(key, pub.topic_name, pub.msg_type, reliable) for key, pub in self._pub.items()]
+        entries += [(key, sub.topic_name, sub.msg_type, sensor)
+                    for key, sub in self._inputs.items()]
+        self._recorded = {}
+        for key, topic, msg_type, qos in entries:
+            module = msg_type.__module__.split('.')
+            type_name = f'{module[0]}/{module[1]}/{msg_type.__name__}'
+            definition = message_definition(type_name, prefixes)
+            self._recorder.add_topic(
+                Topic(topic, type_name, definition, qos, type_hash(type_name, prefixes)))
+            self._recorded[key] = topic
+        self._last_flush_s = -math.inf
+        self._recording_state = 'recording'
+        self._record_parameters()
+
+    def _record_parameters(self):
+        names = self.list_parameters([], 0).names
+        values = {name: self.get_parameter(name).value for name in sorted(names)}
+        self._recording_call(lambda: self._recorder.add_metadata('panhard_ros/parameters', {
+            'node': self.get_fully_qualified_name(),
+            'time_ns': str(self.get_clock().now().nanoseconds),
+            'parameters_yaml': yaml.safe_dump(values, sort_keys=True)}))
+
+    def _recording_call(self, action):
+        """Run a recorder action; a write error stops the recording, never the simulation."""
+        if self._recorder is None:
+            return
+        try:
+            action()
+        except RecordingError as exc:
+            self._recording_state = f'error: {exc}'
+            self._recorder = None
+            self.get_logger().error(f'recording stopped, the simulation goes on: {exc}')
+
+    def _record_output(self, key, msg, stamp_s):
+        if self._recorder is not None:
+            ns = int(round(stamp_s * 1e9))
+            data = serialize_message(msg)
+            self._recording_call(lambda: self._recorder.write(self._recorded[key], data, ns, ns))
+
+    def _record_input(self, key, msg):
+        if self._recorder is not None:
+            now = self.get_clock().now().nanoseconds
+            sent = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+            data = serialize_message(msg)
+            self._recording_call(
+                lambda: self._recorder.write(self._recorded[key], data, now, sent or now))
+
+    def _recording_summary(self):
+        if self._recorder is not None:
+            return (f'recording to {self._recorder.current_path} '
+                    f'({self._recorder.message_count} messages)')
+        return self._recording_state
+
     # --- diagnostics --------------------------------------------------------------------------
     def _publish_diagnostics(self):
         with self._lock:
@@ -598,7 +706,7 @@ class SimNode(Node):
             ('steps_skipped', sim.steps_skipped),
             ('paused', self._paused),
             ('model_dof', self._model.options.dof),
-            ('recording', 'off'),
+            ('recording', self._recording_summary()),
         ]
         stale = []
         for topic in ('road_profile', 'lateral_acceleration'):
@@ -626,6 +734,9 @@ class SimNode(Node):
         if stale:
             problems.append('stale input: ' + ', '.join(stale) + ' (last value held)')
         level = DiagnosticStatus.WARN if problems else DiagnosticStatus.OK
+        if self._recording_state.startswith('error'):
+            problems.append(f'recording stopped: {self._recording_state}')
+            level = DiagnosticStatus.ERROR
         hw = self.get_fully_qualified_name()
         arr = DiagnosticArray()
         messages.s_to_stamp(now, arr.header.stamp)
@@ -653,6 +764,7 @@ class SimNode(Node):
             )
         )
         self._pub['diagnostics'].publish(arr)
+        self._record_output('diagnostics', arr, now)
         self._diag_wall, self._diag_clock = wall, now
         self._diag_steps, self._diag_overruns, self._diag_rejected = (
             sim.steps_total,
