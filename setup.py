@@ -59,7 +59,6 @@ setup(
     maintainer_email='panhard-ros@example.com',
     description='Real-time roll-plane dynamics of a Panhard-rod beam-axle vehicle for ROS 2.',
     license='Apache-2.0',
-    tests_require=['pytest'],
     entry_points={
         'console_scripts': [
             'sim_node = panhard_ros.ros.sim_node:main',

@@ -61,20 +61,13 @@ def parse_road_profile(msg: JointState, max_elevation_m: float, max_rate_m_per_s
         for side, v in zip(('left', 'right'), values):
             if not math.isfinite(v):
                 raise InputRejected('non_finite', f'road_profile.{field}[{side}] = {v!r}')
-    for side, v in zip(('left', 'right'), pos):
-        if abs(v) > max_elevation_m:
-            raise InputRejected(
-                'out_of_range',
-                f'road_profile.position[{side}] = {v!r} m: |value| > '
-                f'input.max_road_elevation_m = {max_elevation_m}',
-            )
-    for side, v in zip(('left', 'right'), vel):
-        if abs(v) > max_rate_m_per_s:
-            raise InputRejected(
-                'out_of_range',
-                f'road_profile.velocity[{side}] = {v!r} m/s: |value| > '
-                f'input.max_road_rate_m_per_s = {max_rate_m_per_s}',
-            )
+    limits = (('position', pos, 'm', 'input.max_road_elevation_m', max_elevation_m),
+              ('velocity', vel, 'm/s', 'input.max_road_rate_m_per_s', max_rate_m_per_s))
+    for field, values, unit, parameter, limit in limits:
+        for side, v in zip(('left', 'right'), values):
+            if abs(v) > limit:
+                raise InputRejected('out_of_range', f'road_profile.{field}[{side}] = {v!r} {unit}: '
+                                    f'|value| > {parameter} = {limit}')
     return [pos[0], pos[1], vel[0], vel[1], 1.0 if len(msg.velocity) else 0.0]
 
 
