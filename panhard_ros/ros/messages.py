@@ -66,8 +66,9 @@ def parse_road_profile(msg: JointState, max_elevation_m: float, max_rate_m_per_s
     for field, values, unit, parameter, limit in limits:
         for side, v in zip(('left', 'right'), values):
             if abs(v) > limit:
-                raise InputRejected('out_of_range', f'road_profile.{field}[{side}] = {v!r} {unit}: '
-                                    f'|value| > {parameter} = {limit}')
+                raise InputRejected(
+                    'out_of_range',
+                    f'road_profile.{field}[{side}] = {v!r} {unit}: |value| > {parameter} = {limit}')
     return [pos[0], pos[1], vel[0], vel[1], 1.0 if len(msg.velocity) else 0.0]
 
 
