@@ -68,7 +68,8 @@ def parse_road_profile(msg: JointState, max_elevation_m: float, max_rate_m_per_s
             if abs(v) > limit:
                 raise InputRejected(
                     'out_of_range',
-                    f'road_profile.{field}[{side}] = {v!r} {unit}: |value| > {parameter} = {limit}')
+                    f'road_profile.{field}[{side}] = {v!r} {unit}: |value| > '
+                    f'{parameter} = {limit}')
     return [pos[0], pos[1], vel[0], vel[1], 1.0 if len(msg.velocity) else 0.0]
 
 
