@@ -64,6 +64,9 @@ setup(
             'sim_node = panhard_ros.ros.sim_node:main',
             'reproduce = panhard_ros.cli.reproduce:main',
             'panhard-reproduce = panhard_ros.cli.reproduce:main',
+            'replay = panhard_ros.cli.replay:main',
+            'panhard-replay = panhard_ros.cli.replay:main',
+            'panhard-demo = panhard_ros.cli.demo:main',
         ],
     },
 )

@@ -13,7 +13,7 @@ import pytest
 import rclpy
 
 ROOT = Path(__file__).resolve().parents[1]
-EXECUTABLES = ('sim_node', 'reproduce')
+EXECUTABLES = ('sim_node', 'reproduce', 'replay', 'panhard-demo')
 
 
 def colcon():

@@ -1,0 +1,144 @@
+"""
+Ride and handling figures of time series, computed chunk by chunk so memory does not grow.
+
+ISO 2631-1 frequency weightings as the product of band limiting (high pass f1 = 0.4 Hz, low pass
+f2 = 100 Hz, Q = 1/sqrt 2), the acceleration-velocity transition and, for Wk, the upward step:
+Wk (vertical) f3 = f4 = 12.5 Hz, Q4 = 0.63, f5 = 2.37 Hz, Q5 = 0.91, f6 = 3.35 Hz, Q6 = 0.91;
+Wd (lateral) f3 = f4 = 2.0 Hz, Q4 = 0.63. Digital filters by the bilinear transform. Figures:
+rms, peak, crest factor (peak over rms of the same, weighted, signal), VDV = (integral a^4 dt)^1/4,
+MTVV (largest running 1 s rms).
+"""
+
+from collections import deque
+
+import numpy as np
+from scipy import signal
+
+WEIGHTINGS = {
+    'Wk': {'f3': 12.5, 'f4': 12.5, 'q4': 0.63, 'f5': 2.37, 'q5': 0.91, 'f6': 3.35, 'q6': 0.91},
+    'Wd': {'f3': 2.0, 'f4': 2.0, 'q4': 0.63},
+}
+
+
+def weighting_analog(kind: str):
+    """Analog weighting H(s) as (numerator, denominator) polynomials in s."""
+    if kind not in WEIGHTINGS:
+        raise ValueError(f'weighting = {kind!r}: must be one of {", ".join(WEIGHTINGS)}')
+    c = WEIGHTINGS[kind]
+    w1, w2 = 2 * np.pi * 0.4, 2 * np.pi * 100.0
+    q1 = 1 / np.sqrt(2)
+    num = np.polymul([1.0, 0.0, 0.0], [w2 ** 2])
+    den = np.polymul([1.0, w1 / q1, w1 ** 2], [1.0, w2 / q1, w2 ** 2])
+    w3, w4 = 2 * np.pi * c['f3'], 2 * np.pi * c['f4']
+    num = np.polymul(num, [1 / w3, 1.0])
+    den = np.polymul(den, [1 / w4 ** 2, 1 / (c['q4'] * w4), 1.0])
+    if 'f5' in c:
+        w5, w6 = 2 * np.pi * c['f5'], 2 * np.pi * c['f6']
+        # Upward step (s^2 + w5 s/Q5 + w5^2) / (s^2 + w6 s/Q6 + w6^2): gain (f5/f6)^2 = 0.5 at
+        # low frequency and 1 above f6, which gives Wk = 0.482 at 1 Hz and 1.036 at 8 Hz.
+        num = np.polymul(num, [1.0, w5 / c['q5'], w5 ** 2])
+        den = np.polymul(den, [1.0, w6 / c['q6'], w6 ** 2])
+    return num, den
+
+
+def weighting_sos(kind: str, fs_hz: float):
+    """Second-order sections of the weighting at sampling rate fs_hz (bilinear transform)."""
+    num, den = weighting_analog(kind)
+    z, p, k = signal.tf2zpk(num, den)
+    zd, pd, kd = signal.bilinear_zpk(z, p, k, fs_hz)
+    return signal.zpk2sos(zd, pd, kd)
+
+
+class SignalFigures:
+    """Streaming rms, peak, crest factor, VDV and MTVV of one signal sampled at fs_hz."""
+
+    def __init__(self, fs_hz: float, mtvv_window_s: float = 1.0):
+        self.dt = 1.0 / fs_hz
+        self.n = 0
+        self.sum2 = 0.0
+        self.sum4 = 0.0
+        self.peak = 0.0
+        self.mtvv = 0.0
+        self._window = int(round(mtvv_window_s * fs_hz))
+        self._tail = deque(maxlen=self._window)   # last window of squared samples
+
+    def add(self, x):
+        """Add a chunk of samples."""
+        x = np.asarray(x, dtype=float)
+        if x.size == 0:
+            return
+        sq = x * x
+        self.n += x.size
+        self.sum2 += float(sq.sum())
+        self.sum4 += float((sq * sq).sum())
+        self.peak = max(self.peak, float(np.abs(x).max()))
+        joined = np.concatenate([np.fromiter(self._tail, float, len(self._tail)), sq])
+        if joined.size >= self._window:
+            c = np.concatenate([[0.0], np.cumsum(joined)])
+            running = (c[self._window:] - c[:-self._window]) / self._window
+            self.mtvv = max(self.mtvv, float(np.sqrt(max(running.max(), 0.0))))
+        self._tail.extend(sq[-self._window:])
+
+    @property
+    def rms(self) -> float:
+        """Return the root mean square."""
+        return float(np.sqrt(self.sum2 / self.n)) if self.n else 0.0
+
+    @property
+    def vdv(self) -> float:
+        """Return the vibration dose value, (integral x^4 dt)^(1/4)."""
+        return float((self.sum4 * self.dt) ** 0.25)
+
+    @property
+    def crest_factor(self) -> float:
+        """Return peak over rms."""
+        return self.peak / self.rms if self.rms > 0 else 0.0
+
+
+class WeightedSignal:
+    """ISO 2631-1 weighted acceleration, filtered across chunks, with its figures."""
+
+    def __init__(self, kind: str, fs_hz: float):
+        self.sos = weighting_sos(kind, fs_hz)
+        self._zi = np.zeros((self.sos.shape[0], 2))
+        self.figures = SignalFigures(fs_hz)
+
+    def add(self, x):
+        """Filter and add a chunk."""
+        y, self._zi = signal.sosfilt(self.sos, np.asarray(x, float), zi=self._zi)
+        self.figures.add(y)
+        return y
+
+
+class StreamingWelch:
+    """Welch cross-spectral densities of several channels, accumulated segment by segment."""
+
+    def __init__(self, n_channels: int, fs_hz: float, segment: int = 8192):
+        self.fs = fs_hz
+        self.segment = segment
+        self.window = signal.get_window('hann', segment)
+        self.scale = 1.0 / (fs_hz * np.sum(self.window ** 2))
+        self.frequency_hz = np.fft.rfftfreq(segment, 1.0 / fs_hz)
+        self._buffer = np.zeros((0, n_channels))
+        self._sum = np.zeros((len(self.frequency_hz), n_channels, n_channels), dtype=complex)
+        self.segments = 0
+
+    def add(self, x):
+        """Add samples (n, channels); full half-overlapping segments are transformed."""
+        self._buffer = np.vstack([self._buffer, np.asarray(x, float)])
+        step = self.segment // 2
+        while len(self._buffer) >= self.segment:
+            seg = self._buffer[:self.segment]
+            seg = (seg - seg.mean(axis=0)) * self.window[:, None]
+            f = np.fft.rfft(seg, axis=0)
+            self._sum += np.einsum('fi,fj->fij', f, np.conj(f))
+            self.segments += 1
+            self._buffer = self._buffer[step:]
+
+    def csd(self):
+        """One-sided cross-spectral density matrix per frequency (unit^2/Hz)."""
+        if not self.segments:
+            return np.zeros_like(self._sum)
+        s = self._sum * self.scale / self.segments
+        s[1:-1] *= 2.0
+        return s

@@ -1,0 +1,422 @@
+"""
+panhard-replay: re-simulate an MCAP recording offline and report ride and handling figures.
+
+Reads the recording as a stream (complete or torn), takes its road profile and lateral acceleration
+(the topics and message types are options, so any MCAP with these inputs will do), re-simulates
+them on the recorded step grid with the recorded parameters (or --params), and compares the result
+with the recorded sprung odometry where there is one. Writes DIR/summary.json (figures, units in
+the key names), DIR/timeseries.csv (100 Hz), DIR/psd.csv and PNG plots, and prints a summary table.
+"""
+
+import argparse
+import csv
+import json
+import math
+from pathlib import Path
+import sys
+
+import numpy as np
+import yaml
+
+from ..analysis.frequency_response import transfer_matrix
+from ..analysis.ride import SignalFigures, StreamingWelch, WeightedSignal
+from ..model import parameters
+from ..model.kinetostatics import KinetostaticModel, RollCentreTable
+from ..model.roll_plane import N_INPUTS, RollPlaneModel
+from ..model.simulate import discrete_model, ModalFilter
+from ..recording.reader import iter_messages, ReadReport, schemas_of
+
+G = 9.80665
+FIGURE_SIGNALS = (
+    ('sprung_roll_rad', 'sprung_roll'),
+    ('sprung_ay_m_per_s2', 'sprung_lateral_acceleration'),
+    ('sprung_az_m_per_s2', 'sprung_vertical_acceleration'),
+    ('sprung_aroll_rad_per_s2', 'sprung_roll_acceleration'),
+)
+PSD_SIGNALS = ('sprung_roll_rad', 'sprung_ay_m_per_s2', 'sprung_az_m_per_s2')
+
+
+class InputSamples:
+    """Accepted samples of both inputs, with the node's checks and its interpolation."""
+
+    def __init__(self, max_age_s, max_road_m, max_rate_m_per_s, max_ay_m_per_s2):
+        self.limits = (max_age_s, max_road_m, max_rate_m_per_s, max_ay_m_per_s2)
+        self.road_t, self.road_v = [], []
+        self.ay_t, self.ay_v = [], []
+        self.rejected = {}
+
+    def _accept(self, times, values, t, receive_s, value, topic):
+        from ..ros import messages
+        try:
+            messages.check_stamp(t, times[-1] if times else None, receive_s, self.limits[0], topic)
+        except messages.InputRejected as exc:
+            self.rejected[exc.reason] = self.rejected.get(exc.reason, 0) + 1
+            return
+        if times and t == times[-1]:
+            values[-1] = value
+        else:
+            times.append(t)
+            values.append(value)
+
+    def add_road(self, msg, receive_s):
+        from ..ros import messages
+        try:
+            v = messages.parse_road_profile(msg, self.limits[1], self.limits[2])
+        except messages.InputRejected as exc:
+            self.rejected[exc.reason] = self.rejected.get(exc.reason, 0) + 1
+            return
+        t = _stamp(msg.header.stamp) or receive_s
+        self._accept(self.road_t, self.road_v, t, receive_s, v, 'road_profile')
+
+    def add_lateral(self, value, field, stamp, receive_s):
+        from ..ros import messages
+        try:
+            a = messages.parse_lateral_acceleration(value, field, self.limits[3])
+        except messages.InputRejected as exc:
+            self.rejected[exc.reason] = self.rejected.get(exc.reason, 0) + 1
+            return
+        t = _stamp(stamp) or receive_s
+        self._accept(self.ay_t, self.ay_v, t, receive_s, a, 'lateral_acceleration')
+
+    @property
+    def latest_s(self):
+        """Latest stamp seen on both inputs (the grid may be filled up to it)."""
+        ends = [ts[-1] for ts in (self.road_t, self.ay_t) if ts]
+        return min(ends) if len(ends) == 2 else (ends[0] if ends else -math.inf)
+
+    def inputs(self, grid):
+        """Input matrix on a time grid, interpolated as the node's SampleTrack does."""
+        u = np.zeros((len(grid), N_INPUTS))
+        if self.road_t:
+            t, v = np.array(self.road_t), np.array(self.road_v)
+            road = np.column_stack([_interp(grid, t, v[:, k]) for k in range(5)])
+            idx = np.searchsorted(t, grid, side='right') - 1
+            inside = (idx >= 0) & (idx < len(t) - 1)
+            slope = np.zeros((len(grid), 2))
+            i = idx[inside]
+            slope[inside] = (v[i + 1, :2] - v[i, :2]) / (t[i + 1] - t[i])[:, None]
+            u[:, :2] = road[:, :2]
+            u[:, 2:4] = np.where(road[:, 4:5] > 0.5, road[:, 2:4], slope)
+        if self.ay_t:
+            u[:, 4] = _interp(grid, np.array(self.ay_t), np.array(self.ay_v))
+        return u
+
+    def drop_before(self, t):
+        """Forget samples no longer needed for grid times >= t (keep one before t)."""
+        for times, values in ((self.road_t, self.road_v), (self.ay_t, self.ay_v)):
+            k = max(np.searchsorted(times, t, side='right') - 1, 0)
+            del times[:k]
+            del values[:k]
+
+
+def _stamp(stamp):
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+def _interp(grid, t, v):
+    out = np.interp(grid, t, v)
+    out[grid < t[0]] = 0.0   # the node rests before the first sample
+    return out
+
+
+def recorded_parameters(report):
+    """Vehicle and model from the recording's first parameters record, or None."""
+    records = report.metadata.get('panhard_ros/parameters')
+    if not records:
+        return None, {}
+    values = yaml.safe_load(records[0]['parameters_yaml'])
+    nested = {'vehicle': {}, 'model': {}}
+    for name, value in values.items():
+        section, _, key = name.partition('.')
+        if section in nested:
+            nested[section][key] = value
+    return parameters.from_mapping(nested), values
+
+
+def main(argv=None):
+    """Entry point of `panhard-replay` / `lib/panhard_ros/replay`."""
+    ap = argparse.ArgumentParser(prog='panhard-replay', description=__doc__.split('\n')[1])
+    ap.add_argument('file', type=Path, help='MCAP recording')
+    ap.add_argument('--params', type=Path, help='parameters YAML (default: those recorded)')
+    ap.add_argument('--out', type=Path, help='output folder (default: <file stem>_replay)')
+    ap.add_argument('--road-topic', default='/road_profile')
+    ap.add_argument('--lateral-topic', default='/lateral_acceleration')
+    ap.add_argument('--odometry-topic', default='/sprung/odometry')
+    ap.add_argument('--step', type=float, help='integration step, s (default: recorded, or 1 ms)')
+    ap.add_argument('--window', type=float, default=20.0, help='seconds simulated per chunk')
+    args = ap.parse_args(argv)
+    if not args.file.is_file():
+        print(f'panhard-replay: no file {args.file}', file=sys.stderr)
+        return 2
+    out = args.out or args.file.with_name(args.file.stem + '_replay')
+    out.mkdir(parents=True, exist_ok=True)
+
+    from mcap_ros2.decoder import DecoderFactory
+    factory = DecoderFactory()
+    decoders = {}
+    for name, schema in schemas_of(args.file).items():
+        decoders[name] = factory.decoder_for('cdr', schema)
+
+    # The parameters record comes first in our files; read up to the first message to get it.
+    report = ReadReport()
+    stream = iter_messages(args.file, report)
+    first = next(stream, None)
+    try:
+        (vehicle, options), recorded = (
+            parameters.load(args.params) if args.params else recorded_parameters(report))
+    except parameters.ParameterError as exc:
+        print(f'panhard-replay: {exc}', file=sys.stderr)
+        return 2
+    except TypeError:
+        vehicle, options, recorded = parameters.VehicleParameters(), parameters.ModelOptions(), {}
+    if vehicle is None:
+        vehicle, options = parameters.VehicleParameters(), parameters.ModelOptions()
+    dt = args.step or float(recorded.get('integration.step_s', 0.001))
+    hold = recorded.get('integration.hold', 'foh')
+    model = RollPlaneModel(vehicle, options)
+    names, c_out, d_out, e_out = model.output_maps()
+    index = {n: i for i, n in enumerate(names)}
+    modal = ModalFilter(discrete_model(model, dt, hold))
+    threshold = float(recorded.get('rollover.ltr_warning_threshold', 0.8))
+    samples = InputSamples(float(recorded.get('input.max_age_s', 0.5)),
+                           float(recorded.get('input.max_road_elevation_m', 0.5)),
+                           float(recorded.get('input.max_road_rate_m_per_s', 10.0)),
+                           float(recorded.get('input.max_lateral_acceleration_m_per_s2', 2 * G)))
+    table = RollCentreTable(KinetostaticModel(vehicle), vehicle.sprung_mass_kg * samples.limits[3])
+    fs = 1.0 / dt
+    figures = {key: SignalFigures(fs) for _, key in FIGURE_SIGNALS}
+    weighted = {'lateral_Wd': WeightedSignal('Wd', fs), 'vertical_Wk': WeightedSignal('Wk', fs)}
+    welch = StreamingWelch(N_INPUTS + len(PSD_SIGNALS), fs, segment=int(round(8.0 * fs)))
+    ltr_peak, ltr_above_s, lift_off_s = 0.0, 0.0, 0.0
+    rc_min, rc_max = np.full(2, np.inf), np.full(2, -np.inf)
+    recorded_odom = {}   # grid index -> (y, z, roll)
+    deviation = {'sprung_y_m': 0.0, 'sprung_z_m': 0.0, 'sprung_roll_rad': 0.0}
+    state = {'t0': None, 'x': None, 'u_last': None, 'k': 0}
+    csv_file = open(out / 'timeseries.csv', 'w', newline='')
+    writer = csv.writer(csv_file)
+    writer.writerow(['time_s', 'road_left_m', 'road_right_m', 'lateral_acceleration_m_per_s2',
+                     'sprung_roll_rad', 'sprung_y_m', 'sprung_ay_m_per_s2', 'sprung_az_m_per_s2',
+                     'load_transfer_ratio', 'roll_centre_y_m', 'roll_centre_z_m'])
+    decimate = max(1, int(round(0.01 / dt)))
+
+    def advance(until_s):
+        nonlocal ltr_peak, ltr_above_s, lift_off_s, rc_min, rc_max
+        t0 = state['t0']
+        k_end = int(math.floor((until_s - t0) / dt + 1e-9))
+        k0 = state['k']
+        if k_end <= k0:
+            return
+        grid = t0 + dt * np.arange(k0, k_end + 1)
+        u = samples.inputs(grid)
+        if state['x'] is None:
+            state['x'] = model.static_state(u[0])
+        x = modal.run(state['x'], u)
+        state['x'], state['k'] = x[-1], k_end
+        x, u, grid = x[1:], u[1:], grid[1:]
+        y = x @ c_out.T + u @ d_out.T + e_out
+        for name, key in FIGURE_SIGNALS:
+            figures[key].add(y[:, index[name]])
+        weighted['lateral_Wd'].add(y[:, index['sprung_ay_m_per_s2']])
+        weighted['vertical_Wk'].add(y[:, index['sprung_az_m_per_s2']])
+        welch.add(np.hstack([u, y[:, [index[n] for n in PSD_SIGNALS]]]))
+        left = np.maximum(y[:, index['tyre_left']], 0.0)
+        right = np.maximum(y[:, index['tyre_right']], 0.0)
+        total = left + right
+        ltr = np.where(total > 0, (right - left) / np.where(total > 0, total, 1.0), 0.0)
+        ltr_peak = max(ltr_peak, float(np.abs(ltr).max()))
+        ltr_above_s += float(np.count_nonzero(np.abs(ltr) > threshold)) * dt
+        lift_off_s += float(np.count_nonzero((y[:, index['tyre_left']] < 0)
+                                             | (y[:, index['tyre_right']] < 0))) * dt
+        force = -vehicle.sprung_mass_kg * y[:, index['sprung_ay_m_per_s2']]
+        f = np.clip(force, table.min_force_n, table.max_force_n)
+        rc = table._spline(f)
+        rc_min = np.minimum(rc_min, rc.min(axis=0))
+        rc_max = np.maximum(rc_max, rc.max(axis=0))
+        for j, k in enumerate(range(k0 + 1, k_end + 1)):
+            if k in recorded_odom:
+                ry, rz, rroll = recorded_odom.pop(k)
+                deviation['sprung_y_m'] = max(deviation['sprung_y_m'],
+                                              abs(ry - y[j, index['sprung_y_m']]))
+                deviation['sprung_z_m'] = max(deviation['sprung_z_m'],
+                                              abs(rz - y[j, index['sprung_z_m']]))
+                deviation['sprung_roll_rad'] = max(deviation['sprung_roll_rad'],
+                                                   abs(rroll - y[j, index['sprung_roll_rad']]))
+        sel = slice((decimate - (k0 + 1) % decimate) % decimate, None, decimate)
+        for j in range(len(grid))[sel]:
+            writer.writerow([f'{grid[j]:.6f}'] + [f'{v:.9g}' for v in (
+                u[j, 0], u[j, 1], u[j, 4], y[j, index['sprung_roll_rad']],
+                y[j, index['sprung_y_m']], y[j, index['sprung_ay_m_per_s2']],
+                y[j, index['sprung_az_m_per_s2']], ltr[j], rc[j, 0], rc[j, 1])])
+        samples.drop_before(grid[-1])
+
+    progress_next = 0.1
+    messages_seen = 0
+    records = [first] if first is not None else []
+    for topic, schema, log_ns, _, data in _chain(records, stream):
+        messages_seen += 1
+        decode = decoders.get(schema)
+        if decode is None or topic not in (args.road_topic, args.lateral_topic,
+                                           args.odometry_topic):
+            continue
+        msg = decode(data)
+        receive_s = log_ns * 1e-9
+        if topic == args.odometry_topic:
+            t = _stamp(msg.header.stamp)
+            if state['t0'] is None:
+                state['t0'] = t   # the node's first state
+            q = msg.pose.pose.orientation
+            k = int(round((t - state['t0']) / dt))
+            recorded_odom[k] = (msg.pose.pose.position.y, msg.pose.pose.position.z,
+                                2 * math.atan2(q.x, q.w))
+        elif topic == args.road_topic:
+            samples.add_road(msg, receive_s)
+        elif schema.endswith('Imu'):
+            samples.add_lateral(msg.linear_acceleration.y, f'{topic}.linear_acceleration.y',
+                                msg.header.stamp, receive_s)
+        else:
+            samples.add_lateral(msg.accel.linear.y, f'{topic}.accel.linear.y', msg.header.stamp,
+                                receive_s)
+        if state['t0'] is None and samples.latest_s > -math.inf:
+            state['t0'] = min(samples.road_t[:1] + samples.ay_t[:1])
+        behind = samples.latest_s - (state['t0'] or 0.0) - state['k'] * dt
+        if state['t0'] is not None and behind > args.window:
+            advance(samples.latest_s)
+        if report.file_bytes and report.bytes_read / report.file_bytes >= progress_next:
+            print(f'  {100 * report.bytes_read / report.file_bytes:3.0f} % read, '
+                  f'{state["k"] * dt:.1f} s simulated', file=sys.stderr)
+            while progress_next <= report.bytes_read / report.file_bytes:
+                progress_next += 0.1
+    if state['t0'] is not None:
+        last = max([samples.latest_s] + [state['t0'] + k * dt for k in recorded_odom])
+        advance(last)
+    csv_file.close()
+
+    # Predicted PSDs: the model's H with the recorded inputs' cross-spectral matrix.
+    s = welch.csd()
+    freq = welch.frequency_hz
+    keep = (freq > 0) & (freq <= 30)
+    h, hnames = transfer_matrix(model, freq[keep])
+    psd_rows = []
+    predicted = {}
+    for i, name in enumerate(PSD_SIGNALS):
+        hi = h[:, hnames.index(name), :]
+        predicted[name] = np.einsum('fi,fij,fj->f', hi, s[keep][:, :N_INPUTS, :N_INPUTS],
+                                    np.conj(hi)).real
+    for j, f in enumerate(freq[keep]):
+        row = {'frequency_hz': f}
+        for i, name in enumerate(PSD_SIGNALS):
+            row[f'{name}_measured_psd'] = s[keep][j, N_INPUTS + i, N_INPUTS + i].real
+            row[f'{name}_predicted_psd'] = predicted[name][j]
+        psd_rows.append(row)
+    if psd_rows:
+        with open(out / 'psd.csv', 'w', newline='') as f:
+            w = csv.DictWriter(f, fieldnames=list(psd_rows[0]))
+            w.writeheader()
+            w.writerows(psd_rows)
+
+    duration = state['k'] * dt
+    summary = {
+        'file': str(args.file), 'messages_read': report.messages, 'torn': report.torn,
+        'bytes_read': report.bytes_read, 'bytes_skipped': report.bytes_skipped,
+        'read_error': report.error, 'rejected_inputs': samples.rejected,
+        'simulated_duration_s': duration, 'step_s': dt, 'model_dof': options.dof,
+        'parameters_from': str(args.params) if args.params else (
+            'recording' if recorded else 'built-in defaults'),
+        'max_deviation_from_recorded': {f'{k}': v for k, v in deviation.items()},
+        'peak_abs_load_transfer_ratio': ltr_peak,
+        'time_above_ltr_threshold_s': ltr_above_s, 'ltr_threshold': threshold,
+        'time_with_tyre_lift_off_s': lift_off_s,
+        'roll_centre_y_range_m': [float(rc_min[0]), float(rc_max[0])],
+        'roll_centre_z_range_m': [float(rc_min[1]), float(rc_max[1])],
+    }
+    units = {'sprung_roll': 'rad', 'sprung_lateral_acceleration': 'm_per_s2',
+             'sprung_vertical_acceleration': 'm_per_s2', 'sprung_roll_acceleration': 'rad_per_s2'}
+    for key, fig in figures.items():
+        summary[f'{key}_rms_{units[key]}'] = fig.rms
+        summary[f'{key}_peak_{units[key]}'] = fig.peak
+    summary['sprung_roll_peak_deg'] = math.degrees(figures['sprung_roll'].peak)
+    for key, ws in weighted.items():
+        fig = ws.figures
+        summary[f'iso2631_{key}_rms_m_per_s2'] = fig.rms
+        summary[f'iso2631_{key}_crest_factor'] = fig.crest_factor
+        summary[f'iso2631_{key}_vdv_m_per_s1_75'] = fig.vdv
+        summary[f'iso2631_{key}_mtvv_m_per_s2'] = fig.mtvv
+    (out / 'summary.json').write_text(json.dumps(summary, indent=2))
+    _plots(out, psd_rows)
+
+    print(f'{args.file}: {report.messages} messages, {duration:.1f} s re-simulated '
+          f'({summary["parameters_from"]} parameters)')
+    if report.torn:
+        print(f'  torn file: {report.bytes_skipped} of {report.file_bytes} bytes skipped '
+              f'({report.error})')
+    rows = [
+        ('sprung roll rms / peak', f'{math.degrees(figures["sprung_roll"].rms):.3f} / '
+         f'{summary["sprung_roll_peak_deg"]:.3f} deg'),
+        ('lateral acceleration rms / peak', f'{figures["sprung_lateral_acceleration"].rms:.3f} / '
+         f'{figures["sprung_lateral_acceleration"].peak:.3f} m/s^2'),
+        ('vertical acceleration rms / peak', f'{figures["sprung_vertical_acceleration"].rms:.3f} /'
+         f' {figures["sprung_vertical_acceleration"].peak:.3f} m/s^2'),
+        ('ISO 2631 Wd lateral: rms, CF, VDV, MTVV',
+         f'{weighted["lateral_Wd"].figures.rms:.3f} m/s^2, '
+         f'{weighted["lateral_Wd"].figures.crest_factor:.2f}, '
+         f'{weighted["lateral_Wd"].figures.vdv:.3f} m/s^1.75, '
+         f'{weighted["lateral_Wd"].figures.mtvv:.3f} m/s^2'),
+        ('ISO 2631 Wk vertical: rms, CF, VDV, MTVV',
+         f'{weighted["vertical_Wk"].figures.rms:.3f} m/s^2, '
+         f'{weighted["vertical_Wk"].figures.crest_factor:.2f}, '
+         f'{weighted["vertical_Wk"].figures.vdv:.3f} m/s^1.75, '
+         f'{weighted["vertical_Wk"].figures.mtvv:.3f} m/s^2'),
+        ('peak |LTR|, time above threshold', f'{ltr_peak:.3f}, {ltr_above_s:.2f} s (> '
+         f'{threshold:g})'),
+        ('roll centre y / z range', f'{rc_min[0]:.3f}..{rc_max[0]:.3f} / '
+         f'{rc_min[1]:.3f}..{rc_max[1]:.3f} m (from the axle cg)'),
+        ('largest deviation from recorded', f'y {deviation["sprung_y_m"]:.3g} m, z '
+         f'{deviation["sprung_z_m"]:.3g} m, roll {deviation["sprung_roll_rad"]:.3g} rad'),
+    ]
+    width = max(len(r[0]) for r in rows)
+    for name, value in rows:
+        print(f'  {name:<{width}}  {value}')
+    print(f'  wrote {out}/summary.json, timeseries.csv, psd.csv and plots')
+    return 0
+
+
+def _chain(first, rest):
+    yield from first
+    yield from rest
+
+
+def _plots(out, psd_rows):
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    with open(out / 'timeseries.csv', newline='') as f:
+        rows = list(csv.DictReader(f))
+    if rows:
+        t = np.array([float(r['time_s']) for r in rows])
+        fig, ax = plt.subplots(3, 1, figsize=(10, 7), sharex=True)
+        ax[0].plot(t - t[0], np.degrees([float(r['sprung_roll_rad']) for r in rows]))
+        ax[0].set(ylabel='sprung roll (deg)')
+        ax[1].plot(t - t[0], [float(r['sprung_ay_m_per_s2']) for r in rows])
+        ax[1].set(ylabel='lateral acc. (m/s^2)')
+        ax[2].plot(t - t[0], [float(r['load_transfer_ratio']) for r in rows])
+        ax[2].set(ylabel='LTR', xlabel='time (s)')
+        fig.tight_layout()
+        fig.savefig(out / 'timeseries.png', dpi=100)
+        plt.close(fig)
+    if psd_rows:
+        f = np.array([r['frequency_hz'] for r in psd_rows])
+        fig, ax = plt.subplots(1, len(PSD_SIGNALS), figsize=(13, 3.8))
+        for a, name in zip(ax, PSD_SIGNALS):
+            a.semilogy(f, [r[f'{name}_measured_psd'] for r in psd_rows], label='re-simulated')
+            a.semilogy(f, [r[f'{name}_predicted_psd'] for r in psd_rows], '--',
+                       label='model H S H')
+            a.set(xlabel='frequency (Hz)', title=name)
+        ax[0].legend()
+        fig.tight_layout()
+        fig.savefig(out / 'psd.png', dpi=100)
+        plt.close(fig)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

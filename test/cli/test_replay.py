@@ -1,0 +1,89 @@
+"""panhard-replay on sim_node recordings: re-simulation, figures, torn and foreign files."""
+
+import json
+from pathlib import Path
+import sys
+
+import numpy as np
+from panhard_ros.cli import replay
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'ros'))
+from harness import Harness  # noqa: E402, I100
+
+pytestmark = pytest.mark.ros
+G = 9.80665
+
+
+def record(context, path, namespace='', seconds=6.0):
+    rig = Harness(context, overrides=[('recording.path', str(path))], namespace=namespace)
+    try:
+        t0 = rig.start()
+        for k in range(1, int(seconds / 0.02) + 1):
+            t = t0 + 0.02 * k
+            left = 0.01 * np.sin(2 * np.pi * 1.1 * (t - t0))
+            right = 0.006 * np.sin(2 * np.pi * 1.7 * (t - t0))
+            rig.deliver(lambda: rig.road(t, left, right), 'road_profile')
+            rig.deliver(lambda: rig.lateral(t, 0.3 * G * np.sin(2 * np.pi * 0.5 * (t - t0))),
+                        'lateral_acceleration')
+            rig.advance(t)
+    finally:
+        rig.close()
+
+
+@pytest.fixture(scope='module')
+def recording(tmp_path_factory):
+    from rclpy.context import Context
+    import rclpy
+    context = Context()
+    rclpy.init(context=context)
+    try:
+        path = tmp_path_factory.mktemp('rec') / 'drive.mcap'
+        record(context, path)
+        return path
+    finally:
+        rclpy.shutdown(context=context)
+
+
+def test_replay_reproduces_the_recording(recording, tmp_path, capsys):
+    assert replay.main([str(recording), '--out', str(tmp_path)]) == 0
+    summary = json.loads((tmp_path / 'summary.json').read_text())
+    assert summary['parameters_from'] == 'recording' and not summary['torn']
+    dev = summary['max_deviation_from_recorded']
+    assert dev['sprung_roll_rad'] < 1e-9 and dev['sprung_y_m'] < 1e-9
+    assert summary['simulated_duration_s'] == pytest.approx(6.0, abs=0.05)
+    assert 3.0 < summary['sprung_roll_peak_deg'] < 12.0   # 0.3 g near the roll resonance
+    assert summary['iso2631_lateral_Wd_rms_m_per_s2'] > 0.1
+    assert summary['iso2631_vertical_Wk_vdv_m_per_s1_75'] > 0
+    assert 0 < summary['peak_abs_load_transfer_ratio'] <= 1
+    assert summary['roll_centre_y_range_m'][0] < summary['roll_centre_y_range_m'][1]
+    for name in ('timeseries.csv', 'psd.csv', 'timeseries.png', 'psd.png'):
+        assert (tmp_path / name).is_file(), name
+    assert 'largest deviation from recorded' in capsys.readouterr().out
+
+
+def test_torn_file_is_read_up_to_the_tear(recording, tmp_path, capsys):
+    data = recording.read_bytes()
+    torn = tmp_path / 'torn.mcap'
+    torn.write_bytes(data[:int(len(data) * 0.6)])
+    assert replay.main([str(torn), '--out', str(tmp_path / 'out')]) == 0
+    summary = json.loads((tmp_path / 'out' / 'summary.json').read_text())
+    assert summary['torn'] and summary['bytes_skipped'] > 0
+    assert 0.5 < summary['simulated_duration_s'] < 5.0
+    assert 'torn file' in capsys.readouterr().out
+
+
+def test_topics_by_option(ros_context, tmp_path):
+    path = tmp_path / 'ns.mcap'
+    record(ros_context, path, namespace='veh', seconds=1.0)
+    assert replay.main([str(path), '--out', str(tmp_path / 'a'), '--road-topic',
+                        '/veh/road_profile', '--lateral-topic', '/veh/lateral_acceleration',
+                        '--odometry-topic', '/veh/sprung/odometry']) == 0
+    summary = json.loads((tmp_path / 'a' / 'summary.json').read_text())
+    assert summary['max_deviation_from_recorded']['sprung_roll_rad'] < 1e-9
+    assert summary['sprung_roll_rms_rad'] > 0
+
+
+def test_missing_file(tmp_path, capsys):
+    assert replay.main([str(tmp_path / 'none.mcap')]) == 2
+    assert 'no file' in capsys.readouterr().err
