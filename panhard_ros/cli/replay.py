@@ -342,7 +342,7 @@ def main(argv=None):
         summary[f'iso2631_{key}_vdv_m_per_s1_75'] = fig.vdv
         summary[f'iso2631_{key}_mtvv_m_per_s2'] = fig.mtvv
     (out / 'summary.json').write_text(json.dumps(summary, indent=2))
-    _plots(out, psd_rows)
+    _plots(out, psd_rows, rows_written=int(duration / (dt * decimate)) + 1)
 
     print(f'{args.file}: {report.messages} messages, {duration:.1f} s re-simulated '
           f'({summary["parameters_from"]} parameters)')
@@ -385,13 +385,15 @@ def _chain(first, rest):
     yield from rest
 
 
-def _plots(out, psd_rows):
+def _plots(out, psd_rows, rows_written, max_points=20000):
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
 
+    # Read the time series back thinned to at most max_points rows: memory stays bounded.
+    stride = max(1, rows_written // max_points)
     with open(out / 'timeseries.csv', newline='') as f:
-        rows = list(csv.DictReader(f))
+        rows = [r for i, r in enumerate(csv.DictReader(f)) if i % stride == 0]
     if rows:
         t = np.array([float(r['time_s']) for r in rows])
         fig, ax = plt.subplots(3, 1, figsize=(10, 7), sharex=True)

@@ -66,7 +66,12 @@ class Stepper:
 
 
 class ModalFilter:
-    """Whole-record simulation by modal decomposition of Ad; chunks can be chained (see `run`)."""
+    """
+    Whole-record simulation by modal decomposition of Ad; chunks can be chained (see `run`).
+
+    Complex modes come in conjugate pairs; only one of each pair is filtered and the state is
+    rebuilt as the real modes plus twice the real part of the kept complex ones.
+    """
 
     def __init__(self, discrete: DiscreteModel):
         self.discrete = discrete
@@ -74,19 +79,25 @@ class ModalFilter:
         cond = np.linalg.cond(vec)
         if not np.isfinite(cond) or cond > 1e8:
             raise ValueError(
-                f'Ad is nearly defective (eigenvector condition {cond:.3g}); use Stepper'
-            )
-        self._lam = lam
-        self._vec = vec
+                f'Ad is nearly defective (eigenvector condition {cond:.3g}); use Stepper')
         inv = np.linalg.inv(vec)
-        self._w0 = inv @ discrete.b_current
-        self._w1 = inv @ discrete.b_next
-        self._wc = inv @ discrete.constant
-        self._inv = inv
+        scale = np.max(np.abs(lam))
+        real = np.abs(lam.imag) <= 1e-12 * scale
+        keep = real | (lam.imag > 0)
+        self._lam = lam[keep]
+        self._weight = np.where(real[keep], 1.0, 2.0)   # conjugate partner's share
+        self._vec = vec[:, keep] * self._weight
+        self._inv = inv[keep]
+        # Real matrices acting on interleaved (re, im) columns, so that both products are single
+        # real GEMMs and the results can be viewed as complex without a copy.
+        w = np.vstack([(self._inv @ discrete.b_current).T, (self._inv @ discrete.b_next).T])
+        self._drive = _interleave_columns(w)
+        self._drive_constant = _interleave_columns((self._inv @ discrete.constant)[None, :])[0]
+        self._rebuild = _interleave_rows(self._vec.T)
 
     def run(self, x0, u):
         """
-        States at each input sample: x[0] = x0 at u[0]; x[k+1] from x[k], u[k], u[k+1].
+        Return the states at each input sample: x[0] = x0 at u[0]; x[k+1] from x[k], u[k], u[k+1].
 
         To continue a run, pass its last state and last input row as the first of the next chunk.
         """
@@ -99,13 +110,28 @@ class ModalFilter:
         x[0] = x0
         if n == 1:
             return x
-        drive = u[:-1] @ self._w0.T + u[1:] @ self._w1.T + self._wc
+        pairs = np.hstack([u[:-1], u[1:]])
+        drive = (pairs @ self._drive + self._drive_constant).view(complex)
         xi0 = self._inv @ np.asarray(x0, dtype=float)
-        xi = np.empty((n - 1, nx), dtype=complex)
+        xi = np.empty((n - 1, len(self._lam)), dtype=complex)
         for i, lam in enumerate(self._lam):
             xi[:, i] = lfilter([1.0], [1.0, -lam], drive[:, i], zi=[lam * xi0[i]])[0]
-        x[1:] = (xi @ self._vec.T).real
+        x[1:] = xi.view(float) @ self._rebuild
         return x
+
+
+def _interleave_columns(w):
+    """Real (m, 2k) matrix whose column pairs are the real and imaginary parts of w (m, k)."""
+    out = np.empty((w.shape[0], 2 * w.shape[1]))
+    out[:, 0::2], out[:, 1::2] = w.real, w.imag
+    return out
+
+
+def _interleave_rows(v):
+    """Real (2k, n) matrix with Re(xi @ v) = xi.view(float) @ it, for v (k, n)."""
+    out = np.empty((2 * v.shape[0], v.shape[1]))
+    out[0::2], out[1::2] = v.real, -v.imag
+    return out
 
 
 def simulate(model: RollPlaneModel, u, dt_s, x0=None, hold='foh'):

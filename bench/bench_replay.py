@@ -1,0 +1,155 @@
+"""
+Benchmark the offline re-simulation and panhard-replay on long recordings with 1 kHz inputs.
+
+1. Re-simulation core, on the inputs of a --minutes long record at 1 kHz (rough road, 0.3 g lane
+   change): the modal filter (exact first-order hold) against scipy's solve_ivp (RK45, rtol 1e-6,
+   the same linearly interpolated inputs) in the same run, both scored against the exact solution.
+2. End to end: MCAP recordings of --minutes and --long-minutes are written (as sim_node writes its
+   inputs), then `panhard-replay` runs on each in its own process: wall time, simulated seconds per
+   wall second and peak resident memory.
+
+    .venv/bin/python bench/bench_replay.py [--minutes 10] [--long-minutes 60]
+"""
+
+import argparse
+import os
+from pathlib import Path
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from panhard_ros.excitation.road import synthesize, thesis_road  # noqa: E402
+from panhard_ros.model.parameters import ModelOptions, VehicleParameters  # noqa: E402
+from panhard_ros.model.roll_plane import RollPlaneModel  # noqa: E402
+from panhard_ros.model.simulate import simulate  # noqa: E402
+
+DT = 0.001
+G = 9.80665
+
+
+def inputs(minutes, seed=1):
+    seconds = minutes * 60.0
+    road = synthesize(thesis_road('rough', 110 / 3.6, 2.06, seed=seed), seconds, DT,
+                      min_frequency_hz=0.05, max_frequency_hz=50.0)
+    t = np.arange(len(road.left_m)) * DT
+    return t, road.inputs(0.3 * G * np.sin(2 * np.pi * 0.3 * t))
+
+
+def core(minutes):
+    from scipy.integrate import solve_ivp
+    model = RollPlaneModel(VehicleParameters(), ModelOptions(dof=5))
+    t, u = inputs(minutes)
+    x0 = model.static_state(u[0])
+    runs = []
+    for _ in range(5):   # median of five: the first run also pays for page faults
+        start = time.perf_counter()
+        x = simulate(model, u, DT, x0)
+        runs.append(time.perf_counter() - start)
+    modal_s = float(np.median(runs))
+
+    # solve_ivp on a shorter stretch (it is slow), the same inputs interpolated linearly.
+    n_ivp = min(len(t), int(60.0 / DT) + 1)
+
+    def rhs(tau, s):
+        k = min(int(tau / DT), n_ivp - 2)
+        w = tau / DT - k
+        return model.a @ s + model.b @ ((1 - w) * u[k] + w * u[k + 1]) + model.b0
+
+    start = time.perf_counter()
+    sol = solve_ivp(rhs, (0, t[n_ivp - 1]), x0, t_eval=t[:n_ivp], rtol=1e-6)
+    ivp_s = time.perf_counter() - start
+    exact = solve_ivp(rhs, (0, t[n_ivp - 1]), x0, t_eval=t[:n_ivp], rtol=1e-11, atol=1e-14,
+                      max_step=DT)
+    roll = model.coordinate_names.index('sprung_roll_rad')
+    scale = np.abs(exact.y[roll]).max()
+    return {
+        'simulated_s': t[-1], 'modal_s': modal_s, 'ivp_simulated_s': t[n_ivp - 1],
+        'ivp_s': ivp_s,
+        'modal_error': np.abs(x[:n_ivp, roll] - exact.y[roll]).max() / scale,
+        'ivp_error': np.abs(sol.y[roll] - exact.y[roll]).max() / scale,
+        'modal_vs_ivp': np.abs(x[:n_ivp, roll] - sol.y[roll]).max() / scale,
+    }
+
+
+def write_recording(path, minutes):
+    """Write an MCAP of 1 kHz road and lateral-acceleration messages, as sim_node records them."""
+    from geometry_msgs.msg import AccelStamped
+    from rclpy.serialization import serialize_message
+    from sensor_msgs.msg import JointState
+
+    from panhard_ros.recording.definitions import message_definition, type_hash
+    from panhard_ros.recording.writer import McapRecorder, qos_yaml, Topic
+    from panhard_ros.resources import definition_prefixes
+    from panhard_ros.ros.messages import s_to_stamp
+    prefixes = definition_prefixes()
+    rec = McapRecorder(path)
+    for topic, kind in (('/road_profile', 'sensor_msgs/msg/JointState'),
+                        ('/lateral_acceleration', 'geometry_msgs/msg/AccelStamped')):
+        rec.add_topic(Topic(topic, kind, message_definition(kind, prefixes),
+                            qos_yaml(False, 5), type_hash(kind, prefixes)))
+    road, ay = JointState(name=['left', 'right']), AccelStamped()
+    t0 = 1000.0
+    for minute in range(minutes):
+        t, u = inputs(1, seed=minute)
+        for k in range(len(t)):
+            stamp = t0 + minute * 60.0 + t[k]
+            ns = int(round(stamp * 1e9))
+            s_to_stamp(stamp, road.header.stamp)
+            road.position = [float(u[k, 0]), float(u[k, 1])]
+            road.velocity = [float(u[k, 2]), float(u[k, 3])]
+            rec.write('/road_profile', serialize_message(road), ns, ns)
+            s_to_stamp(stamp, ay.header.stamp)
+            ay.accel.linear.y = float(u[k, 4])
+            rec.write('/lateral_acceleration', serialize_message(ay), ns, ns)
+    rec.close()
+
+
+def end_to_end(path, minutes):
+    out = Path(path).with_suffix('')
+    start = time.perf_counter()
+    proc = subprocess.Popen([sys.executable, '-m', 'panhard_ros.cli.replay', str(path), '--out',
+                             str(out)], env=dict(os.environ, PYTHONPATH=str(ROOT)),
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    _, status, usage = os.wait4(proc.pid, 0)
+    wall = time.perf_counter() - start
+    assert status == 0, f'replay failed on {path}'
+    return {'minutes': minutes, 'wall_s': wall, 'speed': minutes * 60.0 / wall,
+            'peak_rss_mb': usage.ru_maxrss / 1024.0, 'file_mb': Path(path).stat().st_size / 1e6}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split('\n')[1])
+    ap.add_argument('--minutes', type=int, default=10)
+    ap.add_argument('--long-minutes', type=int, default=60)
+    args = ap.parse_args()
+    c = core(args.minutes)
+    print(f're-simulation core, 5-DOF, 1 kHz inputs, {c["simulated_s"]:.0f} s simulated:')
+    print(f'  modal filter (median of 5): {c["modal_s"]:.3f} s -> '
+          f'{c["simulated_s"] / c["modal_s"]:.0f}x real time (target >= 2000x); error vs exact '
+          f'{c["modal_error"]:.1e} (relative to peak roll)')
+    ivp_speed = c['ivp_simulated_s'] / c['ivp_s']
+    print(f'  solve_ivp RK45 rtol 1e-6 ({c["ivp_simulated_s"]:.0f} s of it): {c["ivp_s"]:.2f} s '
+          f'-> {ivp_speed:.1f}x real time; error vs exact {c["ivp_error"]:.1e}')
+    ratio = (c['simulated_s'] / c['modal_s']) / ivp_speed
+    print(f'  modal / solve_ivp speed: {ratio:.0f}x (target >= 100x at equal or better accuracy); '
+          f'largest difference between them {c["modal_vs_ivp"]:.1e}')
+    with tempfile.TemporaryDirectory() as tmp:
+        for minutes in (args.minutes, args.long_minutes):
+            path = Path(tmp) / f'inputs_{minutes}min.mcap'
+            start = time.perf_counter()
+            write_recording(path, minutes)
+            written = time.perf_counter() - start
+            r = end_to_end(path, minutes)
+            print(f'replay of a {minutes} min recording ({r["file_mb"]:.0f} MB, written in '
+                  f'{written:.0f} s): {r["wall_s"]:.1f} s -> {r["speed"]:.1f}x real time, peak '
+                  f'memory {r["peak_rss_mb"]:.0f} MB')
+
+
+if __name__ == '__main__':
+    main()
