@@ -127,6 +127,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[1])
     ap.add_argument('--minutes', type=int, default=10)
     ap.add_argument('--long-minutes', type=int, default=60)
+    ap.add_argument('--core-only', action='store_true', help='skip the end-to-end replays')
     args = ap.parse_args()
     c = core(args.minutes)
     print(f're-simulation core, 5-DOF, 1 kHz inputs, {c["simulated_s"]:.0f} s simulated:')
@@ -139,6 +140,8 @@ def main():
     ratio = (c['simulated_s'] / c['modal_s']) / ivp_speed
     print(f'  modal / solve_ivp speed: {ratio:.0f}x (target >= 100x at equal or better accuracy); '
           f'largest difference between them {c["modal_vs_ivp"]:.1e}')
+    if args.core_only:
+        return
     with tempfile.TemporaryDirectory() as tmp:
         for minutes in (args.minutes, args.long_minutes):
             path = Path(tmp) / f'inputs_{minutes}min.mcap'

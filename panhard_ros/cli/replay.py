@@ -24,7 +24,9 @@ from ..model import parameters
 from ..model.kinetostatics import KinetostaticModel, RollCentreTable
 from ..model.roll_plane import N_INPUTS, RollPlaneModel
 from ..model.simulate import discrete_model, ModalFilter
+from ..recording.cdr import FAST_DECODERS
 from ..recording.reader import iter_messages, ReadReport, schemas_of
+from ..ros import messages
 
 G = 9.80665
 FIGURE_SIGNALS = (
@@ -46,7 +48,6 @@ class InputSamples:
         self.rejected = {}
 
     def _accept(self, times, values, t, receive_s, value, topic):
-        from ..ros import messages
         try:
             messages.check_stamp(t, times[-1] if times else None, receive_s, self.limits[0], topic)
         except messages.InputRejected as exc:
@@ -59,7 +60,6 @@ class InputSamples:
             values.append(value)
 
     def add_road(self, msg, receive_s):
-        from ..ros import messages
         try:
             v = messages.parse_road_profile(msg, self.limits[1], self.limits[2])
         except messages.InputRejected as exc:
@@ -69,7 +69,6 @@ class InputSamples:
         self._accept(self.road_t, self.road_v, t, receive_s, v, 'road_profile')
 
     def add_lateral(self, value, field, stamp, receive_s):
-        from ..ros import messages
         try:
             a = messages.parse_lateral_acceleration(value, field, self.limits[3])
         except messages.InputRejected as exc:
@@ -155,7 +154,7 @@ def main(argv=None):
     factory = DecoderFactory()
     decoders = {}
     for name, schema in schemas_of(args.file).items():
-        decoders[name] = factory.decoder_for('cdr', schema)
+        decoders[name] = FAST_DECODERS.get(name) or factory.decoder_for('cdr', schema)
 
     # The parameters record comes first in our files; read up to the first message to get it.
     report = ReadReport()
