@@ -146,3 +146,51 @@ def test_sigkill_loses_at_most_the_last_second(tmp_path):
             pass
     assert last is not None
     assert killed_at - last * 1e-9 < 1.0
+
+
+def test_splitting_by_size(ros_context, tmp_path):
+    base = tmp_path / 'sized.mcap'
+    rig = Harness(ros_context, overrides=[('recording.path', str(base)),
+                                          ('recording.split_size_mb', 0.05),
+                                          ('recording.flush_period_s', 0.05)])
+    try:
+        drive(rig, 3.0)
+    finally:
+        rig.close()
+    files = sorted(tmp_path.glob('sized_*.mcap'))
+    assert len(files) >= 2
+    for f in files[:-1]:
+        assert f.stat().st_size < 0.05e6 + 300_000   # one chunk past the limit at most
+    total = 0
+    for f in files:
+        with AnyReader([f]) as reader:
+            total += sum(c.msgcount for c in reader.connections if c.topic == '/road_profile')
+    assert total == 60
+
+
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
+def test_signal_closes_the_recording_completely(tmp_path, sig):
+    path = tmp_path / 'signalled.mcap'
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    proc = subprocess.Popen([sys.executable, '-m', 'panhard_ros.ros.sim_node', '--ros-args',
+                             '-p', f'recording.path:={path}', '-r', '__ns:=/sig_rec',
+                             '--log-level', 'warn'], env=env)
+    try:
+        deadline = time.monotonic() + 30
+        while (not path.exists() or path.stat().st_size < 100_000) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        proc.send_signal(sig)
+        assert proc.wait(timeout=5) == 0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    # A complete file: summary and footer (the seeking reader needs them), the rosbag2 record,
+    # and every message up to the stop.
+    with open(path, 'rb') as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        assert summary is not None and summary.statistics.message_count > 100
+        names = {m.name for m in reader.iter_metadata()}
+    assert {'rosbag2', 'panhard_ros/parameters'} <= names
+    with AnyReader([path]) as reader:
+        assert sum(c.msgcount for c in reader.connections) == summary.statistics.message_count
