@@ -119,17 +119,19 @@ def _interp(grid, t, v):
 
 
 def recorded_parameters(report):
-    """Vehicle and model from the recording's first parameters record, or None."""
+    """All recorded node parameters (name -> value) from the first parameters record, or {}."""
     records = report.metadata.get('panhard_ros/parameters')
-    if not records:
-        return None, {}
-    values = yaml.safe_load(records[0]['parameters_yaml'])
+    return yaml.safe_load(records[0]['parameters_yaml']) if records else {}
+
+
+def vehicle_from_recorded(values):
+    """(VehicleParameters, ModelOptions) from recorded node parameters."""
     nested = {'vehicle': {}, 'model': {}}
     for name, value in values.items():
         section, _, key = name.partition('.')
         if section in nested:
             nested[section][key] = value
-    return parameters.from_mapping(nested), values
+    return parameters.from_mapping(nested)
 
 
 def main(argv=None):
@@ -160,16 +162,17 @@ def main(argv=None):
     report = ReadReport()
     stream = iter_messages(args.file, report)
     first = next(stream, None)
+    recorded = recorded_parameters(report)
     try:
-        (vehicle, options), recorded = (
-            parameters.load(args.params) if args.params else recorded_parameters(report))
+        if args.params:
+            vehicle, options = parameters.load(args.params)
+        elif recorded:
+            vehicle, options = vehicle_from_recorded(recorded)
+        else:
+            vehicle, options = parameters.VehicleParameters(), parameters.ModelOptions()
     except parameters.ParameterError as exc:
         print(f'panhard-replay: {exc}', file=sys.stderr)
         return 2
-    except TypeError:
-        vehicle, options, recorded = parameters.VehicleParameters(), parameters.ModelOptions(), {}
-    if vehicle is None:
-        vehicle, options = parameters.VehicleParameters(), parameters.ModelOptions()
     dt = args.step or float(recorded.get('integration.step_s', 0.001))
     hold = recorded.get('integration.hold', 'foh')
     model = RollPlaneModel(vehicle, options)
@@ -227,8 +230,7 @@ def main(argv=None):
         lift_off_s += float(np.count_nonzero((y[:, index['tyre_left']] < 0)
                                              | (y[:, index['tyre_right']] < 0))) * dt
         force = -vehicle.sprung_mass_kg * y[:, index['sprung_ay_m_per_s2']]
-        f = np.clip(force, table.min_force_n, table.max_force_n)
-        rc = table._spline(f)
+        rc = table.centres(force)
         rc_min = np.minimum(rc_min, rc.min(axis=0))
         rc_max = np.maximum(rc_max, rc.max(axis=0))
         for j, k in enumerate(range(k0 + 1, k_end + 1)):

@@ -275,6 +275,11 @@ class RollCentreTable:
         direct = np.array([(st.roll_centre_y_m, st.roll_centre_z_m) for st in model.sweep(mid)])
         self.max_error_m = float(np.max(np.abs(self._spline(mid) - direct)))
 
+    def centres(self, forces_n):
+        """Return the roll centres (n x 2) at an array of forces, end values held beyond."""
+        return self._spline(np.clip(np.asarray(forces_n, float), self.min_force_n,
+                                    self.max_force_n))
+
     def __call__(self, force_n):
         """(y, z, clipped): the roll centre at lateral force `force_n` (N, + to the left)."""
         clipped = not (self.min_force_n <= force_n <= self.max_force_n)

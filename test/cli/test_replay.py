@@ -87,3 +87,18 @@ def test_topics_by_option(ros_context, tmp_path):
 def test_missing_file(tmp_path, capsys):
     assert replay.main([str(tmp_path / 'none.mcap')]) == 2
     assert 'no file' in capsys.readouterr().err
+
+
+def test_given_parameters_override_the_recorded_ones(recording, tmp_path):
+    soft = tmp_path / 'soft.yaml'
+    soft.write_text('vehicle:\n  spring_rate_n_per_m: 350000.0\n')
+    assert replay.main([str(recording), '--out', str(tmp_path / 'soft'), '--params',
+                        str(soft)]) == 0
+    summary = json.loads((tmp_path / 'soft' / 'summary.json').read_text())
+    assert summary['parameters_from'] == str(soft)
+    # A softer vehicle than the one recorded: the re-simulation departs from the recording.
+    assert summary['max_deviation_from_recorded']['sprung_roll_rad'] > 1e-3
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('vehicle:\n  sprung_mass_kg: -1.0\n')
+    assert replay.main([str(recording), '--out', str(tmp_path / 'bad'), '--params',
+                        str(bad)]) == 2
