@@ -276,7 +276,7 @@ class RollCentreTable:
         self.max_error_m = float(np.max(np.abs(self._spline(mid) - direct)))
 
     def centres(self, forces_n):
-        """Return the roll centres (n x 2) at an array of forces, end values held beyond."""
+        """Return an n x 2 array of roll centres for n forces, end values held beyond."""
         return self._spline(np.clip(np.asarray(forces_n, float), self.min_force_n,
                                     self.max_force_n))
 
