@@ -120,16 +120,22 @@ def test_unwritable_path_is_reported(ros_context, tmp_path):
         rig.close()
 
 
-def test_sigkill_loses_at_most_the_last_second(tmp_path):
-    path = tmp_path / 'killed.mcap'
+def recording_process(path, namespace, min_bytes):
+    """Start sim_node recording to path in its own process; return once the file has min_bytes."""
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     proc = subprocess.Popen([sys.executable, '-m', 'panhard_ros.ros.sim_node', '--ros-args',
-                             '-p', f'recording.path:={path}', '-r', '__ns:=/kill_test',
+                             '-p', f'recording.path:={path}', '-r', f'__ns:={namespace}',
                              '--log-level', 'warn'], env=env)
+    deadline = time.monotonic() + 30
+    while (not path.exists() or path.stat().st_size < min_bytes) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    return proc
+
+
+def test_sigkill_loses_at_most_the_last_second(tmp_path):
+    path = tmp_path / 'killed.mcap'
+    proc = recording_process(path, '/kill_test', 200_000)
     try:
-        deadline = time.monotonic() + 30
-        while (not path.exists() or path.stat().st_size < 200_000) and time.monotonic() < deadline:
-            time.sleep(0.1)
         killed_at = time.time()
         proc.send_signal(signal.SIGKILL)
         proc.wait(timeout=5)
@@ -171,14 +177,8 @@ def test_splitting_by_size(ros_context, tmp_path):
 @pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
 def test_signal_closes_the_recording_completely(tmp_path, sig):
     path = tmp_path / 'signalled.mcap'
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
-    proc = subprocess.Popen([sys.executable, '-m', 'panhard_ros.ros.sim_node', '--ros-args',
-                             '-p', f'recording.path:={path}', '-r', '__ns:=/sig_rec',
-                             '--log-level', 'warn'], env=env)
+    proc = recording_process(path, '/sig_rec', 100_000)
     try:
-        deadline = time.monotonic() + 30
-        while (not path.exists() or path.stat().st_size < 100_000) and time.monotonic() < deadline:
-            time.sleep(0.1)
         proc.send_signal(sig)
         assert proc.wait(timeout=5) == 0
     finally:
