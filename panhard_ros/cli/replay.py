@@ -22,6 +22,7 @@ from ..analysis.frequency_response import transfer_matrix
 from ..analysis.ride import SignalFigures, StreamingWelch, WeightedSignal
 from ..model import parameters
 from ..model.kinetostatics import KinetostaticModel, RollCentreTable
+from ..model.realtime import inputs_on_grid
 from ..model.roll_plane import N_INPUTS, RollPlaneModel
 from ..model.simulate import discrete_model, ModalFilter
 from ..recording.cdr import FAST_DECODERS
@@ -84,21 +85,8 @@ class InputSamples:
         return min(ends) if len(ends) == 2 else (ends[0] if ends else -math.inf)
 
     def inputs(self, grid):
-        """Input matrix on a time grid, interpolated as the node's SampleTrack does."""
-        u = np.zeros((len(grid), N_INPUTS))
-        if self.road_t:
-            t, v = np.array(self.road_t), np.array(self.road_v)
-            road = np.column_stack([_interp(grid, t, v[:, k]) for k in range(5)])
-            idx = np.searchsorted(t, grid, side='right') - 1
-            inside = (idx >= 0) & (idx < len(t) - 1)
-            slope = np.zeros((len(grid), 2))
-            i = idx[inside]
-            slope[inside] = (v[i + 1, :2] - v[i, :2]) / (t[i + 1] - t[i])[:, None]
-            u[:, :2] = road[:, :2]
-            u[:, 2:4] = np.where(road[:, 4:5] > 0.5, road[:, 2:4], slope)
-        if self.ay_t:
-            u[:, 4] = _interp(grid, np.array(self.ay_t), np.array(self.ay_v))
-        return u
+        """Input matrix on a time grid, interpolated as the node does."""
+        return inputs_on_grid(grid, self.road_t, self.road_v, self.ay_t, self.ay_v)
 
     def drop_before(self, t):
         """Forget samples no longer needed for grid times >= t (keep one before t)."""
@@ -110,12 +98,6 @@ class InputSamples:
 
 def _stamp(stamp):
     return stamp.sec + stamp.nanosec * 1e-9
-
-
-def _interp(grid, t, v):
-    out = np.interp(grid, t, v)
-    out[grid < t[0]] = 0.0   # the node rests before the first sample
-    return out
 
 
 def recorded_parameters(report):

@@ -77,6 +77,39 @@ class SampleTrack:
         return v0 + slope * (time_s - t0), slope
 
 
+def track_on_grid(grid, times, values):
+    """
+    (values, slopes) of a track at many times, as SampleTrack.value gives them one at a time.
+
+    Linear interpolation between samples and the segment's slope; the last sample held (slope 0)
+    from its time on; rest (zero) before the first sample.
+    """
+    grid = np.asarray(grid, dtype=float)
+    times = np.asarray(times, dtype=float)
+    values = np.asarray(values, dtype=float).reshape(len(times), -1)
+    idx = np.searchsorted(times, grid, side='right') - 1
+    out = np.zeros((len(grid), values.shape[1]))
+    slope = np.zeros_like(out)
+    inside = (idx >= 0) & (idx < len(times) - 1)
+    i = idx[inside]
+    slope[inside] = (values[i + 1] - values[i]) / (times[i + 1] - times[i])[:, None]
+    out[inside] = values[i] + slope[inside] * (grid[inside] - times[i])[:, None]
+    out[idx >= len(times) - 1] = values[-1]
+    return out, slope
+
+
+def inputs_on_grid(grid, road_times, road_values, lateral_times, lateral_values):
+    """Model input matrix at many times from road and lateral samples, as inputs_at does."""
+    u = np.zeros((len(grid), N_INPUTS))
+    if len(road_times):
+        road, slope = track_on_grid(grid, road_times, road_values)
+        u[:, [ROAD_LEFT, ROAD_RIGHT]] = road[:, :2]
+        u[:, [RATE_LEFT, RATE_RIGHT]] = np.where(road[:, 4:5] > 0.5, road[:, 2:4], slope[:, :2])
+    if len(lateral_times):
+        u[:, LATERAL_ACCELERATION] = track_on_grid(grid, lateral_times, lateral_values)[0][:, 0]
+    return u
+
+
 class ClockedSimulation:
     """A Stepper driven by a clock and two sample tracks (road and lateral acceleration)."""
 

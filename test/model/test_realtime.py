@@ -2,7 +2,7 @@
 
 import numpy as np
 from panhard_ros.model.parameters import VehicleParameters
-from panhard_ros.model.realtime import ClockedSimulation, SampleTrack
+from panhard_ros.model.realtime import ClockedSimulation, inputs_on_grid, SampleTrack
 from panhard_ros.model.roll_plane import RollPlaneModel
 from panhard_ros.model.simulate import discrete_model, Stepper
 import pytest
@@ -63,3 +63,22 @@ def test_steady_input_settles_to_the_static_state():
     n = model.n_coordinates
     np.testing.assert_allclose(sim.stepper.x[:n], target[:n], rtol=0, atol=2e-4 * target[1])
     assert np.abs(sim.stepper.x[n:]).max() < 1e-4
+
+
+def test_inputs_on_grid_equal_the_stepper_inputs_sample_for_sample():
+    """The replay's vectorised inputs and the node's per-step inputs are the same rule."""
+    _, sim = make()
+    rng = np.random.default_rng(3)
+    road_t = 10.0 + np.cumsum(rng.uniform(0.005, 0.03, 40))
+    road_v = rng.normal(size=(40, 5)) * [0.01, 0.01, 0.1, 0.1, 0.0]
+    road_v[20:, 4] = 1.0   # rates given from the 21st sample on
+    lat_t = 10.0 + np.cumsum(rng.uniform(0.005, 0.03, 30))
+    lat_v = rng.normal(size=(30, 1))
+    for t, v in zip(road_t, road_v):
+        sim.road.add(t, v)
+    for t, v in zip(lat_t, lat_v):
+        sim.lateral.add(t, v)
+    grid = np.concatenate([np.linspace(9.9, 11.5, 2001), road_t, lat_t])
+    vectorised = inputs_on_grid(grid, road_t, road_v, lat_t, lat_v)
+    stepwise = np.array([sim.inputs_at(t) for t in grid])
+    np.testing.assert_allclose(vectorised, stepwise, rtol=0, atol=1e-15)
