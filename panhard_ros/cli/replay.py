@@ -19,7 +19,7 @@ import numpy as np
 import yaml
 
 from ..analysis.frequency_response import transfer_matrix
-from ..analysis.ride import SignalFigures, StreamingWelch, WeightedSignal
+from ..analysis.ride import load_transfer_ratio, SignalFigures, StreamingWelch, WeightedSignal
 from ..model import parameters
 from ..model.kinetostatics import KinetostaticModel, RollCentreTable
 from ..model.realtime import inputs_on_grid
@@ -203,10 +203,7 @@ def main(argv=None):
         weighted['lateral_Wd'].add(y[:, index['sprung_ay_m_per_s2']])
         weighted['vertical_Wk'].add(y[:, index['sprung_az_m_per_s2']])
         welch.add(np.hstack([u, y[:, [index[n] for n in PSD_SIGNALS]]]))
-        left = np.maximum(y[:, index['tyre_left']], 0.0)
-        right = np.maximum(y[:, index['tyre_right']], 0.0)
-        total = left + right
-        ltr = np.where(total > 0, (right - left) / np.where(total > 0, total, 1.0), 0.0)
+        ltr = load_transfer_ratio(y[:, index['tyre_left']], y[:, index['tyre_right']])
         ltr_peak = max(ltr_peak, float(np.abs(ltr).max()))
         ltr_above_s += float(np.count_nonzero(np.abs(ltr) > threshold)) * dt
         lift_off_s += float(np.count_nonzero((y[:, index['tyre_left']] < 0)

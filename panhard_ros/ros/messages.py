@@ -160,18 +160,6 @@ def fill_point(msg: PointStamped, frame_id, y_m, z_m, stamp_s):
     msg.point.x, msg.point.y, msg.point.z = 0.0, float(y_m), float(z_m)
 
 
-def load_transfer_ratio(tyre_left_n: float, tyre_right_n: float) -> float:
-    """
-    LTR = (F_R - F_L) / (F_R + F_L), in [-1, 1]; +-1 is lift-off of the left/right tyres.
-
-    The linear model lets a tyre force go negative: that tyre has lifted, so it carries nothing.
-    With both tyres off the road (F_R + F_L <= 0) the ratio is undefined and 0 is returned.
-    """
-    left, right = max(tyre_left_n, 0.0), max(tyre_right_n, 0.0)
-    total = left + right
-    return (right - left) / total if total > 0 else 0.0
-
-
 def fill_load_transfer(msg: JointState, ltr: float, threshold: float, lift_off: bool, stamp_s):
     """Fill `load_transfer`: position = [LTR, threshold, warning 0/1, tyre lift-off 0/1]."""
     s_to_stamp(stamp_s, msg.header.stamp)

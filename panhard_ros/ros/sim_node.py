@@ -41,6 +41,7 @@ from visualization_msgs.msg import MarkerArray
 import yaml
 
 from . import messages
+from ..analysis.ride import load_transfer_ratio
 from ..model.kinetostatics import ConvergenceError, KinetostaticModel, RollCentreTable
 from ..model.parameters import ModelOptions, ParameterError, schema, VehicleParameters
 from ..model.realtime import ClockedSimulation
@@ -532,7 +533,7 @@ class SimNode(Node):
         m, pub = self._msg, self._pub
         # Roll centre and LTR feed /diagnostics too, so they are computed on every tick.
         rc = self.roll_centre(y)
-        self._ltr = messages.load_transfer_ratio(y['tyre_left'], y['tyre_right'])
+        self._ltr = float(load_transfer_ratio(y['tyre_left'], y['tyre_right']))
         lift_off = y['tyre_left'] < 0.0 or y['tyre_right'] < 0.0
         self._lift_offs += lift_off
         fills = (

@@ -7,13 +7,6 @@ import pytest
 from sensor_msgs.msg import JointState
 
 
-def test_load_transfer_ratio_is_bounded_and_counts_lift_off_as_one():
-    assert messages.load_transfer_ratio(50e3, 150e3) == pytest.approx(0.5)
-    assert messages.load_transfer_ratio(-2e3, 120e3) == 1.0
-    assert messages.load_transfer_ratio(120e3, -1.0) == -1.0
-    assert messages.load_transfer_ratio(-1.0, -1.0) == 0.0
-
-
 def test_road_profile_names_in_either_order():
     msg = JointState(name=['right', 'left'], position=[0.02, 0.01], velocity=[0.2, 0.1])
     assert messages.parse_road_profile(msg, 0.5, 10.0) == [0.01, 0.02, 0.1, 0.2, 1.0]
