@@ -76,19 +76,26 @@ def test_recording_opens_in_both_readers_with_rosbag2_conventions(ros_context, t
         assert np.all(np.diff(stamps) > 0) and 100e9 <= stamps[0] < 110e9
 
 
-def test_splitting_by_duration_gives_readable_files(ros_context, tmp_path):
-    rig = Harness(ros_context, overrides=[('recording.path', str(tmp_path)),
-                                          ('recording.split_duration_s', 1.0)])
+def record_split(context, overrides, seconds, pattern, folder, topic):
+    """Record a drive with splitting overrides; return the files and the count of topic in all."""
+    rig = Harness(context, overrides=overrides)
     try:
-        drive(rig, 3.2)
+        drive(rig, seconds)
     finally:
         rig.close()
-    files = sorted(tmp_path.glob('panhard_ros_*.mcap'))
-    assert len(files) >= 3
+    files = sorted(folder.glob(pattern))
     total = 0
     for f in files:
         with AnyReader([f]) as reader:
-            total += sum(c.msgcount for c in reader.connections if c.topic == '/forces')
+            total += sum(c.msgcount for c in reader.connections if c.topic == topic)
+    return files, total
+
+
+def test_splitting_by_duration_gives_readable_files(ros_context, tmp_path):
+    files, total = record_split(
+        ros_context, [('recording.path', str(tmp_path)), ('recording.split_duration_s', 1.0)],
+        3.2, 'panhard_ros_*.mcap', tmp_path, '/forces')
+    assert len(files) >= 3
     # One tick per 50 ms /clock step here: every tick's forces message is in one of the files.
     assert total >= 64
 
@@ -155,22 +162,13 @@ def test_sigkill_loses_at_most_the_last_second(tmp_path):
 
 
 def test_splitting_by_size(ros_context, tmp_path):
-    base = tmp_path / 'sized.mcap'
-    rig = Harness(ros_context, overrides=[('recording.path', str(base)),
-                                          ('recording.split_size_mb', 0.05),
-                                          ('recording.flush_period_s', 0.05)])
-    try:
-        drive(rig, 3.0)
-    finally:
-        rig.close()
-    files = sorted(tmp_path.glob('sized_*.mcap'))
+    overrides = [('recording.path', str(tmp_path / 'sized.mcap')),
+                 ('recording.split_size_mb', 0.05), ('recording.flush_period_s', 0.05)]
+    files, total = record_split(ros_context, overrides, 3.0, 'sized_*.mcap', tmp_path,
+                                '/road_profile')
     assert len(files) >= 2
     for f in files[:-1]:
         assert f.stat().st_size < 0.05e6 + 300_000   # one chunk past the limit at most
-    total = 0
-    for f in files:
-        with AnyReader([f]) as reader:
-            total += sum(c.msgcount for c in reader.connections if c.topic == '/road_profile')
     assert total == 60
 
 
