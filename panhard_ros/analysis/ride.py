@@ -27,6 +27,10 @@ def load_transfer_ratio(tyre_left_n, tyre_right_n):
     The linear model lets a tyre force go negative: that tyre has lifted, so it carries nothing.
     With both tyres off the road (F_R + F_L <= 0) the ratio is undefined and 0 is returned.
     """
+    if isinstance(tyre_left_n, float) and isinstance(tyre_right_n, float):
+        # Scalars (the node, on every tick) without numpy's per-call cost; the same arithmetic.
+        left, right = max(tyre_left_n, 0.0), max(tyre_right_n, 0.0)
+        return (right - left) / (left + right) if left + right > 0 else 0.0
     left = np.maximum(tyre_left_n, 0.0)
     right = np.maximum(tyre_right_n, 0.0)
     total = left + right

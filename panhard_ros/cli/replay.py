@@ -25,7 +25,7 @@ from ..model.kinetostatics import KinetostaticModel, RollCentreTable
 from ..model.realtime import inputs_on_grid
 from ..model.roll_plane import N_INPUTS, RollPlaneModel
 from ..model.simulate import discrete_model, ModalFilter
-from ..recording.cdr import FAST_DECODERS
+from ..recording.cdr import decoder
 from ..recording.reader import iter_messages, ReadReport, schemas_of
 from ..ros import messages
 
@@ -138,7 +138,7 @@ def main(argv=None):
     factory = DecoderFactory()
     decoders = {}
     for name, schema in schemas_of(args.file).items():
-        decoders[name] = FAST_DECODERS.get(name) or factory.decoder_for('cdr', schema)
+        decoders[name] = decoder(name, factory.decoder_for('cdr', schema))
 
     # The parameters record comes first in our files; read up to the first message to get it.
     report = ReadReport()

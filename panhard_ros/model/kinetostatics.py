@@ -13,6 +13,7 @@ positive to the left; a left turn loads the body with F < 0. The rod angle alpha
 of S over E. Tyres are rigid and there is no damping.
 """
 
+from bisect import bisect_right
 from dataclasses import dataclass
 
 import numpy as np
@@ -271,6 +272,9 @@ class RollCentreTable:
         centres = np.array([(st.roll_centre_y_m, st.roll_centre_z_m) for st in states])
         self.min_force_n, self.max_force_n = float(forces[0]), float(forces[-1])
         self._spline = CubicSpline(forces, centres, axis=0)
+        # The same cubic pieces as plain floats, for the node's one evaluation per tick.
+        self._breaks = forces.tolist()
+        self._pieces = self._spline.c.transpose(1, 2, 0).tolist()   # [piece][y or z][power]
         mid = 0.5 * (forces[1:] + forces[:-1])
         direct = np.array([(st.roll_centre_y_m, st.roll_centre_z_m) for st in model.sweep(mid)])
         self.max_error_m = float(np.max(np.abs(self._spline(mid) - direct)))
@@ -284,5 +288,7 @@ class RollCentreTable:
         """(y, z, clipped): the roll centre at lateral force `force_n` (N, + to the left)."""
         clipped = not (self.min_force_n <= force_n <= self.max_force_n)
         f = min(max(float(force_n), self.min_force_n), self.max_force_n)
-        y, z = self._spline(f)
-        return float(y), float(z), clipped
+        i = min(max(bisect_right(self._breaks, f) - 1, 0), len(self._pieces) - 1)
+        dx = f - self._breaks[i]
+        (y3, y2, y1, y0), (z3, z2, z1, z0) = self._pieces[i]
+        return ((y3 * dx + y2) * dx + y1) * dx + y0, ((z3 * dx + z2) * dx + z1) * dx + z0, clipped

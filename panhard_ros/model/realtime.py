@@ -27,12 +27,19 @@ from .simulate import Stepper
 
 
 class SampleTrack:
-    """Time-ordered samples of a vector input; keeps the last `capacity` samples."""
+    """
+    Time-ordered samples of a vector input; keeps the last `capacity` samples.
+
+    Values are kept and interpolated as tuples of floats: the node evaluates a track at every
+    step, and for a handful of numbers plain float arithmetic is several times faster than numpy
+    (and rounds the same, so it agrees with `track_on_grid`).
+    """
 
     def __init__(self, width: int, capacity: int = 256):
         self.width = width
         self._times = deque(maxlen=capacity)
         self._values = deque(maxlen=capacity)
+        self._rest = (0.0,) * width
 
     def __len__(self):
         return len(self._times)
@@ -48,11 +55,14 @@ class SampleTrack:
             raise ValueError(
                 f'sample at {time_s} s precedes the latest one at {self._times[-1]} s'
             )
+        values = tuple(float(v) for v in values)
+        if len(values) != self.width:
+            raise ValueError(f'sample has {len(values)} values: expected {self.width}')
         if self._times and time_s == self._times[-1]:
-            self._values[-1] = np.asarray(values, dtype=float)
+            self._values[-1] = values
             return
         self._times.append(float(time_s))
-        self._values.append(np.asarray(values, dtype=float))
+        self._values.append(values)
 
     def clear(self):
         """Forget all samples."""
@@ -60,21 +70,20 @@ class SampleTrack:
         self._values.clear()
 
     def value(self, time_s: float):
-        """(value, slope): the piecewise-linear interpolant and its slope at `time_s`."""
+        """(value, slope) tuples: the piecewise-linear interpolant and its slope at `time_s`."""
         times = self._times
-        if not times:
-            return np.zeros(self.width), np.zeros(self.width)
+        if not times or time_s < times[0]:
+            # No sample yet, or before the first one: the rest value (zero).
+            return self._rest, self._rest
         if time_s >= times[-1]:
-            return self._values[-1], np.zeros(self.width)
-        if time_s < times[0]:
-            # Before the first sample the input is the rest value (zero), ramping in to the first
-            # one.
-            return np.zeros(self.width), np.zeros(self.width)
+            return self._values[-1], self._rest
         i = bisect_right(times, time_s) - 1
         t0, t1 = times[i], times[i + 1]
         v0, v1 = self._values[i], self._values[i + 1]
-        slope = (v1 - v0) / (t1 - t0)
-        return v0 + slope * (time_s - t0), slope
+        span = t1 - t0
+        slope = tuple((b - a) / span for a, b in zip(v0, v1))
+        offset = time_s - t0
+        return tuple(a + k * offset for a, k in zip(v0, slope)), slope
 
 
 def track_on_grid(grid, times, values):
@@ -131,15 +140,16 @@ class ClockedSimulation:
 
     def inputs_at(self, time_s: float) -> np.ndarray:
         """Model input vector at a time, from the tracks."""
-        u = np.zeros(N_INPUTS)
+        return np.array(self._input_row(time_s))
+
+    def _input_row(self, time_s):
         road, slope = self.road.value(time_s)
-        u[ROAD_LEFT], u[ROAD_RIGHT] = road[0], road[1]
-        if road[4] > 0.5:
-            u[RATE_LEFT], u[RATE_RIGHT] = road[2], road[3]
-        else:
-            u[RATE_LEFT], u[RATE_RIGHT] = slope[0], slope[1]
-        u[LATERAL_ACCELERATION] = self.lateral.value(time_s)[0][0]
-        return u
+        row = [0.0] * N_INPUTS
+        row[ROAD_LEFT], row[ROAD_RIGHT] = road[0], road[1]
+        rates = road[2:4] if road[4] > 0.5 else slope[:2]
+        row[RATE_LEFT], row[RATE_RIGHT] = rates
+        row[LATERAL_ACCELERATION] = self.lateral.value(time_s)[0][0]
+        return row
 
     def advance_to(self, now_s: float) -> int:
         """Take the steps that fit before `now_s` (at most max_substeps); return the count."""
@@ -154,8 +164,10 @@ class ClockedSimulation:
             self.steps_skipped += due - taken
             self.time_s += (due - taken) * dt
             self.stepper.reset(self.stepper.x.copy(), self.inputs_at(self.time_s))
+        rows = []
         for _ in range(taken):
             self.time_s += dt
-            self.stepper.step(self.inputs_at(self.time_s))
+            rows.append(self._input_row(self.time_s))
+        self.stepper.advance(rows)
         self.steps_total += taken
         return taken

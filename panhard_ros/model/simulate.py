@@ -29,6 +29,7 @@ class Stepper:
         nx = discrete.ad.shape[0]
         self._z = np.zeros(nx + 2 * N_INPUTS)
         self._out = np.empty(nx)
+        self._lifted = {}
         self.reset(x0, u0)
 
     @property
@@ -53,6 +54,7 @@ class Stepper:
             raise ValueError('the new model has a different number of states; reset instead')
         self.discrete = discrete
         self._matrix = discrete.step_matrix
+        self._lifted = {}
 
     def step(self, u_next):
         """Advance one step to the time of input `u_next`; returns the new state (a view)."""
@@ -63,6 +65,46 @@ class Stepper:
         self._z[:nx] = self._out
         self._z[nx:nx + N_INPUTS] = self._z[nx + N_INPUTS:]
         return self._z[:nx]
+
+    LIFT_MAX_STEPS = 64
+
+    def advance(self, inputs):
+        """
+        Take one step per row of `inputs` (the input at the end of each step); return the state.
+
+        The same recurrence as `step`, composed: n steps are one product with the lifted matrix
+        [Ad^n | G_0 ... G_n] on [x, u_0, ..., u_n] (G_j = Ad^(n-1-j) B0 + Ad^(n-j) B1), cached
+        per n, in runs of at most LIFT_MAX_STEPS steps. It agrees with `step` to rounding.
+        """
+        inputs = np.asarray(inputs, dtype=float).reshape(-1, N_INPUTS)
+        nx = self._nx
+        for start in range(0, len(inputs), self.LIFT_MAX_STEPS):
+            run = inputs[start:start + self.LIFT_MAX_STEPS]
+            matrix, constant = self._lifted_matrix(len(run))
+            vector = np.concatenate([self._z[:nx + N_INPUTS], run.ravel()])
+            self._z[:nx] = matrix @ vector + constant
+            self._z[nx:nx + N_INPUTS] = run[-1]
+        return self._z[:nx]
+
+    def _lifted_matrix(self, n):
+        cached = self._lifted.get(n)
+        if cached is None:
+            d = self.discrete
+            nx = d.ad.shape[0]
+            powers = [np.eye(nx)]
+            for _ in range(n):
+                powers.append(d.ad @ powers[-1])
+            matrix = np.zeros((nx, nx + (n + 1) * N_INPUTS))
+            matrix[:, :nx] = powers[n]
+            for j in range(n + 1):
+                block = matrix[:, nx + j * N_INPUTS:nx + (j + 1) * N_INPUTS]
+                if j < n:
+                    block += powers[n - 1 - j] @ d.b_current
+                if j > 0:
+                    block += powers[n - j] @ d.b_next
+            constant = sum(powers[k] @ d.constant for k in range(n))
+            cached = self._lifted[n] = (matrix, constant)
+        return cached
 
 
 class ModalFilter:

@@ -74,3 +74,16 @@ FAST_DECODERS = {
     'sensor_msgs/msg/JointState': decode_joint_state,
     'geometry_msgs/msg/AccelStamped': decode_accel_stamped,
 }
+
+CDR_LE = b'\x00\x01'   # the encapsulation header of little-endian plain CDR
+
+
+def decoder(type_name, generic):
+    """Return a decoder for `type_name`: the fast one on little-endian CDR, `generic` else."""
+    fast = FAST_DECODERS.get(type_name)
+    if fast is None:
+        return generic
+
+    def decode(data):
+        return fast(data) if bytes(data[:2]) == CDR_LE else generic(data)
+    return decode

@@ -18,13 +18,7 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import AccelStamped, PointStamped
 from nav_msgs.msg import Odometry
-from rcl_interfaces.msg import (
-    FloatingPointRange,
-    IntegerRange,
-    ParameterDescriptor,
-    ParameterType,
-    SetParametersResult,
-)
+from rcl_interfaces.msg import ParameterType, SetParametersResult
 import rclpy
 from rclpy._rclpy_pybind11 import RCLError
 from rclpy.clock import JumpThreshold
@@ -41,6 +35,8 @@ from visualization_msgs.msg import MarkerArray
 import yaml
 
 from . import messages
+from .direct_inputs import DirectInputs
+from .parameter_descriptors import descriptor, schema_descriptor
 from ..analysis.ride import load_transfer_ratio
 from ..model.kinetostatics import ConvergenceError, KinetostaticModel, RollCentreTable
 from ..model.parameters import ModelOptions, ParameterError, schema, VehicleParameters
@@ -77,6 +73,13 @@ NODE_PARAMETERS = {
         'accel_stamped',
         'message type on lateral_acceleration: accel_stamped or imu',
         ('accel_stamped', 'imu'),
+        True,
+    ),
+    'input.queue_depth': (
+        100,
+        'messages each input subscription holds between ticks (sensor-data QoS, best effort): '
+        'at least the input rate over publish_rate_hz, or the oldest are dropped',
+        (1, 10000),
         True,
     ),
     'input.max_age_s': (
@@ -127,22 +130,6 @@ NODE_PARAMETERS = {
 _REBUILD_PREFIXES = ('vehicle.', 'model.')
 
 
-def _descriptor(name, description, bounds, read_only, kind):
-    d = ParameterDescriptor(name=name, description=description, read_only=read_only)
-    if kind is float and bounds is not None:
-        d.floating_point_range = [
-            FloatingPointRange(from_value=float(bounds[0]), to_value=float(bounds[1]), step=0.0)
-        ]
-    elif kind is int and bounds is not None:
-        step = bounds[2] if len(bounds) > 2 else 1
-        d.integer_range = [
-            IntegerRange(from_value=int(bounds[0]), to_value=int(bounds[1]), step=step)
-        ]
-    elif kind is str and bounds is not None:
-        d.additional_constraints = 'one of: ' + ', '.join(bounds)
-    return d
-
-
 class SimNode(Node):
     """Roll-plane simulation node (see the module docstring and the README for the interface)."""
 
@@ -164,8 +151,7 @@ class SimNode(Node):
 
         reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
         # Outputs without rclpy's default QoS-event handlers: each handler joins every executor
-        # wait (100 per second), which cost a third of the node's CPU. The inputs keep theirs, so a
-        # QoS mismatch on road_profile or lateral_acceleration is still reported.
+        # wait, and its DDS status condition wakes the executor on writes.
         outputs = {
             'sprung_odom': (Odometry, 'sprung/odometry'),
             'unsprung_odom': (Odometry, 'unsprung/odometry'),
@@ -192,14 +178,21 @@ class SimNode(Node):
             'forces': JointState(),
             'load_transfer': JointState(),
         }
-        self._inputs = {'road_profile': self.create_subscription(
-            JointState, 'road_profile', self._on_road, qos_profile_sensor_data)}
-        if self._settings['input.lateral_acceleration_type'] == 'imu':
-            self._inputs['lateral_acceleration'] = self.create_subscription(
-                Imu, 'lateral_acceleration', self._on_imu, qos_profile_sensor_data)
-        else:
-            self._inputs['lateral_acceleration'] = self.create_subscription(
-                AccelStamped, 'lateral_acceleration', self._on_accel, qos_profile_sensor_data)
+        lateral_type = (Imu if self._settings['input.lateral_acceleration_type'] == 'imu'
+                        else AccelStamped)
+        # Sensor-data QoS (best effort, volatile) with a queue deep enough for the samples that
+        # arrive between two ticks: the stepping thread takes them in a batch at each tick.
+        self._input_qos = QoSProfile(
+            history=qos_profile_sensor_data.history,
+            depth=self._settings['input.queue_depth'],
+            reliability=qos_profile_sensor_data.reliability,
+            durability=qos_profile_sensor_data.durability)
+        self._inputs = DirectInputs(self, [
+            ('road_profile', JointState, 'road_profile', self._input_qos),
+            ('lateral_acceleration', lateral_type, 'lateral_acceleration', self._input_qos),
+        ])
+        self._on_input = {'road_profile': self._on_road, 'lateral_acceleration':
+                          self._on_imu if lateral_type is Imu else self._on_accel}
         self._recorder = None
         self._recording_state = 'off'
         if self._settings['recording.path']:
@@ -213,22 +206,25 @@ class SimNode(Node):
         markers_hz = self._settings['markers_rate_hz']
         publish_hz = self._settings['publish_rate_hz']
         self._markers_every = max(1, round(publish_hz / markers_hz)) if markers_hz > 0 else 0
+        # Subscribers are counted about ten times a second, not on every tick: a new subscriber
+        # gets its first message within 0.1 s.
+        self._count_subscribers_every = max(1, round(publish_hz / 10.0))
         self._diag_wall = time.monotonic()
         self._diag_clock = None
         self._diag_steps = 0
         self._diag_overruns = 0
         self._diag_rejected = 0
         self.create_timer(self._settings['diagnostics_period_s'], self._publish_diagnostics)
-        # The stepping loop runs in its own thread, not on an executor timer: each executor wake
-        # costs about 0.4 ms of rclpy bookkeeping, as much as the simulation itself. It waits on
-        # the node clock: a jump callback wakes it on each /clock message under use_sim_time.
+        # The stepping loop runs in its own thread, not on an executor timer, and takes the inputs
+        # itself (DirectInputs): each executor wake costs about 0.4 ms of rclpy bookkeeping, as
+        # much as the simulation itself. It waits on the node clock: a jump callback wakes it on
+        # each /clock message under use_sim_time.
         self._period_s = 1.0 / publish_hz
         self._stop = threading.Event()
-        self._wake = threading.Event()
         self._jump_handle = self.get_clock().create_jump_callback(
             JumpThreshold(min_forward=Duration(nanoseconds=1), min_backward=None,
                           on_clock_change=True),
-            post_callback=lambda jump: self._wake.set())
+            post_callback=lambda jump: self._inputs.wake())
         self._loop = threading.Thread(target=self._run, name='sim_node_loop', daemon=True)
         self._loop.start()
         self.get_logger().info(
@@ -240,31 +236,12 @@ class SimNode(Node):
     # --- parameters ---------------------------------------------------------------------------
     def _declare_all(self):
         for row in schema(VehicleParameters):
-            kind = type(row['default'])
-            bounds = (
-                row['choices']
-                if kind is str
-                else (
-                    None
-                    if row['low'] is None and row['high'] is None
-                    else (
-                        row['low'] if row['low'] is not None else -math.inf,
-                        row['high'] if row['high'] is not None else math.inf,
-                    )
-                )
-            )
-            desc = f'{row["description"]} [{row["unit"] or "-"}]; {row["source"]}'
-            if row['low_open']:
-                desc += f'; must be > {row["low"]}'
-            self.declare_parameter(
-                f'vehicle.{row["name"]}',
-                row['default'],
-                _descriptor(f'vehicle.{row["name"]}', desc, bounds, False, kind),
-            )
+            name = f'vehicle.{row["name"]}'
+            self.declare_parameter(name, row['default'], schema_descriptor(name, row, False))
         self.declare_parameter(
             'model.dof',
             5,
-            _descriptor(
+            descriptor(
                 'model.dof',
                 'roll-plane model: 5 (rigid massless rod) or 9 (rod mass and bushings)',
                 (5, 9, 4),
@@ -275,7 +252,7 @@ class SimNode(Node):
         self.declare_parameter(
             'model.overturning_moment',
             False,
-            _descriptor(
+            descriptor(
                 'model.overturning_moment',
                 'include -m_s g H (off reproduces the thesis)',
                 None,
@@ -285,7 +262,7 @@ class SimNode(Node):
         )
         for name, (default, description, bounds, read_only) in NODE_PARAMETERS.items():
             self.declare_parameter(
-                name, default, _descriptor(name, description, bounds, read_only, type(default))
+                name, default, descriptor(name, description, bounds, read_only, type(default))
             )
 
     def _load_settings(self):
@@ -392,57 +369,54 @@ class SimNode(Node):
         t = messages.stamp_to_s(stamp)
         return now if t == 0.0 else t
 
-    def _accept(self, topic, track, stamp, values):
-        now = self._now_s()
+    def _accept(self, topic, track, stamp, values, now):
         t = self._sample_time(stamp, now)
         messages.check_stamp(t, track.last_time, now, self._settings['input.max_age_s'], topic)
         track.add(t, values)
         self._accepted[topic] += 1
         self._last_receive[topic] = t
 
-    def _on_road(self, msg):
-        with self._lock:
-            self._record_input('road_profile', msg)
-            self._on_road_locked(msg)
+    def _take_inputs(self):
+        """Take, check and record every input message waiting (the stepping thread)."""
+        now = None
+        for entry, msg, data in self._inputs.take():
+            with self._lock:
+                if now is None:
+                    now = self._now_s()   # one clock reading per batch
+                self._record_input(entry.key, msg, data)
+                self._on_input[entry.key](msg, now)
 
-    def _on_road_locked(self, msg):
+    def _on_road(self, msg, now):
         try:
             values = messages.parse_road_profile(
                 msg,
                 self._settings['input.max_road_elevation_m'],
                 self._settings['input.max_road_rate_m_per_s'],
             )
-            self._accept('road_profile', self._sim.road, msg.header.stamp, values)
+            self._accept('road_profile', self._sim.road, msg.header.stamp, values, now)
         except messages.InputRejected as exc:
             self._reject('road_profile', exc)
 
-    def _on_lateral(self, value, field, stamp):
-        with self._lock:
-            self._on_lateral_locked(value, field, stamp)
-
-    def _on_lateral_locked(self, value, field, stamp):
+    def _on_lateral(self, value, field, stamp, now):
         try:
             a_y = messages.parse_lateral_acceleration(
                 value, field, self._settings['input.max_lateral_acceleration_m_per_s2']
             )
-            self._accept('lateral_acceleration', self._sim.lateral, stamp, [a_y])
+            self._accept('lateral_acceleration', self._sim.lateral, stamp, [a_y], now)
         except messages.InputRejected as exc:
             self._reject('lateral_acceleration', exc)
 
-    def _on_accel(self, msg):
-        with self._lock:
-            self._record_input('lateral_acceleration', msg)
+    def _on_accel(self, msg, now):
         self._on_lateral(
-            msg.accel.linear.y, 'lateral_acceleration.accel.linear.y', msg.header.stamp
+            msg.accel.linear.y, 'lateral_acceleration.accel.linear.y', msg.header.stamp, now
         )
 
-    def _on_imu(self, msg):
-        with self._lock:
-            self._record_input('lateral_acceleration', msg)
+    def _on_imu(self, msg, now):
         self._on_lateral(
             msg.linear_acceleration.y,
             'lateral_acceleration.linear_acceleration.y',
             msg.header.stamp,
+            now,
         )
 
     # --- services -----------------------------------------------------------------------------
@@ -474,32 +448,40 @@ class SimNode(Node):
             return dict(zip(self._out_names, y.tolist()))
 
     def _run(self):
-        """Tick at publish_rate_hz on the node clock until stopped (the stepping loop)."""
+        """Take inputs and tick at publish_rate_hz on the node clock until stopped."""
         clock = self.get_clock()
         next_tick = None
-        while not self._stop.is_set() and self.context.ok():
-            self._wake.clear()
-            now = self._now_s()
-            if now > 0.0 and (next_tick is None or now >= next_tick):
-                with self._lock:
-                    self._on_tick()
-                next_tick = (now if next_tick is None else next_tick) + self._period_s
-                if next_tick <= now:
-                    # Late: realign to the clock instead of bursting ticks to catch up.
-                    next_tick = now + self._period_s
-                continue
-            if clock.ros_time_is_active:
-                self._wake.wait(0.05)
-            else:
-                remaining = self._period_s if next_tick is None else next_tick - now
-                self._stop.wait(min(max(remaining, 0.0), 0.05))
+        try:
+            while not self._stop.is_set() and self.context.ok():
+                self._take_inputs()
+                now = self._now_s()
+                if now > 0.0 and (next_tick is None or now >= next_tick):
+                    with self._lock:
+                        self._on_tick()
+                    next_tick = (now if next_tick is None else next_tick) + self._period_s
+                    if next_tick <= now:
+                        # Late: realign to the clock instead of bursting ticks to catch up.
+                        next_tick = now + self._period_s
+                if clock.ros_time_is_active:
+                    # Driven by /clock (its jump callback wakes the wait): take each input as it
+                    # comes, as a simulator may interleave inputs and clock in any way.
+                    self._inputs.wait(0.05)
+                else:
+                    # Real time: sleep to the next tick and take the inputs in a batch then; a
+                    # wake per message would cost more than the simulation.
+                    remaining = next_tick - self._now_s() if next_tick is not None else 0.01
+                    self._stop.wait(min(max(remaining, 0.0), 0.05))
+        except RCLError:
+            if self.context.ok() and not self._stop.is_set():
+                raise
+            # The context was shut down under the wait: the node is stopping.
 
     def destroy_node(self):
         """Stop the stepping loop, then destroy the node."""
         loop = getattr(self, '_loop', None)   # absent if construction failed
         if loop is not None:
             self._stop.set()
-            self._wake.set()
+            self._inputs.wake()
             if loop.is_alive() and loop is not threading.current_thread():
                 loop.join(timeout=2.0)
         lock = getattr(self, '_lock', None)
@@ -507,6 +489,9 @@ class SimNode(Node):
             with lock:
                 self._recording_call(self._recorder.close)
                 self._recorder = None
+        inputs = getattr(self, '_inputs', None)
+        if inputs is not None and (loop is None or not loop.is_alive()):
+            inputs.destroy()
         return super().destroy_node()
 
     def _on_tick(self):
@@ -549,14 +534,16 @@ class SimNode(Node):
              (self._ltr, self._settings['rollover.ltr_warning_threshold'], lift_off, stamp_s)),
         )
         recording = self._recorder is not None
+        if self._tick_count % self._count_subscribers_every == 0:
+            self._subscribed = {key: p.get_subscription_count() > 0 for key, p in pub.items()}
         for key, fill, args in fills:
-            if recording or pub[key].get_subscription_count() > 0:
+            if recording or self._subscribed[key]:
                 fill(m[key], *args)
                 pub[key].publish(m[key])
                 self._record_output(key, m[key], stamp_s)
         self._tick_count += 1
         if (self._markers_every and self._tick_count % self._markers_every == 0
-                and (recording or pub['markers'].get_subscription_count() > 0)):
+                and (recording or self._subscribed['markers'])):
             markers = self._markers(y, rc, stamp_s)
             pub['markers'].publish(markers)
             self._record_output('markers', markers, stamp_s)
@@ -626,11 +613,10 @@ class SimNode(Node):
         except ValueError as exc:
             raise ParameterError(f'recording: {exc}') from exc
         prefixes = definition_prefixes()
-        sensor = qos_yaml(reliable=False, depth=5)
+        sensor = qos_yaml(reliable=False, depth=settings['input.queue_depth'])
         reliable = qos_yaml(reliable=True, depth=10)
         entries = [(key, pub.topic_name, pub.msg_type, reliable) for key, pub in self._pub.items()]
-        entries += [(key, sub.topic_name, sub.msg_type, sensor)
-                    for key, sub in self._inputs.items()]
+        entries += [(sub.key, sub.topic_name, sub.msg_type, sensor) for sub in self._inputs]
         self._recorded = {}
         for key, topic, msg_type, qos in entries:
             module = msg_type.__module__.split('.')
@@ -668,11 +654,11 @@ class SimNode(Node):
             data = serialize_message(msg)
             self._recording_call(lambda: self._recorder.write(self._recorded[key], data, ns, ns))
 
-    def _record_input(self, key, msg):
+    def _record_input(self, key, msg, data):
+        """Record an input as received (its serialised bytes), logged on the node clock."""
         if self._recorder is not None:
             now = self.get_clock().now().nanoseconds
             sent = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-            data = serialize_message(msg)
             self._recording_call(
                 lambda: self._recorder.write(self._recorded[key], data, now, sent or now))
 
@@ -683,6 +669,20 @@ class SimNode(Node):
         return self._recording_state
 
     # --- diagnostics --------------------------------------------------------------------------
+    def _publishers_of(self, key):
+        """Count an input's publishers and name those of another type (from the ROS graph)."""
+        entry = self._inputs[key]
+        matching, wrong = 0, []
+        for info in self.get_publishers_info_by_topic(entry.topic_name):
+            if info.topic_type == entry.type_name:
+                matching += 1
+            else:
+                node = f'{info.node_namespace.rstrip("/")}/{info.node_name}'
+                if info.node_name.startswith('_NODE_NAME_UNKNOWN'):
+                    node = 'a node not yet discovered'   # the DDS reader is known first
+                wrong.append(f'{node} publishes {info.topic_type}')
+        return matching, wrong
+
     def _publish_diagnostics(self):
         with self._lock:
             self._publish_diagnostics_locked()
@@ -710,11 +710,18 @@ class SimNode(Node):
             ('recording', self._recording_summary()),
         ]
         stale = []
+        problems = []
         for topic in ('road_profile', 'lateral_acceleration'):
             last = self._last_receive.get(topic)
             age = now - last if last is not None else math.inf
             values.append((f'{topic}.age_s', age if last is not None else 'never received'))
             values.append((f'{topic}.accepted', self._accepted[topic]))
+            publishers, wrong = self._publishers_of(topic)
+            values.append((f'{topic}.publishers', publishers))
+            values.append((f'{topic}.wrong_type_publishers', '; '.join(wrong)))
+            if wrong:
+                problems.append(f'{topic}: publisher of another type ({"; ".join(wrong)}), '
+                                f'expected {self._inputs[topic].type_name}')
             if last is not None and age > self._settings['input.max_age_s']:
                 stale.append(topic)
             for reason in messages.REJECT_REASONS:
@@ -727,7 +734,6 @@ class SimNode(Node):
             ('roll_centre_table_clipped', getattr(self, '_rc_clipped', False)),
             ('tyre_lift_off_publishes', self._lift_offs),
         ]
-        problems = []
         if new_rejections:
             problems.append(f'{new_rejections} input samples rejected')
         if overruns:

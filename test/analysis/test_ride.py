@@ -80,5 +80,9 @@ def test_load_transfer_ratio_is_bounded_and_counts_lift_off_as_one():
     assert load_transfer_ratio(-2e3, 120e3) == 1.0
     assert load_transfer_ratio(120e3, -1.0) == -1.0
     assert load_transfer_ratio(-1.0, -1.0) == 0.0
+    left, right = np.array([50e3, -2e3, -1.0, 3e4]), np.array([150e3, 120e3, -1.0, 7.7e3])
+    scalars = [load_transfer_ratio(float(a), float(b)) for a, b in zip(left, right)]
+    assert all(isinstance(r, float) for r in scalars)
+    np.testing.assert_array_equal(scalars, load_transfer_ratio(left, right))
     np.testing.assert_allclose(load_transfer_ratio(np.array([50e3, -2e3, -1.0]),
                                                    np.array([150e3, 120e3, -1.0])), [0.5, 1.0, 0])

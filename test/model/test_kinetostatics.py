@@ -109,6 +109,10 @@ def test_roll_centre_table_matches_direct_solves(model):
         assert y == pytest.approx(s.roll_centre_y_m, abs=2e-4)
         assert z == pytest.approx(s.roll_centre_z_m, abs=2e-4)
     assert table(1e9)[2] and table(-1e9)[2]
+    # The node's scalar evaluation is the spline's, at nodes, between them and beyond the ends.
+    forces = np.concatenate([np.linspace(table.min_force_n, table.max_force_n, 777), [-1e9, 1e9]])
+    scalar = np.array([table(f)[:2] for f in forces])
+    np.testing.assert_allclose(scalar, table.centres(forces), rtol=0, atol=1e-12)
 
 
 def test_roll_centre_table_stops_where_the_suspension_cannot_hold(model):

@@ -43,6 +43,33 @@ def test_substep_cap_skips_and_counts():
     assert sim.time_s == pytest.approx(10.1)
 
 
+def test_advance_equals_stepping_each_step_with_its_inputs():
+    """advance_to (lifted steps, inputs per step) is the plain step loop, to rounding."""
+    _, sim = make(max_substeps=100000)
+    _, reference = make()
+    rng = np.random.default_rng(5)
+    for t in 10.0 + np.cumsum(rng.uniform(0.002, 0.02, 200)):
+        values = rng.normal(size=5) * [0.01, 0.01, 0.1, 0.1, 0.0]
+        sim.road.add(t, values)
+        sim.lateral.add(t, rng.normal(size=1))
+    time_s = 10.0
+    x = reference.stepper
+    for now in 10.0 + np.cumsum(rng.uniform(0.0, 0.05, 60)):
+        taken = sim.advance_to(now)
+        for _ in range(taken):
+            time_s += 1e-3
+            x.step(sim.inputs_at(time_s))
+        assert sim.time_s == time_s
+        np.testing.assert_allclose(sim.stepper.x, x.x, rtol=0,
+                                   atol=1e-12 * np.max(np.abs(x.x)))
+        np.testing.assert_array_equal(sim.stepper.u, x.u)
+
+
+def test_track_rejects_a_sample_of_the_wrong_width():
+    with pytest.raises(ValueError, match='expected 5'):
+        SampleTrack(5).add(1.0, [0.0, 0.0])
+
+
 def test_road_rate_from_slope_when_not_given():
     _, sim = make()
     sim.road.add(10.0, [0.0, 0.0, 0.0, 0.0, 0.0])

@@ -21,6 +21,26 @@ def test_modal_filter_equals_step_loop(dof):
     assert np.max(np.abs(modal - loop)) <= 1e-9 * np.max(np.abs(loop))
 
 
+@pytest.mark.parametrize('dof, hold', [(5, 'foh'), (9, 'foh'), (5, 'zoh')])
+def test_advance_equals_step_loop(dof, hold):
+    """The lifted product (in runs of LIFT_MAX_STEPS) equals single steps, to rounding."""
+    model = RollPlaneModel(VehicleParameters(), ModelOptions(dof=dof))
+    d = discrete_model(model, 1e-3, hold)
+    rng = np.random.default_rng(1)
+    u = np.cumsum(rng.normal(size=(400, 5)) * [1e-4, 1e-4, 1e-3, 1e-3, 0.05], axis=0)
+    x0 = model.static_state(u[0])
+    single, lifted = Stepper(d, x0, u[0]), Stepper(d, x0, u[0])
+    k = 1
+    for n in (1, 2, 10, 11, 64, 65, 150, 96):
+        for row in u[k:k + n]:
+            single.step(row)
+        lifted.advance(u[k:k + n])
+        k += n
+        scale = np.max(np.abs(single.x))
+        np.testing.assert_allclose(lifted.x, single.x, rtol=0, atol=1e-12 * scale)
+        np.testing.assert_array_equal(lifted.u, single.u)
+
+
 def test_chunks_chain_to_the_whole_run():
     model = RollPlaneModel(VehicleParameters())
     dt = 1e-3

@@ -10,15 +10,18 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import JointState
+from sensor_msgs.msg import Imu, JointState
 
 
 class Harness:
     """sim_node with use_sim_time plus a driver node that owns /clock and the inputs."""
 
-    def __init__(self, context, overrides=(), namespace=''):
+    def __init__(self, context, overrides=(), namespace='', imu=False):
+        """Start sim_node (lateral acceleration as sensor_msgs/Imu if `imu`) and the driver."""
         params = [Parameter('use_sim_time', value=True),
                   Parameter('integration.max_substeps_per_tick', value=100000)]
+        if imu:
+            params.append(Parameter('input.lateral_acceleration_type', value='imu'))
         params += [Parameter(name, value=value) for name, value in overrides]
         self.context = context
         self.node = SimNode(context=context, parameter_overrides=params, namespace=namespace)
@@ -26,8 +29,9 @@ class Harness:
         self.clock_pub = self.driver.create_publisher(Clock, '/clock', 10)
         self.road_pub = self.driver.create_publisher(JointState, 'road_profile',
                                                      qos_profile_sensor_data)
-        self.ay_pub = self.driver.create_publisher(AccelStamped, 'lateral_acceleration',
-                                                   qos_profile_sensor_data)
+        self.imu = imu
+        self.ay_pub = self.driver.create_publisher(Imu if imu else AccelStamped,
+                                                   'lateral_acceleration', qos_profile_sensor_data)
         self.executor = SingleThreadedExecutor(context=context)
         self.executor.add_node(self.node)
         self.executor.add_node(self.driver)
@@ -84,9 +88,13 @@ class Harness:
         self.road_pub.publish(msg)
 
     def lateral(self, t, a_y):
-        msg = AccelStamped()
+        if self.imu:
+            msg = Imu()
+            msg.linear_acceleration.y = float(a_y)
+        else:
+            msg = AccelStamped()
+            msg.accel.linear.y = float(a_y)
         messages.s_to_stamp(t, msg.header.stamp)
-        msg.accel.linear.y = float(a_y)
         self.ay_pub.publish(msg)
 
     def counts(self):

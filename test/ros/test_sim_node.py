@@ -1,6 +1,6 @@
 """sim_node on real rclpy with a test-driven /clock: determinism, physics, bad inputs."""
 
-from diagnostic_msgs.msg import DiagnosticArray
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PointStamped
 from harness import Harness
 from nav_msgs.msg import Odometry
@@ -11,8 +11,11 @@ from panhard_ros.model.roll_plane import RollPlaneModel
 from panhard_ros.model.simulate import outputs, simulate
 import pytest
 from rcl_interfaces.msg import ParameterType
+import rclpy
 from rclpy.parameter import Parameter
+from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
 from std_srvs.srv import SetBool, Trigger
 
 pytestmark = pytest.mark.ros
@@ -214,6 +217,65 @@ def test_bad_inputs_are_rejected_counted_and_reported(rig):
     values = reported()
     assert values['lateral_acceleration.rejected.non_finite'] == '1'
     assert values['road_profile.accepted'] == '1'
+
+
+def test_imu_input_gives_the_same_states_as_accel_stamped(ros_context):
+    """With input.lateral_acceleration_type imu, Imu.linear_acceleration.y is a_y."""
+    states = []
+    for imu in (False, True):
+        rig = Harness(ros_context, imu=imu)
+        try:
+            t0 = rig.start()
+            for k in range(1, 51):
+                t = t0 + 0.02 * k
+                rig.deliver(lambda: rig.lateral(t, ay_at(t)), 'lateral_acceleration')
+                rig.advance(t)
+            assert rig.node._accepted['lateral_acceleration'] == 50
+            states.append(rig.node._sim.stepper.x.copy())
+        finally:
+            rig.close()
+    assert np.abs(states[0]).max() > 1e-3
+    np.testing.assert_array_equal(states[1], states[0])
+
+
+def test_publisher_of_another_type_is_counted_and_reported(rig):
+    """A Float64 on lateral_acceleration never reaches the node: /diagnostics names it."""
+    diagnostics = []
+    rig.driver.create_subscription(DiagnosticArray, '/diagnostics', diagnostics.append, 10)
+    # A participant of its own: DDS refuses a second type for a topic within one participant.
+    other = rclpy.Context()
+    rclpy.init(context=other)
+    try:
+        node = rclpy.create_node('wrong_type', context=other)
+        wrong = node.create_publisher(Float64, 'lateral_acceleration', qos_profile_sensor_data)
+        t0 = rig.start()
+        wrong.publish(Float64(data=1.0))
+        rig.deliver(lambda: rig.lateral(rig.now, 0.5), 'lateral_acceleration')
+        diagnostics.clear()   # only reports from after the delivery
+
+        def reported():
+            for d in diagnostics:
+                for s in d.status:
+                    values = {kv.key: kv.value for kv in s.values}
+                    if s.name.endswith('simulation') and '/wrong_type publishes' in s.message:
+                        return s, values
+            return None
+
+        for k in range(1, 40):
+            rig.set_clock(t0 + 0.5 * k)
+            if rig.spin_until(lambda: reported() is not None, 0.5):
+                break
+        assert reported() is not None, 'no diagnostics about the Float64 publisher'
+    finally:
+        rclpy.shutdown(context=other)
+    status, values = reported()
+    assert status.level == DiagnosticStatus.WARN
+    assert values['lateral_acceleration.wrong_type_publishers'] == (
+        '/wrong_type publishes std_msgs/msg/Float64')
+    assert 'expected geometry_msgs/msg/AccelStamped' in status.message
+    assert values['lateral_acceleration.publishers'] == '1'
+    assert values['road_profile.wrong_type_publishers'] == ''
+    assert values['lateral_acceleration.accepted'] == '1'
 
 
 def test_invalid_parameter_at_run_time_is_refused_and_valid_one_rebuilds(rig):
