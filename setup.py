@@ -29,6 +29,7 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config', glob('config/*.yaml')),
+        ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
     ],
     install_requires=['setuptools', 'numpy', 'scipy', 'pyyaml', 'matplotlib'],
     extras_require={
@@ -62,6 +63,7 @@ setup(
     entry_points={
         'console_scripts': [
             'sim_node = panhard_ros.ros.sim_node:main',
+            'excitation_node = panhard_ros.ros.excitation_node:main',
             'reproduce = panhard_ros.cli.reproduce:main',
             'panhard-reproduce = panhard_ros.cli.reproduce:main',
             'replay = panhard_ros.cli.replay:main',

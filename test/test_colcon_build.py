@@ -1,7 +1,9 @@
 """The package as a ROS user gets it: colcon build, the install tree ros2 run needs, a run."""
 
+import ast
 import os
 from pathlib import Path
+import py_compile
 import shutil
 import signal
 import subprocess
@@ -9,11 +11,13 @@ import sys
 import time
 
 from nav_msgs.msg import Odometry
+from panhard_ros.excitation.scenarios import SCENARIOS, settings_schema
+from panhard_ros.ros.sim_node import NODE_PARAMETERS
 import pytest
 import rclpy
 
 ROOT = Path(__file__).resolve().parents[1]
-EXECUTABLES = ('sim_node', 'reproduce', 'replay', 'panhard-demo')
+EXECUTABLES = ('sim_node', 'excitation_node', 'reproduce', 'replay', 'panhard-demo')
 
 
 def colcon():
@@ -81,12 +85,72 @@ def test_installed_sim_node_runs_publishes_and_exits_cleanly_on_sigint(install, 
             proc.kill()
 
 
+def run_installed(install, exe, *args, timeout=120):
+    """Run lib/panhard_ros/<exe> from the sourced install, without this checkout on the path."""
+    script = f'source {install}/setup.bash && exec {install}/panhard_ros/lib/panhard_ros/{exe} '
+    script += ' '.join(str(a) for a in args)
+    env = {k: v for k, v in os.environ.items() if k != 'PYTHONPATH'}
+    return subprocess.run(['bash', '-c', script], env=env, cwd='/', capture_output=True,
+                          text=True, timeout=timeout)
+
+
 @pytest.mark.colcon
 def test_installed_reproduce_runs(install, tmp_path):
-    exe = install / 'panhard_ros/lib/panhard_ros/reproduce'
-    script = f'source {install}/setup.bash && exec {exe} --out {tmp_path}'
-    env = {k: v for k, v in os.environ.items() if k != 'PYTHONPATH'}
-    result = subprocess.run(['bash', '-c', script], env=env, cwd='/', capture_output=True,
-                            text=True, timeout=120)
+    result = run_installed(install, 'reproduce', '--out', tmp_path)
     assert result.returncode == 0, result.stderr
     assert (tmp_path / 'table_4_1.csv').is_file() and (tmp_path / 'kinetostatics.csv').is_file()
+
+
+def launch_calls(path):
+    """List (function name, call node) for every call in a launch file."""
+    calls = []
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Call):
+            name = getattr(node.func, 'id', getattr(node.func, 'attr', ''))
+            calls.append((name, node))
+    return calls
+
+
+def literal(node):
+    try:
+        return ast.literal_eval(node)
+    except ValueError:
+        return None
+
+
+@pytest.mark.colcon
+def test_launch_file_is_installed_and_names_what_the_install_has(install, tmp_path):
+    """launch_ros is not on PyPI: compile the file and check every name it uses."""
+    prefix = install / 'panhard_ros'
+    launch = prefix / 'share/panhard_ros/launch/demo.launch.py'
+    assert launch.is_file()
+    py_compile.compile(str(launch), cfile=str(tmp_path / 'demo.pyc'), doraise=True)
+    calls = launch_calls(launch)
+    nodes = [kw for name, call in calls if name == 'Node'
+             for kw in [{k.arg: k.value for k in call.keywords}]]
+    assert {literal(n['executable']) for n in nodes} == {'sim_node', 'excitation_node'}
+    declared = {
+        'sim_node': set(NODE_PARAMETERS) | {'use_sim_time'},
+        'excitation_node': {row['ros_name'] for row in settings_schema()} | {'use_sim_time'},
+    }
+    for n in nodes:
+        exe = literal(n['executable'])
+        assert literal(n['package']) == 'panhard_ros'
+        assert os.access(prefix / 'lib/panhard_ros' / exe, os.X_OK), exe
+        for item in n['parameters'].elts:
+            if isinstance(item, ast.Dict):
+                keys = {literal(k) for k in item.keys}
+                assert keys <= declared[exe], keys - declared[exe]
+    arguments = {literal(call.args[0]): {k.arg: literal(k.value) for k in call.keywords}
+                 for name, call in calls if name == 'DeclareLaunchArgument'}
+    assert (prefix / 'share/panhard_ros/config' / arguments['config']['default_value']).is_file()
+    assert arguments['scenario']['default_value'] in SCENARIOS
+    float(arguments['duration_s']['default_value'])
+    assert '.' in arguments['duration_s']['default_value']   # a float parameter
+
+
+@pytest.mark.colcon
+def test_installed_excitation_node_lists_its_scenarios(install):
+    result = run_installed(install, 'excitation_node', '--help', timeout=60)
+    assert result.returncode == 0, result.stderr
+    assert all(name in result.stdout for name in SCENARIOS)

@@ -33,3 +33,24 @@ def test_topics_forces_and_reject_reasons_are_documented():
     assert ', '.join(FORCE_NAMES) in README
     for reason in REJECT_REASONS:
         assert f'`{reason}`' in README, reason
+
+
+def test_every_scenario_and_excitation_parameter_is_documented_with_its_default():
+    from panhard_ros.excitation.scenarios import SCENARIOS, settings_schema
+    for name in SCENARIOS:
+        assert f'| `{name}` |' in README, name
+    for row in settings_schema():
+        line = next(line for line in README.splitlines()
+                    if line.startswith(f'| `{row["ros_name"]}` |'))
+        default = row['default']
+        shown = f'{default:g}' if isinstance(default, float) else (str(default) or '(empty)')
+        assert f'| {shown} |' in line, row['ros_name']
+
+
+def test_every_config_file_and_executable_is_documented():
+    root = Path(__file__).resolve().parents[1]
+    for path in (root / 'config').glob('*.yaml'):
+        assert f'`config/{path.name}`' in README, path.name
+    for exe in ('sim_node', 'excitation_node', 'panhard-replay', 'panhard-demo', 'reproduce'):
+        assert exe in README, exe
+    assert 'demo.launch.py' in README

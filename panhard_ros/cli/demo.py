@@ -1,10 +1,13 @@
 """
-panhard-demo: sim_node on the built-in highway bus, driven through a lane change on a rough road.
+panhard-demo: sim_node and excitation_node on a scenario, recorded to MCAP, then analysed.
 
-Starts sim_node as its own process with the built-in configuration (or --params), publishes a
-0.3 g / 0.3 Hz harmonic lateral acceleration and a rough random road (Yin 1997, Table 3.1, at
-110 km/h, random cross-slope phase) on its input topics at 100 Hz on the wall clock, and prints
-what sim_node publishes twice a second, then a summary with its /diagnostics.
+Starts sim_node (its own process, the chosen vehicle's parameters file, recording to
+OUT/recording/) and, once sim_node is subscribed, excitation_node (its own process) with the
+scenario and its duration. While they run it prints what sim_node publishes every few seconds.
+When the scenario ends it stops sim_node with SIGINT (which closes the recording), runs the replay
+analysis (panhard-replay) on the recording into OUT/report/, prints its summary, and says where
+the report and the recording are. The default is the lane change on the thesis's rough road, 30 s,
+on the built-in highway bus.
 """
 
 import argparse
@@ -16,150 +19,153 @@ import subprocess
 import sys
 import time
 
-from ..excitation.road import synthesize, thesis_road
+from . import replay
+from ..excitation.scenarios import SCENARIOS
 from ..model import parameters
 from ..resources import config_path
 
-G = 9.81
+G = 9.80665
+PRINT_EVERY_S = 5.0
 
 
-def _inputs(vehicle, duration_s, seed):
-    rate_hz = 100.0
-    road = synthesize(thesis_road('rough', 110 / 3.6, 2 * vehicle.half_tyre_track_m, seed=seed),
-                      duration_s + 5.0, 1.0 / rate_hz, min_frequency_hz=0.05,
-                      max_frequency_hz=40.0)
-    return rate_hz, road
+def _vehicle_file(name):
+    """Find a config/ file by name (highway_bus, heavy_truck, ...), or take a path."""
+    path = Path(name)
+    if path.suffix in ('.yaml', '.yml') and path.exists():
+        return path
+    return config_path(name if name.endswith('.yaml') else f'{name}.yaml')
+
+
+def _stop(proc, timeout_s=10.0):
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGINT)
+    try:
+        return proc.wait(timeout=timeout_s)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        return proc.wait()
 
 
 def main(argv=None):
-    """Entry point of `make demo` / `python -m panhard_ros.cli.demo`."""
-    parser = argparse.ArgumentParser(prog='panhard-demo', description=__doc__.split('\n')[1])
-    parser.add_argument('--duration', type=float, default=10.0, help='seconds to run (10)')
-    parser.add_argument('--params', type=Path, help='parameters file (default: built-in bus)')
-    parser.add_argument('--lateral-g', type=float, default=0.3, help='lane-change amplitude, g')
-    parser.add_argument('--frequency', type=float, default=0.3, help='lane-change frequency, Hz')
-    parser.add_argument('--seed', type=int, default=1, help='random road seed')
+    """Entry point of `make demo` / `panhard-demo`; returns the exit code."""
+    parser = argparse.ArgumentParser(
+        prog='panhard-demo', description=__doc__.strip().split('\n')[0].split(': ', 1)[1],
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    parser.add_argument('--scenario', default='lane_change_rough_road', choices=list(SCENARIOS))
+    parser.add_argument('--duration', type=float, default=30.0, help='scenario length, s')
+    parser.add_argument('--vehicle', default='highway_bus',
+                        help='a file name in config/ (highway_bus, highway_bus_offset_payload, '
+                             'heavy_truck, heavy_truck_offset_payload) or a parameters file')
+    parser.add_argument('--seed', type=int, default=0, help='random road seed')
+    parser.add_argument('-p', dest='settings', action='append', default=[],
+                        metavar='NAME:=VALUE',
+                        help='a further excitation_node parameter, e.g. -p road.class:=medium '
+                             '(repeatable; excitation_node --help lists them)')
+    parser.add_argument('--out', type=Path, default=Path('out/demo'), help='output folder')
     args = parser.parse_args(argv)
-    params_file = args.params or config_path()
+    if not args.duration > 0:
+        parser.error(f'--duration {args.duration}: must be > 0')
     try:
-        vehicle, _ = parameters.load(params_file)
-    except parameters.ParameterError as exc:
-        print(f'panhard-demo: {exc}', file=sys.stderr)
+        vehicle_file = _vehicle_file(args.vehicle)
+        parameters.load(vehicle_file)
+    except (FileNotFoundError, parameters.ParameterError) as exc:
+        print(f'panhard-demo: --vehicle {args.vehicle}: {exc}', file=sys.stderr)
         return 2
 
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
-    from geometry_msgs.msg import AccelStamped, PointStamped
     from nav_msgs.msg import Odometry
-    from rclpy.qos import qos_profile_sensor_data
     from sensor_msgs.msg import JointState
 
-    from ..ros.messages import s_to_stamp
-
+    recording_dir = args.out / 'recording'
+    recording_dir.mkdir(parents=True, exist_ok=True)
+    before = set(recording_dir.glob('*.mcap'))
     env = dict(os.environ)
     env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     os.environ.update(env)
-    node_proc = subprocess.Popen(
+    sim = subprocess.Popen(
         [sys.executable, '-m', 'panhard_ros.ros.sim_node', '--ros-args', '--params-file',
-         str(params_file), '--log-level', 'warn'], env=env)
+         str(vehicle_file), '-p', f'recording.path:={recording_dir.resolve()}',
+         '--log-level', 'warn'], env=env)
     rclpy.init()
-    driver = rclpy.create_node('panhard_demo_driver')
-    road_pub = driver.create_publisher(JointState, 'road_profile', qos_profile_sensor_data)
-    ay_pub = driver.create_publisher(AccelStamped, 'lateral_acceleration', qos_profile_sensor_data)
+    watcher = rclpy.create_node('panhard_demo')
     latest = {}
-    for topic, kind in (('sprung/odometry', Odometry), ('unsprung/odometry', Odometry),
-                        ('forces', JointState), ('load_transfer', JointState),
-                        ('roll_centre', PointStamped), ('/diagnostics', DiagnosticArray)):
-        driver.create_subscription(kind, topic, lambda m, t=topic: latest.__setitem__(t, m), 10)
-
-    print(f'sim_node (pid {node_proc.pid}) with {params_file}')
-    print('waiting for sim_node ...')
-    end = time.monotonic() + 30
-    while road_pub.get_subscription_count() == 0 and time.monotonic() < end:
-        rclpy.spin_once(driver, timeout_sec=0.05)
-    if road_pub.get_subscription_count() == 0:
-        print('panhard-demo: sim_node did not come up', file=sys.stderr)
-        node_proc.kill()
-        return 1
-    rate_hz, road = _inputs(vehicle, args.duration, args.seed)
-    a0 = args.lateral_g * G
-    print(f'lane change {args.lateral_g:g} g at {args.frequency:g} Hz on a rough road '
-          f'(110 km/h), {args.duration:g} s\n')
-    header = (f'{"t s":>6} {"a_y g":>6} {"road L/R mm":>13} {"roll deg":>9} {"lat mm":>7} '
-              f'{"axle roll":>9} {"LTR":>6} {"rc z m":>7} {"rod kN":>7} {"tyre L/R kN":>13}')
-    print(header)
-    peak = {'roll': 0.0, 'ltr': 0.0}
-    road_msg, ay_msg = JointState(), AccelStamped()
-    road_msg.name = ['left', 'right']
-    start = time.monotonic()
-    k, next_print = 0, 0.5
+    for topic, kind in (('sprung/odometry', Odometry), ('load_transfer', JointState),
+                        ('forces', JointState), ('/diagnostics', DiagnosticArray)):
+        watcher.create_subscription(kind, topic, lambda m, t=topic: latest.__setitem__(t, m), 10)
+    excitation = None
     try:
-        while True:
+        print(f'sim_node (pid {sim.pid}): {vehicle_file}, recording to {recording_dir}/')
+        end = time.monotonic() + 30
+        while watcher.count_subscribers('road_profile') == 0 and time.monotonic() < end:
+            rclpy.spin_once(watcher, timeout_sec=0.05)
+            if sim.poll() is not None:
+                print(f'panhard-demo: sim_node exited with {sim.returncode}', file=sys.stderr)
+                return 1
+        if watcher.count_subscribers('road_profile') == 0:
+            print('panhard-demo: sim_node did not subscribe within 30 s', file=sys.stderr)
+            return 1
+        settings = [f'scenario:={args.scenario}', f'duration_s:={args.duration!r}',
+                    f'seed:={args.seed}', *args.settings]
+        excitation = subprocess.Popen(
+            [sys.executable, '-m', 'panhard_ros.ros.excitation_node', '--ros-args',
+             *[a for s in settings for a in ('-p', s)]], env=env)
+        print(f'excitation_node (pid {excitation.pid}): {" ".join(settings)}\n')
+        print(f'{"t s":>5} {"roll deg":>9} {"lat mm":>7} {"LTR":>6} {"tyre L/R kN":>13} '
+              f'{"rod kN":>7}')
+        start, next_print = time.monotonic(), PRINT_EVERY_S
+        while excitation.poll() is None:
+            rclpy.spin_once(watcher, timeout_sec=0.05)
             elapsed = time.monotonic() - start
-            if elapsed >= args.duration or node_proc.poll() is not None:
-                break
-            while k / rate_hz <= elapsed:
-                now_s = driver.get_clock().now().nanoseconds * 1e-9
-                s_to_stamp(now_s, road_msg.header.stamp)
-                road_msg.position = [float(road.left_m[k]), float(road.right_m[k])]
-                road_msg.velocity = [float(road.left_rate_m_per_s[k]),
-                                     float(road.right_rate_m_per_s[k])]
-                road_pub.publish(road_msg)
-                s_to_stamp(now_s, ay_msg.header.stamp)
-                ay_msg.accel.linear.y = a0 * math.sin(2 * math.pi * args.frequency * k / rate_hz)
-                ay_pub.publish(ay_msg)
-                k += 1
-            rclpy.spin_once(driver, timeout_sec=0.002)
-            odom = latest.get('sprung/odometry')
-            if odom is not None:
-                o = odom.pose.pose.orientation
-                peak['roll'] = max(peak['roll'], abs(math.degrees(2 * math.atan2(o.x, o.w))))
-            if 'load_transfer' in latest:
-                peak['ltr'] = max(peak['ltr'], abs(latest['load_transfer'].position[0]))
-            if elapsed >= next_print and {'sprung/odometry', 'unsprung/odometry', 'forces',
-                                          'load_transfer', 'roll_centre'} <= set(latest):
-                next_print += 0.5
-                o = latest['sprung/odometry'].pose
-                os_ = o.pose.orientation
-                ou = latest['unsprung/odometry'].pose.pose.orientation
+            if elapsed >= next_print and {'sprung/odometry', 'load_transfer',
+                                          'forces'} <= set(latest):
+                next_print += PRINT_EVERY_S
+                pose = latest['sprung/odometry'].pose.pose
+                roll = math.degrees(2 * math.atan2(pose.orientation.x, pose.orientation.w))
                 f = dict(zip(latest['forces'].name, latest['forces'].effort))
-                i = min(k, len(road.left_m) - 1)
-                print(f'{elapsed:6.1f} {ay_msg.accel.linear.y / G:6.3f} '
-                      f'{road.left_m[i] * 1e3:6.1f}/{road.right_m[i] * 1e3:6.1f} '
-                      f'{math.degrees(2 * math.atan2(os_.x, os_.w)):9.3f} '
-                      f'{o.pose.position.y * 1e3:7.1f} '
-                      f'{math.degrees(2 * math.atan2(ou.x, ou.w)):9.3f} '
+                print(f'{elapsed:5.0f} {roll:9.3f} {pose.position.y * 1e3:7.1f} '
                       f'{latest["load_transfer"].position[0]:6.3f} '
-                      f'{latest["roll_centre"].point.z:7.3f} {f["panhard_rod"] / 1e3:7.1f} '
-                      f'{f["tyre_left"] / 1e3:6.1f}/{f["tyre_right"] / 1e3:6.1f}')
-        # One more diagnostics period so the summary covers the whole run.
-        end = time.monotonic() + 1.5
+                      f'{f["tyre_left"] / 1e3:6.1f}/{f["tyre_right"] / 1e3:6.1f} '
+                      f'{f["panhard_rod"] / 1e3:7.1f}')
+            if sim.poll() is not None:
+                print(f'panhard-demo: sim_node exited with {sim.returncode}', file=sys.stderr)
+                return 1
+        if excitation.returncode != 0:
+            print(f'panhard-demo: excitation_node exited with {excitation.returncode}',
+                  file=sys.stderr)
+            return 1
+        # Let sim_node take the last samples and publish one more /diagnostics.
+        end = time.monotonic() + 1.2
         while time.monotonic() < end:
-            rclpy.spin_once(driver, timeout_sec=0.05)
+            rclpy.spin_once(watcher, timeout_sec=0.05)
     finally:
-        node_proc.send_signal(signal.SIGINT)
-        try:
-            code = node_proc.wait(timeout=5)
-        except subprocess.TimeoutExpired:
-            node_proc.kill()
-            code = node_proc.wait()
-        driver.destroy_node()
+        if excitation is not None:
+            _stop(excitation)
+        code = _stop(sim)
+        watcher.destroy_node()
         rclpy.try_shutdown()
-    print(f'\npeak |sprung roll| {peak["roll"]:.2f} deg, peak |LTR| {peak["ltr"]:.3f}; '
-          f'sim_node exit code {code}')
+    print(f'\nsim_node exit code {code}')
     diag = latest.get('/diagnostics')
-    if diag is not None:
-        for status in diag.status:
+    for status in (diag.status if diag is not None else []):
+        if status.name.endswith('simulation'):
             values = {kv.key: kv.value for kv in status.values}
-            if status.name.endswith('simulation'):
-                keys = ('real_time_factor', 'step_rate_hz', 'steps_total', 'step_overruns',
-                        'road_profile.accepted', 'lateral_acceleration.accepted')
-                print('diagnostics: ' + ', '.join(f'{key} {values[key]}' for key in keys))
-                rejected = {key: v for key, v in values.items()
-                            if '.rejected.' in key and v != '0'}
-                print('rejected inputs: ' + (', '.join(f'{a} {b}' for a, b in rejected.items())
-                                             or 'none'))
-    return 0 if code == 0 else 1
+            print('diagnostics: ' + ', '.join(
+                f'{key} {values[key]}' for key in ('real_time_factor', 'steps_total',
+                                                   'step_overruns', 'road_profile.accepted',
+                                                   'lateral_acceleration.accepted')))
+            rejected = {k: v for k, v in values.items() if '.rejected.' in k and v != '0'}
+            print('rejected inputs: ' + (', '.join(f'{k} {v}' for k, v in rejected.items())
+                                         or 'none'))
+    recordings = sorted(set(recording_dir.glob('*.mcap')) - before)
+    if code != 0 or not recordings:
+        print('panhard-demo: no recording was written', file=sys.stderr)
+        return 1
+    report = args.out / 'report'
+    print(f'\npanhard-replay {recordings[-1]} --out {report}')
+    result = replay.main([str(recordings[-1]), '--out', str(report)])
+    print(f'\nrecording: {recordings[-1]}\nreport:    {report}/ (summary.json, timeseries.csv, '
+          'psd.csv, timeseries.png, psd.png)')
+    return result
 
 
 if __name__ == '__main__':

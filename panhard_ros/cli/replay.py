@@ -30,6 +30,7 @@ from ..recording.reader import iter_messages, ReadReport, schemas_of
 from ..ros import messages
 
 G = 9.80665
+PROGRESS_MIN_BYTES = 20_000_000   # progress lines for files that take more than a second
 FIGURE_SIGNALS = (
     ('sprung_roll_rad', 'sprung_roll'),
     ('sprung_ay_m_per_s2', 'sprung_lateral_acceleration'),
@@ -261,7 +262,8 @@ def main(argv=None):
         behind = samples.latest_s - (state['t0'] or 0.0) - state['k'] * dt
         if state['t0'] is not None and behind > args.window:
             advance(samples.latest_s)
-        if report.file_bytes and report.bytes_read / report.file_bytes >= progress_next:
+        if (report.file_bytes >= PROGRESS_MIN_BYTES
+                and report.bytes_read / report.file_bytes >= progress_next):
             print(f'  {100 * report.bytes_read / report.file_bytes:3.0f} % read, '
                   f'{state["k"] * dt:.1f} s simulated', file=sys.stderr)
             while progress_next <= report.bytes_read / report.file_bytes:

@@ -22,7 +22,8 @@ class ParameterError(ValueError):
     """A parameter value of the wrong type, out of range, or geometrically impossible."""
 
 
-def _p(default, unit, description, source, low=None, high=None, low_open=False, choices=None):
+def setting(default, unit, description, source, low=None, high=None, low_open=False, choices=None):
+    """Make a dataclass field with the metadata that `schema` lists and `validate` checks."""
     meta = {
         'unit': unit,
         'description': description,
@@ -43,89 +44,90 @@ _NONNEG = {'low': 0.0}
 class VehicleParameters:
     """Roll-plane parameters of a beam-axle vehicle located by a Panhard rod (SI units)."""
 
-    sprung_mass_kg: float = _p(14111.0, 'kg', 'sprung mass', f'{THESIS}, Table 2.2', **_POS)
-    unsprung_mass_kg: float = _p(
+    sprung_mass_kg: float = setting(14111.0, 'kg', 'sprung mass', f'{THESIS}, Table 2.2', **_POS)
+    unsprung_mass_kg: float = setting(
         3616.0, 'kg', 'composite (front, drive, tag) axle mass', f'{THESIS}, Table 2.2', **_POS
     )
-    sprung_roll_inertia_kg_m2: float = _p(
+    sprung_roll_inertia_kg_m2: float = setting(
         19300.0, 'kg m^2', 'sprung roll inertia about its cg', f'{THESIS}, Table 2.2', **_POS
     )
-    unsprung_roll_inertia_kg_m2: float = _p(
+    unsprung_roll_inertia_kg_m2: float = setting(
         3814.0, 'kg m^2', 'axle roll inertia about its cg', f'{THESIS}, Table 2.2', **_POS
     )
-    spring_rate_n_per_m: float = _p(
+    spring_rate_n_per_m: float = setting(
         480e3, 'N/m', 'suspension spring rate, each side', f'{THESIS}, Table 2.2', **_POS
     )
-    damping_n_s_per_m: float = _p(
+    damping_n_s_per_m: float = setting(
         32.92e3,
         'N s/m',
         'suspension damping, each side (4 x 8230)',
         f'{THESIS}, Table 2.1',
         **_NONNEG,
     )
-    tyre_vertical_stiffness_n_per_m: float = _p(
+    tyre_vertical_stiffness_n_per_m: float = setting(
         3755e3,
         'N/m',
         'tyre vertical stiffness, each side (4 x 938.7 kN/m)',
         f'{THESIS}, Table 2.2',
         **_POS,
     )
-    tyre_vertical_damping_n_s_per_m: float = _p(
+    tyre_vertical_damping_n_s_per_m: float = setting(
         0.0,
         'N s/m',
         'tyre vertical damping, each side',
         'estimated: not legible in the thesis, taken as 0',
         **_NONNEG,
     )
-    tyre_lateral_stiffness_n_per_m: float = _p(
+    tyre_lateral_stiffness_n_per_m: float = setting(
         3504e3,
         'N/m',
         'tyre lateral stiffness, each side (4 x 875.9 kN/m)',
         f'{THESIS}, Table 2.2',
         **_POS,
     )
-    tyre_lateral_damping_n_s_per_m: float = _p(
+    tyre_lateral_damping_n_s_per_m: float = setting(
         0.0,
         'N s/m',
         'tyre lateral damping, each side',
         'estimated: not legible in the thesis, taken as 0',
         **_NONNEG,
     )
-    half_spring_track_m: float = _p(
+    half_spring_track_m: float = setting(
         0.7, 'm', 'half spring track a_s', f'{THESIS}, Table 2.2', **_POS
     )
-    half_damper_track_m: float = _p(
+    half_damper_track_m: float = setting(
         0.75,
         'm',
         'half damper track a_d',
         'estimated: not legible; 0.75 m reproduces the reported response peaks',
         **_POS,
     )
-    half_tyre_track_m: float = _p(1.03, 'm', 'half tyre track b', f'{THESIS}, Table 2.2', **_POS)
-    unsprung_cg_height_m: float = _p(
+    half_tyre_track_m: float = setting(
+        1.03, 'm', 'half tyre track b', f'{THESIS}, Table 2.2', **_POS)
+    unsprung_cg_height_m: float = setting(
         0.5, 'm', 'axle cg height above ground R_0', f'{THESIS}, Table 2.2', **_POS
     )
-    sprung_cg_above_rod_m: float = _p(
+    sprung_cg_above_rod_m: float = setting(
         0.62, 'm', 'sprung cg above the Panhard rod centre H', f'{THESIS}, Table 2.2', **_POS
     )
-    rod_above_unsprung_cg_m: float = _p(
+    rod_above_unsprung_cg_m: float = setting(
         0.1, 'm', 'Panhard rod centre above the axle cg h (= d_2)', f'{THESIS}, Table 2.2'
     )
-    rod_axle_half_track_m: float = _p(
+    rod_axle_half_track_m: float = setting(
         0.4,
         'm',
         'lateral distance of the rod axle-end joint E from the axle cg e',
         f'{THESIS}, Table 2.2',
         **_POS,
     )
-    rod_body_half_track_m: float = _p(
+    rod_body_half_track_m: float = setting(
         0.4,
         'm',
         "lateral distance of the rod body-end joint S from the sprung cg's axis c",
         f'{THESIS}, Table 2.2',
         **_POS,
     )
-    rod_installation_angle_rad: float = _p(
+    rod_installation_angle_rad: float = setting(
         0.0,
         'rad',
         'elevation of the body-end joint S over the axle-end joint E, from horizontal',
@@ -133,21 +135,21 @@ class VehicleParameters:
         low=-math.radians(30),
         high=math.radians(30),
     )
-    rod_axle_end_side: str = _p(
+    rod_axle_end_side: str = setting(
         'right',
         '',
         'side (REP 103) of the rod axle-end joint E; "left" mirrors the vehicle',
         f'{THESIS}, Fig. 2.3 (E at -X, i.e. on the right)',
         choices=('right', 'left'),
     )
-    sprung_cg_above_base_m: float = _p(
+    sprung_cg_above_base_m: float = setting(
         0.2,
         'm',
         'sprung cg above the spring-top plane h_s (kinetostatic model only)',
         f'{THESIS}, ch. 2, checked against section 2.4',
         **_NONNEG,
     )
-    sprung_cg_lateral_offset_m: float = _p(
+    sprung_cg_lateral_offset_m: float = setting(
         0.0,
         'm',
         'lateral offset of the sprung cg (asymmetric payload), + to the left',
@@ -155,21 +157,21 @@ class VehicleParameters:
         low=-0.5,
         high=0.5,
     )
-    rod_mass_kg: float = _p(
+    rod_mass_kg: float = setting(
         8.0,
         'kg',
         'Panhard rod mass (9-DOF only)',
         'estimated: steel bar 0.8 m x 40 mm (thesis: < 0.06 % of sprung mass)',
         **_POS,
     )
-    rod_roll_inertia_kg_m2: float = _p(
+    rod_roll_inertia_kg_m2: float = setting(
         0.4267,
         'kg m^2',
         'Panhard rod roll inertia about its centre (9-DOF only)',
         'estimated: m L^2 / 12 of the rod above',
         **_POS,
     )
-    bushing_stiffness_n_per_m: float = _p(
+    bushing_stiffness_n_per_m: float = setting(
         5.0e8,
         'N/m',
         'radial stiffness of each rod bushing (9-DOF only)',
@@ -177,14 +179,15 @@ class VehicleParameters:
         '1 % of the 5-DOF (thesis: the models agree within 1.32 %)',
         **_POS,
     )
-    bushing_damping_n_s_per_m: float = _p(
+    bushing_damping_n_s_per_m: float = setting(
         5.0e3,
         'N s/m',
         'radial damping of each rod bushing (9-DOF only)',
         'estimated: not legible; rubber bushing, loss factor about 0.1 at 100 Hz',
         **_NONNEG,
     )
-    gravity_m_per_s2: float = _p(9.81, 'm/s^2', 'gravitational acceleration', f'{THESIS}', **_POS)
+    gravity_m_per_s2: float = setting(
+        9.81, 'm/s^2', 'gravitational acceleration', f'{THESIS}', **_POS)
 
     def __post_init__(self):
         validate(self)
@@ -224,14 +227,14 @@ class VehicleParameters:
 class ModelOptions:
     """Choices of model that are not properties of the vehicle."""
 
-    dof: int = _p(
+    dof: int = setting(
         5,
         '',
         'roll-plane model: 5 (rigid massless rod) or 9 (rod mass, bushings)',
         f'{THESIS}, section 3.2',
         choices=(5, 9),
     )
-    overturning_moment: bool = _p(
+    overturning_moment: bool = setting(
         False,
         '',
         'include -m_s g H of the sprung mass rolling about a roll centre below its cg',
@@ -279,7 +282,12 @@ def validate(params):
                 raise ParameterError(
                     f'{f.name} = {value!r}: must be one of {", ".join(map(repr, meta["choices"]))}'
                 )
+        elif isinstance(f.default, str):
+            if not isinstance(value, str):
+                raise ParameterError(f'{f.name} = {value!r}: expected a string')
         else:
+            if isinstance(f.default, int) and not isinstance(value, int):
+                raise ParameterError(f'{f.name} = {value!r}: expected an integer')
             _check_number(f.name, value, meta)
     if isinstance(params, VehicleParameters):
         _validate_geometry(params)

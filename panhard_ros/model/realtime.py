@@ -124,7 +124,7 @@ class ClockedSimulation:
 
     def __init__(self, stepper: Stepper, start_time_s: float, max_substeps: int = 200):
         self.stepper = stepper
-        self.time_s = float(start_time_s)
+        self.time_s = float(start_time_s)   # the grid's origin; steps land on origin + k dt
         self.max_substeps = int(max_substeps)
         # Road: [left, right, left_rate, right_rate, has_rate]; lateral acceleration: [a_y].
         self.road = SampleTrack(5)
@@ -132,6 +132,18 @@ class ClockedSimulation:
         self.steps_total = 0
         self.steps_skipped = 0
         self.overruns = 0
+
+    @property
+    def time_s(self) -> float:
+        """Return the simulation time, s: the last step's, on the grid origin + k dt."""
+        return self._origin_s + self._steps_since_origin * self.dt_s
+
+    @time_s.setter
+    def time_s(self, value: float):
+        # Setting the time starts a new grid there, so that step times do not drift by the
+        # rounding of repeated additions (1e-12 s after 1e5 steps at 100 s).
+        self._origin_s = float(value)
+        self._steps_since_origin = 0
 
     @property
     def dt_s(self) -> float:
@@ -162,11 +174,11 @@ class ClockedSimulation:
             # Late: skip the excess and jump, rather than fall ever further behind the clock.
             self.overruns += 1
             self.steps_skipped += due - taken
-            self.time_s += (due - taken) * dt
+            self._steps_since_origin += due - taken
             self.stepper.reset(self.stepper.x.copy(), self.inputs_at(self.time_s))
         rows = []
         for _ in range(taken):
-            self.time_s += dt
+            self._steps_since_origin += 1
             rows.append(self._input_row(self.time_s))
         self.stepper.advance(rows)
         self.steps_total += taken

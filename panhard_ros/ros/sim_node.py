@@ -19,13 +19,10 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import AccelStamped, PointStamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import ParameterType, SetParametersResult
-import rclpy
 from rclpy._rclpy_pybind11 import RCLError
 from rclpy.clock import JumpThreshold
 from rclpy.duration import Duration
 from rclpy.event_handler import PublisherEventCallbacks
-from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
@@ -36,6 +33,7 @@ import yaml
 
 from . import messages
 from .direct_inputs import DirectInputs
+from .node_main import run_node
 from .parameter_descriptors import descriptor, schema_descriptor
 from ..analysis.ride import load_transfer_ratio
 from ..model.kinetostatics import ConvergenceError, KinetostaticModel, RollCentreTable
@@ -455,7 +453,9 @@ class SimNode(Node):
             while not self._stop.is_set() and self.context.ok():
                 self._take_inputs()
                 now = self._now_s()
-                if now > 0.0 and (next_tick is None or now >= next_tick):
+                # (1 us of slack: a /clock stepped at exactly the publish period must tick on
+                # every step, whatever the rounding of the accumulated tick times.)
+                if now > 0.0 and (next_tick is None or now >= next_tick - 1e-6):
                     with self._lock:
                         self._on_tick()
                     next_tick = (now if next_tick is None else next_tick) + self._period_s
@@ -782,27 +782,7 @@ class SimNode(Node):
 
 def main(args=None):
     """Run `ros2 run panhard_ros sim_node`: exit 0 on SIGINT/SIGTERM, 2 on bad parameters."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        executor = SingleThreadedExecutor()
-        node = SimNode()
-        executor.add_node(node)
-        executor.spin()
-    except (ParameterError, ParameterException, ValueError, ConvergenceError) as exc:
-        print(f'sim_node: invalid parameters: {exc}', file=sys.stderr)
-        return 2
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except RCLError:
-        if rclpy.ok():
-            raise
-        # A signal shut the context down while the node was starting: that is a clean stop.
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node('sim_node', SimNode, args, errors=(ValueError, ConvergenceError))
 
 
 if __name__ == '__main__':

@@ -1,5 +1,6 @@
-"""The demo: sim_node in its own process on the built-in bus, driven and reported."""
+"""The demo: sim_node and excitation_node as processes, recorded, replayed, reported."""
 
+import json
 import os
 from pathlib import Path
 import subprocess
@@ -11,14 +12,29 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.mark.ros
-def test_demo_runs_and_reports():
+@pytest.mark.parametrize('args, samples', [
+    (['--duration', '3'], 3 * 200 + 1),
+    (['--duration', '2', '--vehicle', 'heavy_truck_offset_payload', '--scenario', 'pothole',
+      '-p', 'pothole.side:=right'], 2 * 900 + 1),
+], ids=['default-bus-lane-change-rough-road', 'truck-offset-pothole'])
+def test_demo_runs_records_replays_and_reports(tmp_path, args, samples):
     env = dict(os.environ, PYTHONPATH=str(ROOT))
-    result = subprocess.run([sys.executable, '-m', 'panhard_ros.cli.demo', '--duration', '3'],
-                            env=env, capture_output=True, text=True, timeout=90, cwd=ROOT)
-    assert result.returncode == 0, result.stdout + result.stderr
+    result = subprocess.run([sys.executable, '-m', 'panhard_ros.cli.demo', *args,
+                             '--out', str(tmp_path)],
+                            env=env, capture_output=True, text=True, timeout=120, cwd=ROOT)
     out = result.stdout
+    assert result.returncode == 0, out + result.stderr
     assert 'sim_node exit code 0' in out and 'rejected inputs: none' in out
-    rows = [line for line in out.splitlines() if line[:6].strip().replace('.', '').isdigit()]
-    assert len(rows) >= 3
+    assert f'road_profile.accepted {samples},' in out
+    assert f'lateral_acceleration.accepted {samples}' in out
     rtf = float(out.split('real_time_factor ')[1].split(',')[0])
     assert 0.9 < rtf < 1.1
+    recordings = list((tmp_path / 'recording').glob('*.mcap'))
+    assert len(recordings) == 1 and f'recording: {recordings[0]}' in out
+    summary = json.loads((tmp_path / 'report' / 'summary.json').read_text())
+    assert summary['rejected_inputs'] == {} or not any(summary['rejected_inputs'].values())
+    # The node had every sample before it was due, so the offline replay agrees with it.
+    deviation = summary['max_deviation_from_recorded']
+    assert deviation['sprung_roll_rad'] < 1e-4 and deviation['sprung_y_m'] < 1e-4, deviation
+    assert (tmp_path / 'report' / 'timeseries.png').is_file()
+    assert 'sprung roll rms / peak' in out

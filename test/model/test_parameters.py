@@ -101,3 +101,45 @@ def test_mirrored_vehicle_swaps_rod_side_and_offset():
     m = p.mirrored()
     assert m.rod_axle_end_side == 'left' and m.sprung_cg_lateral_offset_m == -0.01
     assert m.mirrored() == p
+
+
+CONFIGS = sorted(CONFIG.parent.glob('*.yaml'))
+BASES = {'highway_bus_offset_payload': 'highway_bus', 'heavy_truck_offset_payload': 'heavy_truck'}
+
+
+def vehicle_section(path):
+    return yaml.safe_load(path.read_text())['/**']['ros__parameters']['vehicle']
+
+
+@pytest.mark.parametrize('path', CONFIGS, ids=lambda p: p.stem)
+def test_every_config_sets_every_vehicle_value_with_its_source(path):
+    """No value falls back to the bus defaults unseen, and each one says where it comes from."""
+    assert set(vehicle_section(path)) == {row['name'] for row in P.schema(P.VehicleParameters)}
+    lines = path.read_text().splitlines()
+    for i, line in enumerate(lines):
+        key = line.strip().split(':')[0]
+        if line.startswith('      ') and key in vehicle_section(path):
+            comment = lines[i - 1].strip()
+            assert comment.startswith('#') and ';' in comment, f'{path.name}: {key} has no source'
+            if 'assumed' in comment:
+                assert len(comment.split('assumed', 1)[1]) > 5, f'{key}: assumed, but why?'
+    P.load(path)   # and it validates
+
+
+@pytest.mark.parametrize('variant, base', BASES.items())
+def test_offset_payload_variants_differ_only_in_the_cg_offset(variant, base):
+    folder = CONFIG.parent
+    a, _ = P.load(folder / f'{variant}.yaml')
+    b, _ = P.load(folder / f'{base}.yaml')
+    assert a.sprung_cg_lateral_offset_m > 0.0 == b.sprung_cg_lateral_offset_m
+    assert a == b.with_values(sprung_cg_lateral_offset_m=a.sprung_cg_lateral_offset_m)
+
+
+def test_truck_values_are_the_seeds_table_1_summed_per_side():
+    truck, _ = P.load(CONFIG.parent / 'heavy_truck.yaml')
+    assert truck.sprung_mass_kg == 7200.0
+    assert truck.unsprung_mass_kg == 353.0 + 2 * 653.0
+    assert truck.spring_rate_n_per_m == pytest.approx(295.3e3 + 2 * 797.3e3)
+    assert truck.damping_n_s_per_m == pytest.approx(2.9e3 + 2 * 5.9e3)
+    assert truck.tyre_vertical_stiffness_n_per_m == pytest.approx(1100e3 + 2 * 2200e3)
+    assert truck.tyre_vertical_damping_n_s_per_m == pytest.approx(0.4e3 + 2 * 0.8e3)

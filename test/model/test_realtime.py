@@ -36,6 +36,14 @@ def test_advance_keeps_the_clock_not_the_ticks():
     assert sim.steps_total == 50
 
 
+def test_step_times_stay_on_the_grid_over_long_runs():
+    _, sim = make(max_substeps=10**7)
+    sim.advance_to(10.0 + 500.0)
+    assert sim.steps_total == 500_000
+    assert sim.time_s == 10.0 + 500_000 * 1e-3
+    assert sim.advance_to(10.0 + 500.0) == 0 and sim.advance_to(10.0 + 500.001) == 1
+
+
 def test_substep_cap_skips_and_counts():
     _, sim = make(max_substeps=20)
     sim.advance_to(10.1)
@@ -52,14 +60,14 @@ def test_advance_equals_stepping_each_step_with_its_inputs():
         values = rng.normal(size=5) * [0.01, 0.01, 0.1, 0.1, 0.0]
         sim.road.add(t, values)
         sim.lateral.add(t, rng.normal(size=1))
-    time_s = 10.0
+    steps = 0
     x = reference.stepper
     for now in 10.0 + np.cumsum(rng.uniform(0.0, 0.05, 60)):
         taken = sim.advance_to(now)
         for _ in range(taken):
-            time_s += 1e-3
-            x.step(sim.inputs_at(time_s))
-        assert sim.time_s == time_s
+            steps += 1
+            x.step(sim.inputs_at(10.0 + steps * 1e-3))
+        assert sim.time_s == 10.0 + steps * 1e-3   # on the grid, not a sum of steps
         np.testing.assert_allclose(sim.stepper.x, x.x, rtol=0,
                                    atol=1e-12 * np.max(np.abs(x.x)))
         np.testing.assert_array_equal(sim.stepper.u, x.u)

@@ -1,8 +1,10 @@
 """Linear 5-DOF and 9-DOF roll-plane models: structure, statics, symmetry, thesis figures."""
 
+from pathlib import Path
+
 import numpy as np
 from panhard_ros.analysis import thesis
-from panhard_ros.model.parameters import ModelOptions, VehicleParameters
+from panhard_ros.model.parameters import load, ModelOptions, VehicleParameters
 from panhard_ros.model.roll_plane import FORCE_NAMES, RollPlaneModel
 from panhard_ros.model.simulate import outputs, simulate
 import pytest
@@ -69,20 +71,25 @@ def test_static_response_to_0_3_g_matches_thesis(dof):
     assert abs(y['unsprung_y_m']) == pytest.approx(ref['static_unsprung_lateral_m'], rel=0.15)
 
 
-def test_payload_offset_rolls_toward_the_load():
-    left = RollPlaneModel(BUS.with_values(sprung_cg_lateral_offset_m=0.05))
-    y = static_outputs(left, np.zeros(5))
+CONFIG = Path(__file__).resolve().parents[2] / 'config'
+
+
+@pytest.mark.parametrize('vehicle', [
+    BUS.with_values(sprung_cg_lateral_offset_m=0.05),
+    load(CONFIG / 'highway_bus_offset_payload.yaml')[0],
+    load(CONFIG / 'heavy_truck_offset_payload.yaml')[0],
+], ids=['bus_0.05m', 'highway_bus_offset_payload', 'heavy_truck_offset_payload'])
+def test_payload_offset_rolls_toward_the_load(vehicle):
+    y = static_outputs(RollPlaneModel(vehicle), np.zeros(5))
+    offset = vehicle.sprung_cg_lateral_offset_m
     assert y['sprung_roll_rad'] < 0  # left side down
     assert y['tyre_left'] > y['tyre_right']
-    assert y['sprung_y_m'] == pytest.approx(
-        0.05
-        - BUS.sprung_cg_above_rod_m * y['sprung_roll_rad']
-        + y['unsprung_y_m'] * 0
-        + (y['sprung_y_m'] - 0.05 + 0.62 * y['sprung_roll_rad'])
-    )
+    weight = (vehicle.sprung_mass_kg + vehicle.unsprung_mass_kg) * vehicle.gravity_m_per_s2
+    assert y['tyre_left'] + y['tyre_right'] == pytest.approx(weight, rel=1e-12)
     # The offset's moment is balanced by the suspension: sum of spring moments = m g delta.
-    moment = (y['spring_left'] - y['spring_right']) * BUS.half_spring_track_m
-    assert moment == pytest.approx(BUS.sprung_mass_kg * G * 0.05, rel=0.02)
+    moment = (y['spring_left'] - y['spring_right']) * vehicle.half_spring_track_m
+    assert moment == pytest.approx(
+        vehicle.sprung_mass_kg * vehicle.gravity_m_per_s2 * offset, rel=0.02)
 
 
 @pytest.mark.parametrize('dof', [5, 9])

@@ -238,6 +238,16 @@ def test_imu_input_gives_the_same_states_as_accel_stamped(ros_context):
     np.testing.assert_array_equal(states[1], states[0])
 
 
+def test_clock_stepped_at_the_publish_period_ticks_on_every_step(rig):
+    """0.01 s /clock steps: each one is a tick, whatever the rounding of t0 + k * 0.01."""
+    t0 = rig.start()
+    for k in range(1, 60):
+        t = t0 + 0.01 * k
+        rig.set_clock(t)
+        assert rig.spin_until(lambda: rig.node._sim.time_s >= t - 1e-6, 2.0), (
+            k, t, rig.node._sim.time_s)
+
+
 def test_publisher_of_another_type_is_counted_and_reported(rig):
     """A Float64 on lateral_acceleration never reaches the node: /diagnostics names it."""
     diagnostics = []

@@ -1,0 +1,57 @@
+"""
+Start sim_node and excitation_node: a vehicle configuration, a scenario and, optionally, recording.
+
+    ros2 launch panhard_ros demo.launch.py
+    ros2 launch panhard_ros demo.launch.py config:=heavy_truck.yaml scenario:=pothole \
+        duration_s:=10.0 recording_path:=/tmp/panhard
+    ros2 launch panhard_ros demo.launch.py --show-args
+
+`config` is a file name in share/panhard_ros/config or an absolute path. With duration_s > 0 the
+launch shuts down when the scenario ends (excitation_node exits), which also closes the recording.
+Floating-point arguments need a decimal point (30.0), as rclpy does not take an integer for a
+float parameter.
+"""
+
+from launch import LaunchDescription
+from launch.actions import DeclareLaunchArgument, EmitEvent, RegisterEventHandler
+from launch.event_handlers import OnProcessExit
+from launch.events import Shutdown
+from launch.substitutions import LaunchConfiguration, PathJoinSubstitution
+from launch_ros.actions import Node
+from launch_ros.substitutions import FindPackageShare
+
+
+def generate_launch_description():
+    """Declare the arguments and the two nodes."""
+    arguments = [
+        DeclareLaunchArgument('config', default_value='highway_bus.yaml',
+                              description='vehicle parameters file in share/panhard_ros/config '
+                                          '(or an absolute path)'),
+        DeclareLaunchArgument('scenario', default_value='lane_change_rough_road',
+                              description='excitation scenario (excitation_node --help)'),
+        DeclareLaunchArgument('duration_s', default_value='30.0',
+                              description='scenario length, s (0.0: until stopped)'),
+        DeclareLaunchArgument('seed', default_value='0', description='random road seed'),
+        DeclareLaunchArgument('recording_path', default_value='',
+                              description='MCAP file or folder to record to (empty: off)'),
+        DeclareLaunchArgument('use_sim_time', default_value='false',
+                              description='run both nodes on /clock'),
+    ]
+    config = PathJoinSubstitution(
+        [FindPackageShare('panhard_ros'), 'config', LaunchConfiguration('config')])
+    use_sim_time = LaunchConfiguration('use_sim_time')
+    sim = Node(
+        package='panhard_ros', executable='sim_node', name='sim_node', output='screen',
+        parameters=[config, {'recording.path': LaunchConfiguration('recording_path'),
+                             'use_sim_time': use_sim_time}])
+    excitation = Node(
+        package='panhard_ros', executable='excitation_node', name='excitation_node',
+        output='screen',
+        parameters=[{'scenario': LaunchConfiguration('scenario'),
+                     'duration_s': LaunchConfiguration('duration_s'),
+                     'seed': LaunchConfiguration('seed'),
+                     'use_sim_time': use_sim_time}])
+    stop_with_the_scenario = RegisterEventHandler(OnProcessExit(
+        target_action=excitation,
+        on_exit=[EmitEvent(event=Shutdown(reason='the scenario has ended'))]))
+    return LaunchDescription([*arguments, sim, excitation, stop_with_the_scenario])

@@ -1,0 +1,164 @@
+"""
+excitation_node: publishes sim_node's inputs for a named scenario, on the node clock.
+
+Topics (sensor-data QoS, the sim_node input contract): `road_profile` (sensor_msgs/JointState,
+names left/right, position m, velocity m/s, or empty for a CSV record without rates) and
+`lateral_acceleration` (geometry_msgs/AccelStamped, accel.linear.y m/s^2, + to the left). Sample k
+is stamped start + t_k, where start is LOOKAHEAD_S after the first tick and t_k the scenario time
+(k / rate, or the CSV's times), so the stream is the same however the timer jitters. Each tick
+(100 Hz, or the sample rate if lower) publishes the samples stamped up to LOOKAHEAD_S ahead of the
+clock: a scenario knows its future, and sim_node then always holds the sample after its step time
+and interpolates to it, as the offline replay does, instead of holding the last value until a
+late sample arrives (a timer tick can be several ms late on a loaded host). The scenarios and
+their parameters are in `excitation.scenarios`; `excitation_node --help` lists them.
+"""
+
+import sys
+
+from geometry_msgs.msg import AccelStamped
+from rclpy.node import Node
+from rclpy.qos import qos_profile_sensor_data
+from rclpy.utilities import remove_ros_args
+from sensor_msgs.msg import JointState
+
+from . import messages
+from .node_main import run_node
+from .parameter_descriptors import descriptor, schema_descriptor
+from ..excitation.scenarios import (
+    ExcitationSource,
+    from_ros_names,
+    SCENARIOS,
+    settings_schema,
+)
+from ..model.parameters import ParameterError
+
+# Node parameters beyond the scenario settings: name -> (default, description).
+FRAME_PARAMETERS = {
+    'road_frame_id': ('road', 'header.frame_id of road_profile'),
+    'acceleration_frame_id': ('base_link', 'header.frame_id of lateral_acceleration'),
+}
+TICK_RATE_HZ = 100.0   # timer rate; faster sample rates are published in batches per tick
+MAX_BATCH_S = 1.0      # at most this much scenario time is published in one tick
+LOOKAHEAD_S = 0.05     # samples go out this far ahead of their stamps (sim_node accepts 0.5 s)
+
+
+class ExcitationNode(Node):
+    """Publishes road_profile and lateral_acceleration for one scenario (read-only settings)."""
+
+    def __init__(self, **kwargs):
+        super().__init__('excitation_node', **kwargs)
+        rows = settings_schema()
+        for row in rows:
+            self.declare_parameter(row['ros_name'], row['default'],
+                                   schema_descriptor(row['ros_name'], row, True))
+        for name, (default, text) in FRAME_PARAMETERS.items():
+            self.declare_parameter(name, default, descriptor(name, text, None, True, str))
+        self.settings = from_ros_names(
+            {row['ros_name']: self.get_parameter(row['ros_name']).value for row in rows})
+        try:
+            self.source = ExcitationSource(self.settings)
+        except ValueError as exc:
+            raise ParameterError(f'csv.path: {exc}') from exc
+        self._frames = {name: self.get_parameter(name).value for name in FRAME_PARAMETERS}
+        self._road_pub = self.create_publisher(JointState, 'road_profile',
+                                               qos_profile_sensor_data)
+        self._lateral_pub = self.create_publisher(AccelStamped, 'lateral_acceleration',
+                                                  qos_profile_sensor_data)
+        self.start_time_s = None
+        self.published = 0
+        self.skipped = 0
+        self.finished = False
+        self._total = self.source.sample_count
+        self._road_msg, self._lateral_msg = JointState(), AccelStamped()
+        self._road_msg.name = ['left', 'right']
+        self._road_msg.header.frame_id = self._frames['road_frame_id']
+        self._lateral_msg.header.frame_id = self._frames['acceleration_frame_id']
+        self.tick_period_s = 1.0 / min(self.source.rate_hz, TICK_RATE_HZ)
+        self.create_timer(self.tick_period_s, self._on_tick)
+        self.get_logger().info(f'scenario {self.source.describe()}')
+
+    def _on_tick(self):
+        if self.finished:
+            return
+        now = self.get_clock().now().nanoseconds * 1e-9
+        if now <= 0.0:
+            return   # sim time not yet received
+        if self.start_time_s is None:
+            # Start ahead too, so that even the first sample arrives before it is due.
+            self.start_time_s = now + LOOKAHEAD_S
+        due = self.source.count_until(now - self.start_time_s + LOOKAHEAD_S)
+        oldest = self.source.count_until(now - self.start_time_s - MAX_BATCH_S)
+        if oldest > self.published:
+            # The clock jumped or the process was starved: publish the last MAX_BATCH_S only.
+            self.skipped += oldest - self.published
+            self.get_logger().warning(
+                f'{oldest - self.published} samples more than {MAX_BATCH_S:g} s late skipped '
+                f'({self.skipped} so far)')
+            self.published = oldest
+        if due > self.published:
+            self._publish(self.published, due)
+            self.published = due
+        if self._total is not None and self.published >= self._total:
+            self.finished = True
+            self.get_logger().info(
+                f'scenario finished: {self.published} samples over '
+                f'{self.source.times(self._total - 1, self._total)[0]:g} s')
+
+    def _publish(self, k0, k1):
+        s = self.source.samples(k0, k1)
+        road, lateral = self._road_msg, self._lateral_msg
+        rates = s.left_rate_m_per_s is not None
+        for i in range(k1 - k0):
+            stamp = self.start_time_s + float(s.time_s[i])
+            messages.s_to_stamp(stamp, road.header.stamp)
+            road.position = [float(s.left_m[i]), float(s.right_m[i])]
+            road.velocity = ([float(s.left_rate_m_per_s[i]), float(s.right_rate_m_per_s[i])]
+                             if rates else [])
+            self._road_pub.publish(road)
+            lateral.header.stamp = road.header.stamp
+            lateral.accel.linear.y = float(s.lateral_acceleration_m_per_s2[i])
+            self._lateral_pub.publish(lateral)
+
+
+def help_text() -> str:
+    """Compose --help: usage, scenarios and every parameter with default, unit and range."""
+    lines = [
+        'usage: ros2 run panhard_ros excitation_node [--ros-args -p NAME:=VALUE ...]',
+        '',
+        'Publishes road_profile (sensor_msgs/JointState) and lateral_acceleration',
+        '(geometry_msgs/AccelStamped) for a scenario, on the node clock (use_sim_time respected),',
+        'deterministic for a seed. Parameters are read-only: set them at start.',
+        '',
+        'scenarios (parameter scenario):',
+    ]
+    lines += [f'  {name:24s} {text}' for name, (_, _, text) in SCENARIOS.items()]
+    lines += ['', 'parameters (default, unit, range or choices):']
+    for row in settings_schema():
+        if row['choices'] is not None:
+            allowed = ' / '.join(str(c) for c in row['choices'])
+        elif row['low'] is not None or row['high'] is not None:
+            low = '' if row['low'] is None else f'{row["low"]:g}'
+            high = '' if row['high'] is None else f'{row["high"]:g}'
+            allowed = f'{"(" if row["low_open"] else "["}{low} .. {high}]'
+        else:
+            allowed = 'any'
+        default = row['default']
+        default = f'{default:g}' if isinstance(default, float) else repr(default)
+        unit = f' {row["unit"]}' if row['unit'] else ''
+        lines.append(f'  {row["ros_name"]:30s} {default}{unit}, {allowed}: {row["description"]}')
+    for name, (default, text) in FRAME_PARAMETERS.items():
+        lines.append(f'  {name:30s} {default!r}: {text}')
+    return '\n'.join(lines)
+
+
+def main(args=None):
+    """Run `ros2 run panhard_ros excitation_node`: 0 when done or stopped, 2 on bad parameters."""
+    argv = sys.argv if args is None else args
+    if {'-h', '--help'} & set(remove_ros_args(argv)[1:]):
+        print(help_text())
+        return 0
+    return run_node('excitation_node', ExcitationNode, args, done=lambda node: node.finished)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

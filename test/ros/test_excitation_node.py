@@ -1,0 +1,172 @@
+"""excitation_node on real rclpy: the published stream is the scenario's, stamped on the clock."""
+
+import os
+from pathlib import Path
+import subprocess
+import sys
+import time
+
+from geometry_msgs.msg import AccelStamped
+import numpy as np
+from panhard_ros.excitation.scenarios import SCENARIOS, settings_schema
+from panhard_ros.ros import messages
+from panhard_ros.ros.excitation_node import ExcitationNode, LOOKAHEAD_S
+from panhard_ros.ros.sim_node import SimNode
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from rclpy.qos import HistoryPolicy, qos_profile_sensor_data, QoSProfile
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+
+pytestmark = pytest.mark.ros
+ROOT = Path(__file__).resolve().parents[2]
+DEEP_SENSOR_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10000,
+                             reliability=qos_profile_sensor_data.reliability,
+                             durability=qos_profile_sensor_data.durability)
+
+
+class ClockDriver:
+    """A node that owns /clock and records what arrives on the two input topics."""
+
+    def __init__(self, context, nodes):
+        self.node = rclpy.create_node('clock_driver', context=context)
+        self.clock_pub = self.node.create_publisher(Clock, '/clock', 10)
+        self.road, self.lateral = [], []
+        self.node.create_subscription(JointState, 'road_profile', self.road.append,
+                                      DEEP_SENSOR_QOS)
+        self.node.create_subscription(AccelStamped, 'lateral_acceleration', self.lateral.append,
+                                      DEEP_SENSOR_QOS)
+        self.executor = SingleThreadedExecutor(context=context)
+        for n in [self.node, *nodes]:
+            self.executor.add_node(n)
+
+    def spin_until(self, condition, timeout_s=10.0):
+        end = time.monotonic() + timeout_s
+        while time.monotonic() < end and not condition():
+            self.executor.spin_once(timeout_sec=0.005)
+        return condition()
+
+    def set_clock(self, t):
+        msg = Clock()
+        messages.s_to_stamp(t, msg.clock)
+        self.clock_pub.publish(msg)
+
+    def tick(self, node, t, also=lambda: True):
+        """Publish /clock = t and wait until `node` has published all its samples due by t."""
+        self.set_clock(t)
+        assert self.spin_until(lambda: node.start_time_s is not None and also() and (
+            node.published >= node.source.count_until(
+                t - node.start_time_s + LOOKAHEAD_S))), (
+                t, node.start_time_s, node.published, also())
+
+    def close(self):
+        self.executor.shutdown()
+
+
+def excitation(context, **overrides):
+    """Make an ExcitationNode on /clock with ROS-named parameter overrides, all declared."""
+    declared = {row['ros_name'] for row in settings_schema()}
+    assert set(overrides) <= declared, set(overrides) - declared
+    params = [Parameter('use_sim_time', value=True)]
+    params += [Parameter(name, value=value) for name, value in overrides.items()]
+    return ExcitationNode(context=context, parameter_overrides=params)
+
+
+def test_published_samples_are_the_scenarios_stamped_from_the_first_tick(ros_context):
+    node = excitation(ros_context, **{'scenario': 'lane_change_rough_road', 'seed': 3,
+                                      'sample_rate_hz': 200.0})
+    driver = ClockDriver(ros_context, [node])
+    try:
+        assert driver.spin_until(lambda: node.count_subscribers('/clock') > 0
+                                 and driver.node.count_publishers('road_profile') > 0)
+        t0 = 50.0
+        for k in range(101):
+            driver.tick(node, t0 + 0.01 * k)
+        assert node.start_time_s == pytest.approx(t0 + LOOKAHEAD_S, abs=0.011)
+        # Published LOOKAHEAD_S ahead of the clock.
+        assert node.published == node.source.count_until(
+            t0 + 1.0 + LOOKAHEAD_S - node.start_time_s)
+        assert driver.spin_until(lambda: len(driver.road) == node.published
+                                 and len(driver.lateral) == node.published)
+    finally:
+        driver.close()
+        node.destroy_node()
+    expected = node.source.samples(0, node.published)
+    stamps = [messages.stamp_to_s(m.header.stamp) for m in driver.road]
+    np.testing.assert_allclose(stamps, node.start_time_s + expected.time_s, rtol=0, atol=1e-9)
+    assert all(m.name == ['left', 'right'] and m.header.frame_id == 'road' for m in driver.road)
+    np.testing.assert_array_equal([m.position[0] for m in driver.road], expected.left_m)
+    np.testing.assert_array_equal([m.position[1] for m in driver.road], expected.right_m)
+    np.testing.assert_array_equal([m.velocity[1] for m in driver.road],
+                                  expected.right_rate_m_per_s)
+    np.testing.assert_array_equal([m.accel.linear.y for m in driver.lateral],
+                                  expected.lateral_acceleration_m_per_s2)
+    assert [m.header.stamp for m in driver.lateral] == [m.header.stamp for m in driver.road]
+
+
+def test_sim_node_takes_every_sample_of_the_excitation_node(ros_context):
+    """The two nodes wired by topic name alone: every sample accepted, none rejected."""
+    node = excitation(ros_context, **{'scenario': 'pothole', 'pothole.side': 'both',
+                                      'pothole.start_s': 0.5})
+    sim = SimNode(context=ros_context, parameter_overrides=[
+        Parameter('use_sim_time', value=True),
+        Parameter('integration.max_substeps_per_tick', value=100000)])
+    driver = ClockDriver(ros_context, [node, sim])
+    try:
+        assert driver.spin_until(lambda: node.count_subscribers('road_profile') >= 2
+                                 and sim.count_publishers('/clock') > 0)
+        t0 = 20.0
+        tyre = []
+        for k in range(100):
+            t = t0 + 0.01 * k
+            driver.tick(node, t, also=lambda: sim._sim.time_s >= t - 0.0011)
+            tyre.append(sim.outputs()['tyre_left'])
+        assert driver.spin_until(lambda: sim._accepted['road_profile'] == node.published)
+        assert sim._accepted['lateral_acceleration'] == node.published
+        assert sum(sim._rejected['road_profile'].values()) == 0
+        assert node.published == node.source.count_until(
+            t - node.start_time_s + LOOKAHEAD_S) > 800
+        # The axle saw the 12 ms pothole at 0.5 s: the tyres unloaded as the wheels dropped in.
+        static = tyre[10]
+        assert min(tyre) < 0.7 * static and tyre[-1] == pytest.approx(static, rel=0.2)
+    finally:
+        driver.close()
+        node.destroy_node()
+        sim.destroy_node()
+
+
+def run(*args, timeout=30):
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    return subprocess.run([sys.executable, '-m', 'panhard_ros.ros.excitation_node', *args],
+                          env=env, capture_output=True, text=True, timeout=timeout)
+
+
+def test_help_lists_every_scenario_and_parameter():
+    out = run('--help')
+    assert out.returncode == 0, out.stderr
+    for name in SCENARIOS:
+        assert f'  {name} ' in out.stdout
+    for row in settings_schema():
+        assert f'  {row["ros_name"]} ' in out.stdout
+
+
+@pytest.mark.parametrize('override, fragment', [
+    ('road.class:=Q', "road.class = 'Q'"),
+    ('scenario:=csv', "csv.path = ''"),
+    ('pothole.depth_m:=-0.1', 'pothole.depth_m'),
+    ('duration_s:=30', 'duration_s'),   # an integer for a float parameter, as rclpy refuses it
+])
+def test_invalid_parameter_exits_2_naming_it(override, fragment):
+    out = run('--ros-args', '-p', override)
+    assert out.returncode == 2, (out.stdout, out.stderr)
+    assert fragment in out.stderr
+
+
+def test_a_scenario_with_a_duration_ends_with_exit_0():
+    start = time.monotonic()
+    out = run('--ros-args', '-p', 'scenario:=lane_change', '-p', 'duration_s:=0.5')
+    assert out.returncode == 0, out.stderr
+    assert time.monotonic() - start < 20
+    assert 'scenario finished: 101 samples over 0.5 s' in out.stderr
