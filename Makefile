@@ -12,7 +12,7 @@ PYTEST_ARGS ?=
 $(STAMP): setup.py package.xml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet '.[ros,test]'
+	$(BIN)/python -m pip install --quiet '.[ros,study,test]'
 	touch $@
 
 venv: $(STAMP)

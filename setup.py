@@ -30,10 +30,13 @@ setup(
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config', glob('config/*.yaml')),
         ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
+        ('share/' + package_name + '/studies', glob('studies/*.yaml')),
     ],
     install_requires=['setuptools', 'numpy', 'scipy', 'pyyaml', 'matplotlib'],
     extras_require={
         'ros': ros_wheels,
+        # panhard-study: Dask distributed for the cases, pyarrow for the Parquet table.
+        'study': ['dask[distributed]', 'pyarrow'],
         'test': [
             'pytest',
             'flake8',
@@ -69,6 +72,8 @@ setup(
             'replay = panhard_ros.cli.replay:main',
             'panhard-replay = panhard_ros.cli.replay:main',
             'panhard-demo = panhard_ros.cli.demo:main',
+            'study = panhard_ros.cli.study:main',
+            'panhard-study = panhard_ros.cli.study:main',
         ],
     },
 )

@@ -36,3 +36,11 @@ def definition_prefixes():
     prefixes = [Path(p) for p in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep) if p]
     prefixes.append(Path(sys.prefix))
     return prefixes
+
+
+def study_path(name: str) -> Path:
+    """Return a study file shipped with the package (studies/<name>.yaml)."""
+    path = share_directory() / 'studies' / (name if name.endswith('.yaml') else f'{name}.yaml')
+    if not path.is_file():
+        raise FileNotFoundError(f'no study {name!r} in {path.parent}')
+    return path

@@ -17,7 +17,7 @@ import pytest
 import rclpy
 
 ROOT = Path(__file__).resolve().parents[1]
-EXECUTABLES = ('sim_node', 'excitation_node', 'reproduce', 'replay', 'panhard-demo')
+EXECUTABLES = ('sim_node', 'excitation_node', 'reproduce', 'replay', 'study', 'panhard-demo')
 
 
 def colcon():
@@ -43,6 +43,7 @@ def test_install_tree_is_what_ros2_run_needs(install):
     assert (prefix / 'share/panhard_ros/package.xml').is_file()
     configs = sorted((prefix / 'share/panhard_ros/config').glob('*.yaml'))
     assert [c.name for c in configs] == sorted(p.name for p in (ROOT / 'config').glob('*.yaml'))
+    assert (prefix / 'share/panhard_ros/studies/thesis_4_5.yaml').is_file()
     for exe in EXECUTABLES:
         path = prefix / 'lib/panhard_ros' / exe
         assert path.is_file() and os.access(path, os.X_OK), exe

@@ -54,3 +54,13 @@ def test_every_config_file_and_executable_is_documented():
     for exe in ('sim_node', 'excitation_node', 'panhard-replay', 'panhard-demo', 'reproduce'):
         assert exe in README, exe
     assert 'demo.launch.py' in README
+
+
+def test_every_study_metric_is_documented():
+    from panhard_ros.analysis.study import METRICS, MODES
+    for metric in METRICS:
+        named = f'`{metric}`' in README or any(
+            metric == f'{mode}_{suffix}' for mode in MODES
+            for suffix in ('frequency_hz', 'damping_ratio'))
+        assert named, metric
+    assert '`<mode>_frequency_hz`' in README and all(f'`{m}`' in README for m in MODES)

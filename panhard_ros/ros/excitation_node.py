@@ -37,6 +37,9 @@ FRAME_PARAMETERS = {
     'road_frame_id': ('road', 'header.frame_id of road_profile'),
     'acceleration_frame_id': ('base_link', 'header.frame_id of lateral_acceleration'),
 }
+WAIT_PARAMETER = ('wait_for_subscribers', True,
+                  'start the scenario once both topics have a subscriber (else at once): samples '
+                  'sent before DDS has matched a subscriber are lost to it')
 TICK_RATE_HZ = 100.0   # timer rate; faster sample rates are published in batches per tick
 MAX_BATCH_S = 1.0      # at most this much scenario time is published in one tick
 LOOKAHEAD_S = 0.05     # samples go out this far ahead of their stamps (sim_node accepts 0.5 s)
@@ -53,6 +56,9 @@ class ExcitationNode(Node):
                                    schema_descriptor(row['ros_name'], row, True))
         for name, (default, text) in FRAME_PARAMETERS.items():
             self.declare_parameter(name, default, descriptor(name, text, None, True, str))
+        name, default, text = WAIT_PARAMETER
+        self.declare_parameter(name, default, descriptor(name, text, None, True, bool))
+        self._wait_for_subscribers = self.get_parameter(name).value
         self.settings = from_ros_names(
             {row['ros_name']: self.get_parameter(row['ros_name']).value for row in rows})
         try:
@@ -84,6 +90,10 @@ class ExcitationNode(Node):
         if now <= 0.0:
             return   # sim time not yet received
         if self.start_time_s is None:
+            if self._wait_for_subscribers and not (
+                    self._road_pub.get_subscription_count()
+                    and self._lateral_pub.get_subscription_count()):
+                return
             # Start ahead too, so that even the first sample arrives before it is due.
             self.start_time_s = now + LOOKAHEAD_S
         due = self.source.count_until(now - self.start_time_s + LOOKAHEAD_S)
@@ -99,10 +109,13 @@ class ExcitationNode(Node):
             self._publish(self.published, due)
             self.published = due
         if self._total is not None and self.published >= self._total:
-            self.finished = True
-            self.get_logger().info(
-                f'scenario finished: {self.published} samples over '
-                f'{self.source.times(self._total - 1, self._total)[0]:g} s')
+            # Done once the clock has reached the last sample's stamp: the samples sent ahead
+            # have had that long to arrive before the process exits.
+            last_s = float(self.source.times(self._total - 1, self._total)[0])
+            if now >= self.start_time_s + last_s:
+                self.finished = True
+                self.get_logger().info(
+                    f'scenario finished: {self.published} samples over {last_s:g} s')
 
     def _publish(self, k0, k1):
         s = self.source.samples(k0, k1)
@@ -148,6 +161,8 @@ def help_text() -> str:
         lines.append(f'  {row["ros_name"]:30s} {default}{unit}, {allowed}: {row["description"]}')
     for name, (default, text) in FRAME_PARAMETERS.items():
         lines.append(f'  {name:30s} {default!r}: {text}')
+    name, default, text = WAIT_PARAMETER
+    lines.append(f'  {name:30s} {default!r}: {text}')
     return '\n'.join(lines)
 
 

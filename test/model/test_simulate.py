@@ -41,6 +41,19 @@ def test_advance_equals_step_loop(dof, hold):
         np.testing.assert_array_equal(lifted.u, single.u)
 
 
+def test_cache_blocks_join_without_a_seam():
+    """The internal blocks (CHUNK samples) carry the modal state exactly: any block size agrees."""
+    model = RollPlaneModel(VehicleParameters(), ModelOptions(dof=9))
+    d = discrete_model(model, 1e-3)
+    rng = np.random.default_rng(2)
+    u = np.cumsum(rng.normal(size=(3000, 5)) * [1e-4, 1e-4, 1e-3, 1e-3, 0.05], axis=0)
+    x0 = model.static_state(u[0])
+    whole = ModalFilter(d).run(x0, u)
+    small = ModalFilter(d)
+    small.CHUNK = 7
+    np.testing.assert_allclose(small.run(x0, u), whole, rtol=0, atol=1e-12 * np.abs(whole).max())
+
+
 def test_chunks_chain_to_the_whole_run():
     model = RollPlaneModel(VehicleParameters())
     dt = 1e-3

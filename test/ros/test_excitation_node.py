@@ -137,6 +137,33 @@ def test_sim_node_takes_every_sample_of_the_excitation_node(ros_context):
         sim.destroy_node()
 
 
+def test_the_scenario_waits_for_its_subscribers(ros_context):
+    """No sample goes out before DDS has matched a subscriber on both topics."""
+    node = ExcitationNode(context=ros_context)
+    executor = SingleThreadedExecutor(context=ros_context)
+    executor.add_node(node)
+    try:
+        end = time.monotonic() + 0.5
+        while time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.01)
+        assert node.start_time_s is None and node.published == 0
+        listener = rclpy.create_node('listener', context=ros_context)
+        got = []
+        listener.create_subscription(JointState, 'road_profile', got.append, DEEP_SENSOR_QOS)
+        listener.create_subscription(AccelStamped, 'lateral_acceleration', got.append,
+                                     DEEP_SENSOR_QOS)
+        executor.add_node(listener)
+        end = time.monotonic() + 5.0
+        while time.monotonic() < end and len(got) < 20:
+            executor.spin_once(timeout_sec=0.01)
+        assert node.start_time_s is not None and len(got) >= 20
+        first = min(messages.stamp_to_s(m.header.stamp) for m in got)
+        assert first == pytest.approx(node.start_time_s, abs=1e-9)   # sample 0 arrived
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+
+
 def run(*args, timeout=30):
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     return subprocess.run([sys.executable, '-m', 'panhard_ros.ros.excitation_node', *args],
@@ -166,7 +193,8 @@ def test_invalid_parameter_exits_2_naming_it(override, fragment):
 
 def test_a_scenario_with_a_duration_ends_with_exit_0():
     start = time.monotonic()
-    out = run('--ros-args', '-p', 'scenario:=lane_change', '-p', 'duration_s:=0.5')
+    out = run('--ros-args', '-p', 'scenario:=lane_change', '-p', 'duration_s:=0.5',
+              '-p', 'wait_for_subscribers:=false')
     assert out.returncode == 0, out.stderr
     assert time.monotonic() - start < 20
     assert 'scenario finished: 101 samples over 0.5 s' in out.stderr

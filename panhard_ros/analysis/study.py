@@ -1,0 +1,387 @@
+"""
+Parameter studies: a study file's cases, and the metrics of one case, with no engine attached.
+
+A study varies vehicle parameters (`vehicle.<name>`) and scenario settings (`scenario.<ROS name>`
+of excitation_node, e.g. `scenario.road.speed_m_per_s`) one at a time about the nominal case or on
+a full grid, over a list of seeds, and asks for metrics of two kinds:
+
+- frequency domain, from the model: the five low modes' damped frequencies and damping ratios;
+  the peak sprung roll (and lateral displacement) over 0.1-20 Hz under a 0.3 g harmonic lateral
+  acceleration and under a 10 mm harmonic out-of-phase road, the thesis's section 4.5 inputs;
+  and, for a random-road scenario, the rms responses from the road spectrum, S_y = H S_u H^H;
+- time domain, from the same offline simulator as panhard-replay (modal filter, exact first-order
+  hold on the scenario's samples at 1 kHz): rms and peak sprung roll and accelerations, peak |LTR|,
+  ISO 2631-1 weighted rms and VDV.
+
+`cases(study)` lists the cases (each with a stable id, a hash of what defines it, so a re-run can
+skip those done); `run_case(case)` computes one row. Both are plain functions of plain data, so
+any engine can ship them to workers.
+"""
+
+from dataclasses import dataclass, field
+import hashlib
+import itertools
+import json
+import math
+from pathlib import Path
+import time
+from typing import Any, Dict, List, Tuple
+
+import numpy as np
+import yaml
+
+from .frequency_response import frequency_response, lateral_acceleration_phasor, road_phasor
+from .modal import modes
+from .random_response import road_response_psd, variance
+from .ride import load_transfer_ratio, WeightedSignal
+from ..excitation.scenarios import ExcitationSource, from_ros_names
+from ..model.parameters import load as load_parameters
+from ..model.parameters import ModelOptions, ParameterError, schema, VehicleParameters
+from ..model.realtime import inputs_on_grid
+from ..model.roll_plane import RollPlaneModel
+from ..model.simulate import simulate
+
+MODES = ('sprung_roll', 'sprung_bounce', 'sprung_lateral', 'unsprung_vertical', 'unsprung_roll')
+FREQUENCY_METRICS = tuple(f'{m}_frequency_hz' for m in MODES) + tuple(
+    f'{m}_damping_ratio' for m in MODES) + (
+    'lateral_0_3g_peak_sprung_roll_deg', 'lateral_0_3g_peak_sprung_y_m',
+    'out_of_phase_10mm_peak_sprung_roll_deg',
+    'random_sprung_roll_rms_deg', 'random_sprung_ay_rms_m_per_s2',
+    'random_sprung_az_rms_m_per_s2')
+TIME_METRICS = (
+    'sim_sprung_roll_rms_deg', 'sim_sprung_roll_peak_deg', 'sim_sprung_ay_rms_m_per_s2',
+    'sim_sprung_az_rms_m_per_s2', 'sim_peak_abs_ltr', 'sim_time_above_ltr_0_8_s',
+    'sim_iso2631_wk_rms_m_per_s2', 'sim_iso2631_wd_rms_m_per_s2',
+    'sim_iso2631_wk_vdv_m_per_s1_75')
+METRICS = FREQUENCY_METRICS + TIME_METRICS
+DESIGNS = ('one_at_a_time', 'grid')
+STEP_S = 1e-3
+G = 9.81   # the thesis's g, for its 0.3 g excitation
+SETTLE_S = 2.0   # simulated before the metrics window: the start from rest is not the response
+
+
+class StudyError(ValueError):
+    """A study file that cannot be run: says which key and why."""
+
+
+@dataclass(frozen=True)
+class Study:
+    """A parsed, validated study file."""
+
+    name: str
+    vehicle_file: str
+    model: Dict[str, Any]
+    design: str
+    vary: Dict[str, List[Any]]
+    scenario: Dict[str, Any]
+    seeds: List[int]
+    duration_s: float
+    metrics: List[str]
+    description: str = ''
+    source: str = ''
+    nominal: Dict[str, Any] = field(default_factory=dict)
+
+
+def _values(key, spec):
+    if isinstance(spec, list):
+        values = spec
+    elif isinstance(spec, dict) and set(spec) == {'values'}:
+        values = spec['values']
+    elif isinstance(spec, dict) and set(spec) == {'range'}:
+        r = spec['range']
+        if not (isinstance(r, list) and len(r) == 3 and int(r[2]) == r[2] and r[2] >= 2):
+            raise StudyError(f'vary.{key}.range = {r!r}: expected [start, stop, count >= 2]')
+        values = np.linspace(float(r[0]), float(r[1]), int(r[2])).tolist()
+    elif isinstance(spec, dict) and set(spec) == {'geomspace'}:
+        r = spec['geomspace']
+        if not (isinstance(r, list) and len(r) == 3 and r[0] > 0 and r[1] > 0 and r[2] >= 2):
+            raise StudyError(f'vary.{key}.geomspace = {r!r}: expected [start > 0, stop > 0, '
+                             'count >= 2]')
+        values = np.geomspace(float(r[0]), float(r[1]), int(r[2])).tolist()
+    else:
+        raise StudyError(f'vary.{key} = {spec!r}: expected a list, {{values: [...]}}, '
+                         '{range: [start, stop, count]} or {geomspace: [start, stop, count]}')
+    if not values:
+        raise StudyError(f'vary.{key}: no values')
+    return list(values)
+
+
+def parse_study(data: Dict[str, Any], base_dir: Path = Path('.')) -> Study:
+    """Validate a study mapping (a YAML file's content) into a Study; StudyError names the key."""
+    if not isinstance(data, dict):
+        raise StudyError(f'study: expected a mapping, got {type(data).__name__}')
+    known = {'name', 'description', 'source', 'vehicle', 'model', 'design', 'vary', 'scenario',
+             'seeds', 'duration_s', 'metrics'}
+    unknown = sorted(set(data) - known)
+    if unknown:
+        raise StudyError(f'unknown key(s) {", ".join(unknown)}; known: {", ".join(sorted(known))}')
+    design = data.get('design', 'one_at_a_time')
+    if design not in DESIGNS:
+        raise StudyError(f'design = {design!r}: must be one of {", ".join(DESIGNS)}')
+    vehicle_file = str(data.get('vehicle', 'highway_bus'))
+    if not str(vehicle_file).endswith(('.yaml', '.yml')):
+        from ..resources import config_path
+        try:
+            vehicle_file = str(config_path(f'{vehicle_file}.yaml'))
+        except FileNotFoundError as exc:
+            raise StudyError(f'vehicle = {data.get("vehicle")!r}: {exc}') from None
+    elif not Path(vehicle_file).is_absolute():
+        vehicle_file = str((base_dir / vehicle_file).resolve())
+    vary_spec = data.get('vary') or {}
+    if not isinstance(vary_spec, dict):
+        raise StudyError('vary: expected a mapping of parameter name to values')
+    vehicle_names = {row['name'] for row in schema(VehicleParameters)}
+    vary = {}
+    for key, spec in vary_spec.items():
+        group, _, name = key.partition('.')
+        if group == 'vehicle' and name not in vehicle_names:
+            raise StudyError(f'vary.{key}: no vehicle parameter {name!r}')
+        if group not in ('vehicle', 'scenario'):
+            raise StudyError(f'vary.{key}: vary vehicle.<name> or scenario.<setting>')
+        vary[key] = _values(key, spec)
+    seeds = data.get('seeds', [0])
+    if isinstance(seeds, dict) and set(seeds) == {'count'}:
+        seeds = list(range(int(seeds['count'])))
+    if not (isinstance(seeds, list) and seeds and all(isinstance(s, int) and s >= 0
+                                                      for s in seeds)):
+        raise StudyError(f'seeds = {seeds!r}: expected a list of integers >= 0 or {{count: n}}')
+    metrics = data.get('metrics', list(FREQUENCY_METRICS))
+    bad = [m for m in metrics if m not in METRICS]
+    if bad:
+        raise StudyError(f'metrics: unknown {", ".join(bad)}; known: {", ".join(METRICS)}')
+    duration = float(data.get('duration_s', 60.0))
+    if not (math.isfinite(duration) and duration > 0):
+        raise StudyError(f'duration_s = {duration!r}: must be > 0')
+    study = Study(
+        name=str(data.get('name', 'study')), vehicle_file=vehicle_file,
+        model=dict(data.get('model') or {}), design=design, vary=vary,
+        scenario=dict(data.get('scenario') or {}), seeds=seeds, duration_s=duration,
+        metrics=list(metrics), description=str(data.get('description', '')),
+        source=str(data.get('source', '')))
+    # Check the nominal case and every single value once, so that a typo fails before any work.
+    for key, values in vary.items():
+        for value in values:
+            try:
+                _build(study, {key: value}, seed=seeds[0])
+            except (ParameterError, ValueError) as exc:
+                if isinstance(exc, StudyError):
+                    raise
+                # An invalid value is a failing case, reported when it runs; a wrong kind of
+                # setting is an error of the file.
+                if 'unknown' in str(exc):
+                    raise StudyError(f'vary.{key}: {exc}') from None
+    try:
+        _build(study, {}, seed=seeds[0])
+    except (ParameterError, ValueError) as exc:
+        raise StudyError(f'the nominal case is invalid: {exc}') from None
+    return study
+
+
+def load_study(path) -> Study:
+    """Read and validate a study file."""
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError) as exc:
+        raise StudyError(f'{path}: cannot read the study: {exc}') from None
+    try:
+        return parse_study(data, path.parent)
+    except StudyError as exc:
+        raise StudyError(f'{path}: {exc}') from None
+
+
+def _needs_time_domain(metrics):
+    return any(m in TIME_METRICS for m in metrics)
+
+
+def cases(study: Study) -> List[Dict[str, Any]]:
+    """Every case of the study: {'id', 'changes': {key: value}, 'seed', ...}, nominal first."""
+    if study.design == 'grid' and study.vary:
+        keys = list(study.vary)
+        settings = [dict(zip(keys, combo))
+                    for combo in itertools.product(*(study.vary[k] for k in keys))]
+    else:
+        settings = [{}] + [{key: v} for key, values in study.vary.items() for v in values]
+    seeds = study.seeds if _needs_time_domain(study.metrics) else study.seeds[:1]
+    nominal = nominal_values(study)
+    out, seen = [], set()
+    for changes in settings:
+        # A value equal to the nominal one is the nominal case: one id, computed once.
+        changes = {k: v for k, v in changes.items() if v != nominal[k]}
+        for seed in seeds:
+            case = {
+                'study': study.name, 'vehicle_file': study.vehicle_file, 'model': study.model,
+                'scenario': study.scenario, 'changes': changes, 'seed': seed,
+                'duration_s': study.duration_s, 'metrics': study.metrics,
+            }
+            identity = json.dumps({k: v for k, v in case.items() if k != 'study'},
+                                  sort_keys=True, default=str)
+            case['id'] = hashlib.sha1(identity.encode()).hexdigest()[:16]
+            if case['id'] not in seen:
+                seen.add(case['id'])
+                out.append(case)
+    return out
+
+
+def _build(case_or_study, changes, seed):
+    """(model, scenario settings) of a case."""
+    if isinstance(case_or_study, Study):
+        vehicle_file, model_opts = case_or_study.vehicle_file, case_or_study.model
+        scenario = case_or_study.scenario
+    else:
+        vehicle_file, model_opts = case_or_study['vehicle_file'], case_or_study['model']
+        scenario = case_or_study['scenario']
+    vehicle, options = load_parameters(vehicle_file)
+    vehicle_changes = {k.split('.', 1)[1]: v for k, v in changes.items()
+                       if k.startswith('vehicle.')}
+    scenario_values = dict(scenario)
+    scenario_values.update({k.split('.', 1)[1]: v for k, v in changes.items()
+                            if k.startswith('scenario.')})
+    scenario_values['seed'] = seed
+    for name, value in vehicle_changes.items():
+        if isinstance(getattr(vehicle, name), float) and isinstance(value, int):
+            vehicle_changes[name] = float(value)
+    vehicle = vehicle.with_values(**vehicle_changes)
+    options = ModelOptions(**{**options.__dict__, **model_opts})
+    model = RollPlaneModel(vehicle, options)
+    settings = from_ros_names(scenario_values)
+    return model, settings
+
+
+def run_case(case: Dict[str, Any]) -> Dict[str, Any]:
+    """
+    Compute one case's metrics: a row with the case's id, changes, seed, status and metrics.
+
+    Never raises for a bad case: the row says `status: failed` and `error`, so a study goes on.
+    """
+    start = time.perf_counter()
+    row = {'case_id': case['id'], 'seed': case['seed'], **case['changes']}
+    try:
+        model, settings = _build(case, case['changes'], case['seed'])
+        row.update(_frequency_metrics(model, settings, case['metrics']))
+        if _needs_time_domain(case['metrics']):
+            row.update(_time_metrics(model, settings, case['duration_s'], case['metrics']))
+        row['status'] = 'ok'
+        row['error'] = ''
+    except Exception as exc:   # noqa: B902 - a failing case is data, not a crash
+        row['status'] = 'failed'
+        row['error'] = f'{type(exc).__name__}: {exc}'
+    row['compute_s'] = time.perf_counter() - start
+    return row
+
+
+def _frequency_metrics(model, settings, metrics) -> Dict[str, float]:
+    out = {}
+    wanted = [m for m in metrics if m in FREQUENCY_METRICS]
+    if not wanted:
+        return out
+    by_motion = {}
+    for m in modes(model):
+        by_motion.setdefault(m.dominant_motion, m)
+    for name in MODES:
+        mode = by_motion.get(name)
+        if f'{name}_frequency_hz' in wanted:
+            out[f'{name}_frequency_hz'] = mode.damped_frequency_hz if mode else math.nan
+        if f'{name}_damping_ratio' in wanted:
+            out[f'{name}_damping_ratio'] = mode.damping_ratio if mode else math.nan
+    harmonic = [m for m in wanted if m.startswith(('lateral_0_3g', 'out_of_phase_10mm'))]
+    if harmonic:
+        f = np.linspace(0.1, 20.0, 2000)
+        lateral = frequency_response(model, f, lateral_acceleration_phasor(0.3 * G, f))
+        road = frequency_response(model, f, road_phasor('out_of_phase', 0.01, f))
+        values = {
+            'lateral_0_3g_peak_sprung_roll_deg': math.degrees(
+                np.max(np.abs(lateral['sprung_roll_rad']))),
+            'lateral_0_3g_peak_sprung_y_m': float(np.max(np.abs(lateral['sprung_y_m']))),
+            'out_of_phase_10mm_peak_sprung_roll_deg': math.degrees(
+                np.max(np.abs(road['sprung_roll_rad']))),
+        }
+        out.update({m: values[m] for m in harmonic})
+    random_wanted = [m for m in wanted if m.startswith('random_')]
+    if random_wanted:
+        if settings.road_kind != 'random':
+            for m in random_wanted:
+                out[m] = math.nan
+        else:
+            source = ExcitationSource(settings)
+            f = np.linspace(0.05, 30.0, 3000)
+            psd = road_response_psd(model, source.spectrum, f)
+            values = {
+                'random_sprung_roll_rms_deg': math.degrees(
+                    math.sqrt(variance(psd['sprung_roll_rad'], f))),
+                'random_sprung_ay_rms_m_per_s2': math.sqrt(variance(psd['sprung_ay_m_per_s2'], f)),
+                'random_sprung_az_rms_m_per_s2': math.sqrt(variance(psd['sprung_az_m_per_s2'], f)),
+            }
+            out.update({m: values[m] for m in random_wanted})
+    return out
+
+
+def _time_metrics(model, settings, duration_s, metrics) -> Dict[str, float]:
+    source = ExcitationSource(settings)
+    total_s = SETTLE_S + duration_s
+    n_samples = source.count_until(total_s)
+    samples = source.samples(0, n_samples)
+    road = np.column_stack([samples.left_m, samples.right_m,
+                            samples.left_rate_m_per_s if samples.left_rate_m_per_s is not None
+                            else np.zeros(n_samples),
+                            samples.right_rate_m_per_s if samples.right_rate_m_per_s is not None
+                            else np.zeros(n_samples),
+                            np.full(n_samples, 1.0 if samples.left_rate_m_per_s is not None
+                                    else 0.0)])
+    grid = np.arange(0.0, total_s + 0.5 * STEP_S, STEP_S)
+    u = inputs_on_grid(grid, samples.time_s, road, samples.time_s,
+                       samples.lateral_acceleration_m_per_s2[:, None])
+    x = simulate(model, u, STEP_S)
+    keep = grid >= SETTLE_S
+    # Only the outputs the metrics use: the full output map is eight times the work and memory.
+    names, c, d, e = model.output_maps()
+    rows = [names.index(n) for n in ('sprung_roll_rad', 'sprung_ay_m_per_s2',
+                                     'sprung_az_m_per_s2', 'tyre_left', 'tyre_right')]
+    values_y = x[keep] @ c[rows].T + u[keep] @ d[rows].T + e[rows]
+    y = {names[r]: values_y[:, i] for i, r in enumerate(rows)}
+    fs = 1.0 / STEP_S
+    roll = np.degrees(y['sprung_roll_rad'])
+    ltr = load_transfer_ratio(y['tyre_left'], y['tyre_right'])
+    values = {
+        'sim_sprung_roll_rms_deg': float(np.sqrt(np.mean(roll ** 2))),
+        'sim_sprung_roll_peak_deg': float(np.max(np.abs(roll))),
+        'sim_sprung_ay_rms_m_per_s2': float(np.sqrt(np.mean(y['sprung_ay_m_per_s2'] ** 2))),
+        'sim_sprung_az_rms_m_per_s2': float(np.sqrt(np.mean(y['sprung_az_m_per_s2'] ** 2))),
+        'sim_peak_abs_ltr': float(np.max(np.abs(ltr))),
+        'sim_time_above_ltr_0_8_s': float(np.count_nonzero(np.abs(ltr) > 0.8) * STEP_S),
+    }
+    if any(m.startswith('sim_iso2631') for m in metrics):
+        wk, wd = WeightedSignal('Wk', fs), WeightedSignal('Wd', fs)
+        wk.add(y['sprung_az_m_per_s2'])
+        wd.add(y['sprung_ay_m_per_s2'])
+        values['sim_iso2631_wk_rms_m_per_s2'] = wk.figures.rms
+        values['sim_iso2631_wd_rms_m_per_s2'] = wd.figures.rms
+        values['sim_iso2631_wk_vdv_m_per_s1_75'] = wk.figures.vdv
+    return {m: values[m] for m in metrics if m in values}
+
+
+def varied_columns(study: Study) -> List[str]:
+    """Return the table's parameter columns, in the study's order."""
+    return list(study.vary)
+
+
+def nominal_values(study: Study) -> Dict[str, Any]:
+    """Return the nominal value of every varied key (the value the base case has)."""
+    vehicle, _ = load_parameters(study.vehicle_file)
+    settings = from_ros_names({**study.scenario, 'seed': study.seeds[0]})
+    out = {}
+    for key in study.vary:
+        group, name = key.split('.', 1)
+        if group == 'vehicle':
+            out[key] = getattr(vehicle, name)
+        else:
+            field_name = next(f for f in settings.__dataclass_fields__
+                              if f == name.replace('.', '_', 1) or f == name)
+            out[key] = getattr(settings, field_name)
+    return out
+
+
+def summarise(rows) -> Tuple[int, int]:
+    """Return (ok, failed) counts of result rows."""
+    ok = sum(1 for r in rows if r.get('status') == 'ok')
+    return ok, len(rows) - ok
