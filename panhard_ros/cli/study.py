@@ -171,7 +171,8 @@ def plots(study, out: Path, rows):
             low = np.array([np.min(g) if g else np.nan for g in groups])
             high = np.array([np.max(g) if g else np.nan for g in groups])
             fig, ax = plt.subplots(figsize=(5.5, 3.8))
-            ax.errorbar(pos, mean, yerr=[mean - low, high - mean], marker='o', capsize=3)
+            spread = [np.clip(mean - low, 0.0, None), np.clip(high - mean, 0.0, None)]
+            ax.errorbar(pos, mean, yerr=spread, marker='o', capsize=3)
             if not numeric:
                 ax.set_xticks(pos, [str(x) for x in xs])
             ax.set(xlabel=key, ylabel=metric, title=f'{study.name}: {metric}')

@@ -89,3 +89,18 @@ def test_bad_study_file_exits_2_naming_the_key(tmp_path):
     path.write_text(yaml.safe_dump({**STUDY, 'metrics': ['comfort']}))
     result = run(path)
     assert result.returncode == 2 and 'metrics: unknown comfort' in result.stderr
+
+
+def test_plots_take_seeds_whose_mean_rounds_below_their_minimum(tmp_path):
+    """Equal values over three seeds can average a rounding below themselves: still a plot."""
+    import numpy as np
+    from panhard_ros.analysis.study import parse_study
+    from panhard_ros.cli.study import plots
+    value = 0.6841841841841843
+    assert np.mean([value] * 3) < value
+    s = parse_study({**STUDY, 'vary': {'vehicle.spring_rate_n_per_m': [350000.0]},
+                     'metrics': ['sprung_roll_frequency_hz']})
+    rows = [{'status': 'ok', 'seed': k, 'vehicle.spring_rate_n_per_m': rate,
+             'scenario.road.class': 'rough', 'sprung_roll_frequency_hz': value}
+            for rate in (350000.0, 480000.0) for k in range(3)]
+    assert len(plots(s, tmp_path, rows)) == 1
