@@ -18,14 +18,14 @@ skip those done); `run_case(case)` computes one row. Both are plain functions of
 any engine can ship them to workers.
 """
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 import hashlib
 import itertools
 import json
 import math
 from pathlib import Path
 import time
-from typing import Any, Dict, List, Tuple
+from typing import Any, Dict, List
 
 import numpy as np
 import yaml
@@ -79,7 +79,6 @@ class Study:
     metrics: List[str]
     description: str = ''
     source: str = ''
-    nominal: Dict[str, Any] = field(default_factory=dict)
 
 
 def _values(key, spec):
@@ -360,11 +359,6 @@ def _time_metrics(model, settings, duration_s, metrics) -> Dict[str, float]:
     return {m: values[m] for m in metrics if m in values}
 
 
-def varied_columns(study: Study) -> List[str]:
-    """Return the table's parameter columns, in the study's order."""
-    return list(study.vary)
-
-
 def nominal_values(study: Study) -> Dict[str, Any]:
     """Return the nominal value of every varied key (the value the base case has)."""
     vehicle, _ = load_parameters(study.vehicle_file)
@@ -379,9 +373,3 @@ def nominal_values(study: Study) -> Dict[str, Any]:
                               if f == name.replace('.', '_', 1) or f == name)
             out[key] = getattr(settings, field_name)
     return out
-
-
-def summarise(rows) -> Tuple[int, int]:
-    """Return (ok, failed) counts of result rows."""
-    ok = sum(1 for r in rows if r.get('status') == 'ok')
-    return ok, len(rows) - ok
