@@ -257,9 +257,10 @@ def run_case(case: Dict[str, Any]) -> Dict[str, Any]:
     row = {'case_id': case['id'], 'seed': case['seed'], **case['changes']}
     try:
         model, settings = _build(case, case['changes'], case['seed'])
-        row.update(_frequency_metrics(model, settings, case['metrics']))
+        source = ExcitationSource(settings)   # one road record for both kinds of metric
+        row.update(_frequency_metrics(model, source, case['metrics']))
         if _needs_time_domain(case['metrics']):
-            row.update(_time_metrics(model, settings, case['duration_s'], case['metrics']))
+            row.update(_time_metrics(model, source, case['duration_s'], case['metrics']))
         row['status'] = 'ok'
         row['error'] = ''
     except Exception as exc:   # noqa: B902 - a failing case is data, not a crash
@@ -269,7 +270,7 @@ def run_case(case: Dict[str, Any]) -> Dict[str, Any]:
     return row
 
 
-def _frequency_metrics(model, settings, metrics) -> Dict[str, float]:
+def _frequency_metrics(model, source, metrics) -> Dict[str, float]:
     out = {}
     wanted = [m for m in metrics if m in FREQUENCY_METRICS]
     if not wanted:
@@ -298,11 +299,10 @@ def _frequency_metrics(model, settings, metrics) -> Dict[str, float]:
         out.update({m: values[m] for m in harmonic})
     random_wanted = [m for m in wanted if m.startswith('random_')]
     if random_wanted:
-        if settings.road_kind != 'random':
+        if source.settings.road_kind != 'random':
             for m in random_wanted:
                 out[m] = math.nan
         else:
-            source = ExcitationSource(settings)
             f = np.linspace(0.05, 30.0, 3000)
             psd = road_response_psd(model, source.spectrum, f)
             values = {
@@ -315,8 +315,7 @@ def _frequency_metrics(model, settings, metrics) -> Dict[str, float]:
     return out
 
 
-def _time_metrics(model, settings, duration_s, metrics) -> Dict[str, float]:
-    source = ExcitationSource(settings)
+def _time_metrics(model, source, duration_s, metrics) -> Dict[str, float]:
     total_s = SETTLE_S + duration_s
     n_samples = source.count_until(total_s)
     samples = source.samples(0, n_samples)

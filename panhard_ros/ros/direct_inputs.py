@@ -21,6 +21,7 @@ from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.serialization import deserialize_message
 from rclpy.type_support import check_is_valid_msg_type
 
+from . import messages
 from ..recording.cdr import decoder
 
 
@@ -30,8 +31,7 @@ class DirectInput:
     def __init__(self, node, key, msg_type, topic, qos_profile):
         self.key = key
         self.msg_type = msg_type
-        module = msg_type.__module__.split('.')
-        self.type_name = f'{module[0]}/{module[1]}/{msg_type.__name__}'
+        self.type_name = messages.type_name(msg_type)
         self.decode = decoder(self.type_name, lambda data: deserialize_message(data, msg_type))
         self.topic_name = node.resolve_topic_name(topic)
         check_is_valid_msg_type(msg_type)   # also loads the type support

@@ -28,6 +28,12 @@ class InputRejected(ValueError):
         self.detail = detail
 
 
+def type_name(msg_type) -> str:
+    """ROS name of a message class, pkg/msg/Type (as schemas and the graph spell it)."""
+    package, kind = msg_type.__module__.split('.')[:2]
+    return f'{package}/{kind}/{msg_type.__name__}'
+
+
 def stamp_to_s(stamp) -> float:
     """builtin_interfaces/Time to seconds."""
     return stamp.sec + stamp.nanosec * 1e-9

@@ -619,11 +619,10 @@ class SimNode(Node):
         entries += [(sub.key, sub.topic_name, sub.msg_type, sensor) for sub in self._inputs]
         self._recorded = {}
         for key, topic, msg_type, qos in entries:
-            module = msg_type.__module__.split('.')
-            type_name = f'{module[0]}/{module[1]}/{msg_type.__name__}'
-            definition = message_definition(type_name, prefixes)
+            name = messages.type_name(msg_type)
+            definition = message_definition(name, prefixes)
             self._recorder.add_topic(
-                Topic(topic, type_name, definition, qos, type_hash(type_name, prefixes)))
+                Topic(topic, name, definition, qos, type_hash(name, prefixes)))
             self._recorded[key] = topic
         self._last_flush_s = -math.inf
         self._recording_state = 'recording'
