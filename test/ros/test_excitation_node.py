@@ -94,8 +94,9 @@ def test_published_samples_are_the_scenarios_stamped_from_the_first_tick(ros_con
         driver.close()
         node.destroy_node()
     expected = node.source.samples(0, node.published)
-    stamps = [messages.stamp_to_s(m.header.stamp) for m in driver.road]
-    np.testing.assert_allclose(stamps, node.start_time_s + expected.time_s, rtol=0, atol=1e-9)
+    # Stamps are start + t_k to the nanosecond.
+    np.testing.assert_array_equal([stamp_ns(m) for m in driver.road],
+                                  [round((node.start_time_s + t) * 1e9) for t in expected.time_s])
     assert all(m.name == ['left', 'right'] and m.header.frame_id == 'road' for m in driver.road)
     np.testing.assert_array_equal([m.position[0] for m in driver.road], expected.left_m)
     np.testing.assert_array_equal([m.position[1] for m in driver.road], expected.right_m)
@@ -157,11 +158,16 @@ def test_the_scenario_waits_for_its_subscribers(ros_context):
         while time.monotonic() < end and len(got) < 20:
             executor.spin_once(timeout_sec=0.01)
         assert node.start_time_s is not None and len(got) >= 20
-        first = min(messages.stamp_to_s(m.header.stamp) for m in got)
-        assert first == pytest.approx(node.start_time_s, abs=1e-9)   # sample 0 arrived
+        # Sample 0 arrived: stamped at the start to the nanosecond (a float of wall-clock
+        # seconds is only good to about 0.2 us, so the comparison is in integer nanoseconds).
+        assert min(stamp_ns(m) for m in got) == round(node.start_time_s * 1e9)
     finally:
         executor.shutdown()
         node.destroy_node()
+
+
+def stamp_ns(msg) -> int:
+    return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
 
 
 def run(*args, timeout=30):
