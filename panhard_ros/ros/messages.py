@@ -119,61 +119,92 @@ def quaternion_about_x(angle_rad: float):
     return math.sin(0.5 * angle_rad), 0.0, 0.0, math.cos(0.5 * angle_rad)
 
 
-def fill_odometry(msg: Odometry, y, frame_id, child_frame_id, prefix, stamp_s):
-    """Fill one body's Odometry: pose in the road frame, twist in the body frame."""
-    s_to_stamp(stamp_s, msg.header.stamp)
+# The per-tick outputs as a prototype (strings and array lengths, set once) and the values of its
+# varying fields (`ros.packed.PackedMessage` packs them into the prototype's serialised bytes).
+ODOMETRY_FIELDS = (
+    'pose.pose.position.x', 'pose.pose.position.y', 'pose.pose.position.z',
+    'pose.pose.orientation.x', 'pose.pose.orientation.y', 'pose.pose.orientation.z',
+    'pose.pose.orientation.w',
+    'twist.twist.linear.x', 'twist.twist.linear.y', 'twist.twist.linear.z',
+    'twist.twist.angular.x', 'twist.twist.angular.y', 'twist.twist.angular.z',
+)
+ACCELERATION_FIELDS = (
+    'accel.linear.x', 'accel.linear.y', 'accel.linear.z',
+    'accel.angular.x', 'accel.angular.y', 'accel.angular.z',
+)
+POINT_FIELDS = ('point.x', 'point.y', 'point.z')
+FORCES_FIELDS = (('effort', len(FORCE_NAMES)),)
+LOAD_TRANSFER_NAMES = ('load_transfer_ratio', 'warning_threshold', 'rollover_warning',
+                       'tyre_lift_off')
+LOAD_TRANSFER_FIELDS = (('position', len(LOAD_TRANSFER_NAMES)),)
+
+
+def odometry_prototype(frame_id: str, child_frame_id: str) -> Odometry:
+    """Return one body's Odometry in the road frame (covariances unknown: zero)."""
+    msg = Odometry()
     msg.header.frame_id = frame_id
     msg.child_frame_id = child_frame_id
-    pos = msg.pose.pose.position
-    pos.x, pos.y, pos.z = 0.0, y[f'{prefix}_y_m'], y[f'{prefix}_z_m']
+    return msg
+
+
+def odometry_values(y, prefix):
+    """ODOMETRY_FIELDS of one body: pose in the road frame, twist in the body frame."""
     roll = y[f'{prefix}_roll_rad']
-    o = msg.pose.pose.orientation
-    o.x, o.y, o.z, o.w = quaternion_about_x(roll)
+    qx, _, _, qw = quaternion_about_x(roll)
     vy, vz = y[f'{prefix}_vy_m_per_s'], y[f'{prefix}_vz_m_per_s']
     c, s = math.cos(roll), math.sin(roll)
-    lin = msg.twist.twist.linear
-    lin.x, lin.y, lin.z = 0.0, c * vy + s * vz, -s * vy + c * vz
-    ang = msg.twist.twist.angular
-    ang.x, ang.y, ang.z = y[f'{prefix}_vroll_rate_rad_per_s'], 0.0, 0.0
+    return (0.0, y[f'{prefix}_y_m'], y[f'{prefix}_z_m'], qx, 0.0, 0.0, qw,
+            0.0, c * vy + s * vz, -s * vy + c * vz, y[f'{prefix}_vroll_rate_rad_per_s'], 0.0, 0.0)
 
 
-def fill_acceleration(msg: AccelStamped, y, frame_id, prefix, stamp_s):
-    """Inertial acceleration of a body's cg (road-frame axes) and its roll acceleration."""
-    s_to_stamp(stamp_s, msg.header.stamp)
+def acceleration_prototype(frame_id: str) -> AccelStamped:
+    """Return a body cg's AccelStamped in the road frame's axes."""
+    msg = AccelStamped()
     msg.header.frame_id = frame_id
-    a = msg.accel
-    a.linear.x, a.linear.y, a.linear.z = (
-        0.0,
-        y[f'{prefix}_ay_m_per_s2'],
-        y[f'{prefix}_az_m_per_s2'],
-    )
-    a.angular.x, a.angular.y, a.angular.z = y[f'{prefix}_aroll_rad_per_s2'], 0.0, 0.0
+    return msg
 
 
-def fill_forces(msg: JointState, y, stamp_s):
-    """Fill the `forces` JointState: names FORCE_NAMES, effort in N."""
-    s_to_stamp(stamp_s, msg.header.stamp)
+def acceleration_values(y, prefix):
+    """ACCELERATION_FIELDS: inertial acceleration of a body's cg and its roll acceleration."""
+    return (0.0, y[f'{prefix}_ay_m_per_s2'], y[f'{prefix}_az_m_per_s2'],
+            y[f'{prefix}_aroll_rad_per_s2'], 0.0, 0.0)
+
+
+def point_prototype(frame_id: str) -> PointStamped:
+    """Return a PointStamped in the road frame."""
+    msg = PointStamped()
+    msg.header.frame_id = frame_id
+    return msg
+
+
+def point_values(y_m: float, z_m: float):
+    """POINT_FIELDS of a point in the road's y-z plane."""
+    return (0.0, float(y_m), float(z_m))
+
+
+def forces_prototype() -> JointState:
+    """Return the `forces` JointState: names FORCE_NAMES, effort in N."""
+    msg = JointState()
     msg.name = list(FORCE_NAMES)
-    msg.position = []
-    msg.velocity = []
-    msg.effort = [float(y[name]) for name in FORCE_NAMES]
+    return msg
 
 
-def fill_point(msg: PointStamped, frame_id, y_m, z_m, stamp_s):
-    """Fill a point in the road's y-z plane."""
-    s_to_stamp(stamp_s, msg.header.stamp)
-    msg.header.frame_id = frame_id
-    msg.point.x, msg.point.y, msg.point.z = 0.0, float(y_m), float(z_m)
+def forces_values(y):
+    """FORCES_FIELDS: the FORCE_NAMES outputs, N."""
+    return [float(y[name]) for name in FORCE_NAMES]
 
 
-def fill_load_transfer(msg: JointState, ltr: float, threshold: float, lift_off: bool, stamp_s):
-    """Fill `load_transfer`: position = [LTR, threshold, warning 0/1, tyre lift-off 0/1]."""
-    s_to_stamp(stamp_s, msg.header.stamp)
-    msg.name = ['load_transfer_ratio', 'warning_threshold', 'rollover_warning', 'tyre_lift_off']
-    msg.position = [float(ltr), float(threshold), 1.0 if abs(ltr) > threshold else 0.0,
-                    1.0 if lift_off else 0.0]
-    msg.velocity = []
-    msg.effort = []
+def load_transfer_prototype() -> JointState:
+    """Return `load_transfer`: position = [LTR, threshold, warning 0/1, tyre lift-off 0/1]."""
+    msg = JointState()
+    msg.name = list(LOAD_TRANSFER_NAMES)
+    return msg
+
+
+def load_transfer_values(ltr: float, threshold: float, lift_off: bool):
+    """LOAD_TRANSFER_FIELDS: LTR, its warning threshold, the warning and tyre lift-off (0/1)."""
+    return (float(ltr), float(threshold), 1.0 if abs(ltr) > threshold else 0.0,
+            1.0 if lift_off else 0.0)
 
 
 def diagnostic_status(name, hardware_id, level, message, values):

@@ -34,6 +34,7 @@ import yaml
 from . import messages
 from .direct_inputs import DirectInputs
 from .node_main import run_node
+from .packed import PackedMessage
 from .parameter_descriptors import descriptor, schema_descriptor
 from ..analysis.ride import load_transfer_ratio
 from ..model.kinetostatics import ConvergenceError, KinetostaticModel, RollCentreTable
@@ -167,14 +168,21 @@ class SimNode(Node):
                 event_callbacks=PublisherEventCallbacks(use_default_callbacks=False))
             for key, (kind, topic) in outputs.items()
         }
-        self._msg = {
-            'sprung_odom': Odometry(),
-            'unsprung_odom': Odometry(),
-            'sprung_accel': AccelStamped(),
-            'unsprung_accel': AccelStamped(),
-            'roll_centre': PointStamped(),
-            'forces': JointState(),
-            'load_transfer': JointState(),
+        # The per-tick outputs are packed into serialised templates (see ros.packed).
+        frame = self._settings['frame_id']
+        self._packed = {
+            'sprung_odom': PackedMessage(messages.odometry_prototype(frame, 'sprung_mass'),
+                                         messages.ODOMETRY_FIELDS),
+            'unsprung_odom': PackedMessage(messages.odometry_prototype(frame, 'unsprung_mass'),
+                                           messages.ODOMETRY_FIELDS),
+            'sprung_accel': PackedMessage(messages.acceleration_prototype(frame),
+                                          messages.ACCELERATION_FIELDS),
+            'unsprung_accel': PackedMessage(messages.acceleration_prototype(frame),
+                                            messages.ACCELERATION_FIELDS),
+            'roll_centre': PackedMessage(messages.point_prototype(frame), messages.POINT_FIELDS),
+            'forces': PackedMessage(messages.forces_prototype(), messages.FORCES_FIELDS),
+            'load_transfer': PackedMessage(messages.load_transfer_prototype(),
+                                           messages.LOAD_TRANSFER_FIELDS),
         }
         lateral_type = (Imu if self._settings['input.lateral_acceleration_type'] == 'imu'
                         else AccelStamped)
@@ -514,39 +522,37 @@ class SimNode(Node):
     def _publish(self, stamp_s):
         """Publish the state outputs; a topic nobody subscribes to is neither filled nor sent."""
         y = self.outputs()
-        frame = self._settings['frame_id']
-        m, pub = self._msg, self._pub
+        stamp_ns = int(round(stamp_s * 1e9))
         # Roll centre and LTR feed /diagnostics too, so they are computed on every tick.
         rc = self.roll_centre(y)
         self._ltr = float(load_transfer_ratio(y['tyre_left'], y['tyre_right']))
         lift_off = y['tyre_left'] < 0.0 or y['tyre_right'] < 0.0
         self._lift_offs += lift_off
-        fills = (
-            ('sprung_odom', messages.fill_odometry,
-             (y, frame, 'sprung_mass', 'sprung', stamp_s)),
-            ('unsprung_odom', messages.fill_odometry,
-             (y, frame, 'unsprung_mass', 'unsprung', stamp_s)),
-            ('sprung_accel', messages.fill_acceleration, (y, frame, 'sprung', stamp_s)),
-            ('unsprung_accel', messages.fill_acceleration, (y, frame, 'unsprung', stamp_s)),
-            ('forces', messages.fill_forces, (y, stamp_s)),
-            ('roll_centre', messages.fill_point, (frame, rc[0], rc[1], stamp_s)),
-            ('load_transfer', messages.fill_load_transfer,
-             (self._ltr, self._settings['rollover.ltr_warning_threshold'], lift_off, stamp_s)),
+        values = (
+            ('sprung_odom', messages.odometry_values, (y, 'sprung')),
+            ('unsprung_odom', messages.odometry_values, (y, 'unsprung')),
+            ('sprung_accel', messages.acceleration_values, (y, 'sprung')),
+            ('unsprung_accel', messages.acceleration_values, (y, 'unsprung')),
+            ('forces', messages.forces_values, (y,)),
+            ('roll_centre', messages.point_values, rc),
+            ('load_transfer', messages.load_transfer_values,
+             (self._ltr, self._settings['rollover.ltr_warning_threshold'], lift_off)),
         )
         recording = self._recorder is not None
+        pub = self._pub
         if self._tick_count % self._count_subscribers_every == 0:
             self._subscribed = {key: p.get_subscription_count() > 0 for key, p in pub.items()}
-        for key, fill, args in fills:
+        for key, value_of, args in values:
             if recording or self._subscribed[key]:
-                fill(m[key], *args)
-                pub[key].publish(m[key])
-                self._record_output(key, m[key], stamp_s)
+                data = self._packed[key].pack(stamp_ns, value_of(*args))
+                pub[key].publish(data)
+                self._record_output(key, data, stamp_ns)
         self._tick_count += 1
         if (self._markers_every and self._tick_count % self._markers_every == 0
                 and (recording or self._subscribed['markers'])):
             markers = self._markers(y, rc, stamp_s)
             pub['markers'].publish(markers)
-            self._record_output('markers', markers, stamp_s)
+            self._record_message('markers', markers, stamp_ns)
         flush_period = self._settings['recording.flush_period_s']
         if self._recorder is not None and stamp_s - self._last_flush_s >= flush_period:
             self._last_flush_s = stamp_s
@@ -647,11 +653,15 @@ class SimNode(Node):
             self._recorder = None
             self.get_logger().error(f'recording stopped, the simulation goes on: {exc}')
 
-    def _record_output(self, key, msg, stamp_s):
+    def _record_output(self, key, data, stamp_ns):
+        """Record an output's serialised bytes, logged at its stamp."""
         if self._recorder is not None:
-            ns = int(round(stamp_s * 1e9))
-            data = serialize_message(msg)
-            self._recording_call(lambda: self._recorder.write(self._recorded[key], data, ns, ns))
+            self._recording_call(
+                lambda: self._recorder.write(self._recorded[key], data, stamp_ns, stamp_ns))
+
+    def _record_message(self, key, msg, stamp_ns):
+        if self._recorder is not None:
+            self._record_output(key, serialize_message(msg), stamp_ns)
 
     def _record_input(self, key, msg, data):
         """Record an input as received (its serialised bytes), logged on the node clock."""
@@ -770,7 +780,7 @@ class SimNode(Node):
             )
         )
         self._pub['diagnostics'].publish(arr)
-        self._record_output('diagnostics', arr, now)
+        self._record_message('diagnostics', arr, int(round(now * 1e9)))
         self._diag_wall, self._diag_clock = wall, now
         self._diag_steps, self._diag_overruns, self._diag_rejected = (
             sim.steps_total,
