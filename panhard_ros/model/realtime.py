@@ -71,19 +71,36 @@ class SampleTrack:
 
     def value(self, time_s: float):
         """(value, slope) tuples: the piecewise-linear interpolant and its slope at `time_s`."""
-        times = self._times
-        if not times or time_s < times[0]:
-            # No sample yet, or before the first one: the rest value (zero).
-            return self._rest, self._rest
-        if time_s >= times[-1]:
-            return self._values[-1], self._rest
-        i = bisect_right(times, time_s) - 1
-        t0, t1 = times[i], times[i + 1]
-        v0, v1 = self._values[i], self._values[i + 1]
-        span = t1 - t0
-        slope = tuple((b - a) / span for a, b in zip(v0, v1))
-        offset = time_s - t0
-        return tuple(a + k * offset for a, k in zip(v0, slope)), slope
+        return self.along((time_s,))[0]
+
+    def along(self, times_s):
+        """
+        (value, slope) at each of the ascending `times_s`, as `value` gives them one at a time.
+
+        Before the first sample, the rest value (zero); from the last on, the last value held
+        (slope zero); between, the segment's interpolant, its slope found once per segment.
+        """
+        times, values, rest = self._times, self._values, self._rest
+        if not times:
+            return [(rest, rest)] * len(times_s)
+        first, last = times[0], times[-1]
+        out = []
+        t0 = t1 = None
+        for time_s in times_s:
+            if time_s < first:
+                out.append((rest, rest))
+            elif time_s >= last:
+                out.append((values[-1], rest))
+            else:
+                if t0 is None or not t0 <= time_s < t1:
+                    i = bisect_right(times, time_s) - 1
+                    t0, t1 = times[i], times[i + 1]
+                    v0 = values[i]
+                    span = t1 - t0
+                    slope = tuple((b - a) / span for a, b in zip(v0, values[i + 1]))
+                offset = time_s - t0
+                out.append((tuple(a + k * offset for a, k in zip(v0, slope)), slope))
+        return out
 
 
 def track_on_grid(grid, times, values):
@@ -152,16 +169,18 @@ class ClockedSimulation:
 
     def inputs_at(self, time_s: float) -> np.ndarray:
         """Model input vector at a time, from the tracks."""
-        return np.array(self._input_row(time_s))
+        return np.array(self._input_rows((time_s,))[0])
 
-    def _input_row(self, time_s):
-        road, slope = self.road.value(time_s)
-        row = [0.0] * N_INPUTS
-        row[ROAD_LEFT], row[ROAD_RIGHT] = road[0], road[1]
-        rates = road[2:4] if road[4] > 0.5 else slope[:2]
-        row[RATE_LEFT], row[RATE_RIGHT] = rates
-        row[LATERAL_ACCELERATION] = self.lateral.value(time_s)[0][0]
-        return row
+    def _input_rows(self, times_s):
+        """Model input rows at ascending times, from the tracks (FOH rates: the road's slope)."""
+        rows = []
+        for (road, slope), (lateral, _) in zip(self.road.along(times_s),
+                                               self.lateral.along(times_s)):
+            rates = road[2:4] if road[4] > 0.5 else slope[:2]
+            # In the order ROAD_LEFT, ROAD_RIGHT, RATE_LEFT, RATE_RIGHT, LATERAL_ACCELERATION
+            # (0-4; the tests compare these rows with inputs_on_grid).
+            rows.append((road[0], road[1], rates[0], rates[1], lateral[0]))
+        return rows
 
     def advance_to(self, now_s: float) -> int:
         """Take the steps that fit before `now_s` (at most max_substeps); return the count."""
@@ -176,10 +195,10 @@ class ClockedSimulation:
             self.steps_skipped += due - taken
             self._steps_since_origin += due - taken
             self.stepper.reset(self.stepper.x.copy(), self.inputs_at(self.time_s))
-        rows = []
-        for _ in range(taken):
-            self._steps_since_origin += 1
-            rows.append(self._input_row(self.time_s))
-        self.stepper.advance(rows)
+        first = self._steps_since_origin + 1
+        self._steps_since_origin += taken
+        origin, dt = self._origin_s, self.dt_s   # step times as time_s gives them
+        times = [origin + k * dt for k in range(first, first + taken)]
+        self.stepper.advance(self._input_rows(times))
         self.steps_total += taken
         return taken

@@ -10,6 +10,7 @@ by parameter). Outputs (reliable, depth 10), stamped with the simulation time on
 """
 
 from collections import Counter
+import ctypes
 import math
 import sys
 import threading
@@ -47,6 +48,7 @@ from ..recording.writer import McapRecorder, qos_yaml, RecordingError, Topic
 from ..resources import definition_prefixes
 
 G = 9.80665
+PR_SET_TIMERSLACK = 29   # linux/prctl.h
 
 # Node parameters beyond the vehicle/model schema: name -> (default, description, range or choices,
 # read_only).
@@ -127,6 +129,21 @@ NODE_PARAMETERS = {
 }
 
 _REBUILD_PREFIXES = ('vehicle.', 'model.')
+
+
+def tighten_timer_slack(slack_ns: int = 1000) -> bool:
+    """
+    Have Linux wake the calling thread within `slack_ns` of its timeouts; False where it cannot.
+
+    The default slack of 50 us adds to the lateness of every tick, and so to the latency of every
+    output; the thread sleeps about 100 times a second, so a tighter slack costs no CPU.
+    """
+    if not sys.platform.startswith('linux'):
+        return False
+    try:
+        return ctypes.CDLL(None, use_errno=True).prctl(PR_SET_TIMERSLACK, slack_ns, 0, 0, 0) == 0
+    except (OSError, AttributeError):
+        return False
 
 
 class SimNode(Node):
@@ -457,6 +474,7 @@ class SimNode(Node):
         """Take inputs and tick at publish_rate_hz on the node clock until stopped."""
         clock = self.get_clock()
         next_tick = None
+        tighten_timer_slack()
         try:
             while not self._stop.is_set() and self.context.ok():
                 self._take_inputs()
@@ -476,9 +494,10 @@ class SimNode(Node):
                     self._inputs.wait(0.05)
                 else:
                     # Real time: sleep to the next tick and take the inputs in a batch then; a
-                    # wake per message would cost more than the simulation.
+                    # wake per message would cost more than the simulation. (A plain sleep, at
+                    # most 50 ms, costs half of an Event.wait per wake; destroy_node waits it out.)
                     remaining = next_tick - self._now_s() if next_tick is not None else 0.01
-                    self._stop.wait(min(max(remaining, 0.0), 0.05))
+                    time.sleep(min(max(remaining, 0.0), 0.05))
         except RCLError:
             if self.context.ok() and not self._stop.is_set():
                 raise

@@ -117,3 +117,23 @@ def test_inputs_on_grid_equal_the_stepper_inputs_sample_for_sample():
     vectorised = inputs_on_grid(grid, road_t, road_v, lat_t, lat_v)
     stepwise = np.array([sim.inputs_at(t) for t in grid])
     np.testing.assert_allclose(vectorised, stepwise, rtol=0, atol=1e-15)
+
+
+def test_a_batch_of_step_times_gets_the_inputs_of_each_time_alone():
+    """SampleTrack.along (one pass, a slope per segment) equals value() bit for bit."""
+    _, sim = make()
+    rng = np.random.default_rng(5)
+    road_t = 10.0 + np.cumsum(rng.uniform(0.0005, 0.02, 60))
+    road_v = rng.normal(size=(60, 5))
+    road_v[:, 4] = road_v[:, 4] > 0.0   # rates given in some samples
+    for t, v in zip(road_t, road_v):
+        sim.road.add(t, v)
+    # Before the first sample, on samples, several steps per segment, segments skipped, held.
+    grid = np.sort(np.concatenate([np.arange(9.99, 10.8, 1e-3), road_t[::3]]))
+    assert sim.road.along(grid) == [sim.road.value(t) for t in grid]
+    lateral = sim.lateral.along(grid[:5])
+    assert lateral == [((0.0,), (0.0,))] * 5    # no sample yet: rest
+    rows = sim._input_rows(grid)
+    assert rows == [tuple(sim.inputs_at(t)) for t in grid]
+    np.testing.assert_allclose(rows, inputs_on_grid(grid, road_t, road_v, [], []), rtol=0,
+                               atol=1e-15)

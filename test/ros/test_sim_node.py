@@ -1,5 +1,9 @@
 """sim_node on real rclpy with a test-driven /clock: determinism, physics, bad inputs."""
 
+import ctypes
+import sys
+import threading
+
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PointStamped
 from harness import Harness
@@ -9,6 +13,7 @@ from panhard_ros.model.kinetostatics import KinetostaticModel
 from panhard_ros.model.parameters import VehicleParameters
 from panhard_ros.model.roll_plane import RollPlaneModel
 from panhard_ros.model.simulate import outputs, simulate
+from panhard_ros.ros.sim_node import tighten_timer_slack
 import pytest
 from rcl_interfaces.msg import ParameterType
 import rclpy
@@ -345,3 +350,22 @@ def test_reset_and_pause_services(rig):
     assert response.success and 'static equilibrium' in response.message
     model = RollPlaneModel(VehicleParameters())
     np.testing.assert_allclose(rig.node._sim.stepper.x, model.static_state([0, 0, 0, 0, 0.3 * G]))
+
+
+@pytest.mark.skipif(not sys.platform.startswith('linux'), reason='prctl timer slack is Linux')
+def test_the_stepping_thread_asks_for_a_1_us_timer_slack():
+    """The slack is the calling thread's: set in a thread, read back there, not elsewhere."""
+    prctl = ctypes.CDLL(None, use_errno=True).prctl
+    pr_get_timerslack = 30
+    before = prctl(pr_get_timerslack, 0, 0, 0, 0)
+    seen = []
+
+    def thread():
+        seen.append(tighten_timer_slack(1000))
+        seen.append(prctl(pr_get_timerslack, 0, 0, 0, 0))
+
+    worker = threading.Thread(target=thread)
+    worker.start()
+    worker.join()
+    assert seen == [True, 1000]
+    assert prctl(pr_get_timerslack, 0, 0, 0, 0) == before
