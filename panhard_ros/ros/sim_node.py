@@ -377,7 +377,13 @@ class SimNode(Node):
         self._sim = sim
 
     def _now_s(self):
-        return self.get_clock().now().nanoseconds * 1e-9
+        """Return the node clock, s: /clock under use_sim_time, else the system clock."""
+        clock = self.get_clock()
+        if clock.ros_time_is_active:
+            return clock.now().nanoseconds * 1e-9
+        # rcl's ROS clock without a time source reads CLOCK_REALTIME; time.time_ns reads the
+        # same clock without building an rclpy Time, several times a tick.
+        return time.time_ns() * 1e-9
 
     # --- inputs -------------------------------------------------------------------------------
     def _reject(self, topic, exc):

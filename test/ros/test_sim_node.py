@@ -13,7 +13,7 @@ from panhard_ros.model.kinetostatics import KinetostaticModel
 from panhard_ros.model.parameters import VehicleParameters
 from panhard_ros.model.roll_plane import RollPlaneModel
 from panhard_ros.model.simulate import outputs, simulate
-from panhard_ros.ros.sim_node import tighten_timer_slack
+from panhard_ros.ros.sim_node import SimNode, tighten_timer_slack
 import pytest
 from rcl_interfaces.msg import ParameterType
 import rclpy
@@ -369,3 +369,21 @@ def test_the_stepping_thread_asks_for_a_1_us_timer_slack():
     worker.join()
     assert seen == [True, 1000]
     assert prctl(pr_get_timerslack, 0, 0, 0, 0) == before
+
+
+def test_node_time_is_the_ros_clock_in_real_time_and_under_sim_time(ros_context):
+    """_now_s reads the system clock as rcl does without /clock, and /clock with use_sim_time."""
+    node = SimNode(context=ros_context)
+    try:
+        before = node.get_clock().now().nanoseconds * 1e-9
+        now = node._now_s()
+        after = node.get_clock().now().nanoseconds * 1e-9
+        assert before <= now <= after
+    finally:
+        node.destroy_node()
+    rig = Harness(ros_context)
+    try:
+        rig.start(t0=123.0)
+        assert rig.node._now_s() == pytest.approx(rig.now, abs=1e-9) and rig.now >= 123.0
+    finally:
+        rig.close()
