@@ -12,6 +12,7 @@ so the two agree to rounding.
 
 from bisect import bisect_right
 from collections import deque
+import math
 
 import numpy as np
 
@@ -185,7 +186,7 @@ class ClockedSimulation:
     def advance_to(self, now_s: float) -> int:
         """Take the steps that fit before `now_s` (at most max_substeps); return the count."""
         dt = self.dt_s
-        due = int(np.floor((now_s - self.time_s) / dt + 1e-9))
+        due = math.floor((now_s - self.time_s) / dt + 1e-9)
         if due <= 0:
             return 0
         taken = min(due, self.max_substeps)

@@ -29,6 +29,7 @@ class Stepper:
         nx = discrete.ad.shape[0]
         self._z = np.zeros(nx + 2 * N_INPUTS)
         self._out = np.empty(nx)
+        self._vector = np.empty(nx + (self.LIFT_MAX_STEPS + 1) * N_INPUTS)
         self._lifted = {}
         self.reset(x0, u0)
 
@@ -41,6 +42,11 @@ class Stepper:
     def u(self) -> np.ndarray:
         """Return the input at the current state's time."""
         return self._z[self._nx:self._nx + N_INPUTS]
+
+    @property
+    def state_and_input(self) -> np.ndarray:
+        """Return [x, u] (a view): what an output equation y = [C D] [x, u] + e multiplies."""
+        return self._z[:self._nx + N_INPUTS]
 
     def reset(self, x0, u0=None):
         """Set the state and the input at its time."""
@@ -76,14 +82,29 @@ class Stepper:
         [Ad^n | G_0 ... G_n] on [x, u_0, ..., u_n] (G_j = Ad^(n-1-j) B0 + Ad^(n-j) B1), cached
         per n, in runs of at most LIFT_MAX_STEPS steps. It agrees with `step` to rounding.
         """
-        inputs = np.asarray(inputs, dtype=float).reshape(-1, N_INPUTS)
         nx = self._nx
+        head = nx + N_INPUTS
+        if 0 < len(inputs) <= self.LIFT_MAX_STEPS and not isinstance(inputs, np.ndarray):
+            # The node's case, a tick's rows as tuples: [x, u_0] and the rows go into one
+            # preallocated vector, one product (a third fewer numpy calls than the general path).
+            n = len(inputs)
+            matrix, constant = self._lifted_matrix(n)
+            vector = self._vector[:head + n * N_INPUTS]
+            vector[:head] = self._z[:head]
+            vector[head:] = [v for row in inputs for v in row]
+            out = self._out
+            np.dot(matrix, vector, out=out)
+            out += constant
+            self._z[:nx] = out
+            self._z[nx:head] = vector[-N_INPUTS:]
+            return self._z[:nx]
+        inputs = np.asarray(inputs, dtype=float).reshape(-1, N_INPUTS)
         for start in range(0, len(inputs), self.LIFT_MAX_STEPS):
             run = inputs[start:start + self.LIFT_MAX_STEPS]
             matrix, constant = self._lifted_matrix(len(run))
-            vector = np.concatenate([self._z[:nx + N_INPUTS], run.ravel()])
+            vector = np.concatenate([self._z[:head], run.ravel()])
             self._z[:nx] = matrix @ vector + constant
-            self._z[nx:nx + N_INPUTS] = run[-1]
+            self._z[nx:head] = run[-1]
         return self._z[:nx]
 
     def _lifted_matrix(self, n):

@@ -19,6 +19,7 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import AccelStamped, PointStamped
 from nav_msgs.msg import Odometry
+import numpy as np
 from rcl_interfaces.msg import ParameterType, SetParametersResult
 from rclpy._rclpy_pybind11 import RCLError
 from rclpy.clock import JumpThreshold
@@ -361,7 +362,7 @@ class SimNode(Node):
         names, c, d, e = model.output_maps()
         self._out_names = names
         self._out_index = {n: i for i, n in enumerate(names)}
-        self._c, self._d, self._e = c, d, e
+        self._cd, self._e = np.hstack([c, d]), e   # y = [C D] [x, u] + e
         old = getattr(self, '_sim', None)
         self._model = model
         if keep_state and old is not None and old.stepper.x.shape[0] == model.n_states:
@@ -473,7 +474,7 @@ class SimNode(Node):
         """Return the simulation's named outputs now, as a dict."""
         with self._lock:
             sim = self._sim
-            y = self._c @ sim.stepper.x + self._d @ sim.stepper.u + self._e
+            y = self._cd @ sim.stepper.state_and_input + self._e
             return dict(zip(self._out_names, y.tolist()))
 
     def _run(self):

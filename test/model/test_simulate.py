@@ -29,16 +29,19 @@ def test_advance_equals_step_loop(dof, hold):
     rng = np.random.default_rng(1)
     u = np.cumsum(rng.normal(size=(400, 5)) * [1e-4, 1e-4, 1e-3, 1e-3, 0.05], axis=0)
     x0 = model.static_state(u[0])
-    single, lifted = Stepper(d, x0, u[0]), Stepper(d, x0, u[0])
+    single, lifted, rows = (Stepper(d, x0, u[0]) for _ in range(3))
     k = 1
     for n in (1, 2, 10, 11, 64, 65, 150, 96):
         for row in u[k:k + n]:
             single.step(row)
         lifted.advance(u[k:k + n])
+        rows.advance([tuple(row) for row in u[k:k + n]])   # the node's tuples of floats
         k += n
         scale = np.max(np.abs(single.x))
-        np.testing.assert_allclose(lifted.x, single.x, rtol=0, atol=1e-12 * scale)
-        np.testing.assert_array_equal(lifted.u, single.u)
+        for stepper in (lifted, rows):
+            np.testing.assert_allclose(stepper.x, single.x, rtol=0, atol=1e-12 * scale)
+            np.testing.assert_array_equal(stepper.u, single.u)
+        np.testing.assert_array_equal(rows.state_and_input[-5:], single.u)
 
 
 def test_cache_blocks_join_without_a_seam():
