@@ -152,7 +152,9 @@ def main(argv=None):
             print('diagnostics: ' + ', '.join(
                 f'{key} {values[key]}' for key in ('real_time_factor', 'steps_total',
                                                    'step_overruns', 'road_profile.accepted',
-                                                   'lateral_acceleration.accepted')))
+                                                   'lateral_acceleration.accepted',
+                                                   'road_profile.late',
+                                                   'lateral_acceleration.late')))
             rejected = {k: v for k, v in values.items() if '.rejected.' in k and v != '0'}
             print('rejected inputs: ' + (', '.join(f'{k} {v}' for k, v in rejected.items())
                                          or 'none'))

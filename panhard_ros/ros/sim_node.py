@@ -157,6 +157,7 @@ class SimNode(Node):
         vehicle, options = self._vehicle_from_parameters()
         self._rejected = {'road_profile': Counter(), 'lateral_acceleration': Counter()}
         self._accepted = Counter()
+        self._late = Counter()
         self._last_receive = {}
         self._warned = {}
         self._lock = threading.RLock()
@@ -245,6 +246,9 @@ class SimNode(Node):
         # each /clock message under use_sim_time.
         self._period_s = 1.0 / publish_hz
         self._stop = threading.Event()
+        # The loop stops on destroy_node or on the context's shutdown; it does not poll
+        # Context.ok(), which takes the context's lock (held while shutdown destroys the nodes).
+        self.context.on_shutdown(self._stop.set)
         self._jump_handle = self.get_clock().create_jump_callback(
             JumpThreshold(min_forward=Duration(nanoseconds=1), min_backward=None,
                           on_clock_change=True),
@@ -405,6 +409,10 @@ class SimNode(Node):
         track.add(t, values)
         self._accepted[topic] += 1
         self._last_receive[topic] = t
+        if t < self._sim.time_s:
+            # Arrived after the simulation had passed its stamp: in use from the next step on,
+            # not from its stamp (a replay of the recording, which is, differs from here on).
+            self._late[topic] += 1
 
     def _take_inputs(self):
         """Take, check and record every input message waiting (the stepping thread)."""
@@ -483,7 +491,7 @@ class SimNode(Node):
         next_tick = None
         tighten_timer_slack()
         try:
-            while not self._stop.is_set() and self.context.ok():
+            while not self._stop.is_set():
                 self._take_inputs()
                 now = self._now_s()
                 # (1 us of slack: a /clock stepped at exactly the publish period must tick on
@@ -546,7 +554,7 @@ class SimNode(Node):
         self._publish(sim.time_s)
 
     def _publish(self, stamp_s):
-        """Publish the state outputs; a topic nobody subscribes to is neither filled nor sent."""
+        """Publish the state outputs; a topic nobody subscribes to is neither packed nor sent."""
         y = self.outputs()
         stamp_ns = int(round(stamp_s * 1e9))
         # Roll centre and LTR feed /diagnostics too, so they are computed on every tick.
@@ -751,6 +759,7 @@ class SimNode(Node):
             age = now - last if last is not None else math.inf
             values.append((f'{topic}.age_s', age if last is not None else 'never received'))
             values.append((f'{topic}.accepted', self._accepted[topic]))
+            values.append((f'{topic}.late', self._late[topic]))
             publishers, wrong = self._publishers_of(topic)
             values.append((f'{topic}.publishers', publishers))
             values.append((f'{topic}.wrong_type_publishers', '; '.join(wrong)))

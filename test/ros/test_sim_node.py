@@ -3,6 +3,7 @@
 import ctypes
 import sys
 import threading
+import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PointStamped
@@ -387,3 +388,32 @@ def test_node_time_is_the_ros_clock_in_real_time_and_under_sim_time(ros_context)
         assert rig.node._now_s() == pytest.approx(rig.now, abs=1e-9) and rig.now >= 123.0
     finally:
         rig.close()
+
+
+def test_the_stepping_loop_ends_with_its_context():
+    """Shutting the context down (nodes not destroyed first) stops the loop at once."""
+    from rclpy.context import Context
+    context = Context()
+    rclpy.init(context=context)
+    node = SimNode(context=context)
+    time.sleep(0.2)
+    assert node._loop.is_alive()
+    started = time.monotonic()
+    rclpy.shutdown(context=context)
+    node._loop.join(timeout=2.0)
+    assert not node._loop.is_alive()
+    assert time.monotonic() - started < 1.0
+
+
+def test_a_sample_that_arrives_after_its_time_is_counted_late(rig):
+    """Accepted (not stale, in order) but stamped before the simulation time: `late`."""
+    t0 = rig.start()
+    rig.advance(t0 + 1.0)
+    now = rig.now
+    rig.deliver(lambda: rig.road(now, 0.001, 0.0), 'road_profile')       # on time
+    rig.deliver(lambda: rig.lateral(now + 0.05, 0.5), 'lateral_acceleration')
+    rig.advance(now + 0.2)
+    rig.deliver(lambda: rig.road(now + 0.1, 0.002, 0.0), 'road_profile')  # 0.1 s late
+    assert dict(rig.node._late) == {'road_profile': 1}
+    assert rig.node._accepted['road_profile'] == 1 + 1 and not any(
+        rig.node._rejected['road_profile'].values())
