@@ -485,18 +485,10 @@ class SimNode(Node):
             y = self._cd @ sim.stepper.state_and_input + self._e
             return dict(zip(self._out_names, y.tolist()))
 
-    # In real time the thread wakes PRE_TAKE_S before each tick and takes the inputs waiting
-    # then, so that at the tick only those of the last fraction of a millisecond lie between the
-    # clock's reaching it and the outputs' leaving. So short a second sleep costs almost nothing
-    # (bench/bench_cold_tick.py: no cold-cache penalty after 0.1 ms).
-    PRE_TAKE_S = 0.0003
-
     def _run(self):
         """Take inputs and tick at publish_rate_hz on the node clock until stopped."""
         clock = self.get_clock()
         next_tick = None
-        lead_s = min(self.PRE_TAKE_S, 0.1 * self._period_s)
-        taken_ahead = False   # inputs taken lead_s before the next tick
         tighten_timer_slack()
         try:
             while not self._stop.is_set():
@@ -511,23 +503,15 @@ class SimNode(Node):
                     if next_tick <= now:
                         # Late: realign to the clock instead of bursting ticks to catch up.
                         next_tick = now + self._period_s
-                    taken_ahead = False
-                elif next_tick is not None:
-                    taken_ahead = True
                 if clock.ros_time_is_active:
                     # Driven by /clock (its jump callback wakes the wait): take each input as it
                     # comes, as a simulator may interleave inputs and clock in any way.
                     self._inputs.wait(0.05)
                 else:
-                    # Real time: sleep to lead_s before the next tick, take the inputs in a
-                    # batch, sleep to the tick; a wake per message would cost more than the
-                    # simulation. (A plain sleep, at most 50 ms, costs half of an Event.wait per
-                    # wake; destroy_node waits it out.)
-                    if next_tick is None:
-                        remaining = 0.01
-                    else:
-                        due = next_tick if taken_ahead else next_tick - lead_s
-                        remaining = due - self._now_s()
+                    # Real time: sleep to the next tick and take the inputs in a batch then; a
+                    # wake per message would cost more than the simulation. (A plain sleep, at
+                    # most 50 ms, costs half of an Event.wait per wake; destroy_node waits it out.)
+                    remaining = next_tick - self._now_s() if next_tick is not None else 0.01
                     time.sleep(min(max(remaining, 0.0), 0.05))
         except RCLError:
             if self.context.ok() and not self._stop.is_set():
