@@ -84,27 +84,20 @@ class Stepper:
         """
         nx = self._nx
         head = nx + N_INPUTS
-        if 0 < len(inputs) <= self.LIFT_MAX_STEPS and not isinstance(inputs, np.ndarray):
-            # The node's case, a tick's rows as tuples: [x, u_0] and the rows go into one
-            # preallocated vector, one product (a third fewer numpy calls than the general path).
-            n = len(inputs)
+        out = self._out
+        for start in range(0, len(inputs), self.LIFT_MAX_STEPS):
+            run = inputs[start:start + self.LIFT_MAX_STEPS]
+            n = len(run)
             matrix, constant = self._lifted_matrix(n)
+            # [x, u_0] and the run's rows in one preallocated vector (rows of tuples, as the
+            # node gives them, or an array): one product per run.
             vector = self._vector[:head + n * N_INPUTS]
             vector[:head] = self._z[:head]
-            vector[head:] = [v for row in inputs for v in row]
-            out = self._out
+            vector[head:].reshape(n, N_INPUTS)[...] = run
             np.dot(matrix, vector, out=out)
             out += constant
             self._z[:nx] = out
             self._z[nx:head] = vector[-N_INPUTS:]
-            return self._z[:nx]
-        inputs = np.asarray(inputs, dtype=float).reshape(-1, N_INPUTS)
-        for start in range(0, len(inputs), self.LIFT_MAX_STEPS):
-            run = inputs[start:start + self.LIFT_MAX_STEPS]
-            matrix, constant = self._lifted_matrix(len(run))
-            vector = np.concatenate([self._z[:head], run.ravel()])
-            self._z[:nx] = matrix @ vector + constant
-            self._z[nx:head] = run[-1]
         return self._z[:nx]
 
     def _lifted_matrix(self, n):

@@ -46,7 +46,7 @@ class PackedMessage:
         float64 array of n elements, in any order; `pack` takes their values in that order. The
         message's `header.stamp` is always packed.
         """
-        slots = []   # (offset, struct code, index into pack's values)
+        slots = []   # (field name, index into pack's values)
         index = 0
         for field in fields:
             path, count = (field, None) if isinstance(field, str) else field
