@@ -77,6 +77,8 @@ def main(argv=None):
     from nav_msgs.msg import Odometry
     from sensor_msgs.msg import JointState
 
+    from ..ros.messages import stamp_to_s
+
     recording_dir = args.out / 'recording'
     recording_dir.mkdir(parents=True, exist_ok=True)
     before = set(recording_dir.glob('*.mcap'))
@@ -134,9 +136,13 @@ def main(argv=None):
             print(f'panhard-demo: excitation_node exited with {excitation.returncode}',
                   file=sys.stderr)
             return 1
-        # Let sim_node take the last samples and publish one more /diagnostics.
-        end = time.monotonic() + 1.2
-        while time.monotonic() < end:
+        # Let sim_node take the last samples (all sent before the scenario ended) and report
+        # them: wait for a /diagnostics stamped after the end (one comes every second).
+        finished_s = time.time()
+        end = time.monotonic() + 5.0
+        while time.monotonic() < end and not (
+                '/diagnostics' in latest
+                and stamp_to_s(latest['/diagnostics'].header.stamp) > finished_s + 0.05):
             rclpy.spin_once(watcher, timeout_sec=0.05)
     finally:
         if excitation is not None:
