@@ -45,6 +45,13 @@ def test_every_scenario_and_excitation_parameter_is_documented_with_its_default(
         default = row['default']
         shown = f'{default:g}' if isinstance(default, float) else (str(default) or '(empty)')
         assert f'| {shown} |' in line, row['ros_name']
+    from panhard_ros.ros.excitation_node import FRAME_PARAMETERS, SETTLE_PARAMETER, WAIT_PARAMETER
+    rows = [(name, default) for name, (default, _) in FRAME_PARAMETERS.items()]
+    rows += [WAIT_PARAMETER[:2], SETTLE_PARAMETER[:2]]
+    for name, default in rows:
+        line = next(line for line in README.splitlines() if line.startswith(f'| `{name}` |'))
+        shown = f'{default:g}' if isinstance(default, float) else str(default)
+        assert f'| {shown} |' in line, name
 
 
 def test_every_config_file_and_executable_is_documented():

@@ -140,10 +140,15 @@ def main(argv=None):
         # them: wait for a /diagnostics stamped after the end (one comes every second).
         finished_s = time.time()
         end = time.monotonic() + 5.0
-        while time.monotonic() < end and not (
-                '/diagnostics' in latest
-                and stamp_to_s(latest['/diagnostics'].header.stamp) > finished_s + 0.05):
+
+        def reported():
+            return ('/diagnostics' in latest
+                    and stamp_to_s(latest['/diagnostics'].header.stamp) > finished_s + 0.05)
+        while time.monotonic() < end and not reported():
             rclpy.spin_once(watcher, timeout_sec=0.05)
+        if not reported():
+            print('panhard-demo: no /diagnostics from after the scenario within 5 s; the counts '
+                  'below are the last ones received', file=sys.stderr)
     finally:
         if excitation is not None:
             _stop(excitation)

@@ -4,7 +4,8 @@ excitation_node: publishes sim_node's inputs for a named scenario, on the node c
 Topics (sensor-data QoS, the sim_node input contract): `road_profile` (sensor_msgs/JointState,
 names left/right, position m, velocity m/s, or empty for a CSV record without rates) and
 `lateral_acceleration` (geometry_msgs/AccelStamped, accel.linear.y m/s^2, + to the left). Sample k
-is stamped start + t_k, where start is LOOKAHEAD_S after the first tick and t_k the scenario time
+is stamped start + t_k, where start is LOOKAHEAD_S after the tick that starts the scenario (the
+first, or the first match_settle_s after both topics have a subscriber) and t_k the scenario time
 (k / rate, or the CSV's times), so the stream is the same however the timer jitters. Each tick
 (100 Hz, or the sample rate if lower) publishes the samples stamped up to LOOKAHEAD_S ahead of the
 clock: a scenario knows its future, and sim_node then always holds the sample after its step time
@@ -40,6 +41,11 @@ FRAME_PARAMETERS = {
 WAIT_PARAMETER = ('wait_for_subscribers', True,
                   'start the scenario once both topics have a subscriber (else at once): samples '
                   'sent before DDS has matched a subscriber are lost to it')
+SETTLE_PARAMETER = ('match_settle_s', 0.25, (0.0, 10.0),
+                    'with wait_for_subscribers, wait this long on the node clock between the '
+                    'match and the first sample: a subscriber can match the publisher a few ms '
+                    'after the publisher matched it, and drops the best-effort samples sent in '
+                    'between')
 TICK_RATE_HZ = 100.0   # timer rate; faster sample rates are published in batches per tick
 MAX_BATCH_S = 1.0      # at most this much scenario time is published in one tick
 LOOKAHEAD_S = 0.05     # samples go out this far ahead of their stamps (sim_node accepts 0.5 s)
@@ -59,6 +65,11 @@ class ExcitationNode(Node):
         name, default, text = WAIT_PARAMETER
         self.declare_parameter(name, default, descriptor(name, text, None, True, bool))
         self._wait_for_subscribers = self.get_parameter(name).value
+        name, default, bounds, text = SETTLE_PARAMETER
+        self.declare_parameter(name, default,
+                               descriptor(name, f'{text} [s]', bounds, True, float))
+        self._match_settle_s = self.get_parameter(name).value
+        self.matched_time_s = None
         self.settings = from_ros_names(
             {row['ros_name']: self.get_parameter(row['ros_name']).value for row in rows})
         try:
@@ -90,10 +101,14 @@ class ExcitationNode(Node):
         if now <= 0.0:
             return   # sim time not yet received
         if self.start_time_s is None:
-            if self._wait_for_subscribers and not (
-                    self._road_pub.get_subscription_count()
-                    and self._lateral_pub.get_subscription_count()):
-                return
+            if self._wait_for_subscribers:
+                if self.matched_time_s is None:
+                    if not (self._road_pub.get_subscription_count()
+                            and self._lateral_pub.get_subscription_count()):
+                        return
+                    self.matched_time_s = now
+                if now < self.matched_time_s + self._match_settle_s:
+                    return
             # Start ahead too, so that even the first sample arrives before it is due.
             self.start_time_s = now + LOOKAHEAD_S
         due = self.source.count_until(now - self.start_time_s + LOOKAHEAD_S)
@@ -163,6 +178,8 @@ def help_text() -> str:
         lines.append(f'  {name:30s} {default!r}: {text}')
     name, default, text = WAIT_PARAMETER
     lines.append(f'  {name:30s} {default!r}: {text}')
+    name, default, (low, high), text = SETTLE_PARAMETER
+    lines.append(f'  {name:30s} {default:g} s, [{low:g} .. {high:g}]: {text}')
     return '\n'.join(lines)
 
 

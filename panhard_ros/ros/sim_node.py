@@ -78,9 +78,9 @@ NODE_PARAMETERS = {
         True,
     ),
     'input.queue_depth': (
-        100,
-        'messages each input subscription holds between ticks (sensor-data QoS, best effort): '
-        'at least the input rate over publish_rate_hz, or the oldest are dropped',
+        1000,
+        'messages each input subscription holds until the node takes them (sensor-data QoS, '
+        'best effort); beyond it the oldest are dropped: 1000 holds input.max_age_s at 2 kHz',
         (1, 10000),
         True,
     ),

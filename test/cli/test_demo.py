@@ -23,12 +23,13 @@ def test_demo_runs_records_replays_and_reports(tmp_path, args, samples):
                              '--out', str(tmp_path)],
                             env=env, capture_output=True, text=True, timeout=120, cwd=ROOT)
     out = result.stdout
-    assert result.returncode == 0, out + result.stderr
-    assert 'sim_node exit code 0' in out and 'rejected inputs: none' in out
-    assert f'road_profile.accepted {samples},' in out
-    assert f'lateral_acceleration.accepted {samples}' in out
+    printed = out + result.stderr   # shown in full when an assertion fails
+    assert result.returncode == 0, printed
+    assert 'sim_node exit code 0' in out and 'rejected inputs: none' in out, printed
+    assert f'road_profile.accepted {samples},' in out, printed
+    assert f'lateral_acceleration.accepted {samples}' in out, printed
     rtf = float(out.split('real_time_factor ')[1].split(',')[0])
-    assert 0.9 < rtf < 1.1
+    assert 0.9 < rtf < 1.1, printed
     recordings = list((tmp_path / 'recording').glob('*.mcap'))
     assert len(recordings) == 1 and f'recording: {recordings[0]}' in out
     summary = json.loads((tmp_path / 'report' / 'summary.json').read_text())
@@ -37,7 +38,7 @@ def test_demo_runs_records_replays_and_reports(tmp_path, args, samples):
     # steps past their stamps, and when it has all, the offline replay agrees with it.
     late = sum(int(out.split(f'{topic}.late ')[1].split(',')[0].split()[0])
                for topic in ('road_profile', 'lateral_acceleration'))
-    assert late <= 0.02 * samples, out
+    assert late <= 0.02 * samples, printed
     deviation = summary['max_deviation_from_recorded']
     if late == 0:
         assert deviation['sprung_roll_rad'] < 1e-4 and deviation['sprung_y_m'] < 1e-4, deviation

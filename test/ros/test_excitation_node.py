@@ -69,7 +69,8 @@ def excitation(context, **overrides):
     """Make an ExcitationNode on /clock with ROS-named parameter overrides, all declared."""
     declared = {row['ros_name'] for row in settings_schema()}
     assert set(overrides) <= declared, set(overrides) - declared
-    params = [Parameter('use_sim_time', value=True)]
+    # The driven clock moves only when a test ticks it: start at the tick that finds the match.
+    params = [Parameter('use_sim_time', value=True), Parameter('match_settle_s', value=0.0)]
     params += [Parameter(name, value=value) for name, value in overrides.items()]
     return ExcitationNode(context=context, parameter_overrides=params)
 
@@ -139,7 +140,7 @@ def test_sim_node_takes_every_sample_of_the_excitation_node(ros_context):
 
 
 def test_the_scenario_waits_for_its_subscribers(ros_context):
-    """No sample goes out before DDS has matched a subscriber on both topics."""
+    """No sample goes out before DDS has matched a subscriber on both topics and settled."""
     node = ExcitationNode(context=ros_context)
     executor = SingleThreadedExecutor(context=ros_context)
     executor.add_node(node)
@@ -158,6 +159,8 @@ def test_the_scenario_waits_for_its_subscribers(ros_context):
         while time.monotonic() < end and len(got) < 20:
             executor.spin_once(timeout_sec=0.01)
         assert node.start_time_s is not None and len(got) >= 20
+        settled_s = node.start_time_s - LOOKAHEAD_S - node.matched_time_s
+        assert 0.25 <= settled_s < 0.25 + 0.1, settled_s
         # Sample 0 arrived: stamped at the start to the nanosecond (a float of wall-clock
         # seconds is only good to about 0.2 us, so the comparison is in integer nanoseconds).
         assert min(stamp_ns(m) for m in got) == round(node.start_time_s * 1e9)
@@ -183,6 +186,9 @@ def test_help_lists_every_scenario_and_parameter():
         assert f'  {name} ' in out.stdout
     for row in settings_schema():
         assert f'  {row["ros_name"]} ' in out.stdout
+    for name in ('road_frame_id', 'acceleration_frame_id', 'wait_for_subscribers',
+                 'match_settle_s'):
+        assert f'  {name} ' in out.stdout
 
 
 @pytest.mark.parametrize('override, fragment', [
@@ -190,6 +196,7 @@ def test_help_lists_every_scenario_and_parameter():
     ('scenario:=csv', "csv.path = ''"),
     ('pothole.depth_m:=-0.1', 'pothole.depth_m'),
     ('duration_s:=30', 'duration_s'),   # an integer for a float parameter, as rclpy refuses it
+    ('match_settle_s:=-1.0', 'match_settle_s'),
 ])
 def test_invalid_parameter_exits_2_naming_it(override, fragment):
     out = run('--ros-args', '-p', override)
