@@ -111,7 +111,7 @@ def main(argv=None):
                     f'seed:={args.seed}', *args.settings]
         excitation = subprocess.Popen(
             [sys.executable, '-m', 'panhard_ros.ros.excitation_node', '--ros-args',
-             *[a for s in settings for a in ('-p', s)]], env=env)
+             *[a for s in settings for a in ('-p', s)], '--log-level', 'warn'], env=env)
         print(f'excitation_node (pid {excitation.pid}): {" ".join(settings)}\n')
         print(f'{"t s":>5} {"roll deg":>9} {"lat mm":>7} {"LTR":>6} {"tyre L/R kN":>13} '
               f'{"rod kN":>7}')
