@@ -165,7 +165,9 @@ def main(argv=None):
                                                    'step_overruns', 'road_profile.accepted',
                                                    'lateral_acceleration.accepted',
                                                    'road_profile.late',
-                                                   'lateral_acceleration.late')))
+                                                   'lateral_acceleration.late',
+                                                   'road_profile.queue_full',
+                                                   'lateral_acceleration.queue_full')))
             rejected = {k: v for k, v in values.items() if '.rejected.' in k and v != '0'}
             print('rejected inputs: ' + (', '.join(f'{k} {v}' for k, v in rejected.items())
                                          or 'none'))

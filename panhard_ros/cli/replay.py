@@ -22,7 +22,7 @@ from ..analysis.frequency_response import transfer_matrix
 from ..analysis.ride import load_transfer_ratio, SignalFigures, StreamingWelch, WeightedSignal
 from ..model import parameters
 from ..model.kinetostatics import KinetostaticModel, RollCentreTable
-from ..model.realtime import inputs_on_grid
+from ..model.realtime import inputs_on_grid, NS_PER_S, ns_to_s, s_to_ns
 from ..model.roll_plane import N_INPUTS, RollPlaneModel
 from ..model.simulate import discrete_model, ModalFilter
 from ..recording.cdr import decoder
@@ -176,7 +176,10 @@ def main(argv=None):
     rc_min, rc_max = np.full(2, np.inf), np.full(2, -np.inf)
     recorded_odom = {}   # grid index -> (y, z, roll)
     deviation = {'sprung_y_m': 0.0, 'sprung_z_m': 0.0, 'sprung_roll_rad': 0.0}
-    state = {'t0': None, 'x': None, 'u_last': None, 'k': 0}
+    # The grid: the node's first state t0 (its stamp, in integer ns) + k dt, in seconds as the
+    # node computes its step times (`ns_to_s`), so the two interpolate at the same floats.
+    state = {'t0': None, 't0_ns': None, 'x': None, 'u_last': None, 'k': 0}
+    dt_ns = int(round(dt * NS_PER_S))
     csv_file = open(out / 'timeseries.csv', 'w', newline='')
     writer = csv.writer(csv_file)
     writer.writerow(['time_s', 'road_left_m', 'road_right_m', 'lateral_acceleration_m_per_s2',
@@ -191,7 +194,7 @@ def main(argv=None):
         k0 = state['k']
         if k_end <= k0:
             return
-        grid = t0 + dt * np.arange(k0, k_end + 1)
+        grid = ns_to_s(state['t0_ns'] + dt_ns * np.arange(k0, k_end + 1, dtype=np.int64))
         u = samples.inputs(grid)
         if state['x'] is None:
             state['x'] = model.static_state(u[0])
@@ -245,6 +248,7 @@ def main(argv=None):
             t = _stamp(msg.header.stamp)
             if state['t0'] is None:
                 state['t0'] = t   # the node's first state
+                state['t0_ns'] = msg.header.stamp.sec * NS_PER_S + msg.header.stamp.nanosec
             q = msg.pose.pose.orientation
             k = int(round((t - state['t0']) / dt))
             recorded_odom[k] = (msg.pose.pose.position.y, msg.pose.pose.position.z,
@@ -259,6 +263,7 @@ def main(argv=None):
                                 receive_s)
         if state['t0'] is None and samples.latest_s > -math.inf:
             state['t0'] = min(samples.road_t[:1] + samples.ay_t[:1])
+            state['t0_ns'] = s_to_ns(state['t0'])
         behind = samples.latest_s - (state['t0'] or 0.0) - state['k'] * dt
         if state['t0'] is not None and behind > args.window:
             advance(samples.latest_s)

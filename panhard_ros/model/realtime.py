@@ -8,6 +8,11 @@ simulation keeps the clock instead of counting ticks). Inputs at each step time 
 last sample held after it, and the vehicle's rest (zero) before the first. A road track without
 rates uses the slope of its interpolant. The same code replays a recorded sample sequence offline,
 so the two agree to rounding.
+
+Step times are kept as integer nanoseconds (origin + k dt, the stamps the node publishes) and
+turned into seconds by `ns_to_s`, the formula of a stamp's seconds: a wall-clock time of 1.8e9 s
+has a float resolution of 0.24 us, and a grid summed in float seconds from a different origin
+(the replay's first recorded state) lands on other floats, up to that far off.
 """
 
 from bisect import bisect_right
@@ -25,6 +30,25 @@ from .roll_plane import (
     ROAD_RIGHT,
 )
 from .simulate import Stepper
+
+
+NS_PER_S = 1_000_000_000
+
+
+def ns_to_s(ns):
+    """
+    Seconds from integer nanoseconds (an int or an int64 array), as sec + nanosec 1e-9.
+
+    That is how a stamp's seconds are computed (`ros.messages.stamp_to_s`), so a step time and a
+    sample stamped at it are the same float, in the node and in the replay alike.
+    """
+    return ns // NS_PER_S + (ns % NS_PER_S) * 1e-9
+
+
+def s_to_ns(time_s: float) -> int:
+    """Integer nanoseconds of a time in seconds (`ns_to_s` gives the same float back)."""
+    sec = math.floor(time_s)
+    return sec * NS_PER_S + int(round((time_s - sec) * NS_PER_S))
 
 
 class SampleTrack:
@@ -152,16 +176,25 @@ class ClockedSimulation:
         self.overruns = 0
 
     @property
+    def time_ns(self) -> int:
+        """Return the simulation time, integer ns: the last step's, origin + k dt."""
+        return self._origin_ns + self._steps_since_origin * self.dt_ns
+
+    @property
     def time_s(self) -> float:
-        """Return the simulation time, s: the last step's, on the grid origin + k dt."""
-        return self._origin_s + self._steps_since_origin * self.dt_s
+        """Return the simulation time, s (`ns_to_s` of `time_ns`)."""
+        return ns_to_s(self.time_ns)
 
     @time_s.setter
     def time_s(self, value: float):
-        # Setting the time starts a new grid there, so that step times do not drift by the
-        # rounding of repeated additions (1e-12 s after 1e5 steps at 100 s).
-        self._origin_s = float(value)
+        # Setting the time starts a new grid there, to the nanosecond.
+        self._origin_ns = s_to_ns(float(value))
         self._steps_since_origin = 0
+
+    @property
+    def dt_ns(self) -> int:
+        """Return the fixed step, integer ns (the grid's spacing)."""
+        return int(round(self.dt_s * NS_PER_S))
 
     @property
     def dt_s(self) -> float:
@@ -198,8 +231,8 @@ class ClockedSimulation:
             self.stepper.reset(self.stepper.x.copy(), self.inputs_at(self.time_s))
         first = self._steps_since_origin + 1
         self._steps_since_origin += taken
-        origin, dt = self._origin_s, self.dt_s   # step times as time_s gives them
-        times = [origin + k * dt for k in range(first, first + taken)]
+        origin, dt = self._origin_ns, self.dt_ns   # step times as time_s gives them
+        times = [ns_to_s(origin + k * dt) for k in range(first, first + taken)]
         self.stepper.advance(self._input_rows(times))
         self.steps_total += taken
         return taken

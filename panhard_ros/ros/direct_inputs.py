@@ -26,10 +26,18 @@ from ..recording.cdr import decoder
 
 
 class DirectInput:
-    """One subscription: its key, resolved topic name and message type."""
+    """
+    One subscription: its key, resolved topic name, message type and queue depth.
+
+    `queue_full` counts the takes that found a full queue (depth messages or more waiting): DDS
+    drops the oldest of a full keep-last queue without a trace (the message-lost status counts
+    transport gaps only), so this is the only sign that samples may have been lost there.
+    """
 
     def __init__(self, node, key, msg_type, topic, qos_profile):
         self.key = key
+        self.depth = qos_profile.depth
+        self.queue_full = 0
         self.msg_type = msg_type
         self.type_name = messages.type_name(msg_type)
         self.decode = decoder(self.type_name, lambda data: deserialize_message(data, msg_type))
@@ -76,13 +84,17 @@ class DirectInputs:
         attribute names (see `recording.cdr`).
         """
         for entry in self.inputs:
+            count = 0
             while True:
                 with entry.handle:
                     taken = entry.handle.take_message(entry.msg_type, True)
                 if taken is None:
                     break
+                count += 1
                 data = taken[0]
                 yield entry, entry.decode(data), data
+            if count >= entry.depth:
+                entry.queue_full += 1
 
     def destroy(self):
         """Release the rcl entities; call after the waiting thread has stopped."""

@@ -41,7 +41,7 @@ from .parameter_descriptors import descriptor, schema_descriptor
 from ..analysis.ride import load_transfer_ratio
 from ..model.kinetostatics import ConvergenceError, KinetostaticModel, RollCentreTable
 from ..model.parameters import ModelOptions, ParameterError, schema, VehicleParameters
-from ..model.realtime import ClockedSimulation
+from ..model.realtime import ClockedSimulation, ns_to_s
 from ..model.roll_plane import RollPlaneModel
 from ..model.simulate import discrete_model, Stepper
 from ..recording.definitions import message_definition, type_hash
@@ -239,6 +239,7 @@ class SimNode(Node):
         self._diag_steps = 0
         self._diag_overruns = 0
         self._diag_rejected = 0
+        self._diag_queue_full = {}
         self.create_timer(self._settings['diagnostics_period_s'], self._publish_diagnostics)
         # The stepping loop runs in its own thread, not on an executor timer, and takes the inputs
         # itself (DirectInputs): each executor wake costs about 0.4 ms of rclpy bookkeeping, as
@@ -551,12 +552,12 @@ class SimNode(Node):
             sim.time_s = now - (now - sim.time_s) % sim.dt_s
         else:
             sim.advance_to(now)
-        self._publish(sim.time_s)
+        self._publish(sim.time_ns)
 
-    def _publish(self, stamp_s):
+    def _publish(self, stamp_ns):
         """Publish the state outputs; a topic nobody subscribes to is neither packed nor sent."""
         y = self.outputs()
-        stamp_ns = int(round(stamp_s * 1e9))
+        stamp_s = ns_to_s(stamp_ns)
         # Roll centre and LTR feed /diagnostics too, so they are computed on every tick.
         rc = self.roll_centre(y)
         self._ltr = float(load_transfer_ratio(y['tyre_left'], y['tyre_right']))
@@ -760,6 +761,13 @@ class SimNode(Node):
             values.append((f'{topic}.age_s', age if last is not None else 'never received'))
             values.append((f'{topic}.accepted', self._accepted[topic]))
             values.append((f'{topic}.late', self._late[topic]))
+            queue_full = self._inputs[topic].queue_full
+            values.append((f'{topic}.queue_full', queue_full))
+            if queue_full > self._diag_queue_full.get(topic, 0):
+                problems.append(f'{topic}: input queue found full (input.queue_depth '
+                                f'{self._inputs[topic].depth}), older samples may be lost')
+                self.get_logger().warning(problems[-1])
+            self._diag_queue_full[topic] = queue_full
             publishers, wrong = self._publishers_of(topic)
             values.append((f'{topic}.publishers', publishers))
             values.append((f'{topic}.wrong_type_publishers', '; '.join(wrong)))

@@ -28,6 +28,8 @@ def test_demo_runs_records_replays_and_reports(tmp_path, args, samples):
     assert 'sim_node exit code 0' in out and 'rejected inputs: none' in out, printed
     assert f'road_profile.accepted {samples},' in out, printed
     assert f'lateral_acceleration.accepted {samples}' in out, printed
+    assert 'road_profile.queue_full 0,' in out, printed
+    assert 'lateral_acceleration.queue_full 0\n' in out, printed
     rtf = float(out.split('real_time_factor ')[1].split(',')[0])
     assert 0.9 < rtf < 1.1, printed
     recordings = list((tmp_path / 'recording').glob('*.mcap'))

@@ -15,10 +15,10 @@ pytestmark = pytest.mark.ros
 G = 9.80665
 
 
-def record(context, path, namespace='', seconds=6.0):
+def record(context, path, namespace='', seconds=6.0, start_s=100.0):
     rig = Harness(context, overrides=[('recording.path', str(path))], namespace=namespace)
     try:
-        t0 = rig.start()
+        t0 = rig.start(start_s)
         for k in range(1, int(seconds / 0.02) + 1):
             t = t0 + 0.02 * k
             left = 0.01 * np.sin(2 * np.pi * 1.1 * (t - t0))
@@ -60,6 +60,17 @@ def test_replay_reproduces_the_recording(recording, tmp_path, capsys):
     for name in ('timeseries.csv', 'psd.csv', 'timeseries.png', 'psd.png'):
         assert (tmp_path / name).is_file(), name
     assert 'largest deviation from recorded' in capsys.readouterr().out
+
+
+def test_replay_reproduces_a_recording_at_wall_clock_times(ros_context, tmp_path):
+    """Stamps of 1.8e9 s (float resolution 0.24 us) through the recording and the replay."""
+    path = tmp_path / 'wall.mcap'
+    record(ros_context, path, seconds=2.0, start_s=1.797e9 + 0.3333333)
+    assert replay.main([str(path), '--out', str(tmp_path / 'out')]) == 0
+    summary = json.loads((tmp_path / 'out' / 'summary.json').read_text())
+    dev = summary['max_deviation_from_recorded']
+    assert dev['sprung_roll_rad'] < 1e-9 and dev['sprung_y_m'] < 1e-9, dev
+    assert summary['simulated_duration_s'] == pytest.approx(2.0, abs=0.05)
 
 
 def test_torn_file_is_read_up_to_the_tear(recording, tmp_path, capsys):

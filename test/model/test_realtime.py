@@ -2,7 +2,13 @@
 
 import numpy as np
 from panhard_ros.model.parameters import VehicleParameters
-from panhard_ros.model.realtime import ClockedSimulation, inputs_on_grid, SampleTrack
+from panhard_ros.model.realtime import (
+    ClockedSimulation,
+    inputs_on_grid,
+    ns_to_s,
+    s_to_ns,
+    SampleTrack,
+)
 from panhard_ros.model.roll_plane import RollPlaneModel
 from panhard_ros.model.simulate import discrete_model, Stepper
 import pytest
@@ -44,6 +50,29 @@ def test_step_times_stay_on_the_grid_over_long_runs():
     assert sim.advance_to(10.0 + 500.0) == 0 and sim.advance_to(10.0 + 500.001) == 1
 
 
+def test_the_grid_at_wall_clock_times_is_the_stamps_to_the_nanosecond():
+    """At 1.8e9 s a float resolves 0.24 us: the grid is kept in ns and read as stamps are."""
+    _, sim = make(max_substeps=10**6)
+    start_s = 1.797e9 + 0.123456789
+    sim.time_s = start_s
+    origin_ns = s_to_ns(start_s)
+    assert ns_to_s(origin_ns) == start_s and sim.time_ns == origin_ns
+    sim.advance_to(start_s + 2.5)
+    assert sim.time_ns == origin_ns + 2500 * 10**6
+    # A stamp of time_ns (sec, nanosec) read back as a node reads stamps: the same float.
+    sec, nanosec = divmod(sim.time_ns, 10**9)
+    assert sim.time_s == sec + nanosec * 1e-9
+    # The same grid from a later origin (the replay starts at the first published state):
+    # in ns it is the same times; in float seconds (t0 + k dt) it is not, at this magnitude.
+    later_ns = origin_ns + 10 * 10**6
+    k = np.arange(0, 2491, dtype=np.int64)
+    from_later = ns_to_s(later_ns + k * 10**6)
+    from_origin = [ns_to_s(origin_ns + (10 + int(j)) * 10**6) for j in k]
+    np.testing.assert_array_equal(from_later, from_origin)
+    floats = ns_to_s(later_ns) + k * 1e-3
+    assert np.any(floats != from_later)
+
+
 def test_substep_cap_skips_and_counts():
     _, sim = make(max_substeps=20)
     sim.advance_to(10.1)
@@ -66,8 +95,10 @@ def test_advance_equals_stepping_each_step_with_its_inputs():
         taken = sim.advance_to(now)
         for _ in range(taken):
             steps += 1
-            x.step(sim.inputs_at(10.0 + steps * 1e-3))
-        assert sim.time_s == 10.0 + steps * 1e-3   # on the grid, not a sum of steps
+            x.step(sim.inputs_at(ns_to_s(10 * 10**9 + steps * 10**6)))
+        # On the grid in integer ns, not a sum of steps.
+        assert sim.time_ns == 10 * 10**9 + steps * 10**6
+        assert sim.time_s == ns_to_s(sim.time_ns)
         np.testing.assert_allclose(sim.stepper.x, x.x, rtol=0,
                                    atol=1e-12 * np.max(np.abs(x.x)))
         np.testing.assert_array_equal(sim.stepper.u, x.u)

@@ -417,3 +417,38 @@ def test_a_sample_that_arrives_after_its_time_is_counted_late(rig):
     assert dict(rig.node._late) == {'road_profile': 1}
     assert rig.node._accepted['road_profile'] == 1 + 1 and not any(
         rig.node._rejected['road_profile'].values())
+
+
+def test_a_full_input_queue_is_counted_and_reported(ros_context):
+    """DDS drops the oldest of a full keep-last queue unseen: the node counts finding it full."""
+    rig = Harness(ros_context, overrides=[('input.queue_depth', 5)])
+    diagnostics = []
+    rig.driver.create_subscription(DiagnosticArray, '/diagnostics', diagnostics.append, 10)
+    try:
+        t0 = rig.start()
+        rig.advance(t0 + 1.0)
+        now = rig.now
+        with rig.node._lock:   # the stepping thread takes nothing while the test holds its lock
+            for k in range(50):
+                rig.road(now + 0.001 * k, 0.001, 0.0)
+            time.sleep(0.3)
+        assert rig.spin_until(lambda: rig.node._inputs['road_profile'].queue_full == 1)
+        # At most the one taken before the lock blocked and the five the queue held.
+        assert rig.node._accepted['road_profile'] <= 1 + 5
+        assert rig.node._inputs['lateral_acceleration'].queue_full == 0
+
+        def reported():
+            for d in diagnostics:
+                for s in d.status:
+                    values = {kv.key: kv.value for kv in s.values}
+                    if s.name.endswith('simulation') and values['road_profile.queue_full'] == '1':
+                        return s
+            return None
+
+        rig.advance(now + 2.0)
+        assert rig.spin_until(lambda: reported() is not None, 15.0)
+        status = reported()
+        assert status.level == DiagnosticStatus.WARN
+        assert 'road_profile: input queue found full (input.queue_depth 5)' in status.message
+    finally:
+        rig.close()
