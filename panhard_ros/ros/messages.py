@@ -14,6 +14,7 @@ import numpy as np
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import Marker, MarkerArray
 
+from ..model.realtime import NS_PER_S, s_to_ns
 from ..model.roll_plane import FORCE_NAMES
 
 REJECT_REASONS = ('malformed', 'non_finite', 'out_of_range', 'out_of_order', 'stale', 'future')
@@ -40,9 +41,8 @@ def stamp_to_s(stamp) -> float:
 
 
 def s_to_stamp(time_s: float, stamp) -> None:
-    """Write seconds into a builtin_interfaces/Time (in place)."""
-    ns = int(round(time_s * 1e9))
-    stamp.sec, stamp.nanosec = divmod(ns, 1_000_000_000)
+    """Write seconds into a builtin_interfaces/Time (in place), to the nanosecond."""
+    stamp.sec, stamp.nanosec = divmod(s_to_ns(time_s), NS_PER_S)
 
 
 def parse_road_profile(msg: JointState, max_elevation_m: float, max_rate_m_per_s: float):

@@ -41,7 +41,7 @@ from .parameter_descriptors import descriptor, schema_descriptor
 from ..analysis.ride import load_transfer_ratio
 from ..model.kinetostatics import ConvergenceError, KinetostaticModel, RollCentreTable
 from ..model.parameters import ModelOptions, ParameterError, schema, VehicleParameters
-from ..model.realtime import ClockedSimulation, ns_to_s
+from ..model.realtime import ClockedSimulation, ns_to_s, s_to_ns
 from ..model.roll_plane import RollPlaneModel
 from ..model.simulate import discrete_model, Stepper
 from ..recording.definitions import message_definition, type_hash
@@ -823,7 +823,7 @@ class SimNode(Node):
             )
         )
         self._pub['diagnostics'].publish(arr)
-        self._record_message('diagnostics', arr, int(round(now * 1e9)))
+        self._record_message('diagnostics', arr, s_to_ns(now))
         self._diag_wall, self._diag_clock = wall, now
         self._diag_steps, self._diag_overruns, self._diag_rejected = (
             sim.steps_total,

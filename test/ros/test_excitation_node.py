@@ -9,6 +9,7 @@ import time
 from geometry_msgs.msg import AccelStamped
 import numpy as np
 from panhard_ros.excitation.scenarios import SCENARIOS, settings_schema
+from panhard_ros.model.realtime import s_to_ns
 from panhard_ros.ros import messages
 from panhard_ros.ros.excitation_node import ExcitationNode, LOOKAHEAD_S
 from panhard_ros.ros.sim_node import SimNode
@@ -97,7 +98,7 @@ def test_published_samples_are_the_scenarios_stamped_from_the_first_tick(ros_con
     expected = node.source.samples(0, node.published)
     # Stamps are start + t_k to the nanosecond.
     np.testing.assert_array_equal([stamp_ns(m) for m in driver.road],
-                                  [round((node.start_time_s + t) * 1e9) for t in expected.time_s])
+                                  [s_to_ns(node.start_time_s + t) for t in expected.time_s])
     assert all(m.name == ['left', 'right'] and m.header.frame_id == 'road' for m in driver.road)
     np.testing.assert_array_equal([m.position[0] for m in driver.road], expected.left_m)
     np.testing.assert_array_equal([m.position[1] for m in driver.road], expected.right_m)
@@ -163,7 +164,7 @@ def test_the_scenario_waits_for_its_subscribers(ros_context):
         assert 0.25 <= settled_s < 0.25 + 0.1, settled_s
         # Sample 0 arrived: stamped at the start to the nanosecond (a float of wall-clock
         # seconds is only good to about 0.2 us, so the comparison is in integer nanoseconds).
-        assert min(stamp_ns(m) for m in got) == round(node.start_time_s * 1e9)
+        assert min(stamp_ns(m) for m in got) == s_to_ns(node.start_time_s)
     finally:
         executor.shutdown()
         node.destroy_node()

@@ -1,5 +1,6 @@
 """Message conversions and input checks, without a running node."""
 
+from fractions import Fraction
 import math
 
 from panhard_ros.ros import messages
@@ -21,3 +22,10 @@ def test_quaternion_about_x_and_stamps():
     messages.s_to_stamp(12.345678901, msg.header.stamp)
     assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (12, 345678901)
     assert messages.stamp_to_s(msg.header.stamp) == pytest.approx(12.345678901, abs=1e-9)
+    # At wall-clock times (a float resolves 0.24 us) the stamp is the float's own nanosecond and
+    # reads back as the same float.
+    wall_s = 1.797e9 + 0.123456789
+    messages.s_to_stamp(wall_s, msg.header.stamp)
+    exact_ns = round(Fraction(wall_s) * 10**9)   # the float's exact value, in ns
+    assert msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec == exact_ns
+    assert messages.stamp_to_s(msg.header.stamp) == wall_s
