@@ -32,7 +32,9 @@ setup(
         ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
         ('share/' + package_name + '/studies', glob('studies/*.yaml')),
     ],
-    install_requires=['setuptools', 'numpy', 'scipy', 'pyyaml', 'matplotlib'],
+    # mcap writes sim_node's recordings; mcap-ros2-support decodes them in panhard-replay.
+    install_requires=['setuptools', 'numpy', 'scipy', 'pyyaml', 'matplotlib', 'mcap',
+                      'mcap-ros2-support'],
     extras_require={
         'ros': ros_wheels,
         # panhard-study: Dask distributed for the cases, pyarrow for the Parquet table.
@@ -52,8 +54,7 @@ setup(
             'ros-ament-flake8',
             'ros-ament-pep257',
             'colcon-common-extensions',
-            'mcap',
-            'mcap-ros2-support',
+            'hypothesis',
             'rosbags',
         ],
     },

@@ -6,39 +6,30 @@ Start sim_node and excitation_node: a vehicle configuration, a scenario and, opt
         duration_s:=10.0 recording_path:=/tmp/panhard
     ros2 launch panhard_ros demo.launch.py --show-args
 
-`config` is a file name in share/panhard_ros/config or an absolute path. With duration_s > 0 the
-launch shuts down when the scenario ends (excitation_node exits), which also closes the recording.
+`config` is a file name in share/panhard_ros/config (.yaml optional) or a path; one that does not
+exist stops the launch, naming it and listing the shipped configs. With duration_s > 0 the launch
+shuts down when the scenario ends (excitation_node exits), which also closes the recording.
 Floating-point arguments need a decimal point (30.0), as rclpy does not take an integer for a
 float parameter.
 """
 
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument, EmitEvent, RegisterEventHandler
+from launch.actions import DeclareLaunchArgument, EmitEvent, OpaqueFunction
+from launch.actions import RegisterEventHandler
 from launch.event_handlers import OnProcessExit
 from launch.events import Shutdown
-from launch.substitutions import LaunchConfiguration, PathJoinSubstitution
+from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
-from launch_ros.substitutions import FindPackageShare
+from panhard_ros.resources import vehicle_config
 
 
-def generate_launch_description():
-    """Declare the arguments and the two nodes."""
-    arguments = [
-        DeclareLaunchArgument('config', default_value='highway_bus.yaml',
-                              description='vehicle parameters file in share/panhard_ros/config '
-                                          '(or an absolute path)'),
-        DeclareLaunchArgument('scenario', default_value='lane_change_rough_road',
-                              description='excitation scenario (excitation_node --help)'),
-        DeclareLaunchArgument('duration_s', default_value='30.0',
-                              description='scenario length, s (0.0: until stopped)'),
-        DeclareLaunchArgument('seed', default_value='0', description='random road seed'),
-        DeclareLaunchArgument('recording_path', default_value='',
-                              description='MCAP file or folder to record to (empty: off)'),
-        DeclareLaunchArgument('use_sim_time', default_value='false',
-                              description='run both nodes on /clock'),
-    ]
-    config = PathJoinSubstitution(
-        [FindPackageShare('panhard_ros'), 'config', LaunchConfiguration('config')])
+def nodes(context):
+    """Resolve the config file (or stop the launch naming it), then the two nodes."""
+    name = LaunchConfiguration('config').perform(context)
+    try:
+        config = str(vehicle_config(name))
+    except FileNotFoundError as exc:
+        raise RuntimeError(f'demo.launch.py: config:={name}: {exc}') from None
     use_sim_time = LaunchConfiguration('use_sim_time')
     sim = Node(
         package='panhard_ros', executable='sim_node', name='sim_node', output='screen',
@@ -54,4 +45,23 @@ def generate_launch_description():
     stop_with_the_scenario = RegisterEventHandler(OnProcessExit(
         target_action=excitation,
         on_exit=[EmitEvent(event=Shutdown(reason='the scenario has ended'))]))
-    return LaunchDescription([*arguments, sim, excitation, stop_with_the_scenario])
+    return [sim, excitation, stop_with_the_scenario]
+
+
+def generate_launch_description():
+    """Declare the arguments; the nodes follow once `config` is resolved."""
+    arguments = [
+        DeclareLaunchArgument('config', default_value='highway_bus.yaml',
+                              description='vehicle parameters file in share/panhard_ros/config '
+                                          '(or a path)'),
+        DeclareLaunchArgument('scenario', default_value='lane_change_rough_road',
+                              description='excitation scenario (excitation_node --help)'),
+        DeclareLaunchArgument('duration_s', default_value='30.0',
+                              description='scenario length, s (0.0: until stopped)'),
+        DeclareLaunchArgument('seed', default_value='0', description='random road seed'),
+        DeclareLaunchArgument('recording_path', default_value='',
+                              description='MCAP file or folder to record to (empty: off)'),
+        DeclareLaunchArgument('use_sim_time', default_value='false',
+                              description='run both nodes on /clock'),
+    ]
+    return LaunchDescription([*arguments, OpaqueFunction(function=nodes)])

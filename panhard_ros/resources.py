@@ -1,5 +1,6 @@
 """Locate the package's config files in a source checkout, a colcon install or a pip install."""
 
+import difflib
 import os
 from pathlib import Path
 import sys
@@ -27,8 +28,22 @@ def config_path(name: str = 'highway_bus.yaml') -> Path:
     """Return the path of a config file shipped with the package."""
     path = share_directory() / 'config' / name
     if not path.is_file():
-        raise FileNotFoundError(f'no config {name!r} in {path.parent}')
+        raise FileNotFoundError(not_shipped('config', name, 'config'))
     return path
+
+
+def vehicle_config(name: str) -> Path:
+    """
+    Resolve a vehicle parameters file: an existing path, or a name in config/ (.yaml optional).
+
+    FileNotFoundError names it and lists the shipped configs (the launch file and the demo).
+    """
+    path = Path(name)
+    if path.is_file():
+        return path
+    if path.is_absolute() or len(path.parts) > 1:
+        raise FileNotFoundError(not_shipped('config', name, 'config'))
+    return config_path(name if name.endswith(('.yaml', '.yml')) else f'{name}.yaml')
 
 
 def definition_prefixes():
@@ -38,9 +53,23 @@ def definition_prefixes():
     return prefixes
 
 
+def shipped(folder: str):
+    """Return the names (without .yaml) of the files shipped in share/panhard_ros/<folder>."""
+    return sorted(p.stem for p in (share_directory() / folder).glob('*.yaml'))
+
+
+def not_shipped(kind: str, name: str, folder: str) -> str:
+    """Say that `name` is neither a file nor a shipped one, listing those shipped."""
+    names = shipped(folder)
+    close = difflib.get_close_matches(Path(name).stem, names, n=1)
+    hint = f'; did you mean {close[0]}?' if close else ''
+    return (f'no {kind} file {name} and no shipped {kind} of that name; shipped: '
+            f'{", ".join(names)}{hint}')
+
+
 def study_path(name: str) -> Path:
     """Return a study file shipped with the package (studies/<name>.yaml)."""
     path = share_directory() / 'studies' / (name if name.endswith('.yaml') else f'{name}.yaml')
     if not path.is_file():
-        raise FileNotFoundError(f'no study {name!r} in {path.parent}')
+        raise FileNotFoundError(not_shipped('study', name, 'studies'))
     return path

@@ -11,8 +11,8 @@ import sys
 import time
 
 from nav_msgs.msg import Odometry
-from panhard_ros.excitation.scenarios import SCENARIOS, settings_schema
-from panhard_ros.ros.sim_node import NODE_PARAMETERS
+from panhard_ros.excitation.scenarios import SCENARIOS
+from panhard_ros.ros import excitation_node, sim_node
 import pytest
 import rclpy
 
@@ -131,8 +131,8 @@ def test_launch_file_is_installed_and_names_what_the_install_has(install, tmp_pa
              for kw in [{k.arg: k.value for k in call.keywords}]]
     assert {literal(n['executable']) for n in nodes} == {'sim_node', 'excitation_node'}
     declared = {
-        'sim_node': set(NODE_PARAMETERS) | {'use_sim_time'},
-        'excitation_node': {row['ros_name'] for row in settings_schema()} | {'use_sim_time'},
+        'sim_node': {spec.name for spec in sim_node.PARAMETERS} | {'use_sim_time'},
+        'excitation_node': {spec.name for spec in excitation_node.PARAMETERS} | {'use_sim_time'},
     }
     for n in nodes:
         exe = literal(n['executable'])

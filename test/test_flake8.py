@@ -7,5 +7,6 @@ import pytest
 @pytest.mark.flake8
 @pytest.mark.linter
 def test_flake8():
-    rc, errors = main_with_errors(argv=[])
+    # The build trees of pip and colcon hold copies of the sources.
+    rc, errors = main_with_errors(argv=['--exclude', 'build', 'install', 'log'])
     assert rc == 0, 'Found %d code style errors / warnings:\n' % len(errors) + '\n'.join(errors)

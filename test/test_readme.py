@@ -1,13 +1,14 @@
-"""The README documents every declared parameter, topic and executable the code has."""
+"""The README and doc/ document every declared parameter, topic and executable the code has."""
 
 from pathlib import Path
 
-from panhard_ros.model.parameters import ModelOptions, schema, VehicleParameters
 from panhard_ros.model.roll_plane import FORCE_NAMES
+from panhard_ros.ros import excitation_node, sim_node
 from panhard_ros.ros.messages import REJECT_REASONS
-from panhard_ros.ros.sim_node import NODE_PARAMETERS
 
-README = (Path(__file__).resolve().parents[1] / 'README.md').read_text()
+ROOT = Path(__file__).resolve().parents[1]
+README = (ROOT / 'README.md').read_text()
+PARAMETERS_DOC = (ROOT / 'doc' / 'parameters.md').read_text()
 
 
 def test_readme_starts_with_the_two_commands():
@@ -15,14 +16,14 @@ def test_readme_starts_with_the_two_commands():
     assert 'make demo' in head and 'make test' in head
 
 
-def test_every_parameter_is_documented_with_its_default():
-    for prefix, cls in (('vehicle', VehicleParameters), ('model', ModelOptions)):
-        for row in schema(cls):
-            assert f'`{prefix}.{row["name"]}`' in README, row['name']
-    for name, (default, *_rest) in NODE_PARAMETERS.items():
-        line = next(line for line in README.splitlines() if line.startswith(f'| `{name}` |'))
-        shown = default if isinstance(default, str) else f'{default:g}'
-        assert f'| {shown} |' in line, name
+def test_parameters_doc_is_the_one_generated_from_the_specs():
+    """doc/parameters.md: every parameter, description, unit, range and default, from the code."""
+    from panhard_ros.ros import parameter_docs
+    assert PARAMETERS_DOC == parameter_docs.document(), (
+        'doc/parameters.md is stale: python -m panhard_ros.ros.parameter_docs doc/parameters.md')
+    for spec in (*sim_node.PARAMETERS, *excitation_node.PARAMETERS):
+        assert f'| `{spec.name}` | {spec.shown_default()} |' in PARAMETERS_DOC, spec.name
+    assert '(doc/parameters.md)' in README
 
 
 def test_topics_forces_and_reject_reasons_are_documented():
@@ -35,23 +36,10 @@ def test_topics_forces_and_reject_reasons_are_documented():
         assert f'`{reason}`' in README, reason
 
 
-def test_every_scenario_and_excitation_parameter_is_documented_with_its_default():
-    from panhard_ros.excitation.scenarios import SCENARIOS, settings_schema
+def test_every_scenario_is_documented():
+    from panhard_ros.excitation.scenarios import SCENARIOS
     for name in SCENARIOS:
         assert f'| `{name}` |' in README, name
-    for row in settings_schema():
-        line = next(line for line in README.splitlines()
-                    if line.startswith(f'| `{row["ros_name"]}` |'))
-        default = row['default']
-        shown = f'{default:g}' if isinstance(default, float) else (str(default) or '(empty)')
-        assert f'| {shown} |' in line, row['ros_name']
-    from panhard_ros.ros.excitation_node import FRAME_PARAMETERS, SETTLE_PARAMETER, WAIT_PARAMETER
-    rows = [(name, default) for name, (default, _) in FRAME_PARAMETERS.items()]
-    rows += [WAIT_PARAMETER[:2], SETTLE_PARAMETER[:2]]
-    for name, default in rows:
-        line = next(line for line in README.splitlines() if line.startswith(f'| `{name}` |'))
-        shown = f'{default:g}' if isinstance(default, float) else str(default)
-        assert f'| {shown} |' in line, name
 
 
 def test_every_config_file_and_executable_is_documented():

@@ -34,7 +34,7 @@ from .frequency_response import frequency_response, lateral_acceleration_phasor,
 from .modal import modes
 from .random_response import road_response_psd, variance
 from .ride import load_transfer_ratio, WeightedSignal
-from ..excitation.scenarios import ExcitationSource, from_ros_names
+from ..excitation.scenarios import ExcitationSource, from_ros_names, settings_schema
 from ..model.parameters import load as load_parameters
 from ..model.parameters import ModelOptions, ParameterError, schema, VehicleParameters
 from ..model.realtime import inputs_on_grid
@@ -58,6 +58,56 @@ DESIGNS = ('one_at_a_time', 'grid')
 STEP_S = 1e-3
 G = 9.81   # the thesis's g, for its 0.3 g excitation
 SETTLE_S = 2.0   # simulated before the metrics window: the start from rest is not the response
+
+
+# Axis labels of the metrics: (quantity, unit).
+METRIC_LABELS = {
+    **{f'{m}_frequency_hz': (f'{m.replace("_", " ")} mode frequency', 'Hz') for m in MODES},
+    **{f'{m}_damping_ratio': (f'{m.replace("_", " ")} mode damping ratio', '-') for m in MODES},
+    'lateral_0_3g_peak_sprung_roll_deg': ('peak sprung roll, 0.3 g lateral sweep', 'deg'),
+    'lateral_0_3g_peak_sprung_y_m': ('peak sprung lateral displacement, 0.3 g sweep', 'm'),
+    'out_of_phase_10mm_peak_sprung_roll_deg': ('peak sprung roll, 10 mm out-of-phase road',
+                                               'deg'),
+    'random_sprung_roll_rms_deg': ('rms sprung roll, random road (spectral)', 'deg'),
+    'random_sprung_ay_rms_m_per_s2': ('rms sprung lateral acceleration, random road', 'm/s^2'),
+    'random_sprung_az_rms_m_per_s2': ('rms sprung vertical acceleration, random road', 'm/s^2'),
+    'sim_sprung_roll_rms_deg': ('rms sprung roll, time simulation', 'deg'),
+    'sim_sprung_roll_peak_deg': ('peak sprung roll, time simulation', 'deg'),
+    'sim_sprung_ay_rms_m_per_s2': ('rms sprung lateral acceleration, time simulation', 'm/s^2'),
+    'sim_sprung_az_rms_m_per_s2': ('rms sprung vertical acceleration, time simulation',
+                                   'm/s^2'),
+    'sim_peak_abs_ltr': ('peak |load transfer ratio|', '-'),
+    'sim_time_above_ltr_0_8_s': ('time with |LTR| > 0.8', 's'),
+    'sim_iso2631_wk_rms_m_per_s2': ('ISO 2631-1 Wk-weighted vertical rms', 'm/s^2'),
+    'sim_iso2631_wd_rms_m_per_s2': ('ISO 2631-1 Wd-weighted lateral rms', 'm/s^2'),
+    'sim_iso2631_wk_vdv_m_per_s1_75': ('ISO 2631-1 Wk-weighted vertical VDV', 'm/s^1.75'),
+}
+
+
+def quantity_label(name: str, unit: bool = True) -> str:
+    """
+    Make the axis label of a metric or a varied parameter, with its unit.
+
+    Metrics from METRIC_LABELS, vehicle parameters from their schema description, scenario
+    settings from the scenario schema; anything else is shown by its name.
+    """
+    if name in METRIC_LABELS:
+        text, shown = METRIC_LABELS[name]
+    else:
+        section, _, field_name = name.partition('.')
+        vehicle = {row['name']: row for row in schema(VehicleParameters)}
+        scenario = {row['ros_name']: row for row in settings_schema()}
+        if section == 'vehicle' and field_name in vehicle:
+            row = vehicle[field_name]
+        elif section == 'scenario' and field_name in scenario:
+            row = scenario[field_name]
+        else:
+            return name
+        # A choice (road class) by its name; a number by its description.
+        text = field_name.replace('.', ' ').replace('_', ' ') if row['choices'] else (
+            row['description'].split(' (')[0])
+        shown = row['unit']
+    return f'{text} ({shown})' if unit and shown else text
 
 
 class StudyError(ValueError):

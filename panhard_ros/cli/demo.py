@@ -22,18 +22,10 @@ import time
 from . import replay
 from ..excitation.scenarios import SCENARIOS
 from ..model import parameters
-from ..resources import config_path
+from ..resources import vehicle_config
 
 G = 9.80665
 PRINT_EVERY_S = 5.0
-
-
-def _vehicle_file(name):
-    """Find a config/ file by name (highway_bus, heavy_truck, ...), or take a path."""
-    path = Path(name)
-    if path.suffix in ('.yaml', '.yml') and path.exists():
-        return path
-    return config_path(name if name.endswith('.yaml') else f'{name}.yaml')
 
 
 def _stop(proc, timeout_s=10.0):
@@ -66,7 +58,7 @@ def main(argv=None):
     if not args.duration > 0:
         parser.error(f'--duration {args.duration}: must be > 0')
     try:
-        vehicle_file = _vehicle_file(args.vehicle)
+        vehicle_file = vehicle_config(args.vehicle)
         parameters.load(vehicle_file)
     except (FileNotFoundError, parameters.ParameterError) as exc:
         print(f'panhard-demo: --vehicle {args.vehicle}: {exc}', file=sys.stderr)

@@ -13,7 +13,9 @@ import csv
 import json
 import math
 from pathlib import Path
+import shutil
 import sys
+import tempfile
 
 import numpy as np
 import yaml
@@ -26,7 +28,7 @@ from ..model.realtime import inputs_on_grid, NS_PER_S, ns_to_s, s_to_ns
 from ..model.roll_plane import N_INPUTS, RollPlaneModel
 from ..model.simulate import discrete_model, ModalFilter
 from ..recording.cdr import decoder
-from ..recording.reader import iter_messages, ReadReport, schemas_of
+from ..recording.reader import check_mcap, iter_messages, NotMcapError, ReadReport, schemas_of
 from ..ros import messages
 
 G = 9.80665
@@ -63,20 +65,20 @@ class InputSamples:
 
     def add_road(self, msg, receive_s):
         try:
+            t = messages.parse_stamp(msg.header.stamp, 'road_profile') or receive_s
             v = messages.parse_road_profile(msg, self.limits[1], self.limits[2])
         except messages.InputRejected as exc:
             self.rejected[exc.reason] = self.rejected.get(exc.reason, 0) + 1
             return
-        t = _stamp(msg.header.stamp) or receive_s
         self._accept(self.road_t, self.road_v, t, receive_s, v, 'road_profile')
 
     def add_lateral(self, value, field, stamp, receive_s):
         try:
+            t = messages.parse_stamp(stamp, 'lateral_acceleration') or receive_s
             a = messages.parse_lateral_acceleration(value, field, self.limits[3])
         except messages.InputRejected as exc:
             self.rejected[exc.reason] = self.rejected.get(exc.reason, 0) + 1
             return
-        t = _stamp(stamp) or receive_s
         self._accept(self.ay_t, self.ay_v, t, receive_s, a, 'lateral_acceleration')
 
     @property
@@ -117,8 +119,50 @@ def vehicle_from_recorded(values):
     return parameters.from_mapping(nested)
 
 
+def _positive(text):
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f'{text}: must be a number > 0')
+    return value
+
+
+class ReplayError(Exception):
+    """The input cannot be replayed: the message says why; exit code 2."""
+
+
 def main(argv=None):
-    """Entry point of `panhard-replay` / `lib/panhard_ros/replay`."""
+    """Entry point of `panhard-replay` / `lib/panhard_ros/replay`: 0, or 2 with one line why."""
+    ap = _arguments()
+    args = ap.parse_args(argv)
+    out = args.out or args.file.with_name(args.file.stem + '_replay')
+    try:
+        if not args.file.is_file():
+            raise ReplayError(f'no file {args.file}')
+        if args.params and not args.params.is_file():
+            raise ReplayError(f'--params {args.params}: no such file')
+        check_mcap(args.file)
+        # Everything is written to a folder beside `out` and moved there at the end: an error
+        # leaves no empty or half-written report.
+        out.parent.mkdir(parents=True, exist_ok=True)
+        work = Path(tempfile.mkdtemp(prefix=f'.{out.name}.', dir=out.parent))
+        try:
+            summary = _replay(args, work)
+            out.mkdir(exist_ok=True)
+            for item in work.iterdir():
+                item.replace(out / item.name)
+        finally:
+            shutil.rmtree(work, ignore_errors=True)
+    except (ReplayError, NotMcapError, parameters.ParameterError) as exc:
+        print(f'panhard-replay: {exc}', file=sys.stderr)
+        return 2
+    _print_summary(args, summary, out)
+    return 0
+
+
+def _arguments():
     ap = argparse.ArgumentParser(prog='panhard-replay', description=__doc__.split('\n')[1])
     ap.add_argument('file', type=Path, help='MCAP recording')
     ap.add_argument('--params', type=Path, help='parameters YAML (default: those recorded)')
@@ -126,15 +170,15 @@ def main(argv=None):
     ap.add_argument('--road-topic', default='/road_profile')
     ap.add_argument('--lateral-topic', default='/lateral_acceleration')
     ap.add_argument('--odometry-topic', default='/sprung/odometry')
-    ap.add_argument('--step', type=float, help='integration step, s (default: recorded, or 1 ms)')
-    ap.add_argument('--window', type=float, default=20.0, help='seconds simulated per chunk')
-    args = ap.parse_args(argv)
-    if not args.file.is_file():
-        print(f'panhard-replay: no file {args.file}', file=sys.stderr)
-        return 2
-    out = args.out or args.file.with_name(args.file.stem + '_replay')
-    out.mkdir(parents=True, exist_ok=True)
+    ap.add_argument('--step', type=_positive,
+                    help='integration step, s (default: recorded, or 1 ms)')
+    ap.add_argument('--window', type=_positive, default=20.0,
+                    help='seconds simulated per chunk')
+    return ap
 
+
+def _replay(args, out):
+    """Re-simulate args.file, write the report files into `out`; return the summary."""
     from mcap_ros2.decoder import DecoderFactory
     factory = DecoderFactory()
     decoders = {}
@@ -146,16 +190,12 @@ def main(argv=None):
     stream = iter_messages(args.file, report)
     first = next(stream, None)
     recorded = recorded_parameters(report)
-    try:
-        if args.params:
-            vehicle, options = parameters.load(args.params)
-        elif recorded:
-            vehicle, options = vehicle_from_recorded(recorded)
-        else:
-            vehicle, options = parameters.VehicleParameters(), parameters.ModelOptions()
-    except parameters.ParameterError as exc:
-        print(f'panhard-replay: {exc}', file=sys.stderr)
-        return 2
+    if args.params:
+        vehicle, options = parameters.load(args.params)
+    elif recorded:
+        vehicle, options = vehicle_from_recorded(recorded)
+    else:
+        vehicle, options = parameters.VehicleParameters(), parameters.ModelOptions()
     dt = args.step or float(recorded.get('integration.step_s', 0.001))
     hold = recorded.get('integration.hold', 'foh')
     model = RollPlaneModel(vehicle, options)
@@ -178,13 +218,14 @@ def main(argv=None):
     deviation = {'sprung_y_m': 0.0, 'sprung_z_m': 0.0, 'sprung_roll_rad': 0.0}
     # The grid: the node's first state t0 (its stamp, in integer ns) + k dt, in seconds as the
     # node computes its step times (`ns_to_s`), so the two interpolate at the same floats.
-    state = {'t0': None, 't0_ns': None, 'x': None, 'u_last': None, 'k': 0}
+    state = {'t0': None, 't0_ns': None, 'x': None, 'u_last': None, 'k': 0, 'origin': None,
+             'reported_steps': 0}
     dt_ns = int(round(dt * NS_PER_S))
     csv_file = open(out / 'timeseries.csv', 'w', newline='')
     writer = csv.writer(csv_file)
     writer.writerow(['time_s', 'road_left_m', 'road_right_m', 'lateral_acceleration_m_per_s2',
                      'sprung_roll_rad', 'sprung_y_m', 'sprung_ay_m_per_s2', 'sprung_az_m_per_s2',
-                     'load_transfer_ratio', 'roll_centre_y_m', 'roll_centre_z_m'])
+                     'load_transfer_ratio', 'roll_centre_y_m', 'roll_centre_z_m', 'stamp_s'])
     decimate = max(1, int(round(0.01 / dt)))
 
     def advance(until_s):
@@ -201,7 +242,23 @@ def main(argv=None):
         x = modal.run(state['x'], u)
         state['x'], state['k'] = x[-1], k_end
         x, u, grid = x[1:], u[1:], grid[1:]
-        y = x @ c_out.T + u @ d_out.T + e_out
+        y_all = x @ c_out.T + u @ d_out.T + e_out
+        for j, k in enumerate(range(k0 + 1, k_end + 1)):
+            if k in recorded_odom:
+                ry, rz, rroll = recorded_odom.pop(k)
+                deviation['sprung_y_m'] = max(deviation['sprung_y_m'],
+                                              abs(ry - y_all[j, index['sprung_y_m']]))
+                deviation['sprung_z_m'] = max(deviation['sprung_z_m'],
+                                              abs(rz - y_all[j, index['sprung_z_m']]))
+                deviation['sprung_roll_rad'] = max(
+                    deviation['sprung_roll_rad'], abs(rroll - y_all[j, index['sprung_roll_rad']]))
+        # The report covers the excitation: from the first input sample's stamp (time 0) on.
+        first = int(np.searchsorted(grid, state['origin'] - 1e-9))
+        samples.drop_before(grid[-1])
+        if first == len(grid):
+            return
+        k_first = k0 + 1 + first
+        y, u, grid = y_all[first:], u[first:], grid[first:]
         for name, key in FIGURE_SIGNALS:
             figures[key].add(y[:, index[name]])
         weighted['lateral_Wd'].add(y[:, index['sprung_ay_m_per_s2']])
@@ -216,28 +273,22 @@ def main(argv=None):
         rc = table.centres(force)
         rc_min = np.minimum(rc_min, rc.min(axis=0))
         rc_max = np.maximum(rc_max, rc.max(axis=0))
-        for j, k in enumerate(range(k0 + 1, k_end + 1)):
-            if k in recorded_odom:
-                ry, rz, rroll = recorded_odom.pop(k)
-                deviation['sprung_y_m'] = max(deviation['sprung_y_m'],
-                                              abs(ry - y[j, index['sprung_y_m']]))
-                deviation['sprung_z_m'] = max(deviation['sprung_z_m'],
-                                              abs(rz - y[j, index['sprung_z_m']]))
-                deviation['sprung_roll_rad'] = max(deviation['sprung_roll_rad'],
-                                                   abs(rroll - y[j, index['sprung_roll_rad']]))
-        sel = slice((decimate - (k0 + 1) % decimate) % decimate, None, decimate)
+        state['reported_steps'] += len(grid)
+        sel = slice((decimate - k_first % decimate) % decimate, None, decimate)
         for j in range(len(grid))[sel]:
-            writer.writerow([f'{grid[j]:.6f}'] + [f'{v:.9g}' for v in (
+            writer.writerow([f'{grid[j] - state["origin"]:.6f}'] + [f'{v:.9g}' for v in (
                 u[j, 0], u[j, 1], u[j, 4], y[j, index['sprung_roll_rad']],
                 y[j, index['sprung_y_m']], y[j, index['sprung_ay_m_per_s2']],
-                y[j, index['sprung_az_m_per_s2']], ltr[j], rc[j, 0], rc[j, 1])])
-        samples.drop_before(grid[-1])
+                y[j, index['sprung_az_m_per_s2']], ltr[j], rc[j, 0], rc[j, 1])]
+                + [f'{grid[j]:.6f}'])
 
     progress_next = 0.1
     messages_seen = 0
     records = [first] if first is not None else []
+    topics_seen = set()
     for topic, schema, log_ns, _, data in _chain(records, stream):
         messages_seen += 1
+        topics_seen.add(topic)
         decode = decoders.get(schema)
         if decode is None or topic not in (args.road_topic, args.lateral_topic,
                                            args.odometry_topic):
@@ -261,6 +312,8 @@ def main(argv=None):
         else:
             samples.add_lateral(msg.accel.linear.y, f'{topic}.accel.linear.y', msg.header.stamp,
                                 receive_s)
+        if state['origin'] is None and (samples.road_t or samples.ay_t):
+            state['origin'] = min(samples.road_t[:1] + samples.ay_t[:1])
         if state['t0'] is None and samples.latest_s > -math.inf:
             state['t0'] = min(samples.road_t[:1] + samples.ay_t[:1])
             state['t0_ns'] = s_to_ns(state['t0'])
@@ -273,9 +326,16 @@ def main(argv=None):
                   f'{state["k"] * dt:.1f} s simulated', file=sys.stderr)
             while progress_next <= report.bytes_read / report.file_bytes:
                 progress_next += 0.1
-    if state['t0'] is not None:
-        last = max([samples.latest_s] + [state['t0'] + k * dt for k in recorded_odom])
-        advance(last)
+    if state['origin'] is None:
+        csv_file.close()
+        seen = ', '.join(sorted(topics_seen)) or 'none'
+        rejected = (f'; all {sum(samples.rejected.values())} input samples rejected '
+                    f'({samples.rejected})' if samples.rejected else '')
+        raise ReplayError(f'{args.file}: no input samples on {args.road_topic} or '
+                          f'{args.lateral_topic}{rejected} (topics in the file: {seen}; '
+                          f'--road-topic and --lateral-topic choose others)')
+    last = max([samples.latest_s] + [state['t0'] + k * dt for k in recorded_odom])
+    advance(last)
     csv_file.close()
 
     # Predicted PSDs: the model's H with the recorded inputs' cross-spectral matrix.
@@ -302,6 +362,7 @@ def main(argv=None):
             w.writerows(psd_rows)
 
     duration = state['k'] * dt
+    reported_s = state['reported_steps'] * dt
     summary = {
         'file': str(args.file), 'messages_read': report.messages, 'torn': report.torn,
         'bytes_read': report.bytes_read, 'bytes_skipped': report.bytes_skipped,
@@ -309,6 +370,10 @@ def main(argv=None):
         'simulated_duration_s': duration, 'step_s': dt, 'model_dof': options.dof,
         'parameters_from': str(args.params) if args.params else (
             'recording' if recorded else 'built-in defaults'),
+        'time_origin_stamp_s': state['origin'],
+        'time_origin': 'the first input sample: timeseries.csv time_s and every figure below '
+                       'count from it (the idle time before the excitation is left out)',
+        'reported_duration_s': reported_s,
         'max_deviation_from_recorded': {f'{k}': v for k, v in deviation.items()},
         'peak_abs_load_transfer_ratio': ltr_peak,
         'time_above_ltr_threshold_s': ltr_above_s, 'ltr_threshold': threshold,
@@ -322,6 +387,7 @@ def main(argv=None):
         summary[f'{key}_rms_{units[key]}'] = fig.rms
         summary[f'{key}_peak_{units[key]}'] = fig.peak
     summary['sprung_roll_peak_deg'] = math.degrees(figures['sprung_roll'].peak)
+    summary['sprung_roll_rms_deg'] = math.degrees(figures['sprung_roll'].rms)
     for key, ws in weighted.items():
         fig = ws.figures
         summary[f'iso2631_{key}_rms_m_per_s2'] = fig.rms
@@ -329,42 +395,52 @@ def main(argv=None):
         summary[f'iso2631_{key}_vdv_m_per_s1_75'] = fig.vdv
         summary[f'iso2631_{key}_mtvv_m_per_s2'] = fig.mtvv
     (out / 'summary.json').write_text(json.dumps(summary, indent=2))
-    _plots(out, psd_rows, rows_written=int(duration / (dt * decimate)) + 1)
+    _plots(out, psd_rows, rows_written=int(reported_s / (dt * decimate)) + 1,
+           threshold=threshold)
+    return summary
 
-    print(f'{args.file}: {report.messages} messages, {duration:.1f} s re-simulated '
+
+def _print_summary(args, summary, out):
+    """Print the summary table of a replay."""
+    print(f'{args.file}: {summary["messages_read"]} messages, '
+          f'{summary["simulated_duration_s"]:.1f} s re-simulated '
           f'({summary["parameters_from"]} parameters)')
-    if report.torn:
-        print(f'  torn file: {report.bytes_skipped} of {report.file_bytes} bytes skipped '
-              f'({report.error})')
+    if summary['torn']:
+        print(f'  torn file: {summary["bytes_skipped"]} bytes at the end skipped '
+              f'({summary["read_error"]})')
+    print(f'  figures over the excitation: {summary["reported_duration_s"]:.2f} s from the first '
+          f'input sample (stamp {summary["time_origin_stamp_s"]:.6f} s = time 0)')
+
+    def four(prefix):
+        return (f'{summary[f"{prefix}_rms_m_per_s2"]:.3f} m/s^2, '
+                f'{summary[f"{prefix}_crest_factor"]:.2f}, '
+                f'{summary[f"{prefix}_vdv_m_per_s1_75"]:.3f} m/s^1.75, '
+                f'{summary[f"{prefix}_mtvv_m_per_s2"]:.3f} m/s^2')
+    rc_y, rc_z = summary['roll_centre_y_range_m'], summary['roll_centre_z_range_m']
+    dev = summary['max_deviation_from_recorded']
     rows = [
-        ('sprung roll rms / peak', f'{math.degrees(figures["sprung_roll"].rms):.3f} / '
+        ('sprung roll rms / peak', f'{summary["sprung_roll_rms_deg"]:.3f} / '
          f'{summary["sprung_roll_peak_deg"]:.3f} deg'),
-        ('lateral acceleration rms / peak', f'{figures["sprung_lateral_acceleration"].rms:.3f} / '
-         f'{figures["sprung_lateral_acceleration"].peak:.3f} m/s^2'),
-        ('vertical acceleration rms / peak', f'{figures["sprung_vertical_acceleration"].rms:.3f} /'
-         f' {figures["sprung_vertical_acceleration"].peak:.3f} m/s^2'),
-        ('ISO 2631 Wd lateral: rms, CF, VDV, MTVV',
-         f'{weighted["lateral_Wd"].figures.rms:.3f} m/s^2, '
-         f'{weighted["lateral_Wd"].figures.crest_factor:.2f}, '
-         f'{weighted["lateral_Wd"].figures.vdv:.3f} m/s^1.75, '
-         f'{weighted["lateral_Wd"].figures.mtvv:.3f} m/s^2'),
-        ('ISO 2631 Wk vertical: rms, CF, VDV, MTVV',
-         f'{weighted["vertical_Wk"].figures.rms:.3f} m/s^2, '
-         f'{weighted["vertical_Wk"].figures.crest_factor:.2f}, '
-         f'{weighted["vertical_Wk"].figures.vdv:.3f} m/s^1.75, '
-         f'{weighted["vertical_Wk"].figures.mtvv:.3f} m/s^2'),
-        ('peak |LTR|, time above threshold', f'{ltr_peak:.3f}, {ltr_above_s:.2f} s (> '
-         f'{threshold:g})'),
-        ('roll centre y / z range', f'{rc_min[0]:.3f}..{rc_max[0]:.3f} / '
-         f'{rc_min[1]:.3f}..{rc_max[1]:.3f} m (from the axle cg)'),
-        ('largest deviation from recorded', f'y {deviation["sprung_y_m"]:.3g} m, z '
-         f'{deviation["sprung_z_m"]:.3g} m, roll {deviation["sprung_roll_rad"]:.3g} rad'),
+        ('lateral acceleration rms / peak',
+         f'{summary["sprung_lateral_acceleration_rms_m_per_s2"]:.3f} / '
+         f'{summary["sprung_lateral_acceleration_peak_m_per_s2"]:.3f} m/s^2'),
+        ('vertical acceleration rms / peak',
+         f'{summary["sprung_vertical_acceleration_rms_m_per_s2"]:.3f} / '
+         f'{summary["sprung_vertical_acceleration_peak_m_per_s2"]:.3f} m/s^2'),
+        ('ISO 2631 Wd lateral: rms, CF, VDV, MTVV', four('iso2631_lateral_Wd')),
+        ('ISO 2631 Wk vertical: rms, CF, VDV, MTVV', four('iso2631_vertical_Wk')),
+        ('peak |LTR|, time above threshold',
+         f'{summary["peak_abs_load_transfer_ratio"]:.3f}, '
+         f'{summary["time_above_ltr_threshold_s"]:.2f} s (> {summary["ltr_threshold"]:g})'),
+        ('roll centre y / z range', f'{rc_y[0]:.3f}..{rc_y[1]:.3f} / '
+         f'{rc_z[0]:.3f}..{rc_z[1]:.3f} m (from the axle cg)'),
+        ('largest deviation from recorded', f'y {dev["sprung_y_m"]:.3g} m, z '
+         f'{dev["sprung_z_m"]:.3g} m, roll {dev["sprung_roll_rad"]:.3g} rad'),
     ]
     width = max(len(r[0]) for r in rows)
     for name, value in rows:
         print(f'  {name:<{width}}  {value}')
     print(f'  wrote {out}/summary.json, timeseries.csv, psd.csv and plots')
-    return 0
 
 
 def _chain(first, rest):
@@ -372,7 +448,15 @@ def _chain(first, rest):
     yield from rest
 
 
-def _plots(out, psd_rows, rows_written, max_points=20000):
+# Titles and units of the PSD plots: (title, PSD unit).
+PSD_LABELS = {
+    'sprung_roll_rad': ('sprung roll angle', 'rad^2/Hz'),
+    'sprung_ay_m_per_s2': ('sprung lateral acceleration', '(m/s^2)^2/Hz'),
+    'sprung_az_m_per_s2': ('sprung vertical acceleration', '(m/s^2)^2/Hz'),
+}
+
+
+def _plots(out, psd_rows, rows_written, threshold, max_points=20000):
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
@@ -384,12 +468,20 @@ def _plots(out, psd_rows, rows_written, max_points=20000):
     if rows:
         t = np.array([float(r['time_s']) for r in rows])
         fig, ax = plt.subplots(3, 1, figsize=(10, 7), sharex=True)
-        ax[0].plot(t - t[0], np.degrees([float(r['sprung_roll_rad']) for r in rows]))
-        ax[0].set(ylabel='sprung roll (deg)')
-        ax[1].plot(t - t[0], [float(r['sprung_ay_m_per_s2']) for r in rows])
-        ax[1].set(ylabel='lateral acc. (m/s^2)')
-        ax[2].plot(t - t[0], [float(r['load_transfer_ratio']) for r in rows])
-        ax[2].set(ylabel='LTR', xlabel='time (s)')
+        fig.suptitle('Re-simulated response over the excitation (time 0: first input sample)')
+        ax[0].plot(t, np.degrees([float(r['sprung_roll_rad']) for r in rows]))
+        ax[0].set(ylabel='sprung roll (deg)', title='sprung mass roll angle')
+        ax[1].plot(t, [float(r['sprung_ay_m_per_s2']) for r in rows])
+        ax[1].set(ylabel='lateral acc. (m/s^2)', title='sprung mass lateral acceleration')
+        ax[2].plot(t, [float(r['load_transfer_ratio']) for r in rows], label='LTR')
+        for sign in (1, -1):
+            ax[2].axhline(sign * threshold, color='tab:red', linestyle='--', linewidth=1,
+                          label=f'warning threshold |LTR| = {threshold:g}' if sign > 0 else None)
+        ax[2].set(ylabel='LTR (-)', xlabel='time from the first input sample (s)',
+                  title='lateral load transfer ratio (F_right - F_left) / (F_right + F_left)')
+        ax[2].legend(loc='upper right')
+        for a in ax:
+            a.grid(True, alpha=0.3)
         fig.tight_layout()
         fig.savefig(out / 'timeseries.png', dpi=100)
         plt.close(fig)
@@ -397,11 +489,18 @@ def _plots(out, psd_rows, rows_written, max_points=20000):
         f = np.array([r['frequency_hz'] for r in psd_rows])
         fig, ax = plt.subplots(1, len(PSD_SIGNALS), figsize=(13, 3.8))
         for a, name in zip(ax, PSD_SIGNALS):
-            a.semilogy(f, [r[f'{name}_measured_psd'] for r in psd_rows], label='re-simulated')
-            a.semilogy(f, [r[f'{name}_predicted_psd'] for r in psd_rows], '--',
-                       label='model H S H')
-            a.set(xlabel='frequency (Hz)', title=name)
+            title, unit = PSD_LABELS[name]
+            measured = [r[f'{name}_measured_psd'] for r in psd_rows]
+            predicted = [r[f'{name}_predicted_psd'] for r in psd_rows]
+            # Log scale where there is something to show (a signal the inputs do not excite
+            # has a PSD of zero).
+            plot = a.semilogy if max(measured + predicted) > 0 else a.plot
+            plot(f, measured, label='re-simulated')
+            plot(f, predicted, '--', label='model H S H^T')
+            a.set(xlabel='frequency (Hz)', ylabel=f'PSD ({unit})', title=title)
+            a.grid(True, which='both', alpha=0.3)
         ax[0].legend()
+        fig.suptitle('Power spectral densities over the excitation (Welch, 8 s segments)')
         fig.tight_layout()
         fig.savefig(out / 'psd.png', dpi=100)
         plt.close(fig)

@@ -22,7 +22,8 @@ from pathlib import Path
 import sys
 import time
 
-from ..analysis.study import cases, load_study, nominal_values, run_case, StudyError
+from ..analysis.study import cases, load_study, nominal_values, quantity_label, run_case
+from ..analysis.study import StudyError
 from ..resources import study_path
 
 
@@ -156,10 +157,13 @@ def plots(study, out: Path, rows):
         # One at a time: the cases with the other parameters at nominal. Grid: all cases.
         sel = ok if study.design == 'grid' else [
             r for r in ok if all(r[k] == nominal[k] for k in others)]
-        xs = sorted({r[key] for r in sel}, key=lambda v: (isinstance(v, str), v))
+        present = {r[key] for r in sel}
+        numeric = all(isinstance(v, (int, float)) for v in present)
+        # Numbers in order; names (road classes) in the study's order, not alphabetically.
+        xs = sorted(present) if numeric else [v for v in dict.fromkeys(study.vary[key])
+                                              if v in present]
         if not xs:
             continue
-        numeric = all(isinstance(v, (int, float)) for v in xs)
         for metric in study.metrics:
             groups = [[r[metric] for r in sel if r[key] == x and r[metric] is not None
                        and not (isinstance(r[metric], float) and math.isnan(r[metric]))]
@@ -175,7 +179,8 @@ def plots(study, out: Path, rows):
             ax.errorbar(pos, mean, yerr=spread, marker='o', capsize=3)
             if not numeric:
                 ax.set_xticks(pos, [str(x) for x in xs])
-            ax.set(xlabel=key, ylabel=metric, title=f'{study.name}: {metric}')
+            ax.set(xlabel=quantity_label(key), ylabel=quantity_label(metric),
+                   title=f'{study.name}: {quantity_label(metric, unit=False)}')
             ax.grid(alpha=0.3)
             fig.tight_layout()
             path = folder / f'{metric}__{key}.png'
@@ -204,8 +209,9 @@ def main(argv=None):
     if not args.study.exists():
         try:
             args.study = study_path(str(args.study))
-        except FileNotFoundError:
-            pass   # load_study reports the missing file
+        except FileNotFoundError as exc:
+            print(f'panhard-study: {exc}', file=sys.stderr)
+            return 2
     try:
         study = load_study(args.study)
     except StudyError as exc:

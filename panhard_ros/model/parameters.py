@@ -259,6 +259,73 @@ def schema(cls=VehicleParameters):
     ]
 
 
+@dataclass(frozen=True)
+class ParameterSpec:
+    """
+    One parameter as a node declares it, validates it and the docs list it.
+
+    The vehicle, model and scenario specs come from their dataclasses' `schema`; the nodes' own
+    settings are written as specs. `low`/`high` bound numbers (`low_open`: strictly above low),
+    `choices` lists the allowed values; the unit is SI unless `unit` says otherwise.
+    """
+
+    name: str
+    default: Any
+    description: str
+    unit: str = ''
+    low: Any = None
+    high: Any = None
+    low_open: bool = False
+    choices: Any = None
+    read_only: bool = False
+    source: str = ''
+
+    @classmethod
+    def from_row(cls, name, row, read_only=False) -> 'ParameterSpec':
+        """Make the spec of a `schema` row under the ROS name `name`."""
+        return cls(name, row['default'], row['description'], row['unit'], row['low'],
+                   row['high'], row['low_open'], row['choices'], read_only, row['source'])
+
+    @property
+    def kind(self) -> type:
+        """Return the value's type: bool, int, float or str."""
+        return type(self.default)
+
+    def allowed(self) -> str:
+        """Return the range or the choices as text: '(0 .. 10]', '>= 0', 'foh, zoh', 'any'."""
+        if self.choices is not None:
+            return ', '.join(str(c) for c in self.choices)
+        if self.low is None and self.high is None:
+            return 'any'
+        if self.high is None:
+            return f'{">" if self.low_open else ">="} {self.low:g}'
+        if self.low is None:
+            return f'<= {self.high:g}'
+        return f'{"(" if self.low_open else "["}{self.low:g} .. {self.high:g}]'
+
+    def shown_default(self) -> str:
+        """Return the default as the docs show it."""
+        if isinstance(self.default, float):
+            return f'{self.default:g}'
+        return str(self.default) if self.default != '' else '(empty)'
+
+    def check(self, value) -> None:
+        """Raise ParameterError naming the parameter if `value` is not allowed."""
+        if self.choices is not None:
+            if value not in self.choices or type(value) is not type(self.choices[0]):
+                raise ParameterError(f'{self.name} = {value!r}: must be one of '
+                                     f'{", ".join(map(repr, self.choices))}')
+        elif isinstance(self.default, (int, float)) and not isinstance(self.default, bool):
+            _check_number(self.name, value, {'low': self.low, 'high': self.high,
+                                             'low_open': self.low_open, 'unit': self.unit})
+
+
+def schema_specs(cls, prefix, read_only=False):
+    """Return the specs of a parameter dataclass's fields, named `prefix.field`."""
+    return [ParameterSpec.from_row(f'{prefix}.{row["name"]}', row, read_only)
+            for row in schema(cls)]
+
+
 def _check_number(name, value, meta):
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ParameterError(f'{name} = {value!r}: expected a number')

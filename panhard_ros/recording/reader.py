@@ -13,6 +13,21 @@ from typing import Dict
 from mcap.records import Channel, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
 
+MCAP_MAGIC = b'\x89MCAP0\r\n'
+
+
+class NotMcapError(ValueError):
+    """A file that does not start with the MCAP magic."""
+
+
+def check_mcap(path) -> None:
+    """Raise NotMcapError naming `path` unless it starts with the MCAP magic bytes."""
+    with open(path, 'rb') as f:
+        head = f.read(len(MCAP_MAGIC))
+    if head != MCAP_MAGIC:
+        what = 'it is empty' if not head else 'it does not start with the MCAP magic'
+        raise NotMcapError(f'{path} is not an MCAP file: {what}')
+
 
 @dataclass
 class ReadReport:

@@ -22,6 +22,19 @@ COMPRESSION = {'zstd': CompressionType.ZSTD, 'lz4': CompressionType.LZ4,
                'none': CompressionType.NONE}
 
 
+MCAP_TIME_END_NS = 2**64   # MCAP times are uint64 nanoseconds
+
+
+def publish_time_ns(stamp_ns: int, log_time_ns: int) -> int:
+    """
+    MCAP publish time of a message stamped `stamp_ns`: the stamp, as rosbag2's send time.
+
+    A zero stamp, or one MCAP cannot hold (before the epoch, or past uint64), gives the log
+    time: the message's own bytes still carry the stamp it was sent with.
+    """
+    return stamp_ns if 0 < stamp_ns < MCAP_TIME_END_NS else log_time_ns
+
+
 class RecordingError(OSError):
     """A file could not be opened or written; the recording has stopped."""
 
@@ -170,6 +183,10 @@ class McapRecorder:
         """Write one serialised message (log time = receive time, publish time = send time)."""
         if self.closed:
             return
+        for name, value in (('log time', log_time_ns), ('publish time', publish_time_ns)):
+            if not 0 <= value < MCAP_TIME_END_NS:
+                raise ValueError(f'{topic}: {name} {value} ns is not an MCAP time '
+                                 f'(0 .. 2^64 - 1 ns)')
         if self._file is None:
             self._open()
         f = self._file

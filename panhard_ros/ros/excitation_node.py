@@ -19,12 +19,11 @@ import sys
 from geometry_msgs.msg import AccelStamped
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
-from rclpy.utilities import remove_ros_args
 from sensor_msgs.msg import JointState
 
 from . import messages
-from .node_main import run_node
-from .parameter_descriptors import descriptor, schema_descriptor
+from .node_main import run_node, wants_help
+from .parameter_descriptors import declare, help_lines, refuse_undeclared
 from ..excitation.scenarios import (
     ExcitationSource,
     from_ros_names,
@@ -32,20 +31,26 @@ from ..excitation.scenarios import (
     settings_schema,
 )
 from ..model.parameters import ParameterError
+from ..model.parameters import ParameterSpec as P
 
-# Node parameters beyond the scenario settings: name -> (default, description).
-FRAME_PARAMETERS = {
-    'road_frame_id': ('road', 'header.frame_id of road_profile'),
-    'acceleration_frame_id': ('base_link', 'header.frame_id of lateral_acceleration'),
-}
-WAIT_PARAMETER = ('wait_for_subscribers', True,
-                  'start the scenario once both topics have a subscriber (else at once): samples '
-                  'sent before DDS has matched a subscriber are lost to it')
-SETTLE_PARAMETER = ('match_settle_s', 0.25, (0.0, 10.0),
-                    'with wait_for_subscribers, wait this long on the node clock between the '
-                    'match and the first sample: a subscriber can match the publisher a few ms '
-                    'after the publisher matched it, and drops the best-effort samples sent in '
-                    'between')
+# The node's own settings beside the scenario's (PARAMETERS has both); all read-only.
+FRAME_PARAMETERS = (
+    P('road_frame_id', 'road', 'header.frame_id of road_profile', read_only=True),
+    P('acceleration_frame_id', 'base_link', 'header.frame_id of lateral_acceleration',
+      read_only=True),
+)
+NODE_PARAMETERS = (
+    *FRAME_PARAMETERS,
+    P('wait_for_subscribers', True,
+      'start the scenario once both topics have a subscriber (else at once): samples sent '
+      'before DDS has matched a subscriber are lost to it', read_only=True),
+    P('match_settle_s', 0.25,
+      'with wait_for_subscribers, wait this long on the node clock between the match and the '
+      'first sample: a subscriber can match the publisher a few ms after the publisher matched '
+      'it, and drops the best-effort samples sent in between', 's', 0.0, 10.0, read_only=True),
+)
+PARAMETERS = (*(P.from_row(row['ros_name'], row, read_only=True) for row in settings_schema()),
+              *NODE_PARAMETERS)
 TICK_RATE_HZ = 100.0   # timer rate; faster sample rates are published in batches per tick
 MAX_BATCH_S = 1.0      # at most this much scenario time is published in one tick
 LOOKAHEAD_S = 0.05     # samples go out this far ahead of their stamps (sim_node accepts 0.5 s)
@@ -56,27 +61,20 @@ class ExcitationNode(Node):
 
     def __init__(self, **kwargs):
         super().__init__('excitation_node', **kwargs)
-        rows = settings_schema()
-        for row in rows:
-            self.declare_parameter(row['ros_name'], row['default'],
-                                   schema_descriptor(row['ros_name'], row, True))
-        for name, (default, text) in FRAME_PARAMETERS.items():
-            self.declare_parameter(name, default, descriptor(name, text, None, True, str))
-        name, default, text = WAIT_PARAMETER
-        self.declare_parameter(name, default, descriptor(name, text, None, True, bool))
-        self._wait_for_subscribers = self.get_parameter(name).value
-        name, default, bounds, text = SETTLE_PARAMETER
-        self.declare_parameter(name, default,
-                               descriptor(name, f'{text} [s]', bounds, True, float))
-        self._match_settle_s = self.get_parameter(name).value
+        declare(self, PARAMETERS)
+        refuse_undeclared(self)
+        self._wait_for_subscribers = self.get_parameter('wait_for_subscribers').value
+        self._match_settle_s = self.get_parameter('match_settle_s').value
         self.matched_time_s = None
         self.settings = from_ros_names(
-            {row['ros_name']: self.get_parameter(row['ros_name']).value for row in rows})
+            {row['ros_name']: self.get_parameter(row['ros_name']).value
+             for row in settings_schema()})
         try:
             self.source = ExcitationSource(self.settings)
         except ValueError as exc:
             raise ParameterError(f'csv.path: {exc}') from exc
-        self._frames = {name: self.get_parameter(name).value for name in FRAME_PARAMETERS}
+        self._frames = {spec.name: self.get_parameter(spec.name).value
+                        for spec in FRAME_PARAMETERS}
         self._road_pub = self.create_publisher(JointState, 'road_profile',
                                                qos_profile_sensor_data)
         self._lateral_pub = self.create_publisher(AccelStamped, 'lateral_acceleration',
@@ -160,33 +158,15 @@ def help_text() -> str:
         'scenarios (parameter scenario):',
     ]
     lines += [f'  {name:24s} {text}' for name, (_, _, text) in SCENARIOS.items()]
-    lines += ['', 'parameters (default, unit, range or choices):']
-    for row in settings_schema():
-        if row['choices'] is not None:
-            allowed = ' / '.join(str(c) for c in row['choices'])
-        elif row['low'] is not None or row['high'] is not None:
-            low = '' if row['low'] is None else f'{row["low"]:g}'
-            high = '' if row['high'] is None else f'{row["high"]:g}'
-            allowed = f'{"(" if row["low_open"] else "["}{low} .. {high}]'
-        else:
-            allowed = 'any'
-        default = row['default']
-        default = f'{default:g}' if isinstance(default, float) else repr(default)
-        unit = f' {row["unit"]}' if row['unit'] else ''
-        lines.append(f'  {row["ros_name"]:30s} {default}{unit}, {allowed}: {row["description"]}')
-    for name, (default, text) in FRAME_PARAMETERS.items():
-        lines.append(f'  {name:30s} {default!r}: {text}')
-    name, default, text = WAIT_PARAMETER
-    lines.append(f'  {name:30s} {default!r}: {text}')
-    name, default, (low, high), text = SETTLE_PARAMETER
-    lines.append(f'  {name:30s} {default:g} s, [{low:g} .. {high:g}]: {text}')
+    lines += ['', 'parameters (default unit, range or choices: description):']
+    lines += help_lines(PARAMETERS)
     return '\n'.join(lines)
 
 
 def main(args=None):
     """Run `ros2 run panhard_ros excitation_node`: 0 when done or stopped, 2 on bad parameters."""
     argv = sys.argv if args is None else args
-    if {'-h', '--help'} & set(remove_ros_args(argv)[1:]):
+    if wants_help(argv):
         print(help_text())
         return 0
     return run_node('excitation_node', ExcitationNode, args, done=lambda node: node.finished)

@@ -40,6 +40,20 @@ def stamp_to_s(stamp) -> float:
     return stamp.sec + stamp.nanosec * 1e-9
 
 
+def stamp_to_ns(stamp) -> int:
+    """builtin_interfaces/Time to integer nanoseconds (negative before the epoch)."""
+    return stamp.sec * NS_PER_S + stamp.nanosec
+
+
+def parse_stamp(stamp, topic: str) -> float:
+    """Return an input's header stamp in seconds; `malformed` if nanosec is not below 1e9."""
+    if not 0 <= stamp.nanosec < NS_PER_S:
+        raise InputRejected(
+            'malformed',
+            f'{topic}.header.stamp.nanosec = {stamp.nanosec}: must be below {NS_PER_S}')
+    return stamp_to_s(stamp)
+
+
 def s_to_stamp(time_s: float, stamp) -> None:
     """Write seconds into a builtin_interfaces/Time (in place), to the nanosecond."""
     stamp.sec, stamp.nanosec = divmod(s_to_ns(time_s), NS_PER_S)

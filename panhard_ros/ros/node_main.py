@@ -1,29 +1,116 @@
-"""The `main` of both nodes: spin until a signal (or done), exit 0; or 2 on bad parameters."""
+"""
+The `main` of both nodes: spin until a signal (or done), exit 0; 2 on bad parameters; 1 on failure.
 
+A params file that does not exist or does not parse is refused here, in one line, before rcl
+would print its own error and rclpy a traceback.
+"""
+
+from pathlib import Path
 import sys
 
 import rclpy
 from rclpy._rclpy_pybind11 import RCLError
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+import yaml
 
 from ..model.parameters import ParameterError
 
 
-def run_node(name, make_node, args=None, errors=(), done=None):
+def ros_arguments(argv):
+    """Return the arguments inside --ros-args ... [--] sections, in order."""
+    out, inside = [], False
+    for arg in argv:
+        if arg == '--ros-args':
+            inside = True
+        elif arg == '--' and inside:
+            inside = False
+        elif inside:
+            out.append(arg)
+    return out
+
+
+def wants_help(argv):
+    """Return True if -h or --help is among the arguments outside --ros-args sections."""
+    inside = False
+    for arg in argv[1:]:
+        if arg == '--ros-args':
+            inside = True
+        elif arg == '--' and inside:
+            inside = False
+        elif not inside and arg in ('-h', '--help'):
+            return True
+    return False
+
+
+def params_files(argv):
+    """Return the paths given to --params-file, in order."""
+    ros = ros_arguments(argv)
+    return [ros[i + 1] for i, arg in enumerate(ros[:-1]) if arg == '--params-file']
+
+
+def check_params_file(path):
+    """Raise ParameterError naming `path` unless it exists and is a ROS 2 parameters file."""
+    file = Path(path)
+    if not file.is_file():
+        raise ParameterError(f'params file {path}: no such file')
+    try:
+        content = yaml.safe_load(file.read_text())
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+        detail = ' '.join(str(exc).split())
+        raise ParameterError(f'params file {path} does not parse: {detail}') from exc
+    if not _node_entries(content):
+        raise ParameterError(f'params file {path}: expected <node name or /**>: ros__parameters: '
+                             f'{{...}} (under namespaces if any) at the top level')
+
+
+def _node_entries(entry) -> bool:
+    """Return True if `entry` is a mapping of node names (or namespaces) to ros__parameters."""
+    if not isinstance(entry, dict) or not entry:
+        return False
+    if 'ros__parameters' in entry:
+        return isinstance(entry['ros__parameters'], dict)
+    return all(_node_entries(value) for value in entry.values())
+
+
+def vehicle_source(argv):
+    """Name where a node's parameters come from: its params files, or None (defaults)."""
+    files = params_files(argv)
+    return ', '.join(files) if files else None
+
+
+def run_node(name, make_node, args=None, errors=(), done=None, failure=None):
     """
     Create a node with `make_node()` and spin it; return the process exit code.
 
-    Bad parameters (ParameterError, rclpy's ParameterException and `errors`) print a message
-    naming them and give 2; SIGINT/SIGTERM, or `done(node)` becoming true, give a clean 0.
+    Bad parameters (ParameterError, rclpy's ParameterException and `errors`), including a params
+    file that is missing or does not parse, print one line naming them and give 2;
+    SIGINT/SIGTERM, or `done(node)` becoming true, give a clean 0; `failure(node)` returning a
+    message (the node has stopped on an unexpected error) gives 1.
     """
-    rclpy.init(args=args)
+    argv = sys.argv if args is None else args
+    try:
+        for path in params_files(argv):
+            check_params_file(path)
+        rclpy.init(args=args)
+    except ParameterError as exc:
+        print(f'{name}: invalid parameters: {exc}', file=sys.stderr)
+        return 2
+    except RCLError as exc:
+        print(f'{name}: invalid arguments: {" ".join(str(exc).split())}', file=sys.stderr)
+        return 2
     node = None
+    code = 0
     try:
         executor = SingleThreadedExecutor()
         node = make_node()
         executor.add_node(node)
         while rclpy.ok() and not (done is not None and done(node)):
+            if failure is not None and failure(node):
+                print(f'{name}: stopped on an unexpected error: {failure(node)}',
+                      file=sys.stderr)
+                code = 1
+                break
             executor.spin_once(timeout_sec=0.1)
     except (ParameterError, ParameterException, *errors) as exc:
         print(f'{name}: invalid parameters: {exc}', file=sys.stderr)
@@ -38,4 +125,4 @@ def run_node(name, make_node, args=None, errors=(), done=None):
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
-    return 0
+    return code

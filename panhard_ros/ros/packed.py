@@ -9,12 +9,17 @@ with a sentinel in every varying field, finds each field's offset from its senti
 new values into a copy of those bytes with one `struct` call per contiguous run of fields. The
 bytes are the message rclpy would serialise (the tests read them back with rclpy);
 `Publisher.publish` sends bytes as they are, and the recorder stores them.
+
+`serialize` is rclpy's `serialize_message` cut to the message's content: for a message with an
+empty sequence of 8-byte elements (a JointState with effort only) rclpy's buffer has 8 bytes
+of uninitialised memory after the content, which strict CDR readers (rosbags) refuse.
 """
 
 from functools import reduce
 import struct
 
-from rclpy.serialization import serialize_message
+from rclpy._rclpy_pybind11 import RMWError
+from rclpy.serialization import deserialize_message, serialize_message
 
 # Sentinels: a stamp no real clock gives and doubles whose bit patterns are unlikely elsewhere;
 # the constructor checks that each occurs exactly once.
@@ -23,6 +28,35 @@ _SENTINEL_NANOSEC = 0x3C3C3C3C
 _SENTINEL_BASE = struct.unpack('<d', bytes.fromhex('a55a0f0ff0f05aa5'))[0]
 _STAMP = struct.Struct('<iI')
 _DOUBLE = struct.Struct('<d')
+
+
+def serialize(msg) -> bytes:
+    """
+    Serialise `msg` as rclpy does, without bytes past its content.
+
+    The content's end is the shortest prefix that deserialises (Fast CDR refuses a buffer that
+    ends inside a field): one decode where nothing follows the content, else a bisection.
+    """
+    data = serialize_message(msg)
+    kind = type(msg)
+
+    def complete(n):
+        try:
+            deserialize_message(data[:n], kind)
+        except RMWError:
+            return False
+        return True
+
+    if not complete(len(data) - 1):
+        return data   # the usual case: nothing past the content, one decode
+    low, high = 4, len(data) - 1   # complete(high) holds
+    while low < high:
+        mid = (low + high) // 2
+        if complete(mid):
+            high = mid
+        else:
+            low = mid + 1
+    return data[:high]
 
 
 def _sentinel(index):
@@ -61,7 +95,7 @@ class PackedMessage:
         self.value_count = index
         prototype.header.stamp.sec = _SENTINEL_SEC
         prototype.header.stamp.nanosec = _SENTINEL_NANOSEC
-        template = serialize_message(prototype)
+        template = serialize(prototype)
         self._stamp_offset = self._find(template, _STAMP.pack(_SENTINEL_SEC, _SENTINEL_NANOSEC),
                                         'header.stamp')
         located = sorted((self._find(template, _DOUBLE.pack(_sentinel(i)), name), i)

@@ -1,45 +1,73 @@
-"""ParameterDescriptors for the nodes' parameters, from ranges or from the library's schemas."""
+"""ROS declarations of the library's ParameterSpecs: descriptors, --help text, typo refusal."""
 
+import difflib
 import math
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 
+from ..model.parameters import ParameterError
 
-def descriptor(name, description, bounds, read_only, kind):
-    """
-    Make a descriptor with the range (numbers) or the choices (strings) that `bounds` gives.
+INT64_MIN, INT64_MAX = -2**63, 2**63 - 1
 
-    `bounds` is (low, high[, step]) for numbers, a tuple of names for strings, or None.
-    """
-    d = ParameterDescriptor(name=name, description=description, read_only=read_only)
-    if kind is float and bounds is not None:
-        d.floating_point_range = [
-            FloatingPointRange(from_value=float(bounds[0]), to_value=float(bounds[1]), step=0.0)
-        ]
-    elif kind is int and bounds is not None:
-        step = bounds[2] if len(bounds) > 2 else 1
-        d.integer_range = [
-            IntegerRange(from_value=int(bounds[0]), to_value=int(bounds[1]), step=step)
-        ]
-    elif kind is str and bounds is not None:
-        d.additional_constraints = 'one of: ' + ', '.join(bounds)
+
+def descriptor(spec) -> ParameterDescriptor:
+    """Make the descriptor of a ParameterSpec: description with unit and source, range, choices."""
+    text = spec.description + (f' [{spec.unit}]' if spec.unit else '')
+    if spec.source:
+        text += f'; {spec.source}'
+    if spec.low_open:
+        text += f'; must be > {spec.low:g}'
+    d = ParameterDescriptor(name=spec.name, description=text, read_only=spec.read_only)
+    if spec.choices is not None:
+        d.additional_constraints = 'one of: ' + ', '.join(str(c) for c in spec.choices)
+        if spec.kind is int:
+            low, high = min(spec.choices), max(spec.choices)
+            step = high - low if len(spec.choices) == 2 else 1
+            d.integer_range = [IntegerRange(from_value=low, to_value=high, step=step)]
+    elif spec.low is not None or spec.high is not None:
+        if spec.kind is float:
+            d.floating_point_range = [FloatingPointRange(
+                from_value=-math.inf if spec.low is None else float(spec.low),
+                to_value=math.inf if spec.high is None else float(spec.high), step=0.0)]
+        elif spec.kind is int:
+            d.integer_range = [IntegerRange(
+                from_value=INT64_MIN if spec.low is None else int(spec.low),
+                to_value=INT64_MAX if spec.high is None else int(spec.high), step=1)]
     return d
 
 
-def schema_descriptor(name, row, read_only):
-    """Make the descriptor of a `model.parameters.schema` row: description, unit, range."""
-    kind = type(row['default'])
-    if kind is str:
-        bounds = row['choices']
-    elif kind is bool or (row['low'] is None and row['high'] is None):
-        bounds = None
-    else:
-        bounds = (row['low'] if row['low'] is not None else -math.inf,
-                  row['high'] if row['high'] is not None else math.inf)
-        if kind is int:
-            bounds = tuple(int(b) if math.isfinite(b) else (2**63 - 1 if b > 0 else -2**63)
-                           for b in bounds)
-    text = f'{row["description"]} [{row["unit"] or "-"}]; {row["source"]}'
-    if row['low_open']:
-        text += f'; must be > {row["low"]}'
-    return descriptor(name, text, bounds, read_only, kind)
+def declare(node, specs):
+    """Declare every spec on `node` with its default and descriptor."""
+    for spec in specs:
+        node.declare_parameter(spec.name, spec.default, descriptor(spec))
+
+
+def help_lines(specs):
+    """Return one line per parameter: name, default and unit, range or choices, description."""
+    lines = []
+    for spec in specs:
+        unit = f' {spec.unit}' if spec.unit else ''
+        access = ', read-only' if spec.read_only else ''
+        lines.append(f'  {spec.name:44s} {spec.shown_default()}{unit}, {spec.allowed()}'
+                     f'{access}: {spec.description}')
+    return lines
+
+
+def refuse_undeclared(node):
+    """
+    Raise ParameterError if a -p override or params-file entry names no declared parameter.
+
+    rclpy keeps such overrides without a word (a typo'd name runs the node on the default);
+    call this once every parameter is declared.
+    """
+    declared = sorted(node._parameters)
+    unknown = sorted(set(node._parameter_overrides) - set(declared))
+    if not unknown:
+        return
+    parts = []
+    for name in unknown:
+        close = difflib.get_close_matches(name, declared, n=3, cutoff=0.6)
+        parts.append(f'{name!r} (closest: {", ".join(close)})' if close else repr(name))
+    raise ParameterError(
+        f'{node.get_name()} has no parameter {"; ".join(parts)}: set by -p or a params file; '
+        f'`{node.get_name()} --help` lists them')

@@ -15,19 +15,19 @@ import math
 import sys
 import threading
 import time
+import traceback
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import AccelStamped, PointStamped
 from nav_msgs.msg import Odometry
 import numpy as np
-from rcl_interfaces.msg import ParameterType, SetParametersResult
+from rcl_interfaces.msg import SetParametersResult
 from rclpy._rclpy_pybind11 import RCLError
 from rclpy.clock import JumpThreshold
 from rclpy.duration import Duration
 from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
-from rclpy.serialization import serialize_message
 from sensor_msgs.msg import Imu, JointState
 from std_srvs.srv import SetBool, Trigger
 from visualization_msgs.msg import MarkerArray
@@ -35,99 +35,71 @@ import yaml
 
 from . import messages
 from .direct_inputs import DirectInputs
-from .node_main import run_node
-from .packed import PackedMessage
-from .parameter_descriptors import descriptor, schema_descriptor
+from .node_main import run_node, vehicle_source, wants_help
+from .packed import PackedMessage, serialize
+from .parameter_descriptors import declare, help_lines, refuse_undeclared
 from ..analysis.ride import load_transfer_ratio
 from ..model.kinetostatics import ConvergenceError, KinetostaticModel, RollCentreTable
-from ..model.parameters import ModelOptions, ParameterError, schema, VehicleParameters
+from ..model.parameters import ModelOptions, ParameterError, schema_specs, VehicleParameters
+from ..model.parameters import ParameterSpec as P
 from ..model.realtime import ClockedSimulation, ns_to_s, s_to_ns
 from ..model.roll_plane import RollPlaneModel
 from ..model.simulate import discrete_model, Stepper
 from ..recording.definitions import message_definition, type_hash
-from ..recording.writer import McapRecorder, qos_yaml, RecordingError, Topic
+from ..recording.writer import McapRecorder, publish_time_ns, qos_yaml, RecordingError, Topic
 from ..resources import definition_prefixes
 
 G = 9.80665
 PR_SET_TIMERSLACK = 29   # linux/prctl.h
 
-# Node parameters beyond the vehicle/model schema: name -> (default, description, range or choices,
-# read_only).
-NODE_PARAMETERS = {
-    'frame_id': ('road', 'frame of poses, accelerations, the roll centre and markers', None, True),
-    'integration.step_s': (0.001, 'fixed integration step, s', (1e-4, 0.02), True),
-    'integration.hold': (
-        'foh',
-        'input hold between samples: foh (linear) or zoh',
-        ('foh', 'zoh'),
-        True,
-    ),
-    'integration.max_substeps_per_tick': (
-        200,
-        'most steps per timer tick; beyond it the simulation jumps to the clock (counted)',
-        (1, 100000),
-        False,
-    ),
-    'publish_rate_hz': (100.0, 'rate of the state outputs, Hz', (1.0, 1000.0), True),
-    'markers_rate_hz': (10.0, 'rate of the MarkerArray, Hz (0: off)', (0.0, 100.0), True),
-    'diagnostics_period_s': (1.0, 'period of /diagnostics, s', (0.1, 60.0), True),
-    'input.lateral_acceleration_type': (
-        'accel_stamped',
-        'message type on lateral_acceleration: accel_stamped or imu',
-        ('accel_stamped', 'imu'),
-        True,
-    ),
-    'input.queue_depth': (
-        1000,
-        'messages each input subscription holds until the node takes them (sensor-data QoS, '
-        'best effort); beyond it the oldest are dropped: 1000 holds input.max_age_s at 2 kHz',
-        (1, 10000),
-        True,
-    ),
-    'input.max_age_s': (
-        0.5,
-        'samples older (or further ahead) than this versus the clock are rejected, s',
-        (1e-3, 3600.0),
-        False,
-    ),
-    'input.max_road_elevation_m': (
-        0.5,
-        'largest |road elevation| accepted, m',
-        (1e-3, 10.0),
-        False,
-    ),
-    'input.max_road_rate_m_per_s': (
-        10.0,
-        'largest |road elevation rate| accepted, m/s',
-        (1e-3, 1000.0),
-        False,
-    ),
-    'input.max_lateral_acceleration_m_per_s2': (
-        2 * G,
-        'largest |lateral acceleration| accepted, m/s^2',
-        (0.1, 100.0),
-        False,
-    ),
-    'recording.path': (
-        '', 'MCAP file (*.mcap) or folder to record inputs, outputs and parameters to; empty: off',
-        None, True),
-    'recording.split_size_mb': (
-        0.0, 'start a new file when the current one reaches this size, MB (0: never)', (0.0, 1e6),
-        True),
-    'recording.split_duration_s': (
-        0.0, 'start a new file after this much recorded time, s (0: never)', (0.0, 1e7), True),
-    'recording.flush_period_s': (
-        0.5, 'close the open chunk this often: at most this much is lost if the process is killed',
-        (0.05, 10.0), True),
-    'recording.compression': ('zstd', 'chunk compression: zstd, lz4 or none',
-                              ('zstd', 'lz4', 'none'), True),
-    'rollover.ltr_warning_threshold': (
-        0.8,
-        '|LTR| above which the rollover warning is raised',
-        (0.0, 1.0),
-        False,
-    ),
-}
+# The node's own settings, beside the vehicle and model parameters (PARAMETERS has all three).
+NODE_PARAMETERS = (
+    P('frame_id', 'road', 'frame of poses, accelerations, the roll centre and markers',
+      read_only=True),
+    P('integration.step_s', 0.001, 'fixed integration step', 's', 1e-4, 0.02, read_only=True),
+    P('integration.hold', 'foh', 'input hold between samples: foh (linear) or zoh',
+      choices=('foh', 'zoh'), read_only=True),
+    P('integration.max_substeps_per_tick', 200,
+      'most steps per timer tick; beyond it the simulation jumps to the clock (counted)',
+      low=1, high=100000),
+    P('publish_rate_hz', 100.0, 'rate of the state outputs', 'Hz', 1.0, 1000.0, read_only=True),
+    P('markers_rate_hz', 10.0, 'rate of the MarkerArray (0: off)', 'Hz', 0.0, 100.0,
+      read_only=True),
+    P('diagnostics_period_s', 1.0, 'period of /diagnostics', 's', 0.1, 60.0, read_only=True),
+    P('input.lateral_acceleration_type', 'accel_stamped',
+      'message type on lateral_acceleration: accel_stamped (geometry_msgs/AccelStamped) or imu '
+      '(sensor_msgs/Imu)', choices=('accel_stamped', 'imu'), read_only=True),
+    P('input.queue_depth', 1000,
+      'messages each input subscription holds until the node takes them (sensor-data QoS, best '
+      'effort); beyond it the oldest are dropped: 1000 holds input.max_age_s at 2 kHz',
+      low=1, high=10000, read_only=True),
+    P('input.max_age_s', 0.5,
+      'samples older (or further ahead) than this versus the clock are rejected', 's',
+      1e-3, 3600.0),
+    P('input.max_road_elevation_m', 0.5, 'largest |road elevation| accepted', 'm', 1e-3, 10.0),
+    P('input.max_road_rate_m_per_s', 10.0, 'largest |road elevation rate| accepted', 'm/s',
+      1e-3, 1000.0),
+    P('input.max_lateral_acceleration_m_per_s2', 2 * G, 'largest |lateral acceleration| '
+      'accepted', 'm/s^2', 0.1, 100.0),
+    P('recording.path', '',
+      'MCAP file (*.mcap) or folder to record inputs, outputs and parameters to; empty: off',
+      read_only=True),
+    P('recording.split_size_mb', 0.0,
+      'start a new file when the current one reaches this size (0: never)', 'MB', 0.0, 1e6,
+      read_only=True),
+    P('recording.split_duration_s', 0.0, 'start a new file after this much recorded time '
+      '(0: never)', 's', 0.0, 1e7, read_only=True),
+    P('recording.flush_period_s', 0.5,
+      'close the open chunk this often: at most this much is lost if the process is killed',
+      's', 0.05, 10.0, read_only=True),
+    P('recording.compression', 'zstd', 'chunk compression', choices=('zstd', 'lz4', 'none'),
+      read_only=True),
+    P('rollover.ltr_warning_threshold', 0.8, '|LTR| above which the rollover warning is raised',
+      '', 0.0, 1.0),
+)
+PARAMETERS = (*schema_specs(VehicleParameters, 'vehicle'), *schema_specs(ModelOptions, 'model'),
+              *NODE_PARAMETERS)
+_NODE_SPECS = {spec.name: spec for spec in NODE_PARAMETERS}
 
 _REBUILD_PREFIXES = ('vehicle.', 'model.')
 
@@ -150,9 +122,12 @@ def tighten_timer_slack(slack_ns: int = 1000) -> bool:
 class SimNode(Node):
     """Roll-plane simulation node (see the module docstring and the README for the interface)."""
 
-    def __init__(self, **kwargs):
+    def __init__(self, vehicle_source=None, **kwargs):
+        """Start the node; `vehicle_source` names where its parameters came from (a file)."""
         super().__init__('sim_node', **kwargs)
-        self._declare_all()
+        self.failure = None   # the stepping thread's unexpected error, if it stopped on one
+        declare(self, PARAMETERS)
+        refuse_undeclared(self)
         self._load_settings()
         vehicle, options = self._vehicle_from_parameters()
         self._rejected = {'road_profile': Counter(), 'lateral_acceleration': Counter()}
@@ -165,6 +140,7 @@ class SimNode(Node):
         self._started = False
         self.start_time_s = None
         self._lift_offs = 0
+        self._pending = None   # a rebuild validated and built, waiting to be installed
         self._build(vehicle, options, keep_state=False)
 
         reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -254,52 +230,24 @@ class SimNode(Node):
             JumpThreshold(min_forward=Duration(nanoseconds=1), min_backward=None,
                           on_clock_change=True),
             post_callback=lambda jump: self._inputs.wake())
-        self._loop = threading.Thread(target=self._run, name='sim_node_loop', daemon=True)
-        self._loop.start()
+        if vehicle_source is None:
+            overridden = any(n.startswith('vehicle.') for n in self._parameter_overrides)
+            vehicle_source = 'parameter overrides' if overridden else 'defaults'
+        moment = 'with' if options.overturning_moment else 'without'
         self.get_logger().info(
-            f'{options.dof}-DOF model, step {self._settings["integration.step_s"] * 1e3:g} ms '
+            f'vehicle from {vehicle_source}; linear {options.dof}-DOF model {moment} the '
+            f'overturning moment, step {self._settings["integration.step_s"] * 1e3:g} ms '
             f'({self._settings["integration.hold"]}), publishing at {publish_hz:g} Hz in frame '
             f'"{self._settings["frame_id"]}"'
         )
+        self._loop = threading.Thread(target=self._run, name='sim_node_loop', daemon=True)
+        self._loop.start()
 
     # --- parameters ---------------------------------------------------------------------------
-    def _declare_all(self):
-        for row in schema(VehicleParameters):
-            name = f'vehicle.{row["name"]}'
-            self.declare_parameter(name, row['default'], schema_descriptor(name, row, False))
-        self.declare_parameter(
-            'model.dof',
-            5,
-            descriptor(
-                'model.dof',
-                'roll-plane model: 5 (rigid massless rod) or 9 (rod mass and bushings)',
-                (5, 9, 4),
-                False,
-                int,
-            ),
-        )
-        self.declare_parameter(
-            'model.overturning_moment',
-            False,
-            descriptor(
-                'model.overturning_moment',
-                'include -m_s g H (off reproduces the thesis)',
-                None,
-                False,
-                bool,
-            ),
-        )
-        for name, (default, description, bounds, read_only) in NODE_PARAMETERS.items():
-            self.declare_parameter(
-                name, default, descriptor(name, description, bounds, read_only, type(default))
-            )
-
     def _load_settings(self):
-        self._settings = {name: self.get_parameter(name).value for name in NODE_PARAMETERS}
-        for name, (_, _, bounds, _) in NODE_PARAMETERS.items():
-            value = self._settings[name]
-            if isinstance(value, str) and bounds is not None and value not in bounds:
-                raise ParameterError(f'{name} = {value!r}: must be one of {", ".join(bounds)}')
+        self._settings = {name: self.get_parameter(name).value for name in _NODE_SPECS}
+        for name, value in self._settings.items():
+            _NODE_SPECS[name].check(value)
 
     def _vehicle_from_parameters(self, overrides=None):
         overrides = overrides or {}
@@ -317,45 +265,58 @@ class SimNode(Node):
         return VehicleParameters(**sections[0]), ModelOptions(**sections[1])
 
     def _validate_parameters(self, params):
+        """
+        Accept a change only if everything it implies can be done: a rebuild is made here.
+
+        The rebuilt model, discretisation and roll-centre table are built on the executor
+        thread, outside the stepping thread's lock, and kept for `_apply_parameters` to swap in;
+        any failure refuses the change with its reason and the old model goes on.
+        """
+        self._pending = None
         overrides = {p.name: p.value for p in params}
-        for p in params:
-            name = p.name
-            if name in NODE_PARAMETERS and p.type_ == ParameterType.PARAMETER_STRING:
-                bounds = NODE_PARAMETERS[name][2]
-                if bounds is not None and p.value not in bounds:
-                    return SetParametersResult(
-                        successful=False,
-                        reason=f'{name} = {p.value!r}: must be one of {", ".join(bounds)}',
-                    )
-        if any(n.startswith(_REBUILD_PREFIXES) for n in overrides):
-            try:
-                vehicle, options = self._vehicle_from_parameters(overrides)
-                RollPlaneModel(vehicle, options)
-            except (ParameterError, ValueError, TypeError) as exc:
-                return SetParametersResult(successful=False, reason=str(exc))
+        try:
+            for name, value in overrides.items():
+                if name in _NODE_SPECS:
+                    _NODE_SPECS[name].check(value)
+            if any(n.startswith(_REBUILD_PREFIXES) for n in overrides):
+                self._pending = (overrides, self._prepare(*self._vehicle_from_parameters(
+                    overrides)))
+        except (ParameterError, ConvergenceError, ValueError, TypeError,
+                ArithmeticError) as exc:
+            reason = f'refused, the node goes on unchanged: {exc}'
+            self.get_logger().warning(f'parameter change {overrides} {reason}')
+            return SetParametersResult(successful=False, reason=reason)
         return SetParametersResult(successful=True)
 
     def _apply_parameters(self, params):
-        with self._lock:
-            self._apply_parameters_locked(params)
-
-    def _apply_parameters_locked(self, params):
         names = [p.name for p in params]
-        for name in names:
-            if name in self._settings:
-                self._settings[name] = self.get_parameter(name).value
-        if self._sim is not None:
-            self._sim.max_substeps = self._settings['integration.max_substeps_per_tick']
-        if self._recorder is not None:
-            self._record_parameters()
+        built = None
         if any(n.startswith(_REBUILD_PREFIXES) for n in names):
-            vehicle, options = self._vehicle_from_parameters()
-            self._build(vehicle, options, keep_state=True)
-            self.get_logger().info(f'model rebuilt for {", ".join(names)}')
+            pending = self._pending
+            current = {p.name: p.value for p in params}
+            built = pending[1] if pending is not None and pending[0] == current else None
+            if built is None:
+                built = self._prepare(*self._vehicle_from_parameters())
+        self._pending = None
+        with self._lock:
+            for name in names:
+                if name in self._settings:
+                    self._settings[name] = self.get_parameter(name).value
+            if self._sim is not None:
+                self._sim.max_substeps = self._settings['integration.max_substeps_per_tick']
+            if self._recorder is not None:
+                self._record_parameters()
+            if built is not None:
+                self._install(built, keep_state=True)
+                self.get_logger().info(f'model rebuilt for {", ".join(names)}')
 
     # --- model --------------------------------------------------------------------------------
-    def _build(self, vehicle, options, keep_state):
-        """Rebuild model, discretisation, roll-centre table and stepper, keeping the state."""
+    def _prepare(self, vehicle, options):
+        """
+        Build a model, its discretisation and its roll-centre table; raise if any part fails.
+
+        Its step matrix, output map and static state must be finite, or the model is refused.
+        """
         model = RollPlaneModel(vehicle, options)
         discrete = discrete_model(
             model, self._settings['integration.step_s'], self._settings['integration.hold']
@@ -363,11 +324,28 @@ class SimNode(Node):
         max_force = (
             vehicle.sprung_mass_kg * self._settings['input.max_lateral_acceleration_m_per_s2']
         )
-        self._table = RollCentreTable(KinetostaticModel(vehicle), max_force, nodes_per_side=40)
+        table = RollCentreTable(KinetostaticModel(vehicle), max_force, nodes_per_side=40)
         names, c, d, e = model.output_maps()
-        self._out_names = names
-        self._out_index = {n: i for i, n in enumerate(names)}
-        self._cd, self._e = np.hstack([c, d]), e   # y = [C D] [x, u] + e
+        x0 = model.static_state()
+        checks = (('discretised step matrix', discrete.step_matrix), ('static state', x0),
+                  ('output map', np.hstack([c, d])))
+        for what, values in checks:
+            if not np.all(np.isfinite(values)):
+                raise ArithmeticError(f'the model for these parameters has a non-finite {what}')
+        return {'model': model, 'discrete': discrete, 'table': table, 'names': names,
+                'cd': np.hstack([c, d]), 'e': e}
+
+    def _build(self, vehicle, options, keep_state):
+        """Build and install a model (see `_prepare` and `_install`)."""
+        self._install(self._prepare(vehicle, options), keep_state)
+
+    def _install(self, built, keep_state):
+        """Install a prepared model, keeping the state where the state vector is the same."""
+        model, discrete = built['model'], built['discrete']
+        self._table = built['table']
+        self._out_names = built['names']
+        self._out_index = {n: i for i, n in enumerate(built['names'])}
+        self._cd, self._e = built['cd'], built['e']   # y = [C D] [x, u] + e
         old = getattr(self, '_sim', None)
         self._model = model
         if keep_state and old is not None and old.stepper.x.shape[0] == model.n_states:
@@ -400,12 +378,11 @@ class SimNode(Node):
             self._warned[key] = wall
             self.get_logger().warning(f'rejected {topic} sample ({exc}); counted on /diagnostics')
 
-    def _sample_time(self, stamp, now):
-        t = messages.stamp_to_s(stamp)
+    def _sample_time(self, stamp, now, topic):
+        t = messages.parse_stamp(stamp, topic)
         return now if t == 0.0 else t
 
-    def _accept(self, topic, track, stamp, values, now):
-        t = self._sample_time(stamp, now)
+    def _accept(self, topic, track, t, values, now):
         messages.check_stamp(t, track.last_time, now, self._settings['input.max_age_s'], topic)
         track.add(t, values)
         self._accepted[topic] += 1
@@ -427,21 +404,23 @@ class SimNode(Node):
 
     def _on_road(self, msg, now):
         try:
+            t = self._sample_time(msg.header.stamp, now, 'road_profile')
             values = messages.parse_road_profile(
                 msg,
                 self._settings['input.max_road_elevation_m'],
                 self._settings['input.max_road_rate_m_per_s'],
             )
-            self._accept('road_profile', self._sim.road, msg.header.stamp, values, now)
+            self._accept('road_profile', self._sim.road, t, values, now)
         except messages.InputRejected as exc:
             self._reject('road_profile', exc)
 
     def _on_lateral(self, value, field, stamp, now):
         try:
+            t = self._sample_time(stamp, now, 'lateral_acceleration')
             a_y = messages.parse_lateral_acceleration(
                 value, field, self._settings['input.max_lateral_acceleration_m_per_s2']
             )
-            self._accept('lateral_acceleration', self._sim.lateral, stamp, [a_y], now)
+            self._accept('lateral_acceleration', self._sim.lateral, t, [a_y], now)
         except messages.InputRejected as exc:
             self._reject('lateral_acceleration', exc)
 
@@ -514,10 +493,25 @@ class SimNode(Node):
                     # most 50 ms, costs half of an Event.wait per wake; destroy_node waits it out.)
                     remaining = next_tick - self._now_s() if next_tick is not None else 0.01
                     time.sleep(min(max(remaining, 0.0), 0.05))
-        except RCLError:
+        except RCLError as exc:
             if self.context.ok() and not self._stop.is_set():
-                raise
-            # The context was shut down under the wait: the node is stopping.
+                self._fail(exc)
+            # Else the context was shut down under the wait: the node is stopping.
+        except Exception as exc:   # noqa: B902 - the stepping thread must never die silently
+            self._fail(exc)
+
+    def _fail(self, exc):
+        """Stop on an unexpected error in the stepping thread: ERROR on /diagnostics, exit 1."""
+        self.failure = f'{type(exc).__name__}: {exc}'
+        self.get_logger().error(
+            f'the simulation has stopped on an unexpected error ({self.failure}); sim_node '
+            f'exits with 1\n{traceback.format_exc()}')
+        try:
+            with self._lock:
+                self._publish_diagnostics_locked()
+            self._pub['diagnostics'].wait_for_all_acked(Duration(seconds=1.0))
+        except Exception as second:   # noqa: B902 - report both, and still exit
+            self.get_logger().error(f'could not publish the ERROR diagnostics: {second!r}')
 
     def destroy_node(self):
         """Stop the stepping loop, then destroy the node."""
@@ -585,9 +579,7 @@ class SimNode(Node):
         self._tick_count += 1
         if (self._markers_every and self._tick_count % self._markers_every == 0
                 and (recording or self._subscribed['markers'])):
-            markers = self._markers(y, rc, stamp_s)
-            pub['markers'].publish(markers)
-            self._record_message('markers', markers, stamp_ns)
+            self._publish_message('markers', self._markers(y, rc, stamp_s), stamp_ns)
         flush_period = self._settings['recording.flush_period_s']
         if self._recorder is not None and stamp_s - self._last_flush_s >= flush_period:
             self._last_flush_s = stamp_s
@@ -694,17 +686,19 @@ class SimNode(Node):
             self._recording_call(
                 lambda: self._recorder.write(self._recorded[key], data, stamp_ns, stamp_ns))
 
-    def _record_message(self, key, msg, stamp_ns):
-        if self._recorder is not None:
-            self._record_output(key, serialize_message(msg), stamp_ns)
+    def _publish_message(self, key, msg, stamp_ns):
+        """Publish a message built this tick and record the same bytes, logged at `stamp_ns`."""
+        data = serialize(msg)
+        self._pub[key].publish(data)
+        self._record_output(key, data, stamp_ns)
 
     def _record_input(self, key, msg, data):
         """Record an input as received (its serialised bytes), logged on the node clock."""
         if self._recorder is not None:
             now = self.get_clock().now().nanoseconds
-            sent = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+            sent = publish_time_ns(messages.stamp_to_ns(msg.header.stamp), now)
             self._recording_call(
-                lambda: self._recorder.write(self._recorded[key], data, now, sent or now))
+                lambda: self._recorder.write(self._recorded[key], data, now, sent))
 
     def _recording_summary(self):
         if self._recorder is not None:
@@ -796,6 +790,10 @@ class SimNode(Node):
         if self._recording_state.startswith('error'):
             problems.append(f'recording stopped: {self._recording_state}')
             level = DiagnosticStatus.ERROR
+        values.append(('failure', self.failure or ''))
+        if self.failure:
+            problems.insert(0, f'simulation stopped on an unexpected error: {self.failure}')
+            level = DiagnosticStatus.ERROR
         hw = self.get_fully_qualified_name()
         arr = DiagnosticArray()
         messages.s_to_stamp(now, arr.header.stamp)
@@ -822,8 +820,7 @@ class SimNode(Node):
                 [('load_transfer_ratio', ltr), ('warning_threshold', threshold)],
             )
         )
-        self._pub['diagnostics'].publish(arr)
-        self._record_message('diagnostics', arr, s_to_ns(now))
+        self._publish_message('diagnostics', arr, s_to_ns(now))
         self._diag_wall, self._diag_clock = wall, now
         self._diag_steps, self._diag_overruns, self._diag_rejected = (
             sim.steps_total,
@@ -832,9 +829,32 @@ class SimNode(Node):
         )
 
 
+def help_text() -> str:
+    """Compose --help: usage, topics and every parameter with default, unit and range."""
+    lines = [
+        'usage: ros2 run panhard_ros sim_node [--ros-args --params-file FILE -p NAME:=VALUE ...]',
+        '',
+        'Integrates the roll-plane model of a Panhard-rod beam axle in real time (or on /clock',
+        'under use_sim_time) from road_profile (sensor_msgs/JointState) and lateral_acceleration',
+        '(geometry_msgs/AccelStamped or sensor_msgs/Imu); publishes sprung/ and unsprung/',
+        'odometry and acceleration, roll_centre, forces, load_transfer, markers and /diagnostics;',
+        'services ~/reset and ~/pause. Shipped vehicles: share/panhard_ros/config/*.yaml.',
+        'Exit codes: 0 on SIGINT/SIGTERM, 2 on bad parameters, 1 if the simulation fails.',
+        '',
+        'parameters (default unit, range or choices: description; others may be set at run time):',
+    ]
+    return '\n'.join(lines + help_lines(PARAMETERS))
+
+
 def main(args=None):
-    """Run `ros2 run panhard_ros sim_node`: exit 0 on SIGINT/SIGTERM, 2 on bad parameters."""
-    return run_node('sim_node', SimNode, args, errors=(ValueError, ConvergenceError))
+    """Run `ros2 run panhard_ros sim_node`: 0 on a signal, 2 on bad parameters, 1 on a failure."""
+    argv = sys.argv if args is None else args
+    if wants_help(argv):
+        print(help_text())
+        return 0
+    source = vehicle_source(argv)
+    return run_node('sim_node', lambda: SimNode(vehicle_source=source), args,
+                    errors=(ValueError, ConvergenceError), failure=lambda node: node.failure)
 
 
 if __name__ == '__main__':

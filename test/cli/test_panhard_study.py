@@ -104,3 +104,19 @@ def test_plots_take_seeds_whose_mean_rounds_below_their_minimum(tmp_path):
              'scenario.road.class': 'rough', 'sprung_roll_frequency_hz': value}
             for rate in (350000.0, 480000.0) for k in range(3)]
     assert len(plots(s, tmp_path, rows)) == 1
+
+
+def test_a_study_name_that_is_not_shipped_lists_the_shipped_ones(capsys):
+    from panhard_ros.cli import study as study_cli
+    assert study_cli.main(['thesis_45']) == 2
+    err = capsys.readouterr().err
+    assert 'no study file thesis_45' in err and 'shipped: thesis_4_5' in err
+
+
+def test_every_metric_has_an_axis_label_with_its_unit():
+    from panhard_ros.analysis.study import METRICS, quantity_label
+    for metric in METRICS:
+        label = quantity_label(metric)
+        assert label != metric and label.endswith(')'), metric
+    assert quantity_label('vehicle.spring_rate_n_per_m') == (
+        'suspension spring rate, each side (N/m)')

@@ -113,3 +113,51 @@ def test_given_parameters_override_the_recorded_ones(recording, tmp_path):
     bad.write_text('vehicle:\n  sprung_mass_kg: -1.0\n')
     assert replay.main([str(recording), '--out', str(tmp_path / 'bad'), '--params',
                         str(bad)]) == 2
+
+
+@pytest.mark.parametrize('content', [b'', b'# panhard_ros\n\nnot a recording\n'],
+                         ids=['empty', 'text'])
+def test_a_file_that_is_not_mcap_is_refused_and_leaves_no_folder(tmp_path, capsys, content):
+    path = tmp_path / 'notes.mcap'
+    path.write_bytes(content)
+    out = tmp_path / 'report'
+    assert replay.main([str(path), '--out', str(out)]) == 2
+    err = capsys.readouterr().err
+    assert 'is not an MCAP file' in err and str(path) in err
+    assert not out.exists() and sorted(p.name for p in tmp_path.iterdir()) == ['notes.mcap']
+
+
+def test_a_recording_without_the_input_topics_is_refused(recording, tmp_path, capsys):
+    out = tmp_path / 'report'
+    code = replay.main([str(recording), '--out', str(out), '--road-topic', '/nope',
+                        '--lateral-topic', '/nothing'])
+    assert code == 2
+    err = capsys.readouterr().err
+    assert 'no input samples on /nope or /nothing' in err and '/road_profile' in err
+    assert not out.exists()
+
+
+@pytest.mark.parametrize('option,value', [('--window', '0'), ('--window', '-5'),
+                                          ('--step', '0'), ('--window', 'nan')])
+def test_bad_arguments_are_refused(recording, tmp_path, capsys, option, value):
+    with pytest.raises(SystemExit) as exit_info:
+        replay.main([str(recording), '--out', str(tmp_path / 'r'), option, value])
+    assert exit_info.value.code == 2
+    assert option in capsys.readouterr().err
+    assert not (tmp_path / 'r').exists()
+
+
+def test_report_time_starts_at_the_first_input_sample(recording, tmp_path):
+    """Figures and time_s count from the excitation's start, not from the node's start."""
+    assert replay.main([str(recording), '--out', str(tmp_path)]) == 0
+    summary = json.loads((tmp_path / 'summary.json').read_text())
+    with open(tmp_path / 'timeseries.csv') as f:
+        header = f.readline().strip().split(',')
+        first = dict(zip(header, f.readline().strip().split(',')))
+    assert header[0] == 'time_s' and header[-1] == 'stamp_s'
+    assert 0.0 <= float(first['time_s']) < 0.011
+    origin = summary['time_origin_stamp_s']
+    assert float(first['stamp_s']) == pytest.approx(origin + float(first['time_s']), abs=1e-6)
+    # The recording's first samples are stamped 0.02 s after the node's first state.
+    assert summary['reported_duration_s'] == pytest.approx(
+        summary['simulated_duration_s'] - 0.02, abs=0.0015)

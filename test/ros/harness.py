@@ -38,6 +38,10 @@ class Harness:
         self.now = 0.0
 
     def close(self):
+        """Destroy both nodes (once: a test may close before its fixture does)."""
+        if getattr(self, 'closed', False):
+            return
+        self.closed = True
         self.executor.shutdown()
         self.node.destroy_node()
         self.driver.destroy_node()

@@ -85,3 +85,69 @@ def test_namespace_puts_a_second_vehicle_beside_the_first(ros_context):
     finally:
         a.destroy_node()
         b.destroy_node()
+
+
+def run_module(module, *args, timeout=30):
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    return subprocess.run([sys.executable, '-m', module, *args], env=env, capture_output=True,
+                          text=True, timeout=timeout)
+
+
+@pytest.mark.parametrize('module,args,named,closest', [
+    ('panhard_ros.ros.sim_node', ('-p', 'vehicle.sprung_mas_kg:=1000.0'),
+     'vehicle.sprung_mas_kg', 'vehicle.sprung_mass_kg'),
+    ('panhard_ros.ros.excitation_node', ('-p', 'scenaro:=pothole'), 'scenaro', 'scenario'),
+])
+def test_an_undeclared_parameter_name_stops_the_node_naming_the_closest(
+        module, args, named, closest):
+    result = run_module(module, '--ros-args', *args)
+    assert result.returncode == 2, result
+    line = result.stderr.strip().splitlines()[-1]
+    assert repr(named) in line and closest in line, result.stderr
+
+
+def test_an_undeclared_name_in_a_params_file_stops_sim_node(tmp_path):
+    params = tmp_path / 'typo.yaml'
+    params.write_text(CONFIG.read_text().replace('sprung_mass_kg:', 'sprung_mas_kg:'))
+    result = run_module('panhard_ros.ros.sim_node', '--ros-args', '--params-file', str(params))
+    assert result.returncode == 2, result
+    assert "'vehicle.sprung_mas_kg'" in result.stderr and 'vehicle.sprung_mass_kg' in result.stderr
+
+
+@pytest.mark.parametrize('content,fragment', [
+    (None, 'no such file'),
+    ('/**:\n  ros__parameters: {vehicle: [1,\n', 'does not parse'),
+    ('- just a list\n', 'ros__parameters'),
+])
+def test_a_params_file_that_is_missing_or_broken_exits_2_in_one_line(tmp_path, content,
+                                                                     fragment):
+    path = tmp_path / 'vehicle.yaml'
+    if content is not None:
+        path.write_text(content)
+    result = run_module('panhard_ros.ros.sim_node', '--ros-args', '--params-file', str(path))
+    assert result.returncode == 2, result
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and str(path) in lines[0] and fragment in lines[0], result.stderr
+    assert 'Traceback' not in result.stderr
+
+
+def test_help_lists_every_parameter_without_starting_the_node():
+    from panhard_ros.ros.sim_node import PARAMETERS
+    result = run_module('panhard_ros.ros.sim_node', '--help', timeout=20)
+    assert result.returncode == 0, result
+    for spec in PARAMETERS:
+        assert f'  {spec.name} ' in result.stdout, spec.name
+    assert 'usage: ros2 run panhard_ros sim_node' in result.stdout
+
+
+def test_start_up_line_names_the_vehicle_file_and_the_model():
+    proc = start('--params-file', str(CONFIG), '-p', 'model.dof:=9', '-r', '__ns:=/start_line')
+    try:
+        assert wait_for_message('/start_line/sprung/odometry') is not None
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=5)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    line = next((line for line in (out + err).splitlines() if 'vehicle from' in line), err)
+    assert f'vehicle from {CONFIG}' in line and '9-DOF' in line, (out, err, proc.returncode)

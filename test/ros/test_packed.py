@@ -5,9 +5,13 @@ from functools import reduce
 from nav_msgs.msg import Odometry
 import numpy as np
 from panhard_ros.ros import messages
-from panhard_ros.ros.packed import PackedMessage
+from panhard_ros.ros.packed import PackedMessage, serialize
 import pytest
 from rclpy.serialization import deserialize_message, serialize_message
+from rosbags.typesys import get_typestore, Stores
+from sensor_msgs.msg import JointState
+
+TYPESTORE = get_typestore(Stores.ROS2_KILTED)
 
 OUTPUTS = {
     'odometry': (lambda frame: messages.odometry_prototype(frame, 'sprung_mass'),
@@ -44,7 +48,7 @@ def test_packed_bytes_are_the_message(kind, frame):
     """
     Deserialised by rclpy: the message set field by field, for frame ids of every alignment.
 
-    Byte for byte too, but for the CDR alignment padding, which rclpy leaves as it finds it.
+    And by rosbags, whose CDR reader refuses bytes past the content.
     """
     prototype_of, fields = OUTPUTS[kind]
     packed = PackedMessage(prototype_of(frame), fields)
@@ -56,11 +60,23 @@ def test_packed_bytes_are_the_message(kind, frame):
         data = packed.pack(stamp_ns, values)
         expected = expected_message(prototype_of, frame, fields, stamp_ns, values)
         assert deserialize_message(data, msg_type) == expected
-        reference = serialize_message(expected)
+        # rosbags' strict CDR reader: no bytes past the content but CDR's padding to 4.
+        TYPESTORE.deserialize_cdr(data, messages.type_name(msg_type))
+        reference = serialize(expected)
+        # The same length; the bytes may differ in CDR's alignment padding, which rclpy leaves
+        # as it finds it in memory.
         assert len(data) == len(reference)
-        differ = [i for i in range(len(data)) if data[i] != reference[i]]
-        # At most the alignment padding before the doubles, zero in a fresh serialisation.
-        assert len(differ) <= 7 and all(reference[i] == 0 for i in differ), differ
+
+
+def test_serialize_cuts_what_rclpy_leaves_past_the_content():
+    """A JointState with effort only: rclpy's buffer has 8 bytes more, which rosbags refuses."""
+    msg = JointState(name=['a', 'b'], effort=[1.0, -2.0])
+    raw, cut = serialize_message(msg), serialize(msg)
+    assert len(raw) - len(cut) == 8 and raw.startswith(cut[:len(cut) - 4])
+    assert deserialize_message(cut, JointState) == msg
+    assert list(TYPESTORE.deserialize_cdr(cut, 'sensor_msgs/msg/JointState').effort) == [1, -2]
+    full = JointState(name=['a'], position=[1.0], velocity=[2.0], effort=[3.0])
+    assert serialize(full) == serialize_message(full)
 
 
 def test_unpacked_fields_keep_the_prototype():

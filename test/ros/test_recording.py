@@ -12,6 +12,7 @@ from mcap.reader import make_reader, NonSeekingReader
 from mcap_ros2.decoder import DecoderFactory
 import numpy as np
 import pytest
+from readers import decode_everything
 from rosbags.highlevel import AnyReader
 import yaml
 
@@ -68,6 +69,8 @@ def test_recording_opens_in_both_readers_with_rosbag2_conventions(ros_context, t
     assert topics['/road_profile'] == 60 and topics['/lateral_acceleration'] == 60
     assert last_odom.pose.pose.position.y == pytest.approx(final['sprung_y_m'], rel=1e-9)
 
+    # Every message of every topic deserialises with rosbags, mcap-ros2-support and rclpy.
+    assert decode_everything(path) == topics
     # rosbags, independently: same counts, log times on the node clock (sim time here).
     with AnyReader([path]) as reader:
         counts = {c.topic: c.msgcount for c in reader.connections}

@@ -29,13 +29,6 @@ G = 9.80665
 DT = 0.001
 
 
-@pytest.fixture
-def rig(ros_context):
-    h = Harness(ros_context)
-    yield h
-    h.close()
-
-
 def road_at(t):
     return 0.01 * np.sin(2 * np.pi * 1.3 * t), 0.006 * np.sin(2 * np.pi * 2.1 * t + 0.4)
 
