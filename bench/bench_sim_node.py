@@ -82,7 +82,8 @@ def main():
 
     sys.path.insert(0, str(ROOT))
     from panhard_ros.model.parameters import VehicleParameters
-    from panhard_ros.ros.messages import s_to_stamp, stamp_to_s
+    from panhard_ros.model.inputs import stamp_to_s
+    from panhard_ros.ros.messages import s_to_stamp
 
     rclpy.init()
     node = rclpy.create_node('bench_driver')

@@ -2,9 +2,9 @@
 
 from pathlib import Path
 
+from panhard_ros.model.inputs import REJECT_REASONS
 from panhard_ros.model.roll_plane import FORCE_NAMES
 from panhard_ros.ros import excitation_node, sim_node
-from panhard_ros.ros.messages import REJECT_REASONS
 
 ROOT = Path(__file__).resolve().parents[1]
 README = (ROOT / 'README.md').read_text()

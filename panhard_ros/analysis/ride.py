@@ -20,23 +20,6 @@ WEIGHTINGS = {
 }
 
 
-def load_transfer_ratio(tyre_left_n, tyre_right_n):
-    """
-    LTR = (F_R - F_L) / (F_R + F_L), in [-1, 1], of scalars or arrays; +-1 is a tyre lifting off.
-
-    The linear model lets a tyre force go negative: that tyre has lifted, so it carries nothing.
-    With both tyres off the road (F_R + F_L <= 0) the ratio is undefined and 0 is returned.
-    """
-    if isinstance(tyre_left_n, float) and isinstance(tyre_right_n, float):
-        # Scalars (the node, on every tick) without numpy's per-call cost; the same arithmetic.
-        left, right = max(tyre_left_n, 0.0), max(tyre_right_n, 0.0)
-        return (right - left) / (left + right) if left + right > 0 else 0.0
-    left = np.maximum(tyre_left_n, 0.0)
-    right = np.maximum(tyre_right_n, 0.0)
-    total = left + right
-    return np.where(total > 0, (right - left) / np.where(total > 0, total, 1.0), 0.0)
-
-
 def weighting_analog(kind: str):
     """Analog weighting H(s) as (numerator, denominator) polynomials in s."""
     if kind not in WEIGHTINGS:

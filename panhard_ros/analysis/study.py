@@ -33,12 +33,12 @@ import yaml
 from .frequency_response import frequency_response, lateral_acceleration_phasor, road_phasor
 from .modal import modes
 from .random_response import road_response_psd, variance
-from .ride import load_transfer_ratio, WeightedSignal
+from .ride import WeightedSignal
 from ..excitation.scenarios import ExcitationSource, from_ros_names, settings_schema
 from ..model.parameters import load as load_parameters
 from ..model.parameters import ModelOptions, ParameterError, schema, VehicleParameters
 from ..model.realtime import inputs_on_grid
-from ..model.roll_plane import RollPlaneModel
+from ..model.roll_plane import load_transfer_ratio, RollPlaneModel
 from ..model.simulate import simulate
 
 MODES = ('sprung_roll', 'sprung_bounce', 'sprung_lateral', 'unsprung_vertical', 'unsprung_roll')

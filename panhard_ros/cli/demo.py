@@ -69,7 +69,7 @@ def main(argv=None):
     from nav_msgs.msg import Odometry
     from sensor_msgs.msg import JointState
 
-    from ..ros.messages import stamp_to_s
+    from ..model.inputs import stamp_to_s
 
     recording_dir = args.out / 'recording'
     recording_dir.mkdir(parents=True, exist_ok=True)

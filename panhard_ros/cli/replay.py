@@ -21,17 +21,16 @@ import numpy as np
 import yaml
 
 from ..analysis.frequency_response import transfer_matrix
-from ..analysis.ride import load_transfer_ratio, SignalFigures, StreamingWelch, WeightedSignal
+from ..analysis.ride import SignalFigures, StreamingWelch, WeightedSignal
 from ..model import parameters
-from ..model.kinetostatics import KinetostaticModel, RollCentreTable
+from ..model.inputs import InputLimits, stamp_to_ns
 from ..model.realtime import inputs_on_grid, NS_PER_S, ns_to_s, s_to_ns
-from ..model.roll_plane import N_INPUTS, RollPlaneModel
-from ..model.simulate import discrete_model, ModalFilter
+from ..model.roll_plane import load_transfer_ratio, N_INPUTS
+from ..model.session import build_model, LOG_TIMES, SimulationSession
+from ..model.simulate import ModalFilter, TeeStepper
 from ..recording.cdr import decoder
 from ..recording.reader import check_mcap, iter_messages, NotMcapError, ReadReport, schemas_of
-from ..ros import messages
 
-G = 9.80665
 PROGRESS_MIN_BYTES = 20_000_000   # progress lines for files that take more than a second
 FIGURE_SIGNALS = (
     ('sprung_roll_rad', 'sprung_roll'),
@@ -42,65 +41,236 @@ FIGURE_SIGNALS = (
 PSD_SIGNALS = ('sprung_roll_rad', 'sprung_ay_m_per_s2', 'sprung_az_m_per_s2')
 
 
-class InputSamples:
-    """Accepted samples of both inputs, with the node's checks and its interpolation."""
+class Report:
+    """
+    The figures, CSV rows and PSD input of a re-simulation, from the first input sample on.
 
-    def __init__(self, max_age_s, max_road_m, max_rate_m_per_s, max_ay_m_per_s2):
-        self.limits = (max_age_s, max_road_m, max_rate_m_per_s, max_ay_m_per_s2)
-        self.road_t, self.road_v = [], []
-        self.ay_t, self.ay_v = [], []
-        self.rejected = {}
+    `add(grid_s, u, y)` takes consecutive steps (times, input rows, output rows); what comes
+    before `origin_s` (the idle time before the excitation) is left out.
+    """
 
-    def _accept(self, times, values, t, receive_s, value, topic):
-        try:
-            messages.check_stamp(t, times[-1] if times else None, receive_s, self.limits[0], topic)
-        except messages.InputRejected as exc:
-            self.rejected[exc.reason] = self.rejected.get(exc.reason, 0) + 1
+    def __init__(self, out, dt, names, vehicle, table, threshold):
+        fs = 1.0 / dt
+        self.dt, self.threshold, self.table, self.vehicle = dt, threshold, table, vehicle
+        self.index = {n: i for i, n in enumerate(names)}
+        self.figures = {key: SignalFigures(fs) for _, key in FIGURE_SIGNALS}
+        self.weighted = {'lateral_Wd': WeightedSignal('Wd', fs),
+                         'vertical_Wk': WeightedSignal('Wk', fs)}
+        self.welch = StreamingWelch(N_INPUTS + len(PSD_SIGNALS), fs,
+                                    segment=int(round(8.0 * fs)))
+        self.ltr_peak = self.ltr_above_s = self.lift_off_s = 0.0
+        self.rc_min, self.rc_max = np.full(2, np.inf), np.full(2, -np.inf)
+        self.origin_s = None
+        self.steps = 0
+        self.decimate = max(1, int(round(0.01 / dt)))
+        self._file = open(out / 'timeseries.csv', 'w', newline='')
+        self._csv = csv.writer(self._file)
+        self._csv.writerow(['time_s', 'road_left_m', 'road_right_m',
+                            'lateral_acceleration_m_per_s2', 'sprung_roll_rad', 'sprung_y_m',
+                            'sprung_ay_m_per_s2', 'sprung_az_m_per_s2', 'load_transfer_ratio',
+                            'roll_centre_y_m', 'roll_centre_z_m', 'stamp_s'])
+
+    def add(self, grid_s, u, y):
+        """Take consecutive steps: their times (s), input rows and output rows."""
+        if self.origin_s is None:
             return
-        if times and t == times[-1]:
-            values[-1] = value
+        first = int(np.searchsorted(grid_s, self.origin_s - 1e-9))
+        grid_s, u, y = grid_s[first:], u[first:], y[first:]
+        if not len(grid_s):
+            return
+        index = self.index
+        for name, key in FIGURE_SIGNALS:
+            self.figures[key].add(y[:, index[name]])
+        self.weighted['lateral_Wd'].add(y[:, index['sprung_ay_m_per_s2']])
+        self.weighted['vertical_Wk'].add(y[:, index['sprung_az_m_per_s2']])
+        self.welch.add(np.hstack([u, y[:, [index[n] for n in PSD_SIGNALS]]]))
+        left, right = y[:, index['tyre_left']], y[:, index['tyre_right']]
+        ltr = load_transfer_ratio(left, right)
+        self.ltr_peak = max(self.ltr_peak, float(np.abs(ltr).max()))
+        self.ltr_above_s += float(np.count_nonzero(np.abs(ltr) > self.threshold)) * self.dt
+        self.lift_off_s += float(np.count_nonzero((left < 0) | (right < 0))) * self.dt
+        rc = self.table.centres(-self.vehicle.sprung_mass_kg * y[:, index['sprung_ay_m_per_s2']])
+        self.rc_min = np.minimum(self.rc_min, rc.min(axis=0))
+        self.rc_max = np.maximum(self.rc_max, rc.max(axis=0))
+        start = (self.decimate - self.steps % self.decimate) % self.decimate
+        self.steps += len(grid_s)
+        for j in range(start, len(grid_s), self.decimate):
+            self._csv.writerow([f'{grid_s[j] - self.origin_s:.6f}'] + [f'{v:.9g}' for v in (
+                u[j, 0], u[j, 1], u[j, 4], y[j, index['sprung_roll_rad']],
+                y[j, index['sprung_y_m']], y[j, index['sprung_ay_m_per_s2']],
+                y[j, index['sprung_az_m_per_s2']], ltr[j], rc[j, 0], rc[j, 1])]
+                + [f'{grid_s[j]:.6f}'])
+
+    def close(self):
+        """Finish the CSV file."""
+        self._file.close()
+
+
+class Deviation:
+    """The largest differences of a re-simulation from the recorded sprung odometry."""
+
+    KEYS = ('sprung_y_m', 'sprung_z_m', 'sprung_roll_rad')
+
+    def __init__(self):
+        self.largest = dict.fromkeys(self.KEYS, 0.0)
+        self.peak = dict.fromkeys(self.KEYS, 0.0)
+        self.compared = 0
+
+    def add(self, recorded, simulated):
+        """Compare one recorded (y, z, roll) with the re-simulated one."""
+        for key, r, v in zip(self.KEYS, recorded, simulated):
+            self.largest[key] = max(self.largest[key], abs(r - v))
+            self.peak[key] = max(self.peak[key], abs(r))
+        self.compared += 1
+
+    def summary(self):
+        """Return the largest deviations, absolute and relative to the recorded peaks."""
+        out = dict(self.largest)
+        out.update({f'{k}_relative': (self.largest[k] / self.peak[k] if self.peak[k] else 0.0)
+                    for k in self.KEYS})
+        out['states_compared'] = self.compared
+        return out
+
+
+class AsRun:
+    """
+    The recording re-run through the node's own session, in the recorded order and clock.
+
+    Each input is offered at the clock reading the node accepted it at (its log time), and each
+    tick (a sprung odometry message) is stepped at the clock reading the node ticked at (its log
+    time): the samples the node knew, the steps it took, its overruns and skipped steps are
+    reproduced, and so is its state, to the bit. The session's stepper notes its inputs; a modal
+    filter runs them step by step for the report.
+    """
+
+    def __init__(self, built, limits, max_substeps, modal):
+        self.session = SimulationSession(built, limits, max_substeps,
+                                         stepper_class=TeeStepper)
+        self.modal = modal
+        self.deviation = Deviation()
+        self.tick_mismatches = 0
+        self._index = {n: i for i, n in enumerate(built.names)}
+        self._segments = []    # closed: [x0 (None: go on from the last), u0, rows, times]
+        self._open = None
+        self._x_last = None
+
+    def tick(self, now_s, stamp_ns, recorded):
+        """Step to a recorded tick; compare the state with the recorded (y, z, roll)."""
+        session = self.session
+        session.tick(now_s)
+        if session.sim.time_ns != stamp_ns:
+            self.tick_mismatches += 1
+        y, index = session.output_vector(), self._index
+        self.deviation.add(recorded, (y[index['sprung_y_m']], y[index['sprung_z_m']],
+                                      y[index['sprung_roll_rad']]))
+        sim = session.sim
+        events, sim.stepper.events = sim.stepper.events, []
+        # This tick's rows end at the simulation time, one step apart (a jump comes first).
+        end_ns = sim.time_ns - sim.dt_ns * sum(len(e[1]) for e in events if e[0] == 'rows')
+        for event in events:
+            if event[0] == 'reset':
+                self._close()
+                self._open = [event[1], event[2], [], []]
+            else:
+                rows = event[1]
+                self._open[2].append(rows)
+                self._open[3].append(end_ns + sim.dt_ns * np.arange(1, len(rows) + 1))
+                end_ns = int(self._open[3][-1][-1])
+
+    def _close(self):
+        if self._open is not None and self._open[2]:
+            self._segments.append(self._open)
+            last_row = self._open[2][-1][-1]
+            self._open = [None, last_row, [], []]
+
+    def run(self, report, final=False):
+        """Run the noted inputs through the modal filter into `report` (all of them if final)."""
+        if self._open is not None and (final or sum(map(len, self._open[2])) >= 4096):
+            self._close()
+        built = self.session.built
+        nx = built.model.n_states
+        c, d = built.cd[:, :nx], built.cd[:, nx:]
+        for x0, u0, rows, times in self._segments:
+            rows, times = np.vstack(rows), np.concatenate(times)
+            x = self.modal.run(self._x_last if x0 is None else x0, np.vstack([u0, rows]))[1:]
+            self._x_last = x[-1]
+            report.add(ns_to_s(times), rows, x @ c.T + rows @ d.T + built.e)
+        self._segments = []
+
+
+class AsStamped:
+    """
+    The recording re-simulated as an ideal run would have gone: every sample at its stamp.
+
+    The samples are those the session accepted (the same checks); the step grid is the node's
+    (its first state's stamp plus k steps, in integer ns).
+    """
+
+    def __init__(self, model, modal, dt):
+        self.model, self.modal, self.dt = model, modal, dt
+        self.dt_ns = int(round(dt * NS_PER_S))
+        self.times = {'road_profile': [], 'lateral_acceleration': []}
+        self.values = {'road_profile': [], 'lateral_acceleration': []}
+        self.deviation = Deviation()
+        self.t0_ns = None
+        self.k = 0
+        self.x = None
+        self.recorded = {}   # grid index -> recorded (y, z, roll)
+
+    def add_sample(self, topic, t, values):
+        """Take an accepted sample (a later one at the same stamp replaces it)."""
+        times, vals = self.times[topic], self.values[topic]
+        if times and times[-1] == t:
+            vals[-1] = tuple(values)
         else:
             times.append(t)
-            values.append(value)
+            vals.append(tuple(values))
 
-    def add_road(self, msg, receive_s):
-        try:
-            t = messages.parse_stamp(msg.header.stamp, 'road_profile') or receive_s
-            v = messages.parse_road_profile(msg, self.limits[1], self.limits[2])
-        except messages.InputRejected as exc:
-            self.rejected[exc.reason] = self.rejected.get(exc.reason, 0) + 1
-            return
-        self._accept(self.road_t, self.road_v, t, receive_s, v, 'road_profile')
-
-    def add_lateral(self, value, field, stamp, receive_s):
-        try:
-            t = messages.parse_stamp(stamp, 'lateral_acceleration') or receive_s
-            a = messages.parse_lateral_acceleration(value, field, self.limits[3])
-        except messages.InputRejected as exc:
-            self.rejected[exc.reason] = self.rejected.get(exc.reason, 0) + 1
-            return
-        self._accept(self.ay_t, self.ay_v, t, receive_s, a, 'lateral_acceleration')
+    def add_recorded(self, stamp_ns, recorded):
+        """Note a recorded state to compare with; the first one fixes the grid."""
+        if self.t0_ns is None:
+            self.t0_ns = stamp_ns
+        self.recorded[int(round((stamp_ns - self.t0_ns) / self.dt_ns))] = recorded
 
     @property
     def latest_s(self):
-        """Latest stamp seen on both inputs (the grid may be filled up to it)."""
-        ends = [ts[-1] for ts in (self.road_t, self.ay_t) if ts]
+        """Return the latest stamp on both inputs (the grid can be filled up to it)."""
+        ends = [t[-1] for t in self.times.values() if t]
         return min(ends) if len(ends) == 2 else (ends[0] if ends else -math.inf)
 
-    def inputs(self, grid):
-        """Input matrix on a time grid, interpolated as the node does."""
-        return inputs_on_grid(grid, self.road_t, self.road_v, self.ay_t, self.ay_v)
-
-    def drop_before(self, t):
-        """Forget samples no longer needed for grid times >= t (keep one before t)."""
-        for times, values in ((self.road_t, self.road_v), (self.ay_t, self.ay_v)):
-            k = max(np.searchsorted(times, t, side='right') - 1, 0)
-            del times[:k]
-            del values[:k]
-
-
-def _stamp(stamp):
-    return stamp.sec + stamp.nanosec * 1e-9
+    def advance(self, until_s, report=None):
+        """Simulate the grid up to `until_s`; into `report` too if given."""
+        if self.t0_ns is None:
+            return
+        t0 = ns_to_s(self.t0_ns)
+        k_end = int(math.floor((until_s - t0) / self.dt + 1e-9))
+        k0 = self.k
+        if k_end <= k0:
+            return
+        grid = ns_to_s(self.t0_ns + self.dt_ns * np.arange(k0, k_end + 1, dtype=np.int64))
+        u = inputs_on_grid(grid, self.times['road_profile'], self.values['road_profile'],
+                           self.times['lateral_acceleration'],
+                           self.values['lateral_acceleration'])
+        if self.x is None:
+            self.x = self.model.static_state(u[0])
+        x = self.modal.run(self.x, u)
+        self.x, self.k = x[-1], k_end
+        x, u, grid = x[1:], u[1:], grid[1:]
+        names, c, d, e = self.model.output_maps()
+        y = x @ c.T + u @ d.T + e
+        index = {n: i for i, n in enumerate(names)}
+        for j, k in enumerate(range(k0 + 1, k_end + 1)):
+            if k in self.recorded:
+                self.deviation.add(self.recorded.pop(k), (
+                    y[j, index['sprung_y_m']], y[j, index['sprung_z_m']],
+                    y[j, index['sprung_roll_rad']]))
+        if report is not None:
+            report.add(grid, u, y)
+        # Forget samples no longer needed for grid times >= grid[-1] (keep one before).
+        for topic in self.times:
+            keep = max(int(np.searchsorted(self.times[topic], grid[-1], side='right')) - 1, 0)
+            del self.times[topic][:keep]
+            del self.values[topic][:keep]
 
 
 def recorded_parameters(report):
@@ -174,6 +344,9 @@ def _arguments():
                     help='integration step, s (default: recorded, or 1 ms)')
     ap.add_argument('--window', type=_positive, default=20.0,
                     help='seconds simulated per chunk')
+    ap.add_argument('--as-stamped', action='store_true',
+                    help='re-simulate each sample at its stamp (an ideal run) instead of as the '
+                         'node ran it; both deviations are reported either way')
     return ap
 
 
@@ -196,153 +369,103 @@ def _replay(args, out):
         vehicle, options = vehicle_from_recorded(recorded)
     else:
         vehicle, options = parameters.VehicleParameters(), parameters.ModelOptions()
+    defaults = InputLimits()
+    limits = InputLimits(*(float(recorded.get(f'input.{name}', getattr(defaults, name)))
+                           for name in ('max_age_s', 'max_road_elevation_m',
+                                        'max_road_rate_m_per_s',
+                                        'max_lateral_acceleration_m_per_s2')))
     dt = args.step or float(recorded.get('integration.step_s', 0.001))
-    hold = recorded.get('integration.hold', 'foh')
-    model = RollPlaneModel(vehicle, options)
-    names, c_out, d_out, e_out = model.output_maps()
-    index = {n: i for i, n in enumerate(names)}
-    modal = ModalFilter(discrete_model(model, dt, hold))
+    built = build_model(vehicle, options, dt, recorded.get('integration.hold', 'foh'),
+                        limits.max_lateral_acceleration_m_per_s2)
+    modal = ModalFilter(built.discrete)
+    # As run needs the node's clock readings (recordings that log them) and its step.
+    records = report.metadata.get('panhard_ros/parameters') or [{}]
+    as_run_possible = (records[0].get('log_times') == LOG_TIMES and not args.params
+                       and args.step is None)
+    mode = 'as_stamped' if args.as_stamped or not as_run_possible else 'as_run'
+    as_run = (AsRun(built, limits, int(recorded.get('integration.max_substeps_per_tick', 200)),
+                    ModalFilter(built.discrete)) if as_run_possible else None)
+    # The session that accepts the samples: the as-run one, or one of its own.
+    session = as_run.session if as_run is not None else SimulationSession(built, limits)
+    as_stamped = AsStamped(built.model, modal, dt)
     threshold = float(recorded.get('rollover.ltr_warning_threshold', 0.8))
-    samples = InputSamples(float(recorded.get('input.max_age_s', 0.5)),
-                           float(recorded.get('input.max_road_elevation_m', 0.5)),
-                           float(recorded.get('input.max_road_rate_m_per_s', 10.0)),
-                           float(recorded.get('input.max_lateral_acceleration_m_per_s2', 2 * G)))
-    table = RollCentreTable(KinetostaticModel(vehicle), vehicle.sprung_mass_kg * samples.limits[3])
-    fs = 1.0 / dt
-    figures = {key: SignalFigures(fs) for _, key in FIGURE_SIGNALS}
-    weighted = {'lateral_Wd': WeightedSignal('Wd', fs), 'vertical_Wk': WeightedSignal('Wk', fs)}
-    welch = StreamingWelch(N_INPUTS + len(PSD_SIGNALS), fs, segment=int(round(8.0 * fs)))
-    ltr_peak, ltr_above_s, lift_off_s = 0.0, 0.0, 0.0
-    rc_min, rc_max = np.full(2, np.inf), np.full(2, -np.inf)
-    recorded_odom = {}   # grid index -> (y, z, roll)
-    deviation = {'sprung_y_m': 0.0, 'sprung_z_m': 0.0, 'sprung_roll_rad': 0.0}
-    # The grid: the node's first state t0 (its stamp, in integer ns) + k dt, in seconds as the
-    # node computes its step times (`ns_to_s`), so the two interpolate at the same floats.
-    state = {'t0': None, 't0_ns': None, 'x': None, 'u_last': None, 'k': 0, 'origin': None,
-             'reported_steps': 0}
-    dt_ns = int(round(dt * NS_PER_S))
-    csv_file = open(out / 'timeseries.csv', 'w', newline='')
-    writer = csv.writer(csv_file)
-    writer.writerow(['time_s', 'road_left_m', 'road_right_m', 'lateral_acceleration_m_per_s2',
-                     'sprung_roll_rad', 'sprung_y_m', 'sprung_ay_m_per_s2', 'sprung_az_m_per_s2',
-                     'load_transfer_ratio', 'roll_centre_y_m', 'roll_centre_z_m', 'stamp_s'])
-    decimate = max(1, int(round(0.01 / dt)))
-
-    def advance(until_s):
-        nonlocal ltr_peak, ltr_above_s, lift_off_s, rc_min, rc_max
-        t0 = state['t0']
-        k_end = int(math.floor((until_s - t0) / dt + 1e-9))
-        k0 = state['k']
-        if k_end <= k0:
-            return
-        grid = ns_to_s(state['t0_ns'] + dt_ns * np.arange(k0, k_end + 1, dtype=np.int64))
-        u = samples.inputs(grid)
-        if state['x'] is None:
-            state['x'] = model.static_state(u[0])
-        x = modal.run(state['x'], u)
-        state['x'], state['k'] = x[-1], k_end
-        x, u, grid = x[1:], u[1:], grid[1:]
-        y_all = x @ c_out.T + u @ d_out.T + e_out
-        for j, k in enumerate(range(k0 + 1, k_end + 1)):
-            if k in recorded_odom:
-                ry, rz, rroll = recorded_odom.pop(k)
-                deviation['sprung_y_m'] = max(deviation['sprung_y_m'],
-                                              abs(ry - y_all[j, index['sprung_y_m']]))
-                deviation['sprung_z_m'] = max(deviation['sprung_z_m'],
-                                              abs(rz - y_all[j, index['sprung_z_m']]))
-                deviation['sprung_roll_rad'] = max(
-                    deviation['sprung_roll_rad'], abs(rroll - y_all[j, index['sprung_roll_rad']]))
-        # The report covers the excitation: from the first input sample's stamp (time 0) on.
-        first = int(np.searchsorted(grid, state['origin'] - 1e-9))
-        samples.drop_before(grid[-1])
-        if first == len(grid):
-            return
-        k_first = k0 + 1 + first
-        y, u, grid = y_all[first:], u[first:], grid[first:]
-        for name, key in FIGURE_SIGNALS:
-            figures[key].add(y[:, index[name]])
-        weighted['lateral_Wd'].add(y[:, index['sprung_ay_m_per_s2']])
-        weighted['vertical_Wk'].add(y[:, index['sprung_az_m_per_s2']])
-        welch.add(np.hstack([u, y[:, [index[n] for n in PSD_SIGNALS]]]))
-        ltr = load_transfer_ratio(y[:, index['tyre_left']], y[:, index['tyre_right']])
-        ltr_peak = max(ltr_peak, float(np.abs(ltr).max()))
-        ltr_above_s += float(np.count_nonzero(np.abs(ltr) > threshold)) * dt
-        lift_off_s += float(np.count_nonzero((y[:, index['tyre_left']] < 0)
-                                             | (y[:, index['tyre_right']] < 0))) * dt
-        force = -vehicle.sprung_mass_kg * y[:, index['sprung_ay_m_per_s2']]
-        rc = table.centres(force)
-        rc_min = np.minimum(rc_min, rc.min(axis=0))
-        rc_max = np.maximum(rc_max, rc.max(axis=0))
-        state['reported_steps'] += len(grid)
-        sel = slice((decimate - k_first % decimate) % decimate, None, decimate)
-        for j in range(len(grid))[sel]:
-            writer.writerow([f'{grid[j] - state["origin"]:.6f}'] + [f'{v:.9g}' for v in (
-                u[j, 0], u[j, 1], u[j, 4], y[j, index['sprung_roll_rad']],
-                y[j, index['sprung_y_m']], y[j, index['sprung_ay_m_per_s2']],
-                y[j, index['sprung_az_m_per_s2']], ltr[j], rc[j, 0], rc[j, 1])]
-                + [f'{grid[j]:.6f}'])
+    out_report = Report(out, dt, built.names, vehicle, built.table, threshold)
+    types = {args.road_topic: 'road_profile', args.lateral_topic: 'lateral_acceleration'}
 
     progress_next = 0.1
-    messages_seen = 0
-    records = [first] if first is not None else []
     topics_seen = set()
+    records = [first] if first is not None else []
     for topic, schema, log_ns, _, data in _chain(records, stream):
-        messages_seen += 1
         topics_seen.add(topic)
         decode = decoders.get(schema)
         if decode is None or topic not in (args.road_topic, args.lateral_topic,
                                            args.odometry_topic):
             continue
         msg = decode(data)
-        receive_s = log_ns * 1e-9
         if topic == args.odometry_topic:
-            t = _stamp(msg.header.stamp)
-            if state['t0'] is None:
-                state['t0'] = t   # the node's first state
-                state['t0_ns'] = msg.header.stamp.sec * NS_PER_S + msg.header.stamp.nanosec
             q = msg.pose.pose.orientation
-            k = int(round((t - state['t0']) / dt))
-            recorded_odom[k] = (msg.pose.pose.position.y, msg.pose.pose.position.z,
-                                2 * math.atan2(q.x, q.w))
-        elif topic == args.road_topic:
-            samples.add_road(msg, receive_s)
-        elif schema.endswith('Imu'):
-            samples.add_lateral(msg.linear_acceleration.y, f'{topic}.linear_acceleration.y',
-                                msg.header.stamp, receive_s)
+            state = (msg.pose.pose.position.y, msg.pose.pose.position.z,
+                     2 * math.atan2(q.x, q.w))
+            stamp_ns = stamp_to_ns(msg.header.stamp)
+            as_stamped.add_recorded(stamp_ns, state)
+            if as_run is not None:
+                as_run.tick(log_ns * 1e-9, stamp_ns, state)
         else:
-            samples.add_lateral(msg.accel.linear.y, f'{topic}.accel.linear.y', msg.header.stamp,
-                                receive_s)
-        if state['origin'] is None and (samples.road_t or samples.ay_t):
-            state['origin'] = min(samples.road_t[:1] + samples.ay_t[:1])
-        if state['t0'] is None and samples.latest_s > -math.inf:
-            state['t0'] = min(samples.road_t[:1] + samples.ay_t[:1])
-            state['t0_ns'] = s_to_ns(state['t0'])
-        behind = samples.latest_s - (state['t0'] or 0.0) - state['k'] * dt
-        if state['t0'] is not None and behind > args.window:
-            advance(samples.latest_s)
+            key = types[topic]
+            if session.offer(key, msg, schema if key != 'road_profile' else None,
+                             log_ns * 1e-9) is None:
+                _, t, values = session.last_accepted
+                as_stamped.add_sample(key, t, values)
+                if out_report.origin_s is None:
+                    out_report.origin_s = t
+        if as_stamped.t0_ns is None and as_stamped.latest_s > -math.inf:
+            as_stamped.t0_ns = s_to_ns(min(t[0] for t in as_stamped.times.values() if t))
+        if as_stamped.t0_ns is not None and (as_stamped.latest_s - ns_to_s(as_stamped.t0_ns)
+                                             - as_stamped.k * dt) > args.window:
+            as_stamped.advance(as_stamped.latest_s, out_report if mode == 'as_stamped' else None)
+            if as_run is not None:
+                as_run.run(out_report if mode == 'as_run' else _NoReport)
         if (report.file_bytes >= PROGRESS_MIN_BYTES
                 and report.bytes_read / report.file_bytes >= progress_next):
             print(f'  {100 * report.bytes_read / report.file_bytes:3.0f} % read, '
-                  f'{state["k"] * dt:.1f} s simulated', file=sys.stderr)
+                  f'{as_stamped.k * dt:.1f} s simulated', file=sys.stderr)
             while progress_next <= report.bytes_read / report.file_bytes:
                 progress_next += 0.1
-    if state['origin'] is None:
-        csv_file.close()
+    if out_report.origin_s is None:
+        out_report.close()
         seen = ', '.join(sorted(topics_seen)) or 'none'
-        rejected = (f'; all {sum(samples.rejected.values())} input samples rejected '
-                    f'({samples.rejected})' if samples.rejected else '')
+        rejected = sum(sum(c.values()) for c in session.rejected.values())
+        detail = (f'; all {rejected} input samples rejected '
+                  f'({ {k: dict(v) for k, v in session.rejected.items() if v} })'
+                  if rejected else '')
         raise ReplayError(f'{args.file}: no input samples on {args.road_topic} or '
-                          f'{args.lateral_topic}{rejected} (topics in the file: {seen}; '
+                          f'{args.lateral_topic}{detail} (topics in the file: {seen}; '
                           f'--road-topic and --lateral-topic choose others)')
-    last = max([samples.latest_s] + [state['t0'] + k * dt for k in recorded_odom])
-    advance(last)
-    csv_file.close()
+    last = max([as_stamped.latest_s] + [ns_to_s(as_stamped.t0_ns) + k * dt
+                                        for k in as_stamped.recorded])
+    as_stamped.advance(last, out_report if mode == 'as_stamped' else None)
+    if as_run is not None:
+        as_run.run(out_report if mode == 'as_run' else _NoReport, final=True)
+    out_report.close()
+    return _finish(args, out, report, recorded, options, dt, mode, session, out_report,
+                   as_run, as_stamped)
 
-    # Predicted PSDs: the model's H with the recorded inputs' cross-spectral matrix.
-    s = welch.csd()
-    freq = welch.frequency_hz
+
+class _NoReport:
+    """Where a re-simulation's steps go when the report is another's."""
+
+    @staticmethod
+    def add(grid_s, u, y):
+        """Drop them."""
+
+
+def _finish(args, out, report, recorded, options, dt, mode, session, out_report, as_run,
+            as_stamped):
+    """Predicted PSDs, summary.json and the plots; return the summary."""
+    s = out_report.welch.csd()
+    freq = out_report.welch.frequency_hz
     keep = (freq > 0) & (freq <= 30)
-    h, hnames = transfer_matrix(model, freq[keep])
+    h, hnames = transfer_matrix(session.model, freq[keep])
     psd_rows = []
     predicted = {}
     for i, name in enumerate(PSD_SIGNALS):
@@ -361,25 +484,37 @@ def _replay(args, out):
             w.writeheader()
             w.writerows(psd_rows)
 
-    duration = state['k'] * dt
-    reported_s = state['reported_steps'] * dt
+    figures, weighted = out_report.figures, out_report.weighted
+    reported_s = out_report.steps * dt
+    deviation = (as_run if mode == 'as_run' else as_stamped).deviation.summary()
     summary = {
         'file': str(args.file), 'messages_read': report.messages, 'torn': report.torn,
         'bytes_read': report.bytes_read, 'bytes_skipped': report.bytes_skipped,
-        'read_error': report.error, 'rejected_inputs': samples.rejected,
-        'simulated_duration_s': duration, 'step_s': dt, 'model_dof': options.dof,
+        'read_error': report.error,
+        'rejected_inputs': {k: dict(v) for k, v in session.rejected.items() if v},
+        'late_inputs': dict(session.late),
+        'simulated_duration_s': as_stamped.k * dt, 'step_s': dt, 'model_dof': options.dof,
         'parameters_from': str(args.params) if args.params else (
             'recording' if recorded else 'built-in defaults'),
-        'time_origin_stamp_s': state['origin'],
+        'replayed': mode,
+        'replayed_note': (
+            'as run: each sample applied when the node applied it, each tick at its clock'
+            if mode == 'as_run' else
+            'as stamped: each sample applied at its stamp (what an ideal run would give)'),
+        'time_origin_stamp_s': out_report.origin_s,
         'time_origin': 'the first input sample: timeseries.csv time_s and every figure below '
                        'count from it (the idle time before the excitation is left out)',
         'reported_duration_s': reported_s,
-        'max_deviation_from_recorded': {f'{k}': v for k, v in deviation.items()},
-        'peak_abs_load_transfer_ratio': ltr_peak,
-        'time_above_ltr_threshold_s': ltr_above_s, 'ltr_threshold': threshold,
-        'time_with_tyre_lift_off_s': lift_off_s,
-        'roll_centre_y_range_m': [float(rc_min[0]), float(rc_max[0])],
-        'roll_centre_z_range_m': [float(rc_min[1]), float(rc_max[1])],
+        'max_deviation_from_recorded': deviation,
+        'max_deviation_as_stamped': as_stamped.deviation.summary(),
+        'max_deviation_as_run': as_run.deviation.summary() if as_run is not None else None,
+        'tick_mismatches_as_run': as_run.tick_mismatches if as_run is not None else None,
+        'peak_abs_load_transfer_ratio': out_report.ltr_peak,
+        'time_above_ltr_threshold_s': out_report.ltr_above_s,
+        'ltr_threshold': out_report.threshold,
+        'time_with_tyre_lift_off_s': out_report.lift_off_s,
+        'roll_centre_y_range_m': [float(out_report.rc_min[0]), float(out_report.rc_max[0])],
+        'roll_centre_z_range_m': [float(out_report.rc_min[1]), float(out_report.rc_max[1])],
     }
     units = {'sprung_roll': 'rad', 'sprung_lateral_acceleration': 'm_per_s2',
              'sprung_vertical_acceleration': 'm_per_s2', 'sprung_roll_acceleration': 'rad_per_s2'}
@@ -395,8 +530,8 @@ def _replay(args, out):
         summary[f'iso2631_{key}_vdv_m_per_s1_75'] = fig.vdv
         summary[f'iso2631_{key}_mtvv_m_per_s2'] = fig.mtvv
     (out / 'summary.json').write_text(json.dumps(summary, indent=2))
-    _plots(out, psd_rows, rows_written=int(reported_s / (dt * decimate)) + 1,
-           threshold=threshold)
+    _plots(out, psd_rows, rows_written=int(reported_s / (dt * out_report.decimate)) + 1,
+           threshold=out_report.threshold)
     return summary
 
 
@@ -408,8 +543,10 @@ def _print_summary(args, summary, out):
     if summary['torn']:
         print(f'  torn file: {summary["bytes_skipped"]} bytes at the end skipped '
               f'({summary["read_error"]})')
-    print(f'  figures over the excitation: {summary["reported_duration_s"]:.2f} s from the first '
-          f'input sample (stamp {summary["time_origin_stamp_s"]:.6f} s = time 0)')
+    print(f'  figures over the excitation, re-simulated {summary["replayed"].replace("_", " ")}: '
+          f'{summary["reported_duration_s"]:.2f} s from the first input sample (stamp '
+          f'{summary["time_origin_stamp_s"]:.6f} s = time 0); late inputs: '
+          f'{summary["late_inputs"] or "none"}')
 
     def four(prefix):
         return (f'{summary[f"{prefix}_rms_m_per_s2"]:.3f} m/s^2, '
@@ -417,7 +554,12 @@ def _print_summary(args, summary, out):
                 f'{summary[f"{prefix}_vdv_m_per_s1_75"]:.3f} m/s^1.75, '
                 f'{summary[f"{prefix}_mtvv_m_per_s2"]:.3f} m/s^2')
     rc_y, rc_z = summary['roll_centre_y_range_m'], summary['roll_centre_z_range_m']
-    dev = summary['max_deviation_from_recorded']
+
+    def deviation(dev):
+        if dev is None:
+            return 'not possible (the recording does not log the clock readings the node ran at)'
+        return (f'y {dev["sprung_y_m"]:.3g} m, z {dev["sprung_z_m"]:.3g} m, roll '
+                f'{dev["sprung_roll_rad"]:.3g} rad ({dev["states_compared"]} states)')
     rows = [
         ('sprung roll rms / peak', f'{summary["sprung_roll_rms_deg"]:.3f} / '
          f'{summary["sprung_roll_peak_deg"]:.3f} deg'),
@@ -434,8 +576,9 @@ def _print_summary(args, summary, out):
          f'{summary["time_above_ltr_threshold_s"]:.2f} s (> {summary["ltr_threshold"]:g})'),
         ('roll centre y / z range', f'{rc_y[0]:.3f}..{rc_y[1]:.3f} / '
          f'{rc_z[0]:.3f}..{rc_z[1]:.3f} m (from the axle cg)'),
-        ('largest deviation from recorded', f'y {dev["sprung_y_m"]:.3g} m, z '
-         f'{dev["sprung_z_m"]:.3g} m, roll {dev["sprung_roll_rad"]:.3g} rad'),
+        ('largest deviation from recorded, as run', deviation(summary['max_deviation_as_run'])),
+        ('largest deviation, as stamped (ideal)',
+         deviation(summary['max_deviation_as_stamped'])),
     ]
     width = max(len(r[0]) for r in rows)
     for name, value in rows:

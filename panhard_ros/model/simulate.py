@@ -121,6 +121,30 @@ class Stepper:
         return cached
 
 
+class TeeStepper(Stepper):
+    """
+    A Stepper that also keeps what it is given, for a second integrator to run the same inputs.
+
+    `events` lists ('reset', x, u) for each reset (the state and the input at its time) and
+    ('rows', inputs) for each advance, in order; the caller empties it as it takes them.
+    """
+
+    def __init__(self, discrete: DiscreteModel, x0, u0=None):
+        self.events = []
+        super().__init__(discrete, x0, u0)
+
+    def reset(self, x0, u0=None):
+        """Set the state and the input at its time, and note it."""
+        super().reset(x0, u0)
+        self.events.append(('reset', self.x.copy(), self.u.copy()))
+
+    def advance(self, inputs):
+        """Step as Stepper does, and note the rows."""
+        rows = np.array(inputs, dtype=float).reshape(-1, N_INPUTS)
+        self.events.append(('rows', rows))
+        return super().advance(rows)
+
+
 class ModalFilter:
     """
     Whole-record simulation by modal decomposition of Ad; chunks can be chained (see `run`).

@@ -1,8 +1,8 @@
 """
-Conversions between ROS messages and the model's SI/REP 103 numbers, with input checks.
+Conversions between the model's SI/REP 103 numbers and ROS messages (the outputs).
 
-Parsing raises `InputRejected(reason, detail)`; `reason` is one of REJECT_REASONS and is what the
-node counts on /diagnostics. Nothing here imports rclpy: only message types.
+The inputs' checks are the library's (`model.inputs`), so the replay needs no message package.
+Nothing here imports rclpy: only message types.
 """
 
 import math
@@ -17,17 +17,6 @@ from visualization_msgs.msg import Marker, MarkerArray
 from ..model.realtime import NS_PER_S, s_to_ns
 from ..model.roll_plane import FORCE_NAMES
 
-REJECT_REASONS = ('malformed', 'non_finite', 'out_of_range', 'out_of_order', 'stale', 'future')
-
-
-class InputRejected(ValueError):
-    """An input sample the node does not use; `reason` names the class of fault."""
-
-    def __init__(self, reason: str, detail: str):
-        super().__init__(f'{reason}: {detail}')
-        self.reason = reason
-        self.detail = detail
-
 
 def type_name(msg_type) -> str:
     """ROS name of a message class, pkg/msg/Type (as schemas and the graph spell it)."""
@@ -35,97 +24,9 @@ def type_name(msg_type) -> str:
     return f'{package}/{kind}/{msg_type.__name__}'
 
 
-def stamp_to_s(stamp) -> float:
-    """builtin_interfaces/Time to seconds."""
-    return stamp.sec + stamp.nanosec * 1e-9
-
-
-def stamp_to_ns(stamp) -> int:
-    """builtin_interfaces/Time to integer nanoseconds (negative before the epoch)."""
-    return stamp.sec * NS_PER_S + stamp.nanosec
-
-
-def parse_stamp(stamp, topic: str) -> float:
-    """Return an input's header stamp in seconds; `malformed` if nanosec is not below 1e9."""
-    if not 0 <= stamp.nanosec < NS_PER_S:
-        raise InputRejected(
-            'malformed',
-            f'{topic}.header.stamp.nanosec = {stamp.nanosec}: must be below {NS_PER_S}')
-    return stamp_to_s(stamp)
-
-
 def s_to_stamp(time_s: float, stamp) -> None:
     """Write seconds into a builtin_interfaces/Time (in place), to the nanosecond."""
     stamp.sec, stamp.nanosec = divmod(s_to_ns(time_s), NS_PER_S)
-
-
-def parse_road_profile(msg: JointState, max_elevation_m: float, max_rate_m_per_s: float):
-    """[left, right, left_rate, right_rate, has_rate] from a road_profile JointState."""
-    names = list(msg.name)
-    if sorted(names) != ['left', 'right']:
-        raise InputRejected(
-            'malformed', f'road_profile.name = {names!r}: expected ["left", "right"] in any order'
-        )
-    if len(msg.position) != 2:
-        raise InputRejected(
-            'malformed', f'road_profile.position has {len(msg.position)} values: expected 2'
-        )
-    if len(msg.velocity) not in (0, 2):
-        raise InputRejected(
-            'malformed', f'road_profile.velocity has {len(msg.velocity)} values: expected 0 or 2'
-        )
-    il, ir = names.index('left'), names.index('right')
-    pos = (float(msg.position[il]), float(msg.position[ir]))
-    vel = (float(msg.velocity[il]), float(msg.velocity[ir])) if len(msg.velocity) else (0.0, 0.0)
-    for field, values in (('position', pos), ('velocity', vel)):
-        for side, v in zip(('left', 'right'), values):
-            if not math.isfinite(v):
-                raise InputRejected('non_finite', f'road_profile.{field}[{side}] = {v!r}')
-    limits = (('position', pos, 'm', 'input.max_road_elevation_m', max_elevation_m),
-              ('velocity', vel, 'm/s', 'input.max_road_rate_m_per_s', max_rate_m_per_s))
-    for field, values, unit, parameter, limit in limits:
-        for side, v in zip(('left', 'right'), values):
-            if abs(v) > limit:
-                raise InputRejected(
-                    'out_of_range',
-                    f'road_profile.{field}[{side}] = {v!r} {unit}: |value| > '
-                    f'{parameter} = {limit}')
-    return [pos[0], pos[1], vel[0], vel[1], 1.0 if len(msg.velocity) else 0.0]
-
-
-def parse_lateral_acceleration(value: float, field: str, max_m_per_s2: float) -> float:
-    """Check one lateral-acceleration value (m/s^2, + to the left)."""
-    value = float(value)
-    if not math.isfinite(value):
-        raise InputRejected('non_finite', f'{field} = {value!r}')
-    if abs(value) > max_m_per_s2:
-        raise InputRejected(
-            'out_of_range',
-            f'{field} = {value!r} m/s^2: |value| > '
-            f'input.max_lateral_acceleration_m_per_s2 = {max_m_per_s2}',
-        )
-    return value
-
-
-def check_stamp(time_s: float, last_s, now_s: float, max_age_s: float, topic: str) -> None:
-    """Reject a stamp more than max_age_s off the clock, or before the latest accepted one."""
-    if time_s < now_s - max_age_s:
-        raise InputRejected(
-            'stale',
-            f'{topic} stamp {time_s:.6f} s is {now_s - time_s:.3f} s old: > '
-            f'input.max_age_s = {max_age_s}',
-        )
-    if time_s > now_s + max_age_s:
-        raise InputRejected(
-            'future',
-            f'{topic} stamp {time_s:.6f} s is {time_s - now_s:.3f} s ahead of the clock: > '
-            f'input.max_age_s = {max_age_s}',
-        )
-    if last_s is not None and time_s < last_s:
-        raise InputRejected(
-            'out_of_order',
-            f'{topic} stamp {time_s:.6f} s precedes the latest accepted {last_s:.6f} s',
-        )
 
 
 def quaternion_about_x(angle_rad: float):

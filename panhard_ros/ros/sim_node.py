@@ -9,7 +9,6 @@ by parameter). Outputs (reliable, depth 10), stamped with the simulation time on
 `~/pause`. The README documents every topic, frame, unit, sign and parameter.
 """
 
-from collections import Counter
 import ctypes
 import math
 import sys
@@ -20,7 +19,6 @@ import traceback
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import AccelStamped, PointStamped
 from nav_msgs.msg import Odometry
-import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 from rclpy._rclpy_pybind11 import RCLError
 from rclpy.clock import JumpThreshold
@@ -38,13 +36,12 @@ from .direct_inputs import DirectInputs
 from .node_main import run_node, vehicle_source, wants_help
 from .packed import PackedMessage, serialize
 from .parameter_descriptors import declare, help_lines, refuse_undeclared
-from ..analysis.ride import load_transfer_ratio
-from ..model.kinetostatics import ConvergenceError, KinetostaticModel, RollCentreTable
+from ..model.inputs import InputLimits, REJECT_REASONS, stamp_to_ns
+from ..model.kinetostatics import ConvergenceError
 from ..model.parameters import ModelOptions, ParameterError, schema_specs, VehicleParameters
 from ..model.parameters import ParameterSpec as P
-from ..model.realtime import ClockedSimulation, ns_to_s, s_to_ns
-from ..model.roll_plane import RollPlaneModel
-from ..model.simulate import discrete_model, Stepper
+from ..model.realtime import ns_to_s, s_to_ns
+from ..model.session import build_model, LOG_TIMES, SimulationSession
 from ..recording.definitions import message_definition, type_hash
 from ..recording.writer import McapRecorder, publish_time_ns, qos_yaml, RecordingError, Topic
 from ..resources import definition_prefixes
@@ -130,18 +127,14 @@ class SimNode(Node):
         refuse_undeclared(self)
         self._load_settings()
         vehicle, options = self._vehicle_from_parameters()
-        self._rejected = {'road_profile': Counter(), 'lateral_acceleration': Counter()}
-        self._accepted = Counter()
-        self._late = Counter()
-        self._last_receive = {}
         self._warned = {}
         self._lock = threading.RLock()
-        self._paused = False
-        self._started = False
-        self.start_time_s = None
         self._lift_offs = 0
         self._pending = None   # a rebuild validated and built, waiting to be installed
-        self._build(vehicle, options, keep_state=False)
+        self.session = SimulationSession(
+            self._prepare(vehicle, options), self._input_limits(),
+            self._settings['integration.max_substeps_per_tick'], self._now_s())
+        self._outputs = self.session.outputs()
 
         reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
         # Outputs without rclpy's default QoS-event handlers: each handler joins every executor
@@ -192,8 +185,6 @@ class SimNode(Node):
             ('road_profile', JointState, 'road_profile', self._input_qos),
             ('lateral_acceleration', lateral_type, 'lateral_acceleration', self._input_qos),
         ])
-        self._on_input = {'road_profile': self._on_road, 'lateral_acceleration':
-                          self._on_imu if lateral_type is Imu else self._on_accel}
         self._recorder = None
         self._recording_state = 'off'
         if self._settings['recording.path']:
@@ -302,168 +293,87 @@ class SimNode(Node):
             for name in names:
                 if name in self._settings:
                     self._settings[name] = self.get_parameter(name).value
-            if self._sim is not None:
-                self._sim.max_substeps = self._settings['integration.max_substeps_per_tick']
+            self.session.max_substeps = self._settings['integration.max_substeps_per_tick']
+            self.session.limits = self._input_limits()
             if self._recorder is not None:
                 self._record_parameters()
             if built is not None:
-                self._install(built, keep_state=True)
+                self.session.install(built, keep_state=True)
                 self.get_logger().info(f'model rebuilt for {", ".join(names)}')
 
     # --- model --------------------------------------------------------------------------------
     def _prepare(self, vehicle, options):
-        """
-        Build a model, its discretisation and its roll-centre table; raise if any part fails.
+        """Build the model for these parameters with the node's step and limits (may raise)."""
+        settings = self._settings
+        return build_model(vehicle, options, settings['integration.step_s'],
+                           settings['integration.hold'],
+                           settings['input.max_lateral_acceleration_m_per_s2'])
 
-        Its step matrix, output map and static state must be finite, or the model is refused.
-        """
-        model = RollPlaneModel(vehicle, options)
-        discrete = discrete_model(
-            model, self._settings['integration.step_s'], self._settings['integration.hold']
-        )
-        max_force = (
-            vehicle.sprung_mass_kg * self._settings['input.max_lateral_acceleration_m_per_s2']
-        )
-        table = RollCentreTable(KinetostaticModel(vehicle), max_force, nodes_per_side=40)
-        names, c, d, e = model.output_maps()
-        x0 = model.static_state()
-        checks = (('discretised step matrix', discrete.step_matrix), ('static state', x0),
-                  ('output map', np.hstack([c, d])))
-        for what, values in checks:
-            if not np.all(np.isfinite(values)):
-                raise ArithmeticError(f'the model for these parameters has a non-finite {what}')
-        return {'model': model, 'discrete': discrete, 'table': table, 'names': names,
-                'cd': np.hstack([c, d]), 'e': e}
+    def _input_limits(self):
+        settings = self._settings
+        return InputLimits(settings['input.max_age_s'], settings['input.max_road_elevation_m'],
+                           settings['input.max_road_rate_m_per_s'],
+                           settings['input.max_lateral_acceleration_m_per_s2'])
 
-    def _build(self, vehicle, options, keep_state):
-        """Build and install a model (see `_prepare` and `_install`)."""
-        self._install(self._prepare(vehicle, options), keep_state)
-
-    def _install(self, built, keep_state):
-        """Install a prepared model, keeping the state where the state vector is the same."""
-        model, discrete = built['model'], built['discrete']
-        self._table = built['table']
-        self._out_names = built['names']
-        self._out_index = {n: i for i, n in enumerate(built['names'])}
-        self._cd, self._e = built['cd'], built['e']   # y = [C D] [x, u] + e
-        old = getattr(self, '_sim', None)
-        self._model = model
-        if keep_state and old is not None and old.stepper.x.shape[0] == model.n_states:
-            old.stepper.set_discrete(discrete)
-            return
-        now = self._now_s()
-        stepper = Stepper(discrete, model.static_state())
-        sim = ClockedSimulation(stepper, now, self._settings['integration.max_substeps_per_tick'])
-        if old is not None:
-            sim.road, sim.lateral = old.road, old.lateral
-            sim.time_s = old.time_s
-            stepper.reset(model.static_state(sim.inputs_at(sim.time_s)), sim.inputs_at(sim.time_s))
-        self._sim = sim
-
-    def _now_s(self):
-        """Return the node clock, s: /clock under use_sim_time, else the system clock."""
+    def _now_ns(self):
+        """Return the node clock, ns: /clock under use_sim_time, else the system clock."""
         clock = self.get_clock()
         if clock.ros_time_is_active:
-            return clock.now().nanoseconds * 1e-9
+            return clock.now().nanoseconds
         # rcl's ROS clock without a time source reads CLOCK_REALTIME; time.time_ns reads the
         # same clock without building an rclpy Time, several times a tick.
-        return time.time_ns() * 1e-9
+        return time.time_ns()
+
+    def _now_s(self):
+        """Return the node clock, s (the float the session is given: ns * 1e-9)."""
+        return self._now_ns() * 1e-9
 
     # --- inputs -------------------------------------------------------------------------------
     def _reject(self, topic, exc):
-        self._rejected[topic][exc.reason] += 1
         key = (topic, exc.reason)
         wall = time.monotonic()
         if wall - self._warned.get(key, -math.inf) > 5.0:
             self._warned[key] = wall
             self.get_logger().warning(f'rejected {topic} sample ({exc}); counted on /diagnostics')
 
-    def _sample_time(self, stamp, now, topic):
-        t = messages.parse_stamp(stamp, topic)
-        return now if t == 0.0 else t
-
-    def _accept(self, topic, track, t, values, now):
-        messages.check_stamp(t, track.last_time, now, self._settings['input.max_age_s'], topic)
-        track.add(t, values)
-        self._accepted[topic] += 1
-        self._last_receive[topic] = t
-        if t < self._sim.time_s:
-            # Arrived after the simulation had passed its stamp: in use from the next step on,
-            # not from its stamp (a replay of the recording, which is, differs from here on).
-            self._late[topic] += 1
-
     def _take_inputs(self):
-        """Take, check and record every input message waiting (the stepping thread)."""
-        now = None
+        """Take, record and offer every input message waiting to the session (stepping thread)."""
+        now_ns = None
         for entry, msg, data in self._inputs.take():
             with self._lock:
-                if now is None:
-                    now = self._now_s()   # one clock reading per batch
-                self._record_input(entry.key, msg, data)
-                self._on_input[entry.key](msg, now)
-
-    def _on_road(self, msg, now):
-        try:
-            t = self._sample_time(msg.header.stamp, now, 'road_profile')
-            values = messages.parse_road_profile(
-                msg,
-                self._settings['input.max_road_elevation_m'],
-                self._settings['input.max_road_rate_m_per_s'],
-            )
-            self._accept('road_profile', self._sim.road, t, values, now)
-        except messages.InputRejected as exc:
-            self._reject('road_profile', exc)
-
-    def _on_lateral(self, value, field, stamp, now):
-        try:
-            t = self._sample_time(stamp, now, 'lateral_acceleration')
-            a_y = messages.parse_lateral_acceleration(
-                value, field, self._settings['input.max_lateral_acceleration_m_per_s2']
-            )
-            self._accept('lateral_acceleration', self._sim.lateral, t, [a_y], now)
-        except messages.InputRejected as exc:
-            self._reject('lateral_acceleration', exc)
-
-    def _on_accel(self, msg, now):
-        self._on_lateral(
-            msg.accel.linear.y, 'lateral_acceleration.accel.linear.y', msg.header.stamp, now
-        )
-
-    def _on_imu(self, msg, now):
-        self._on_lateral(
-            msg.linear_acceleration.y,
-            'lateral_acceleration.linear_acceleration.y',
-            msg.header.stamp,
-            now,
-        )
+                if now_ns is None:
+                    now_ns = self._now_ns()   # one clock reading per batch
+                # Recorded at the clock reading the session accepts it at: the replay offers it
+                # to its own session at the same reading, in the same order.
+                self._record_input(entry.key, msg, data, now_ns)
+                rejected = self.session.offer(entry.key, msg, entry.type_name, now_ns * 1e-9)
+                if rejected is not None:
+                    self._reject(entry.key, rejected)
 
     # --- services -----------------------------------------------------------------------------
     def _on_reset(self, request, response):
         with self._lock:
-            sim = self._sim
-            u = sim.inputs_at(sim.time_s)
-            sim.stepper.reset(self._model.static_state(u), u)
+            self.session.reset()
+            time_s = self.session.sim.time_s
         response.success = True
         response.message = (
-            f'state reset to the static equilibrium for the inputs at t = {sim.time_s:.6f} s'
+            f'state reset to the static equilibrium for the inputs at t = {time_s:.6f} s'
         )
         self.get_logger().info(response.message)
         return response
 
     def _on_pause(self, request, response):
         with self._lock:
-            self._paused = bool(request.data)
+            self.session.paused = bool(request.data)
         response.success = True
-        response.message = 'paused' if self._paused else 'running'
+        response.message = 'paused' if request.data else 'running'
         return response
 
     # --- stepping and outputs -----------------------------------------------------------------
     def outputs(self):
-        """Return the simulation's named outputs now, as a dict."""
+        """Return the session's named outputs now (see SimulationSession.outputs)."""
         with self._lock:
-            sim = self._sim
-            y = self._cd @ sim.stepper.state_and_input + self._e
-            return dict(zip(self._out_names, y.tolist()))
+            return self.session.outputs()
 
     def _run(self):
         """Take inputs and tick at publish_rate_hz on the node clock until stopped."""
@@ -473,12 +383,13 @@ class SimNode(Node):
         try:
             while not self._stop.is_set():
                 self._take_inputs()
-                now = self._now_s()
+                now_ns = self._now_ns()
+                now = now_ns * 1e-9
                 # (1 us of slack: a /clock stepped at exactly the publish period must tick on
                 # every step, whatever the rounding of the accumulated tick times.)
                 if now > 0.0 and (next_tick is None or now >= next_tick - 1e-6):
                     with self._lock:
-                        self._on_tick()
+                        self._on_tick(now_ns)
                     next_tick = (now if next_tick is None else next_tick) + self._period_s
                     if next_tick <= now:
                         # Late: realign to the clock instead of bursting ticks to catch up.
@@ -531,31 +442,26 @@ class SimNode(Node):
             inputs.destroy()
         return super().destroy_node()
 
-    def _on_tick(self):
-        now = self._now_s()
-        sim = self._sim
-        if not self._started:
-            if now <= 0.0:
-                return  # sim time not yet received
-            sim.time_s = now
-            sim.stepper.reset(self._model.static_state(sim.inputs_at(now)), sim.inputs_at(now))
-            self._started = True
-            self.start_time_s = now
-            self._diag_clock = now
-        if self._paused:
-            sim.time_s = now - (now - sim.time_s) % sim.dt_s
-        else:
-            sim.advance_to(now)
-        self._publish(sim.time_ns)
+    def _on_tick(self, now_ns):
+        """Step the session to the clock reading `now_ns` and publish its outputs."""
+        session = self.session
+        starting = not session.started
+        if not session.tick(now_ns * 1e-9):
+            return  # sim time not yet received
+        if starting:
+            self._diag_clock = now_ns * 1e-9
+        self._publish(session.sim.time_ns, now_ns)
 
-    def _publish(self, stamp_ns):
-        """Publish the state outputs; a topic nobody subscribes to is neither packed nor sent."""
-        y = self.outputs()
+    def _publish(self, stamp_ns, now_ns):
+        """
+        Publish the state outputs stamped `stamp_ns`, recorded at the tick's clock `now_ns`.
+
+        A topic nobody subscribes to is neither packed nor sent (unless recording).
+        """
+        y = self._outputs = self.session.outputs()   # LTR and lift-off feed /diagnostics too
         stamp_s = ns_to_s(stamp_ns)
-        # Roll centre and LTR feed /diagnostics too, so they are computed on every tick.
-        rc = self.roll_centre(y)
-        self._ltr = float(load_transfer_ratio(y['tyre_left'], y['tyre_right']))
-        lift_off = y['tyre_left'] < 0.0 or y['tyre_right'] < 0.0
+        rc = (y['roll_centre_y_m'], y['roll_centre_z_m'])
+        lift_off = y['tyre_lift_off']
         self._lift_offs += lift_off
         values = (
             ('sprung_odom', messages.odometry_values, (y, 'sprung')),
@@ -565,7 +471,8 @@ class SimNode(Node):
             ('forces', messages.forces_values, (y,)),
             ('roll_centre', messages.point_values, rc),
             ('load_transfer', messages.load_transfer_values,
-             (self._ltr, self._settings['rollover.ltr_warning_threshold'], lift_off)),
+             (y['load_transfer_ratio'], self._settings['rollover.ltr_warning_threshold'],
+              lift_off)),
         )
         recording = self._recorder is not None
         pub = self._pub
@@ -575,27 +482,19 @@ class SimNode(Node):
             if recording or self._subscribed[key]:
                 data = self._packed[key].pack(stamp_ns, value_of(*args))
                 pub[key].publish(data)
-                self._record_output(key, data, stamp_ns)
+                self._record_output(key, data, now_ns)
         self._tick_count += 1
         if (self._markers_every and self._tick_count % self._markers_every == 0
                 and (recording or self._subscribed['markers'])):
-            self._publish_message('markers', self._markers(y, rc, stamp_s), stamp_ns)
+            self._publish_message('markers', self._markers(y, rc, stamp_s), now_ns)
         flush_period = self._settings['recording.flush_period_s']
         if self._recorder is not None and stamp_s - self._last_flush_s >= flush_period:
             self._last_flush_s = stamp_s
             self._recording_call(self._recorder.flush)
 
-    def roll_centre(self, y):
-        """Roll centre (y, z), road frame, from the table at the sprung mass's lateral load."""
-        force = -self._model.params.sprung_mass_kg * y['sprung_ay_m_per_s2']
-        rc_y, rc_z, self._rc_clipped = self._table(force)
-        roll = y['unsprung_roll_rad']
-        c, s = math.cos(roll), math.sin(roll)
-        return (y['unsprung_y_m'] + c * rc_y - s * rc_z, y['unsprung_z_m'] + s * rc_y + c * rc_z)
-
     def _markers(self, y, rc, stamp_s):
-        p, g = self._model.params, self._model.geometry
-        u = self._sim.stepper.u
+        p, g = self.session.model.params, self.session.model.geometry
+        u = self.session.sim.stepper.u
 
         def on(body, point):
             rest = g.sprung_cg if body == 'sprung' else g.unsprung_cg
@@ -667,6 +566,7 @@ class SimNode(Node):
         self._recording_call(lambda: self._recorder.add_metadata('panhard_ros/parameters', {
             'node': self.get_fully_qualified_name(),
             'time_ns': str(self.get_clock().now().nanoseconds),
+            'log_times': LOG_TIMES,
             'parameters_yaml': yaml.safe_dump(values, sort_keys=True)}))
 
     def _recording_call(self, action):
@@ -680,25 +580,24 @@ class SimNode(Node):
             self._recorder = None
             self.get_logger().error(f'recording stopped, the simulation goes on: {exc}')
 
-    def _record_output(self, key, data, stamp_ns):
-        """Record an output's serialised bytes, logged at its stamp."""
+    def _record_output(self, key, data, now_ns):
+        """Record an output's serialised bytes, logged at the clock reading it was made at."""
         if self._recorder is not None:
             self._recording_call(
-                lambda: self._recorder.write(self._recorded[key], data, stamp_ns, stamp_ns))
+                lambda: self._recorder.write(self._recorded[key], data, now_ns, now_ns))
 
-    def _publish_message(self, key, msg, stamp_ns):
-        """Publish a message built this tick and record the same bytes, logged at `stamp_ns`."""
+    def _publish_message(self, key, msg, now_ns):
+        """Publish a message built now and record the same bytes, logged at `now_ns`."""
         data = serialize(msg)
         self._pub[key].publish(data)
-        self._record_output(key, data, stamp_ns)
+        self._record_output(key, data, now_ns)
 
-    def _record_input(self, key, msg, data):
-        """Record an input as received (its serialised bytes), logged on the node clock."""
+    def _record_input(self, key, msg, data, now_ns):
+        """Record an input as received (its serialised bytes), logged at clock `now_ns`."""
         if self._recorder is not None:
-            now = self.get_clock().now().nanoseconds
-            sent = publish_time_ns(messages.stamp_to_ns(msg.header.stamp), now)
+            sent = publish_time_ns(stamp_to_ns(msg.header.stamp), now_ns)
             self._recording_call(
-                lambda: self._recorder.write(self._recorded[key], data, now, sent))
+                lambda: self._recorder.write(self._recorded[key], data, now_ns, sent))
 
     def _recording_summary(self):
         if self._recorder is not None:
@@ -726,7 +625,8 @@ class SimNode(Node):
             self._publish_diagnostics_locked()
 
     def _publish_diagnostics_locked(self):
-        sim = self._sim
+        session = self.session
+        sim = session.sim
         wall = time.monotonic()
         now = self._now_s()
         dwall = max(wall - self._diag_wall, 1e-9)
@@ -734,7 +634,7 @@ class SimNode(Node):
         sim_advance = steps * sim.dt_s
         clock_advance = (now - self._diag_clock) if self._diag_clock is not None else 0.0
         overruns = sim.overruns - self._diag_overruns
-        rejected_total = sum(sum(c.values()) for c in self._rejected.values())
+        rejected_total = sum(sum(c.values()) for c in session.rejected.values())
         new_rejections = rejected_total - self._diag_rejected
         values = [
             ('real_time_factor', sim_advance / dwall),
@@ -743,18 +643,18 @@ class SimNode(Node):
             ('steps_total', sim.steps_total),
             ('step_overruns', sim.overruns),
             ('steps_skipped', sim.steps_skipped),
-            ('paused', self._paused),
-            ('model_dof', self._model.options.dof),
+            ('paused', session.paused),
+            ('model_dof', session.model.options.dof),
             ('recording', self._recording_summary()),
         ]
         stale = []
         problems = []
         for topic in ('road_profile', 'lateral_acceleration'):
-            last = self._last_receive.get(topic)
+            last = session.last_sample_s.get(topic)
             age = now - last if last is not None else math.inf
             values.append((f'{topic}.age_s', age if last is not None else 'never received'))
-            values.append((f'{topic}.accepted', self._accepted[topic]))
-            values.append((f'{topic}.late', self._late[topic]))
+            values.append((f'{topic}.accepted', session.accepted[topic]))
+            values.append((f'{topic}.late', session.late[topic]))
             queue_full = self._inputs[topic].queue_full
             values.append((f'{topic}.queue_full', queue_full))
             if queue_full > self._diag_queue_full.get(topic, 0):
@@ -770,14 +670,14 @@ class SimNode(Node):
                                 f'expected {self._inputs[topic].type_name}')
             if last is not None and age > self._settings['input.max_age_s']:
                 stale.append(topic)
-            for reason in messages.REJECT_REASONS:
-                values.append((f'{topic}.rejected.{reason}', self._rejected[topic][reason]))
-        ltr = getattr(self, '_ltr', 0.0)
+            for reason in REJECT_REASONS:
+                values.append((f'{topic}.rejected.{reason}', session.rejected[topic][reason]))
+        ltr = self._outputs['load_transfer_ratio']
         threshold = self._settings['rollover.ltr_warning_threshold']
         values += [
             ('load_transfer_ratio', ltr),
             ('rollover_warning', abs(ltr) > threshold),
-            ('roll_centre_table_clipped', getattr(self, '_rc_clipped', False)),
+            ('roll_centre_table_clipped', self._outputs['roll_centre_table_clipped']),
             ('tyre_lift_off_publishes', self._lift_offs),
         ]
         if new_rejections:

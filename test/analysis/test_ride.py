@@ -2,7 +2,6 @@
 
 import numpy as np
 from panhard_ros.analysis.ride import (
-    load_transfer_ratio,
     SignalFigures,
     StreamingWelch,
     WeightedSignal,
@@ -73,16 +72,3 @@ def test_streaming_welch_matches_scipy():
     f, p = signal.welch(x[:, 0], fs=fs, nperseg=1024, detrend='constant')
     np.testing.assert_allclose(w.frequency_hz, f)
     np.testing.assert_allclose(w.csd()[:, 0, 0].real, p, rtol=1e-9)
-
-
-def test_load_transfer_ratio_is_bounded_and_counts_lift_off_as_one():
-    assert load_transfer_ratio(50e3, 150e3) == pytest.approx(0.5)
-    assert load_transfer_ratio(-2e3, 120e3) == 1.0
-    assert load_transfer_ratio(120e3, -1.0) == -1.0
-    assert load_transfer_ratio(-1.0, -1.0) == 0.0
-    left, right = np.array([50e3, -2e3, -1.0, 3e4]), np.array([150e3, 120e3, -1.0, 7.7e3])
-    scalars = [load_transfer_ratio(float(a), float(b)) for a, b in zip(left, right)]
-    assert all(isinstance(r, float) for r in scalars)
-    np.testing.assert_array_equal(scalars, load_transfer_ratio(left, right))
-    np.testing.assert_allclose(load_transfer_ratio(np.array([50e3, -2e3, -1.0]),
-                                                   np.array([150e3, 120e3, -1.0])), [0.5, 1.0, 0])

@@ -37,12 +37,48 @@ def test_demo_runs_records_replays_and_reports(tmp_path, args, samples):
     summary = json.loads((tmp_path / 'report' / 'summary.json').read_text())
     assert summary['rejected_inputs'] == {} or not any(summary['rejected_inputs'].values())
     # Samples go out 50 ms ahead of their stamps: the node has nearly all of them before it
-    # steps past their stamps, and when it has all, the offline replay agrees with it.
+    # needs them. Replayed as run, the live states come back whatever came late.
     late = sum(int(out.split(f'{topic}.late ')[1].split(',')[0].split()[0])
                for topic in ('road_profile', 'lateral_acceleration'))
     assert late <= 0.02 * samples, printed
+    assert summary['replayed'] == 'as_run' and summary['tick_mismatches_as_run'] == 0, summary
     deviation = summary['max_deviation_from_recorded']
-    if late == 0:
-        assert deviation['sprung_roll_rad'] < 1e-4 and deviation['sprung_y_m'] < 1e-4, deviation
+    assert deviation['states_compared'] > 100, deviation
+    for key in ('sprung_y_m', 'sprung_z_m', 'sprung_roll_rad'):
+        assert deviation[f'{key}_relative'] <= 1e-12, deviation
     assert (tmp_path / 'report' / 'timeseries.png').is_file()
     assert 'sprung roll rms / peak' in out
+
+
+@pytest.mark.ros
+def test_demo_replayed_as_run_is_exact_under_load(tmp_path):
+    """
+    Three demo runs beside two busy processes: the replay as run is exact in every one.
+
+    A loaded host stalls the nodes, samples come late, ticks overrun; the replay as run
+    reproduces every recorded state all the same.
+    """
+    busy = [subprocess.Popen([sys.executable, '-c',
+                              'import time\nend = time.monotonic() + 120\n'
+                              'while time.monotonic() < end: pass'])
+            for _ in range(2)]
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    try:
+        for run in range(3):
+            out = tmp_path / f'run{run}'
+            result = subprocess.run([sys.executable, '-m', 'panhard_ros.cli.demo',
+                                     '--duration', '3', '--out', str(out)],
+                                    env=env, capture_output=True, text=True, timeout=120,
+                                    cwd=ROOT)
+            printed = result.stdout + result.stderr
+            assert result.returncode == 0, printed
+            summary = json.loads((out / 'report' / 'summary.json').read_text())
+            deviation = summary['max_deviation_as_run']
+            assert summary['tick_mismatches_as_run'] == 0, summary
+            assert deviation['states_compared'] > 250, deviation
+            for key in ('sprung_y_m', 'sprung_z_m', 'sprung_roll_rad'):
+                assert deviation[f'{key}_relative'] <= 1e-12, (run, deviation, printed)
+    finally:
+        for proc in busy:
+            proc.kill()
+            proc.wait()

@@ -161,3 +161,41 @@ def test_report_time_starts_at_the_first_input_sample(recording, tmp_path):
     # The recording's first samples are stamped 0.02 s after the node's first state.
     assert summary['reported_duration_s'] == pytest.approx(
         summary['simulated_duration_s'] - 0.02, abs=0.0015)
+
+
+def test_replay_as_run_reproduces_a_run_with_samples_that_came_too_late(ros_context, tmp_path):
+    """
+    Samples that came too late: as run the live states come back to the bit, as stamped not.
+
+    Each sample arrives after the simulation passed the sample before it: the node held that
+    one instead of interpolating, so the run is not the ideal one. The samples are counted
+    late, live and in the replay alike.
+    """
+    path = tmp_path / 'late.mcap'
+    rig = Harness(ros_context, overrides=[('recording.path', str(path))])
+    try:
+        t0 = rig.start()
+        for k in range(1, 40):
+            t = t0 + 0.02 * k
+            rig.deliver(lambda: rig.road(t, 0.01 * (k % 3), 0.0), 'road_profile')
+            rig.deliver(lambda: rig.lateral(t, 0.5 * (k % 2)), 'lateral_acceleration')
+            rig.advance(t + 0.015)   # past this sample before the next one arrives
+        live_late = dict(rig.node.session.late)
+    finally:
+        rig.close()
+    assert live_late['road_profile'] >= 35 and live_late['lateral_acceleration'] >= 35
+    assert replay.main([str(path), '--out', str(tmp_path / 'run')]) == 0
+    summary = json.loads((tmp_path / 'run' / 'summary.json').read_text())
+    assert summary['replayed'] == 'as_run' and summary['late_inputs'] == live_late
+    as_run, as_stamped = summary['max_deviation_as_run'], summary['max_deviation_as_stamped']
+    assert as_run['states_compared'] > 60 and summary['tick_mismatches_as_run'] == 0
+    # Positions to the bit; the roll as the odometry's quaternion rounds it (a few 1e-18 rad).
+    assert as_run['sprung_y_m'] == 0.0 and as_run['sprung_z_m'] == 0.0, as_run
+    assert as_run['sprung_roll_rad_relative'] < 1e-14, as_run
+    assert as_stamped['sprung_roll_rad_relative'] > 1e-3
+    assert summary['max_deviation_from_recorded'] == as_run
+    assert replay.main([str(path), '--out', str(tmp_path / 'ideal'), '--as-stamped']) == 0
+    ideal = json.loads((tmp_path / 'ideal' / 'summary.json').read_text())
+    assert ideal['replayed'] == 'as_stamped'
+    assert ideal['max_deviation_from_recorded'] == ideal['max_deviation_as_stamped']
+    assert ideal['sprung_roll_rms_rad'] != summary['sprung_roll_rms_rad']

@@ -5,7 +5,7 @@ from pathlib import Path
 import numpy as np
 from panhard_ros.analysis import thesis
 from panhard_ros.model.parameters import load, ModelOptions, VehicleParameters
-from panhard_ros.model.roll_plane import FORCE_NAMES, RollPlaneModel
+from panhard_ros.model.roll_plane import FORCE_NAMES, load_transfer_ratio, RollPlaneModel
 from panhard_ros.model.simulate import outputs, simulate
 import pytest
 
@@ -163,3 +163,16 @@ def test_output_names_cover_the_force_contract():
     names = RollPlaneModel(BUS).output_maps()[0]
     for name in FORCE_NAMES:
         assert name in names
+
+
+def test_load_transfer_ratio_is_bounded_and_counts_lift_off_as_one():
+    assert load_transfer_ratio(50e3, 150e3) == pytest.approx(0.5)
+    assert load_transfer_ratio(-2e3, 120e3) == 1.0
+    assert load_transfer_ratio(120e3, -1.0) == -1.0
+    assert load_transfer_ratio(-1.0, -1.0) == 0.0
+    left, right = np.array([50e3, -2e3, -1.0, 3e4]), np.array([150e3, 120e3, -1.0, 7.7e3])
+    scalars = [load_transfer_ratio(float(a), float(b)) for a, b in zip(left, right)]
+    assert all(isinstance(r, float) for r in scalars)
+    np.testing.assert_array_equal(scalars, load_transfer_ratio(left, right))
+    np.testing.assert_allclose(load_transfer_ratio(np.array([50e3, -2e3, -1.0]),
+                                                   np.array([150e3, 120e3, -1.0])), [0.5, 1.0, 0])

@@ -72,16 +72,16 @@ class Harness:
         self.wait_for_discovery()
         for k in range(200):
             self.set_clock(t0 + 0.01 * k)
-            if self.spin_until(lambda: self.node.start_time_s is not None, 0.05):
-                return self.node.start_time_s
+            if self.spin_until(lambda: self.node.session.start_time_s is not None, 0.05):
+                return self.node.session.start_time_s
         raise AssertionError('sim_node did not start on /clock')
 
     def advance(self, t):
         """Publish /clock = t and wait until the simulation has stepped up to it."""
-        dt = self.node._sim.dt_s
+        dt = self.node.session.sim.dt_s
         self.set_clock(t)
-        ok = self.spin_until(lambda: self.node._sim.time_s >= t - dt * 1.0001)
-        assert ok, f'simulation stuck at {self.node._sim.time_s} s, clock {t} s'
+        ok = self.spin_until(lambda: self.node.session.sim.time_s >= t - dt * 1.0001)
+        assert ok, f'simulation stuck at {self.node.session.sim.time_s} s, clock {t} s'
 
     def road(self, t, left, right, rates=None, names=('left', 'right')):
         msg = JointState()
@@ -104,7 +104,7 @@ class Harness:
     def counts(self):
         """Count accepted plus rejected samples per topic, to wait for delivery."""
         n = self.node
-        return {t: n._accepted[t] + sum(n._rejected[t].values())
+        return {t: n.session.accepted[t] + sum(n.session.rejected[t].values())
                 for t in ('road_profile', 'lateral_acceleration')}
 
     def deliver(self, send, topic):

@@ -124,11 +124,11 @@ def test_sim_node_takes_every_sample_of_the_excitation_node(ros_context):
         tyre = []
         for k in range(100):
             t = t0 + 0.01 * k
-            driver.tick(node, t, also=lambda: sim._sim.time_s >= t - 0.0011)
+            driver.tick(node, t, also=lambda: sim.session.sim.time_s >= t - 0.0011)
             tyre.append(sim.outputs()['tyre_left'])
-        assert driver.spin_until(lambda: sim._accepted['road_profile'] == node.published)
-        assert sim._accepted['lateral_acceleration'] == node.published
-        assert sum(sim._rejected['road_profile'].values()) == 0
+        assert driver.spin_until(lambda: sim.session.accepted['road_profile'] == node.published)
+        assert sim.session.accepted['lateral_acceleration'] == node.published
+        assert sum(sim.session.rejected['road_profile'].values()) == 0
         assert node.published == node.source.count_until(
             t - node.start_time_s + LOOKAHEAD_S) > 800
         # The axle saw the 12 ms pothole at 0.5 s: the tyres unloaded as the wheels dropped in.

@@ -1,18 +1,12 @@
-"""Message conversions and input checks, without a running node."""
+"""Message conversions, without a running node."""
 
 from fractions import Fraction
 import math
 
+from panhard_ros.model.inputs import stamp_to_s
 from panhard_ros.ros import messages
 import pytest
 from sensor_msgs.msg import JointState
-
-
-def test_road_profile_names_in_either_order():
-    msg = JointState(name=['right', 'left'], position=[0.02, 0.01], velocity=[0.2, 0.1])
-    assert messages.parse_road_profile(msg, 0.5, 10.0) == [0.01, 0.02, 0.1, 0.2, 1.0]
-    msg = JointState(name=['left', 'right'], position=[0.01, 0.02])
-    assert messages.parse_road_profile(msg, 0.5, 10.0)[4] == 0.0
 
 
 def test_quaternion_about_x_and_stamps():
@@ -21,11 +15,11 @@ def test_quaternion_about_x_and_stamps():
     msg = JointState()
     messages.s_to_stamp(12.345678901, msg.header.stamp)
     assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (12, 345678901)
-    assert messages.stamp_to_s(msg.header.stamp) == pytest.approx(12.345678901, abs=1e-9)
+    assert stamp_to_s(msg.header.stamp) == pytest.approx(12.345678901, abs=1e-9)
     # At wall-clock times (a float resolves 0.24 us) the stamp is the float's own nanosecond and
     # reads back as the same float.
     wall_s = 1.797e9 + 0.123456789
     messages.s_to_stamp(wall_s, msg.header.stamp)
     exact_ns = round(Fraction(wall_s) * 10**9)   # the float's exact value, in ns
     assert msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec == exact_ns
-    assert messages.stamp_to_s(msg.header.stamp) == wall_s
+    assert stamp_to_s(msg.header.stamp) == wall_s

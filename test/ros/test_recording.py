@@ -113,7 +113,7 @@ def test_full_disk_is_reported_and_the_simulation_goes_on(ros_context, tmp_path)
         assert rig.node._recording_state.startswith('error')
         assert 'No space left' in rig.node._recording_state
         rig.advance(t0 + 2.0)
-        assert rig.node._sim.steps_total >= 1900
+        assert rig.node.session.sim.steps_total >= 1900
     finally:
         rig.close()
 

@@ -14,7 +14,7 @@ from geometry_msgs.msg import AccelStamped
 from harness import Harness
 from hypothesis import given, HealthCheck, settings, strategies as st
 from nav_msgs.msg import Odometry
-from panhard_ros.ros import messages
+from panhard_ros.model.inputs import REJECT_REASONS
 from panhard_ros.ros.node_main import run_node
 from panhard_ros.ros.sim_node import SimNode
 import pytest
@@ -140,9 +140,9 @@ def test_fuzz_of_both_inputs_counts_every_sample_once_and_the_node_goes_on(recor
 
     fuzz()
     for topic in expected:
-        assert dict(node._rejected[topic]) == expected[topic], topic
-        assert node._accepted[topic] == accepted[topic], topic
-        assert set(expected[topic]) <= set(messages.REJECT_REASONS)
+        assert dict(node.session.rejected[topic]) == expected[topic], topic
+        assert node.session.accepted[topic] == accepted[topic], topic
+        assert set(expected[topic]) <= set(REJECT_REASONS)
     assert sum(expected['road_profile'].values()) > EXAMPLES / 4   # the fuzz did find faults
     assert accepted['road_profile'] > 0 and accepted['lateral_acceleration'] > 0
     # Alive and publishing at its rate: one second of /clock at the publish period gives 100
@@ -180,7 +180,7 @@ def test_negative_and_extreme_stamps_are_counted_and_recorded(recorded_rig):
         for case_topic, _, _, reason in cases:
             if case_topic == topic:
                 want[reason] = want.get(reason, 0) + 1
-        assert dict(rig.node._rejected[topic]) == want
+        assert dict(rig.node.session.rejected[topic]) == want
     rig.advance(t0 + 2.0)   # still stepping
     assert rig.node.failure is None and rig.node._recording_state == 'recording'
     rig.close()
@@ -195,12 +195,12 @@ def test_a_change_whose_rebuild_would_fail_is_refused_and_the_old_model_goes_on(
                                                                                 value):
     t0 = rig.start()
     node = rig.node
-    before = node._model.params
+    before = node.session.model.params
     result = node.set_parameters([Parameter(name, value=value)])[0]
     assert not result.successful
     assert 'refused' in result.reason and 'equilibrium' in result.reason, result.reason
     assert node.get_parameter(name).value == getattr(before, name.split('.', 1)[1])
-    assert node._model.params is before
+    assert node.session.model.params is before
     rig.advance(t0 + 0.5)
     assert node.failure is None
 
@@ -213,7 +213,7 @@ def test_an_error_in_the_stepping_thread_is_reported_as_error_on_diagnostics(rig
 
     def broken(now_s):
         raise ZeroDivisionError('injected fault')
-    node._sim.advance_to = broken
+    node.session.sim.advance_to = broken
     rig.set_clock(t0 + 0.5)
     assert rig.spin_until(lambda: node.failure is not None, 5.0)
     assert node.failure == 'ZeroDivisionError: injected fault'
@@ -238,7 +238,7 @@ def test_run_node_exits_1_when_the_stepping_thread_fails(capsys):
 
         def broken(now_s):
             raise RuntimeError('injected fault')
-        node._sim.advance_to = broken
+        node.session.sim.advance_to = broken
         return node
     assert not rclpy.ok()
     code = run_node('sim_node', make_node, args=['sim_node'], failure=lambda n: n.failure)

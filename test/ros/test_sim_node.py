@@ -50,10 +50,10 @@ def test_node_matches_offline_library(rig):
     end = samples[-1]
     rig.advance(end)
     node = rig.node
-    assert node._sim.overruns == 0
+    assert node.session.sim.overruns == 0
 
     # Offline: the inputs the node saw, interpolated to the step grid, through the modal filter.
-    n = int(round((node._sim.time_s - t0) / DT))
+    n = int(round((node.session.sim.time_s - t0) / DT))
     grid = t0 + DT * np.arange(n + 1)
     road = np.array([road_at(t - t0) for t in samples])
     u = np.zeros((n + 1, 5))
@@ -68,7 +68,7 @@ def test_node_matches_offline_library(rig):
     model = RollPlaneModel(VehicleParameters())
     x = simulate(model, u, DT, model.static_state())
     scale = np.abs(x).max(axis=0) + 1e-12
-    np.testing.assert_array_less(np.abs(node._sim.stepper.x - x[-1]) / scale, 1e-9)
+    np.testing.assert_array_less(np.abs(node.session.sim.stepper.x - x[-1]) / scale, 1e-9)
     assert np.max(np.abs(x[:, 1])) > 0.01   # it did roll
 
 
@@ -194,10 +194,10 @@ def test_bad_inputs_are_rejected_counted_and_reported(rig):
         rig.deliver(lambda: send(rig, now), topic)
         expected[topic][reason] = expected[topic].get(reason, 0) + 1
     for topic, reasons in expected.items():
-        assert dict(rig.node._rejected[topic]) == reasons
+        assert dict(rig.node.session.rejected[topic]) == reasons
     # The last good values are still the ones in use, and the node keeps stepping.
     rig.advance(now + 2.0)
-    assert rig.node._sim.inputs_at(rig.node._sim.time_s)[[0, 1, 4]] == pytest.approx(
+    assert rig.node.session.sim.inputs_at(rig.node.session.sim.time_s)[[0, 1, 4]] == pytest.approx(
         [0.001, 0.002, 0.5])
     steps_at_bad_inputs = 1000
 
@@ -229,8 +229,8 @@ def test_imu_input_gives_the_same_states_as_accel_stamped(ros_context):
                 t = t0 + 0.02 * k
                 rig.deliver(lambda: rig.lateral(t, ay_at(t)), 'lateral_acceleration')
                 rig.advance(t)
-            assert rig.node._accepted['lateral_acceleration'] == 50
-            states.append(rig.node._sim.stepper.x.copy())
+            assert rig.node.session.accepted['lateral_acceleration'] == 50
+            states.append(rig.node.session.sim.stepper.x.copy())
         finally:
             rig.close()
     assert np.abs(states[0]).max() > 1e-3
@@ -243,8 +243,8 @@ def test_clock_stepped_at_the_publish_period_ticks_on_every_step(rig):
     for k in range(1, 60):
         t = t0 + 0.01 * k
         rig.set_clock(t)
-        assert rig.spin_until(lambda: rig.node._sim.time_s >= t - 1e-6, 2.0), (
-            k, t, rig.node._sim.time_s)
+        assert rig.spin_until(lambda: rig.node.session.sim.time_s >= t - 1e-6, 2.0), (
+            k, t, rig.node.session.sim.time_s)
 
 
 def test_publisher_of_another_type_is_counted_and_reported(rig):
@@ -296,10 +296,10 @@ def test_invalid_parameter_at_run_time_is_refused_and_valid_one_rebuilds(rig):
     assert not result.successful and 'sprung_cg_above_base_m (0.9)' in result.reason
     result = node.set_parameters([Parameter('integration.step_s', value=0.002)])[0]
     assert not result.successful   # read-only
-    assert node._model.params.spring_rate_n_per_m == 480e3
+    assert node.session.model.params.spring_rate_n_per_m == 480e3
     result = node.set_parameters([Parameter('vehicle.spring_rate_n_per_m', value=350e3)])[0]
     assert result.successful
-    assert node._model.params.spring_rate_n_per_m == 350e3
+    assert node.session.model.params.spring_rate_n_per_m == 350e3
     rig.deliver(lambda: rig.lateral(t0 + 0.01, 0.2 * G), 'lateral_acceleration')
     for k in range(1, 61):
         rig.advance(t0 + 0.5 * k)
@@ -307,7 +307,7 @@ def test_invalid_parameter_at_run_time_is_refused_and_valid_one_rebuilds(rig):
     expected = soft.static_coordinates([0, 0, 0, 0, 0.2 * G])[1]
     assert node.outputs()['sprung_roll_rad'] == pytest.approx(expected, rel=1e-6)
     result = node.set_parameters([Parameter('model.dof', value=9)])[0]
-    assert result.successful and node._model.n_coordinates == 9
+    assert result.successful and node.session.model.n_coordinates == 9
     rig.advance(t0 + 31.0)
     assert node.outputs()['sprung_roll_rad'] == pytest.approx(expected, rel=1e-3)
 
@@ -335,15 +335,16 @@ def test_reset_and_pause_services(rig):
         return future.result()
 
     assert call(pause, SetBool.Request(data=True)).success
-    frozen = rig.node._sim.stepper.x.copy()
+    frozen = rig.node.session.sim.stepper.x.copy()
     rig.set_clock(t0 + 1.0)
     rig.spin_until(lambda: False, 0.3)
-    np.testing.assert_array_equal(rig.node._sim.stepper.x, frozen)
+    np.testing.assert_array_equal(rig.node.session.sim.stepper.x, frozen)
     assert call(pause, SetBool.Request(data=False)).success
     response = call(reset, Trigger.Request())
     assert response.success and 'static equilibrium' in response.message
     model = RollPlaneModel(VehicleParameters())
-    np.testing.assert_allclose(rig.node._sim.stepper.x, model.static_state([0, 0, 0, 0, 0.3 * G]))
+    np.testing.assert_allclose(rig.node.session.sim.stepper.x,
+                               model.static_state([0, 0, 0, 0, 0.3 * G]))
 
 
 @pytest.mark.skipif(not sys.platform.startswith('linux'), reason='prctl timer slack is Linux')
@@ -398,18 +399,28 @@ def test_the_stepping_loop_ends_with_its_context():
     assert time.monotonic() - started < 1.0
 
 
-def test_a_sample_that_arrives_after_its_time_is_counted_late(rig):
-    """Accepted (not stale, in order) but stamped before the simulation time: `late`."""
+def test_a_sample_that_changes_an_input_already_used_is_counted_late(rig):
+    """
+    Accepted (not stale, in order) but after the simulation passed the previous sample: `late`.
+
+    A sample shapes the inputs from the previous sample's stamp on (the interpolation towards
+    it), the first one from its own stamp: arriving later, it changes steps already taken.
+    """
     t0 = rig.start()
     rig.advance(t0 + 1.0)
     now = rig.now
-    rig.deliver(lambda: rig.road(now, 0.001, 0.0), 'road_profile')       # on time
+    rig.deliver(lambda: rig.road(now + 0.02, 0.001, 0.0), 'road_profile')       # ahead: on time
     rig.deliver(lambda: rig.lateral(now + 0.05, 0.5), 'lateral_acceleration')
-    rig.advance(now + 0.2)
-    rig.deliver(lambda: rig.road(now + 0.1, 0.002, 0.0), 'road_profile')  # 0.1 s late
-    assert dict(rig.node._late) == {'road_profile': 1}
-    assert rig.node._accepted['road_profile'] == 1 + 1 and not any(
-        rig.node._rejected['road_profile'].values())
+    rig.deliver(lambda: rig.road(now + 0.1, 0.002, 0.0), 'road_profile')        # on time
+    rig.advance(now + 0.15)
+    # Stamped ahead of the simulation, but the steps since the previous sample (now + 0.1) held
+    # that one instead of interpolating towards this one.
+    rig.deliver(lambda: rig.road(now + 0.2, 0.003, 0.0), 'road_profile')
+    assert dict(rig.node.session.late) == {'road_profile': 1}
+    rig.deliver(lambda: rig.road(now + 0.3, 0.004, 0.0), 'road_profile')        # on time
+    assert dict(rig.node.session.late) == {'road_profile': 1}
+    assert rig.node.session.accepted['road_profile'] == 4 and not any(
+        rig.node.session.rejected['road_profile'].values())
 
 
 def test_a_full_input_queue_is_counted_and_reported(ros_context):
@@ -427,7 +438,7 @@ def test_a_full_input_queue_is_counted_and_reported(ros_context):
             time.sleep(0.3)
         assert rig.spin_until(lambda: rig.node._inputs['road_profile'].queue_full == 1)
         # At most the one taken before the lock blocked and the five the queue held.
-        assert rig.node._accepted['road_profile'] <= 1 + 5
+        assert rig.node.session.accepted['road_profile'] <= 1 + 5
         assert rig.node._inputs['lateral_acceleration'].queue_full == 0
 
         def reported():

@@ -1,0 +1,227 @@
+"""
+A simulation session without ROS: input acceptance, sample tracks, stepping to a clock, outputs.
+
+sim_node feeds it the samples it takes and its clock readings; panhard-replay feeds it a
+recording's samples in the order and at the clock readings the node recorded them with, and
+ticks it at the clock readings the node ticked at. One acceptance path and one stepping path, so
+the replay "as run" reproduces the live run to the bit: late samples, overruns and skipped steps
+included.
+"""
+
+from collections import Counter
+import math
+from typing import NamedTuple, Optional
+
+import numpy as np
+
+from .inputs import (
+    check_stamp,
+    InputLimits,
+    InputRejected,
+    LATERAL_FIELDS,
+    lateral_value,
+    parse_lateral_acceleration,
+    parse_road_profile,
+    parse_stamp,
+)
+from .kinetostatics import KinetostaticModel, RollCentreTable
+from .realtime import ClockedSimulation
+from .roll_plane import load_transfer_ratio, RollPlaneModel
+from .simulate import discrete_model, Stepper
+
+TOPICS = ('road_profile', 'lateral_acceleration')
+# A recording's `log_times` (in its panhard_ros/parameters record) when each input is logged at
+# the clock reading the session accepted it at and each tick's outputs at the tick's reading:
+# what a replay "as run" needs.
+LOG_TIMES = 'session clock'
+
+
+class BuiltModel(NamedTuple):
+    """Everything a session steps with, built (and checked) before it is installed."""
+
+    model: RollPlaneModel
+    discrete: object       # model.discretize.DiscreteModel
+    table: RollCentreTable
+    names: tuple           # output names, in the order of `cd`'s rows
+    cd: np.ndarray         # y = cd [x, u] + e
+    e: np.ndarray
+
+
+def build_model(vehicle, options, step_s, hold, max_lateral_acceleration_m_per_s2):
+    """
+    Build a model, its discretisation and its roll-centre table; raise if any part fails.
+
+    Its step matrix, output map and static state must be finite, or the model is refused: a
+    parameter change is validated by building all of it.
+    """
+    model = RollPlaneModel(vehicle, options)
+    discrete = discrete_model(model, step_s, hold)
+    max_force = vehicle.sprung_mass_kg * max_lateral_acceleration_m_per_s2
+    table = RollCentreTable(KinetostaticModel(vehicle), max_force, nodes_per_side=40)
+    names, c, d, e = model.output_maps()
+    cd = np.hstack([c, d])
+    checks = (('discretised step matrix', discrete.step_matrix),
+              ('static state', model.static_state()), ('output map', cd))
+    for what, values in checks:
+        if not np.all(np.isfinite(values)):
+            raise ArithmeticError(f'the model for these parameters has a non-finite {what}')
+    return BuiltModel(model, discrete, table, tuple(names), cd, e)
+
+
+class SimulationSession:
+    """
+    One vehicle's simulation driven by samples and a clock: what sim_node runs, without ROS.
+
+    `offer_road` / `offer_lateral` accept or reject a sample (counted by reason); `tick(now_s)`
+    starts the step grid at the first reading (static equilibrium for the inputs then) and steps
+    to each later one; `outputs()` gives the labelled outputs with the load transfer ratio, the
+    lift-off flag and the roll centre in the road frame.
+    """
+
+    def __init__(self, built: BuiltModel, limits: InputLimits, max_substeps: int = 200,
+                 time_s: float = 0.0, stepper_class=Stepper):
+        self.limits = limits
+        self.stepper_class = stepper_class
+        self.accepted = Counter()
+        self.late = Counter()
+        self.rejected = {topic: Counter() for topic in TOPICS}
+        self.last_sample_s = {}   # topic -> stamp of the latest accepted sample
+        self.last_accepted = None   # (topic, stamp, values) of the latest accepted sample
+        self.started = False
+        self.paused = False
+        self.start_time_s = None
+        self.sim: Optional[ClockedSimulation] = None
+        self._max_substeps = int(max_substeps)
+        self.install(built, keep_state=False, now_s=time_s)
+
+    # --- the model ------------------------------------------------------------------------------
+    @property
+    def model(self) -> RollPlaneModel:
+        """Return the model being stepped."""
+        return self.built.model
+
+    @property
+    def max_substeps(self) -> int:
+        """Return the most steps one tick takes (beyond, the simulation jumps: an overrun)."""
+        return self._max_substeps
+
+    @max_substeps.setter
+    def max_substeps(self, value: int):
+        self._max_substeps = int(value)
+        if self.sim is not None:
+            self.sim.max_substeps = self._max_substeps
+
+    def install(self, built: BuiltModel, keep_state: bool, now_s: float = 0.0):
+        """Step with `built` from now on; the state is kept where the state vector is the same."""
+        self.built = built
+        old = self.sim
+        if keep_state and old is not None and old.stepper.x.shape[0] == built.model.n_states:
+            old.stepper.set_discrete(built.discrete)
+            return
+        stepper = self.stepper_class(built.discrete, built.model.static_state())
+        sim = ClockedSimulation(stepper, now_s, self._max_substeps)
+        if old is not None:
+            sim.road, sim.lateral = old.road, old.lateral
+            sim.time_s = old.time_s
+            u = sim.inputs_at(sim.time_s)
+            stepper.reset(built.model.static_state(u), u)
+        self.sim = sim
+
+    # --- inputs ---------------------------------------------------------------------------------
+    def offer(self, topic: str, msg, type_name: str, now_s: float) -> Optional[InputRejected]:
+        """Accept a sample of `topic` (a TOPICS name; lateral: a LATERAL_FIELDS type)."""
+        if topic == 'road_profile':
+            return self.offer_road(msg, now_s)
+        return self.offer_lateral(lateral_value(msg, type_name),
+                                  f'lateral_acceleration.{LATERAL_FIELDS[type_name]}',
+                                  msg.header.stamp, now_s)
+
+    def offer_road(self, msg, now_s: float) -> Optional[InputRejected]:
+        """Accept a road_profile sample (JointState-like) at clock `now_s`; or the rejection."""
+        try:
+            t = self._sample_time(msg.header.stamp, now_s, 'road_profile')
+            sample = parse_road_profile(msg, self.limits)
+            self._accept('road_profile', self.sim.road, t, sample, now_s)
+        except InputRejected as exc:
+            self.rejected['road_profile'][exc.reason] += 1
+            return exc
+        return None
+
+    def offer_lateral(self, value, field: str, stamp, now_s: float) -> Optional[InputRejected]:
+        """Accept a lateral acceleration (`field` names it in messages) at clock `now_s`."""
+        try:
+            t = self._sample_time(stamp, now_s, 'lateral_acceleration')
+            a_y = parse_lateral_acceleration(value, field, self.limits)
+            self._accept('lateral_acceleration', self.sim.lateral, t, (a_y,), now_s)
+        except InputRejected as exc:
+            self.rejected['lateral_acceleration'][exc.reason] += 1
+            return exc
+        return None
+
+    @staticmethod
+    def _sample_time(stamp, now_s, topic):
+        t = parse_stamp(stamp, topic)
+        return now_s if t == 0.0 else t   # a zero stamp means "now"
+
+    def _accept(self, topic, track, t, values, now_s):
+        check_stamp(t, track.last_time, now_s, self.limits.max_age_s, topic)
+        previous = track.last_time
+        track.add(t, values)
+        self.accepted[topic] += 1
+        self.last_sample_s[topic] = t
+        self.last_accepted = (topic, t, values)
+        # Late: the sample changes an input the simulation has already used. A sample shapes
+        # the inputs from the previous sample's stamp on (interpolated towards it), the first
+        # one from its own stamp; a replay "as stamped" departs from the live run from here.
+        if self.started and self.sim.time_s >= (t if previous is None else previous):
+            self.late[topic] += 1
+
+    # --- stepping -------------------------------------------------------------------------------
+    def tick(self, now_s: float) -> bool:
+        """Step to the clock reading `now_s`; False until the clock has started (> 0)."""
+        sim = self.sim
+        if not self.started:
+            if now_s <= 0.0:
+                return False
+            sim.time_s = now_s
+            u = sim.inputs_at(now_s)
+            sim.stepper.reset(self.model.static_state(u), u)
+            self.started = True
+            self.start_time_s = now_s
+        if self.paused:
+            sim.time_s = now_s - (now_s - sim.time_s) % sim.dt_s
+        else:
+            sim.advance_to(now_s)
+        return True
+
+    def reset(self):
+        """Put the state back to the static equilibrium for the inputs at the current time."""
+        sim = self.sim
+        u = sim.inputs_at(sim.time_s)
+        sim.stepper.reset(self.model.static_state(u), u)
+
+    # --- outputs --------------------------------------------------------------------------------
+    def output_vector(self) -> np.ndarray:
+        """Return y = [C D] [x, u] + e now, in the order of `built.names`."""
+        return self.built.cd @ self.sim.stepper.state_and_input + self.built.e
+
+    def outputs(self) -> dict:
+        """
+        Return the named outputs now, with three derived ones.
+
+        `load_transfer_ratio` (+1: all load on the right tyre), `tyre_lift_off` (a tyre force
+        below zero: the linear model's lift-off), `roll_centre_y_m` / `roll_centre_z_m` (the
+        suspension's roll centre in the road frame at the sprung mass's current lateral load)
+        and `roll_centre_table_clipped` (the load beyond the table's range).
+        """
+        y = dict(zip(self.built.names, self.output_vector().tolist()))
+        y['load_transfer_ratio'] = float(load_transfer_ratio(y['tyre_left'], y['tyre_right']))
+        y['tyre_lift_off'] = y['tyre_left'] < 0.0 or y['tyre_right'] < 0.0
+        force = -self.model.params.sprung_mass_kg * y['sprung_ay_m_per_s2']
+        rc_y, rc_z, clipped = self.built.table(force)
+        roll = y['unsprung_roll_rad']
+        c, s = math.cos(roll), math.sin(roll)
+        y['roll_centre_y_m'] = y['unsprung_y_m'] + c * rc_y - s * rc_z
+        y['roll_centre_z_m'] = y['unsprung_z_m'] + s * rc_y + c * rc_z
+        y['roll_centre_table_clipped'] = clipped
+        return y

@@ -1,0 +1,84 @@
+"""model.session: acceptance and its counters, ticks on a clock, late samples, outputs."""
+
+from types import SimpleNamespace
+
+import numpy as np
+from panhard_ros.model.inputs import InputLimits
+from panhard_ros.model.parameters import ModelOptions, VehicleParameters
+from panhard_ros.model.session import build_model, SimulationSession
+import pytest
+
+STEP_S = 0.001
+
+
+def stamp(t):
+    sec = int(t)
+    return SimpleNamespace(sec=sec, nanosec=int(round((t - sec) * 1e9)))
+
+
+def road(t, left, right=0.0):
+    return SimpleNamespace(header=SimpleNamespace(stamp=stamp(t)), name=['left', 'right'],
+                           position=[left, right], velocity=[])
+
+
+def accel(t, a_y):
+    return SimpleNamespace(header=SimpleNamespace(stamp=stamp(t)),
+                           accel=SimpleNamespace(linear=SimpleNamespace(y=a_y)))
+
+
+@pytest.fixture(scope='module')
+def built():
+    return build_model(VehicleParameters(), ModelOptions(), STEP_S, 'foh', 2 * 9.80665)
+
+
+def test_ticks_start_at_rest_and_step_to_the_clock(built):
+    session = SimulationSession(built, InputLimits())
+    assert not session.tick(0.0)   # no clock yet
+    assert session.tick(10.0) and session.start_time_s == 10.0
+    np.testing.assert_array_equal(session.sim.stepper.x, built.model.static_state())
+    session.tick(10.1)
+    assert session.sim.steps_total == 100 and session.sim.time_ns == 10_100_000_000
+    # More than max_substeps (200) due: 200 taken, the rest skipped, the clock kept.
+    session.tick(10.5)
+    assert (session.sim.steps_total, session.sim.steps_skipped, session.sim.overruns) == (
+        300, 200, 1)
+    assert session.sim.time_ns == 10_500_000_000
+
+
+def test_acceptance_counts_by_reason_and_late_samples(built):
+    session = SimulationSession(built, InputLimits())
+    session.tick(10.0)
+    assert session.offer('road_profile', road(10.02, 0.01), None, 10.0) is None
+    rejected = session.offer('road_profile', road(10.01, 0.01), None, 10.0)
+    assert rejected.reason == 'out_of_order'
+    assert session.offer('lateral_acceleration', accel(9.0, 1.0),
+                         'geometry_msgs/msg/AccelStamped', 10.0).reason == 'stale'
+    assert session.offer('road_profile', road(10.1, 0.02), None, 10.0) is None
+    session.tick(10.15)   # past the sample at 10.1 before the next one is known
+    assert session.offer('road_profile', road(10.2, 0.0), None, 10.15) is None
+    assert dict(session.late) == {'road_profile': 1}
+    assert session.accepted['road_profile'] == 3
+    assert dict(session.rejected['road_profile']) == {'out_of_order': 1}
+    assert dict(session.rejected['lateral_acceleration']) == {'stale': 1}
+
+
+def test_outputs_carry_the_load_transfer_and_the_roll_centre(built):
+    session = SimulationSession(built, InputLimits())
+    session.offer('lateral_acceleration', accel(10.0, 3.0), 'geometry_msgs/msg/AccelStamped',
+                  10.0)
+    session.tick(10.0)
+    session.tick(25.0)   # settled under a steady 3 m/s^2 to the left: load to the right
+    y = session.outputs()
+    assert 0.0 < y['load_transfer_ratio'] < 1.0 and not y['tyre_lift_off']
+    assert y['sprung_roll_rad'] > 0.0
+    assert 0.0 < y['roll_centre_z_m'] < 1.5 and not y['roll_centre_table_clipped']
+    session.reset()
+    np.testing.assert_allclose(session.sim.stepper.x,
+                               built.model.static_state(session.sim.inputs_at(25.0)))
+
+
+def test_a_model_that_cannot_be_built_is_refused():
+    with pytest.raises(Exception) as info:
+        build_model(VehicleParameters(spring_rate_n_per_m=1e12), ModelOptions(), STEP_S, 'foh',
+                    2 * 9.80665)
+    assert 'equilibrium' in str(info.value)
