@@ -56,7 +56,6 @@ TIME_METRICS = (
 METRICS = FREQUENCY_METRICS + TIME_METRICS
 DESIGNS = ('one_at_a_time', 'grid')
 STEP_S = 1e-3
-G = 9.81   # the thesis's g, for its 0.3 g excitation
 SETTLE_S = 2.0   # simulated before the metrics window: the start from rest is not the response
 
 
@@ -337,7 +336,9 @@ def _frequency_metrics(model, source, metrics) -> Dict[str, float]:
     harmonic = [m for m in wanted if m.startswith(('lateral_0_3g', 'out_of_phase_10mm'))]
     if harmonic:
         f = np.linspace(0.1, 20.0, 2000)
-        lateral = frequency_response(model, f, lateral_acceleration_phasor(0.3 * G, f))
+        # The thesis's 0.3 g, with the vehicle's g (9.81 in the thesis).
+        lateral = frequency_response(
+            model, f, lateral_acceleration_phasor(0.3 * model.params.gravity_m_per_s2, f))
         road = frequency_response(model, f, road_phasor('out_of_phase', 0.01, f))
         values = {
             'lateral_0_3g_peak_sprung_roll_deg': math.degrees(

@@ -24,7 +24,6 @@ from ..excitation.scenarios import SCENARIOS
 from ..model import parameters
 from ..resources import vehicle_config
 
-G = 9.80665
 PRINT_EVERY_S = 5.0
 
 

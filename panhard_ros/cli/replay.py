@@ -9,6 +9,7 @@ the key names), DIR/timeseries.csv (100 Hz), DIR/psd.csv and PNG plots, and prin
 """
 
 import argparse
+from collections import Counter
 import csv
 import json
 import math
@@ -26,7 +27,7 @@ from ..model import parameters
 from ..model.inputs import InputLimits, stamp_to_ns
 from ..model.realtime import inputs_on_grid, NS_PER_S, ns_to_s, s_to_ns
 from ..model.roll_plane import load_transfer_ratio, N_INPUTS
-from ..model.session import build_model, LOG_TIMES, SimulationSession
+from ..model.session import build_model, LOG_TIMES, setting, SimulationSession
 from ..model.simulate import ModalFilter, TeeStepper
 from ..recording.cdr import decoder
 from ..recording.reader import check_mcap, iter_messages, NotMcapError, ReadReport, schemas_of
@@ -70,10 +71,12 @@ class Report:
                             'sprung_ay_m_per_s2', 'sprung_az_m_per_s2', 'load_transfer_ratio',
                             'roll_centre_y_m', 'roll_centre_z_m', 'stamp_s'])
 
-    def add(self, grid_s, u, y):
-        """Take consecutive steps: their times (s), input rows and output rows."""
+    def add(self, grid_s, u, y, names=None):
+        """Take consecutive steps: their times (s), input rows and output rows (of `names`)."""
         if self.origin_s is None:
             return
+        if names is not None and any(self.index.get(n) != i for i, n in enumerate(names)):
+            y = y[:, [list(names).index(n) for n in self.index]]   # to this report's order
         first = int(np.searchsorted(grid_s, self.origin_s - 1e-9))
         grid_s, u, y = grid_s[first:], u[first:], y[first:]
         if not len(grid_s):
@@ -138,21 +141,27 @@ class AsRun:
 
     Each input is offered at the clock reading the node accepted it at (its log time), and each
     tick (a sprung odometry message) is stepped at the clock reading the node ticked at (its log
-    time): the samples the node knew, the steps it took, its overruns and skipped steps are
-    reproduced, and so is its state, to the bit. The session's stepper notes its inputs; a modal
-    filter runs them step by step for the report.
+    time); resets, pauses and parameter changes are applied where the recording has them. The
+    samples the node knew, the steps it took, its overruns and skipped steps are reproduced, and
+    so is its state, to the bit. The session's stepper notes its inputs; a modal filter runs them
+    step by step for `report`.
     """
 
-    def __init__(self, built, limits, max_substeps, modal):
+    def __init__(self, built, limits, max_substeps, step_s, hold, report):
         self.session = SimulationSession(built, limits, max_substeps,
                                          stepper_class=TeeStepper)
-        self.modal = modal
+        self.step_s, self.hold, self.report = step_s, hold, report
         self.deviation = Deviation()
         self.tick_mismatches = 0
-        self._index = {n: i for i, n in enumerate(built.names)}
+        self.events = Counter()
         self._segments = []    # closed: [x0 (None: go on from the last), u0, rows, times]
         self._open = None
         self._x_last = None
+        self._use(built)
+
+    def _use(self, built):
+        self._index = {n: i for i, n in enumerate(built.names)}
+        self._modal = ModalFilter(built.discrete)
 
     def tick(self, now_s, stamp_ns, recorded):
         """Step to a recorded tick; compare the state with the recorded (y, z, roll)."""
@@ -163,7 +172,35 @@ class AsRun:
         y, index = session.output_vector(), self._index
         self.deviation.add(recorded, (y[index['sprung_y_m']], y[index['sprung_z_m']],
                                       y[index['sprung_roll_rad']]))
-        sim = session.sim
+        self._take_events()
+
+    def metadata(self, name, values):
+        """Apply a recorded event (reset, pause, resume) or a parameter change, in its place."""
+        session = self.session
+        if name == 'panhard_ros/event':
+            kind = values.get('kind')
+            if kind == 'reset':
+                session.reset()
+            elif kind in ('pause', 'resume'):
+                session.paused = kind == 'pause'
+            self.events[kind] += 1
+            self._take_events()
+        elif name == 'panhard_ros/parameters':
+            params = yaml.safe_load(values['parameters_yaml'])
+            vehicle, options = vehicle_from_recorded(params)
+            limits = InputLimits.from_parameters(params)
+            built = build_model(vehicle, options, self.step_s, self.hold,
+                                limits.max_lateral_acceleration_m_per_s2)
+            self.run(final=True)   # what came before, with the model it ran on
+            session.limits = limits
+            session.max_substeps = setting(params, 'integration.max_substeps_per_tick')
+            session.install(built, keep_state=True)
+            self._use(built)
+            self.events['parameters'] += 1
+            self._take_events()
+
+    def _take_events(self):
+        sim = self.session.sim
         events, sim.stepper.events = sim.stepper.events, []
         # This tick's rows end at the simulation time, one step apart (a jump comes first).
         end_ns = sim.time_ns - sim.dt_ns * sum(len(e[1]) for e in events if e[0] == 'rows')
@@ -183,8 +220,8 @@ class AsRun:
             last_row = self._open[2][-1][-1]
             self._open = [None, last_row, [], []]
 
-    def run(self, report, final=False):
-        """Run the noted inputs through the modal filter into `report` (all of them if final)."""
+    def run(self, final=False):
+        """Run the noted inputs through the modal filter into the report (all if final)."""
         if self._open is not None and (final or sum(map(len, self._open[2])) >= 4096):
             self._close()
         built = self.session.built
@@ -192,9 +229,11 @@ class AsRun:
         c, d = built.cd[:, :nx], built.cd[:, nx:]
         for x0, u0, rows, times in self._segments:
             rows, times = np.vstack(rows), np.concatenate(times)
-            x = self.modal.run(self._x_last if x0 is None else x0, np.vstack([u0, rows]))[1:]
+            if x0 is None and len(self._x_last) != nx:
+                x0 = built.model.static_state(u0)   # a new model of another order
+            x = self._modal.run(self._x_last if x0 is None else x0, np.vstack([u0, rows]))[1:]
             self._x_last = x[-1]
-            report.add(ns_to_s(times), rows, x @ c.T + rows @ d.T + built.e)
+            self.report.add(ns_to_s(times), rows, x @ c.T + rows @ d.T + built.e, built.names)
         self._segments = []
 
 
@@ -358,10 +397,14 @@ def _replay(args, out):
     for name, schema in schemas_of(args.file).items():
         decoders[name] = decoder(name, factory.decoder_for('cdr', schema))
 
-    # The parameters record comes first in our files; read up to the first message to get it.
+    # The parameters record comes first in our files: read up to the first message for it.
     report = ReadReport()
-    stream = iter_messages(args.file, report)
-    first = next(stream, None)
+    stream = iter_messages(args.file, report, metadata=True)
+    records = []
+    for item in stream:
+        records.append(item)
+        if item[0] is not None:
+            break
     recorded = recorded_parameters(report)
     if args.params:
         vehicle, options = parameters.load(args.params)
@@ -369,33 +412,35 @@ def _replay(args, out):
         vehicle, options = vehicle_from_recorded(recorded)
     else:
         vehicle, options = parameters.VehicleParameters(), parameters.ModelOptions()
-    defaults = InputLimits()
-    limits = InputLimits(*(float(recorded.get(f'input.{name}', getattr(defaults, name)))
-                           for name in ('max_age_s', 'max_road_elevation_m',
-                                        'max_road_rate_m_per_s',
-                                        'max_lateral_acceleration_m_per_s2')))
-    dt = args.step or float(recorded.get('integration.step_s', 0.001))
-    built = build_model(vehicle, options, dt, recorded.get('integration.hold', 'foh'),
-                        limits.max_lateral_acceleration_m_per_s2)
-    modal = ModalFilter(built.discrete)
+    limits = InputLimits.from_parameters(recorded)
+    dt = args.step or setting(recorded, 'integration.step_s')
+    hold = setting(recorded, 'integration.hold')
+    built = build_model(vehicle, options, dt, hold, limits.max_lateral_acceleration_m_per_s2)
     # As run needs the node's clock readings (recordings that log them) and its step.
-    records = report.metadata.get('panhard_ros/parameters') or [{}]
-    as_run_possible = (records[0].get('log_times') == LOG_TIMES and not args.params
+    first_record = (report.metadata.get('panhard_ros/parameters') or [{}])[0]
+    as_run_possible = (first_record.get('log_times') == LOG_TIMES and not args.params
                        and args.step is None)
     mode = 'as_stamped' if args.as_stamped or not as_run_possible else 'as_run'
-    as_run = (AsRun(built, limits, int(recorded.get('integration.max_substeps_per_tick', 200)),
-                    ModalFilter(built.discrete)) if as_run_possible else None)
+    out_report = Report(out, dt, built.names, vehicle, built.table,
+                        setting(recorded, 'rollover.ltr_warning_threshold'))
+    as_run = (AsRun(built, limits, setting(recorded, 'integration.max_substeps_per_tick'), dt,
+                    hold, out_report if mode == 'as_run' else _NoReport)
+              if as_run_possible else None)
     # The session that accepts the samples: the as-run one, or one of its own.
     session = as_run.session if as_run is not None else SimulationSession(built, limits)
-    as_stamped = AsStamped(built.model, modal, dt)
-    threshold = float(recorded.get('rollover.ltr_warning_threshold', 0.8))
-    out_report = Report(out, dt, built.names, vehicle, built.table, threshold)
+    as_stamped = AsStamped(built.model, ModalFilter(built.discrete), dt)
     types = {args.road_topic: 'road_profile', args.lateral_topic: 'lateral_acceleration'}
+    parameter_records = 0
 
     progress_next = 0.1
     topics_seen = set()
-    records = [first] if first is not None else []
     for topic, schema, log_ns, _, data in _chain(records, stream):
+        if topic is None:   # a metadata record, in its place: `schema` is its name
+            parameter_records += schema == 'panhard_ros/parameters'
+            if as_run is not None and (schema != 'panhard_ros/parameters'
+                                       or parameter_records > 1):
+                as_run.metadata(schema, data)
+            continue
         topics_seen.add(topic)
         decode = decoders.get(schema)
         if decode is None or topic not in (args.road_topic, args.lateral_topic,
@@ -424,7 +469,7 @@ def _replay(args, out):
                                              - as_stamped.k * dt) > args.window:
             as_stamped.advance(as_stamped.latest_s, out_report if mode == 'as_stamped' else None)
             if as_run is not None:
-                as_run.run(out_report if mode == 'as_run' else _NoReport)
+                as_run.run()
         if (report.file_bytes >= PROGRESS_MIN_BYTES
                 and report.bytes_read / report.file_bytes >= progress_next):
             print(f'  {100 * report.bytes_read / report.file_bytes:3.0f} % read, '
@@ -445,7 +490,7 @@ def _replay(args, out):
                                         for k in as_stamped.recorded])
     as_stamped.advance(last, out_report if mode == 'as_stamped' else None)
     if as_run is not None:
-        as_run.run(out_report if mode == 'as_run' else _NoReport, final=True)
+        as_run.run(final=True)
     out_report.close()
     return _finish(args, out, report, recorded, options, dt, mode, session, out_report,
                    as_run, as_stamped)
@@ -455,7 +500,7 @@ class _NoReport:
     """Where a re-simulation's steps go when the report is another's."""
 
     @staticmethod
-    def add(grid_s, u, y):
+    def add(grid_s, u, y, names=None):
         """Drop them."""
 
 
@@ -509,6 +554,7 @@ def _finish(args, out, report, recorded, options, dt, mode, session, out_report,
         'max_deviation_as_stamped': as_stamped.deviation.summary(),
         'max_deviation_as_run': as_run.deviation.summary() if as_run is not None else None,
         'tick_mismatches_as_run': as_run.tick_mismatches if as_run is not None else None,
+        'events_as_run': dict(as_run.events) if as_run is not None else None,
         'peak_abs_load_transfer_ratio': out_report.ltr_peak,
         'time_above_ltr_threshold_s': out_report.ltr_above_s,
         'ltr_threshold': out_report.threshold,

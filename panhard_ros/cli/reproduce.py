@@ -31,7 +31,6 @@ KINETOSTATIC_COLUMNS = (
     'roll_centre_z_m', 'roll_stiffness_nm_per_rad',
 )
 TABLE_COLUMNS = ('model', 'mode', 'frequency_hz', 'damping_ratio')
-G = 9.81
 
 
 def kinetostatic_rows(vehicle):
@@ -71,7 +70,8 @@ def _responses(vehicle, options):
         model = RollPlaneModel(vehicle, parameters.ModelOptions(
             dof=dof, overturning_moment=options.overturning_moment))
         out[('lateral', dof)] = frequency_response(
-            model, f, lateral_acceleration_phasor(thesis.LATERAL_ACCELERATION_G * G, f))
+            model, f, lateral_acceleration_phasor(
+                thesis.LATERAL_ACCELERATION_G * vehicle.gravity_m_per_s2, f))
         out[('road', dof)] = frequency_response(model, f, road_phasor('out_of_phase', 0.01, f))
     return f, out
 
@@ -129,7 +129,7 @@ def comparison(vehicle, options, ks_rows, tab_rows, freq, resp):
     return rows
 
 
-def plots(out, ks_rows, freq, resp):
+def plots(out, ks_rows, freq, resp, vehicle):
     """Write the figures as PNG files; returns their paths."""
     import matplotlib
     matplotlib.use('Agg')
@@ -199,7 +199,7 @@ def plots(out, ks_rows, freq, resp):
                 a = r[f'{body}_{acc}']
                 if acc == 'ay_m_per_s2' and excitation == 'lateral':
                     # Relative to the vehicle, as the thesis plots it: without a_y itself.
-                    a = a - thesis.LATERAL_ACCELERATION_G * G
+                    a = a - thesis.LATERAL_ACCELERATION_G * vehicle.gravity_m_per_s2
                 if disp_unit == 'deg':
                     d = np.degrees(d)
                 ax[0].plot(freq, d, style, color=colour, label=f'{body}, {dof}-DOF')
@@ -239,7 +239,7 @@ def main(argv=None):
                 row[f'{excitation}_{dof}dof_{key}_amplitude'] = float(np.abs(r[key][i]))
         fr_rows.append(row)
     write_csv(args.out / 'frequency_response.csv', list(fr_rows[0]), fr_rows)
-    paths = plots(args.out, ks_rows, freq, resp)
+    paths = plots(args.out, ks_rows, freq, resp, vehicle)
     rows = comparison(vehicle, options, ks_rows, tab_rows, freq, resp)
     write_csv(args.out / 'comparison.csv', ('figure', 'thesis', 'here', 'unit'),
               [dict(zip(('figure', 'thesis', 'here', 'unit'), r)) for r in rows])

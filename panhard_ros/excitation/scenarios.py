@@ -19,8 +19,9 @@ import numpy as np
 
 from . import deterministic, road
 from ..model.parameters import ParameterError, schema, setting, validate, VehicleParameters
+from ..model.parameters import STANDARD_GRAVITY_M_PER_S2
 
-G = 9.80665
+G = STANDARD_GRAVITY_M_PER_S2   # the scenarios' "g" (0.3 g lane change)
 
 # name -> (road, lateral, description)
 SCENARIOS = {

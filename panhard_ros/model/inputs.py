@@ -10,6 +10,8 @@ from dataclasses import dataclass
 import math
 from typing import NamedTuple
 
+from .parameters import ParameterSpec as P
+from .parameters import STANDARD_GRAVITY_M_PER_S2
 from .realtime import NS_PER_S
 
 REJECT_REASONS = ('malformed', 'non_finite', 'out_of_range', 'out_of_order', 'stale', 'future')
@@ -24,14 +26,33 @@ class InputRejected(ValueError):
         self.detail = detail
 
 
+# The limits as the node declares them (`input.<field of InputLimits>`), changeable at run time.
+INPUT_PARAMETERS = (
+    P('input.max_age_s', 0.5,
+      'samples older (or further ahead) than this versus the clock are rejected', 's',
+      1e-3, 3600.0),
+    P('input.max_road_elevation_m', 0.5, 'largest |road elevation| accepted', 'm', 1e-3, 10.0),
+    P('input.max_road_rate_m_per_s', 10.0, 'largest |road elevation rate| accepted', 'm/s',
+      1e-3, 1000.0),
+    P('input.max_lateral_acceleration_m_per_s2', 2 * STANDARD_GRAVITY_M_PER_S2,
+      'largest |lateral acceleration| accepted', 'm/s^2', 0.1, 100.0),
+)
+
+
 @dataclass(frozen=True)
 class InputLimits:
     """What an input may be: its age against the clock and the size of its values (SI)."""
 
-    max_age_s: float = 0.5
-    max_road_elevation_m: float = 0.5
-    max_road_rate_m_per_s: float = 10.0
-    max_lateral_acceleration_m_per_s2: float = 2 * 9.80665
+    max_age_s: float = INPUT_PARAMETERS[0].default
+    max_road_elevation_m: float = INPUT_PARAMETERS[1].default
+    max_road_rate_m_per_s: float = INPUT_PARAMETERS[2].default
+    max_lateral_acceleration_m_per_s2: float = INPUT_PARAMETERS[3].default
+
+    @classmethod
+    def from_parameters(cls, values) -> 'InputLimits':
+        """Take the limits from node parameters (name -> value); the defaults where absent."""
+        return cls(**{spec.name.split('.', 1)[1]: float(values.get(spec.name, spec.default))
+                      for spec in INPUT_PARAMETERS})
 
 
 class RoadSample(NamedTuple):

@@ -16,6 +16,7 @@ from typing import Any, Mapping
 import yaml
 
 THESIS = 'Yin 1997'
+STANDARD_GRAVITY_M_PER_S2 = 9.80665   # ISO 80000-3; a vehicle's own g is gravity_m_per_s2
 
 
 class ParameterError(ValueError):

@@ -25,11 +25,32 @@ from .inputs import (
     parse_stamp,
 )
 from .kinetostatics import KinetostaticModel, RollCentreTable
+from .parameters import ParameterSpec as P
 from .realtime import ClockedSimulation
 from .roll_plane import load_transfer_ratio, RollPlaneModel
 from .simulate import discrete_model, Stepper
 
 TOPICS = ('road_profile', 'lateral_acceleration')
+# The session's settings as the node declares them; the replay reads recorded ones by these.
+SESSION_PARAMETERS = (
+    P('integration.step_s', 0.001, 'fixed integration step', 's', 1e-4, 0.02, read_only=True),
+    P('integration.hold', 'foh', 'input hold between samples: foh (linear) or zoh',
+      choices=('foh', 'zoh'), read_only=True),
+    P('integration.max_substeps_per_tick', 200,
+      'most steps per timer tick; beyond it the simulation jumps to the clock (counted)',
+      low=1, high=100000),
+    P('rollover.ltr_warning_threshold', 0.8, '|LTR| above which the rollover warning is raised',
+      '', 0.0, 1.0),
+)
+_SESSION_SPECS = {spec.name: spec for spec in SESSION_PARAMETERS}
+
+
+def setting(values, name):
+    """Return the session setting `name` from node parameters (name -> value), or its default."""
+    spec = _SESSION_SPECS[name]
+    return spec.kind(values.get(name, spec.default))
+
+
 # A recording's `log_times` (in its panhard_ros/parameters record) when each input is logged at
 # the clock reading the session accepted it at and each tick's outputs at the tick's reading:
 # what a replay "as run" needs.

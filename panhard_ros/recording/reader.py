@@ -59,8 +59,13 @@ class _Counting:
         return data
 
 
-def iter_messages(path, report: ReadReport):
-    """Yield (topic, schema_name, log_time_ns, publish_time_ns, data) in file order."""
+def iter_messages(path, report: ReadReport, metadata: bool = False):
+    """
+    Yield (topic, schema_name, log_time_ns, publish_time_ns, data) in file order.
+
+    With `metadata`, each metadata record is yielded too, in its place, as
+    (None, name, 0, 0, {key: value}); either way `report.metadata` collects them.
+    """
     path = Path(path)
     report.file_bytes = path.stat().st_size
     schemas: Dict[int, Schema] = {}
@@ -76,6 +81,8 @@ def iter_messages(path, report: ReadReport):
                     channels[record.id] = record
                 elif isinstance(record, Metadata):
                     report.metadata.setdefault(record.name, []).append(dict(record.metadata))
+                    if metadata:
+                        yield None, record.name, 0, 0, dict(record.metadata)
                 elif isinstance(record, Message):
                     channel = channels[record.channel_id]
                     schema = schemas.get(channel.schema_id)

@@ -173,11 +173,18 @@ class McapRecorder:
         if self._file is not None:
             self._register(topic)
 
-    def add_metadata(self, name: str, values: Dict[str, str]):
-        """Write a metadata record now, and again at the start of every later file."""
-        self._metadata.append((name, dict(values)))
+    def add_metadata(self, name: str, values: Dict[str, str], repeat: bool = True):
+        """
+        Write a metadata record now, in its place among the messages (closing the open chunk).
+
+        With `repeat`, it is written again at the start of every later file (parameters); an
+        event is written once.
+        """
+        if repeat:
+            self._metadata.append((name, dict(values)))
         if self._file is not None:
-            self._guard(lambda: self._file.writer.add_metadata(name, dict(values)))
+            writer = self._file.writer
+            self._guard(lambda: (writer.flush(), writer.add_metadata(name, dict(values))))
 
     def write(self, topic: str, data: bytes, log_time_ns: int, publish_time_ns: int):
         """Write one serialised message (log time = receive time, publish time = send time)."""

@@ -36,29 +36,23 @@ from .direct_inputs import DirectInputs
 from .node_main import run_node, vehicle_source, wants_help
 from .packed import PackedMessage, serialize
 from .parameter_descriptors import declare, help_lines, refuse_undeclared
-from ..model.inputs import InputLimits, REJECT_REASONS, stamp_to_ns
+from ..model.inputs import INPUT_PARAMETERS, InputLimits, REJECT_REASONS, stamp_to_ns
 from ..model.kinetostatics import ConvergenceError
 from ..model.parameters import ModelOptions, ParameterError, schema_specs, VehicleParameters
 from ..model.parameters import ParameterSpec as P
 from ..model.realtime import ns_to_s, s_to_ns
-from ..model.session import build_model, LOG_TIMES, SimulationSession
+from ..model.session import build_model, LOG_TIMES, SESSION_PARAMETERS, SimulationSession
 from ..recording.definitions import message_definition, type_hash
 from ..recording.writer import McapRecorder, publish_time_ns, qos_yaml, RecordingError, Topic
 from ..resources import definition_prefixes
 
-G = 9.80665
 PR_SET_TIMERSLACK = 29   # linux/prctl.h
 
 # The node's own settings, beside the vehicle and model parameters (PARAMETERS has all three).
 NODE_PARAMETERS = (
     P('frame_id', 'road', 'frame of poses, accelerations, the roll centre and markers',
       read_only=True),
-    P('integration.step_s', 0.001, 'fixed integration step', 's', 1e-4, 0.02, read_only=True),
-    P('integration.hold', 'foh', 'input hold between samples: foh (linear) or zoh',
-      choices=('foh', 'zoh'), read_only=True),
-    P('integration.max_substeps_per_tick', 200,
-      'most steps per timer tick; beyond it the simulation jumps to the clock (counted)',
-      low=1, high=100000),
+    *SESSION_PARAMETERS[:3],
     P('publish_rate_hz', 100.0, 'rate of the state outputs', 'Hz', 1.0, 1000.0, read_only=True),
     P('markers_rate_hz', 10.0, 'rate of the MarkerArray (0: off)', 'Hz', 0.0, 100.0,
       read_only=True),
@@ -70,14 +64,7 @@ NODE_PARAMETERS = (
       'messages each input subscription holds until the node takes them (sensor-data QoS, best '
       'effort); beyond it the oldest are dropped: 1000 holds input.max_age_s at 2 kHz',
       low=1, high=10000, read_only=True),
-    P('input.max_age_s', 0.5,
-      'samples older (or further ahead) than this versus the clock are rejected', 's',
-      1e-3, 3600.0),
-    P('input.max_road_elevation_m', 0.5, 'largest |road elevation| accepted', 'm', 1e-3, 10.0),
-    P('input.max_road_rate_m_per_s', 10.0, 'largest |road elevation rate| accepted', 'm/s',
-      1e-3, 1000.0),
-    P('input.max_lateral_acceleration_m_per_s2', 2 * G, 'largest |lateral acceleration| '
-      'accepted', 'm/s^2', 0.1, 100.0),
+    *INPUT_PARAMETERS,
     P('recording.path', '',
       'MCAP file (*.mcap) or folder to record inputs, outputs and parameters to; empty: off',
       read_only=True),
@@ -91,8 +78,7 @@ NODE_PARAMETERS = (
       's', 0.05, 10.0, read_only=True),
     P('recording.compression', 'zstd', 'chunk compression', choices=('zstd', 'lz4', 'none'),
       read_only=True),
-    P('rollover.ltr_warning_threshold', 0.8, '|LTR| above which the rollover warning is raised',
-      '', 0.0, 1.0),
+    SESSION_PARAMETERS[3],
 )
 PARAMETERS = (*schema_specs(VehicleParameters, 'vehicle'), *schema_specs(ModelOptions, 'model'),
               *NODE_PARAMETERS)
@@ -310,10 +296,7 @@ class SimNode(Node):
                            settings['input.max_lateral_acceleration_m_per_s2'])
 
     def _input_limits(self):
-        settings = self._settings
-        return InputLimits(settings['input.max_age_s'], settings['input.max_road_elevation_m'],
-                           settings['input.max_road_rate_m_per_s'],
-                           settings['input.max_lateral_acceleration_m_per_s2'])
+        return InputLimits.from_parameters(self._settings)
 
     def _now_ns(self):
         """Return the node clock, ns: /clock under use_sim_time, else the system clock."""
@@ -355,6 +338,7 @@ class SimNode(Node):
         with self._lock:
             self.session.reset()
             time_s = self.session.sim.time_s
+            self._record_event('reset')
         response.success = True
         response.message = (
             f'state reset to the static equilibrium for the inputs at t = {time_s:.6f} s'
@@ -365,6 +349,7 @@ class SimNode(Node):
     def _on_pause(self, request, response):
         with self._lock:
             self.session.paused = bool(request.data)
+            self._record_event('pause' if request.data else 'resume')
         response.success = True
         response.message = 'paused' if request.data else 'running'
         return response
@@ -568,6 +553,12 @@ class SimNode(Node):
             'time_ns': str(self.get_clock().now().nanoseconds),
             'log_times': LOG_TIMES,
             'parameters_yaml': yaml.safe_dump(values, sort_keys=True)}))
+
+    def _record_event(self, kind):
+        """Record a reset, pause or resume in its place among the messages, for the replay."""
+        self._recording_call(lambda: self._recorder.add_metadata('panhard_ros/event', {
+            'kind': kind, 'clock_ns': str(self._now_ns()),
+            'simulation_time_ns': str(self.session.sim.time_ns)}, repeat=False))
 
     def _recording_call(self, action):
         """Run a recorder action; a write error stops the recording, never the simulation."""

@@ -199,3 +199,51 @@ def test_replay_as_run_reproduces_a_run_with_samples_that_came_too_late(ros_cont
     assert ideal['replayed'] == 'as_stamped'
     assert ideal['max_deviation_from_recorded'] == ideal['max_deviation_as_stamped']
     assert ideal['sprung_roll_rms_rad'] != summary['sprung_roll_rms_rad']
+
+
+def test_replay_as_run_follows_pauses_resets_and_parameter_changes(ros_context, tmp_path):
+    """The recording has them in their places; the replay as run applies them there."""
+    from rclpy.parameter import Parameter
+    from std_srvs.srv import SetBool, Trigger
+    path = tmp_path / 'events.mcap'
+    rig = Harness(ros_context, overrides=[('recording.path', str(path))])
+    try:
+        pause = rig.driver.create_client(SetBool, 'sim_node/pause')
+        reset = rig.driver.create_client(Trigger, 'sim_node/reset')
+        t0 = rig.start()
+        assert rig.spin_until(lambda: pause.service_is_ready() and reset.service_is_ready())
+
+        def call(client, request):
+            future = client.call_async(request)
+            assert rig.spin_until(future.done)
+            return future.result()
+
+        def drive(k0, k1):
+            for k in range(k0, k1):
+                t = t0 + 0.02 * k
+                rig.deliver(lambda: rig.road(t, 0.01 * np.sin(0.7 * k), 0.0), 'road_profile')
+                rig.deliver(lambda: rig.lateral(t, 2.0 * np.sin(0.3 * k)),
+                            'lateral_acceleration')
+                rig.advance(t - 0.005)
+        drive(1, 30)
+        assert call(pause, SetBool.Request(data=True)).success
+        drive(30, 40)
+        assert call(pause, SetBool.Request(data=False)).success
+        drive(40, 60)
+        assert call(reset, Trigger.Request()).success
+        drive(60, 80)
+        result = rig.node.set_parameters([Parameter('vehicle.spring_rate_n_per_m',
+                                                    value=350e3)])[0]
+        assert result.successful
+        drive(80, 120)
+    finally:
+        rig.close()
+    assert replay.main([str(path), '--out', str(tmp_path / 'run')]) == 0
+    summary = json.loads((tmp_path / 'run' / 'summary.json').read_text())
+    assert summary['events_as_run'] == {'pause': 1, 'resume': 1, 'reset': 1, 'parameters': 1}
+    as_run = summary['max_deviation_as_run']
+    assert summary['tick_mismatches_as_run'] == 0 and as_run['states_compared'] > 200
+    assert as_run['sprung_y_m'] == 0.0 and as_run['sprung_z_m'] == 0.0, as_run
+    assert as_run['sprung_roll_rad_relative'] < 1e-14, as_run
+    # As stamped knows nothing of them: it departs from the recording.
+    assert summary['max_deviation_as_stamped']['sprung_roll_rad_relative'] > 1e-3
