@@ -53,13 +53,14 @@ def lateral_acceleration_phasor(amplitude_m_per_s2: float, frequency_hz):
 
 def transfer_matrix(model: RollPlaneModel, frequency_hz):
     """Output-per-input transfer functions, shape (n_freq, n_outputs, 5), and the output names."""
-    names, c, d, _ = model.output_maps()
+    system = model.system
+    names = list(system.output_names)
     f = np.atleast_1d(np.asarray(frequency_hz, dtype=float))
-    eye = np.eye(model.n_states)
+    eye = np.eye(system.n_states)
     h = np.empty((len(f), len(names), N_INPUTS), dtype=complex)
     for i, fi in enumerate(f):
-        x = np.linalg.solve(2j * np.pi * fi * eye - model.a, model.b)
-        h[i] = c @ x + d
+        x = np.linalg.solve(2j * np.pi * fi * eye - system.a, system.b)
+        h[i] = system.c @ x + system.d
     return h, names
 
 

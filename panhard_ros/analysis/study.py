@@ -383,11 +383,10 @@ def _time_metrics(model, source, duration_s, metrics) -> Dict[str, float]:
     x = simulate(model, u, STEP_S)
     keep = grid >= SETTLE_S
     # Only the outputs the metrics use: the full output map is eight times the work and memory.
-    names, c, d, e = model.output_maps()
-    rows = [names.index(n) for n in ('sprung_roll_rad', 'sprung_ay_m_per_s2',
-                                     'sprung_az_m_per_s2', 'tyre_left', 'tyre_right')]
-    values_y = x[keep] @ c[rows].T + u[keep] @ d[rows].T + e[rows]
-    y = {names[r]: values_y[:, i] for i, r in enumerate(rows)}
+    wanted = ('sprung_roll_rad', 'sprung_ay_m_per_s2', 'sprung_az_m_per_s2', 'tyre_left',
+              'tyre_right')
+    values_y = model.system.output(x[keep], u[keep], wanted)
+    y = {name: values_y[:, i] for i, name in enumerate(wanted)}
     fs = 1.0 / STEP_S
     roll = np.degrees(y['sprung_roll_rad'])
     ltr = load_transfer_ratio(y['tyre_left'], y['tyre_right'])

@@ -226,14 +226,13 @@ class AsRun:
             self._close()
         built = self.session.built
         nx = built.model.n_states
-        c, d = built.cd[:, :nx], built.cd[:, nx:]
         for x0, u0, rows, times in self._segments:
             rows, times = np.vstack(rows), np.concatenate(times)
             if x0 is None and len(self._x_last) != nx:
                 x0 = built.model.static_state(u0)   # a new model of another order
             x = self._modal.run(self._x_last if x0 is None else x0, np.vstack([u0, rows]))[1:]
             self._x_last = x[-1]
-            self.report.add(ns_to_s(times), rows, x @ c.T + rows @ d.T + built.e, built.names)
+            self.report.add(ns_to_s(times), rows, built.system.output(x, rows), built.names)
         self._segments = []
 
 
@@ -295,9 +294,8 @@ class AsStamped:
         x = self.modal.run(self.x, u)
         self.x, self.k = x[-1], k_end
         x, u, grid = x[1:], u[1:], grid[1:]
-        names, c, d, e = self.model.output_maps()
-        y = x @ c.T + u @ d.T + e
-        index = {n: i for i, n in enumerate(names)}
+        y = self.model.system.output(x, u)
+        index = {n: i for i, n in enumerate(self.model.system.output_names)}
         for j, k in enumerate(range(k0 + 1, k_end + 1)):
             if k in self.recorded:
                 self.deviation.add(self.recorded.pop(k), (

@@ -155,7 +155,8 @@ def inputs_on_grid(grid, road_times, road_values, lateral_times, lateral_values)
     if len(road_times):
         road, slope = track_on_grid(grid, road_times, road_values)
         u[:, [ROAD_LEFT, ROAD_RIGHT]] = road[:, :2]
-        u[:, [RATE_LEFT, RATE_RIGHT]] = np.where(road[:, 4:5] > 0.5, road[:, 2:4], slope[:, :2])
+        given = road[:, 4:5] == 1.0   # see ClockedSimulation._input_rows
+        u[:, [RATE_LEFT, RATE_RIGHT]] = np.where(given, road[:, 2:4], slope[:, :2])
     if len(lateral_times):
         u[:, LATERAL_ACCELERATION] = track_on_grid(grid, lateral_times, lateral_values)[0][:, 0]
     return u
@@ -210,7 +211,10 @@ class ClockedSimulation:
         rows = []
         for (road, slope), (lateral, _) in zip(self.road.along(times_s),
                                                self.lateral.along(times_s)):
-            rates = road[2:4] if road[4] > 0.5 else slope[:2]
+            # The road's has_rate column (model.inputs.RoadSample) is 1.0 exactly only where the
+            # samples on both sides gave rates (1 + 0 t); elsewhere their rates would be blended
+            # with the zeros of a sample that had none, so the track's slope stands in.
+            rates = road[2:4] if road[4] == 1.0 else slope[:2]
             # In the order ROAD_LEFT, ROAD_RIGHT, RATE_LEFT, RATE_RIGHT, LATERAL_ACCELERATION
             # (0-4; the tests compare these rows with inputs_on_grid).
             rows.append((road[0], road[1], rates[0], rates[1], lateral[0]))

@@ -19,11 +19,13 @@ left, a left turn) and acts as a d'Alembert force -m a_y on every mass.
 """
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Dict, Tuple
 
 import numpy as np
 
 from .parameters import ModelOptions, VehicleParameters
+from .system import LinearSystem
 
 INPUT_NAMES = (
     'road_left_m',
@@ -329,6 +331,13 @@ class RollPlaneModel:
     def static_state(self, u=None) -> np.ndarray:
         """Return the static state x = [q, 0] for constant inputs u."""
         return np.concatenate([self.static_coordinates(u), np.zeros(self.n_coordinates)])
+
+    @cached_property
+    def system(self) -> LinearSystem:
+        """Return the model as one labelled LinearSystem (states [q, q'], inputs, outputs)."""
+        names, c, d, e = self.output_maps()
+        states = self.coordinate_names + tuple(f'{n}_rate' for n in self.coordinate_names)
+        return LinearSystem(self.a, self.b, self.b0, c, d, e, states, INPUT_NAMES, tuple(names))
 
     def output_maps(self):
         """

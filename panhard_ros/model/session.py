@@ -63,9 +63,16 @@ class BuiltModel(NamedTuple):
     model: RollPlaneModel
     discrete: object       # model.discretize.DiscreteModel
     table: RollCentreTable
-    names: tuple           # output names, in the order of `cd`'s rows
-    cd: np.ndarray         # y = cd [x, u] + e
-    e: np.ndarray
+
+    @property
+    def system(self):
+        """Return the model's LinearSystem (outputs, names)."""
+        return self.model.system
+
+    @property
+    def names(self):
+        """Return the output names."""
+        return self.model.system.output_names
 
 
 def build_model(vehicle, options, step_s, hold, max_lateral_acceleration_m_per_s2):
@@ -79,14 +86,12 @@ def build_model(vehicle, options, step_s, hold, max_lateral_acceleration_m_per_s
     discrete = discrete_model(model, step_s, hold)
     max_force = vehicle.sprung_mass_kg * max_lateral_acceleration_m_per_s2
     table = RollCentreTable(KinetostaticModel(vehicle), max_force, nodes_per_side=40)
-    names, c, d, e = model.output_maps()
-    cd = np.hstack([c, d])
     checks = (('discretised step matrix', discrete.step_matrix),
-              ('static state', model.static_state()), ('output map', cd))
+              ('static state', model.static_state()), ('output map', model.system.cd))
     for what, values in checks:
         if not np.all(np.isfinite(values)):
             raise ArithmeticError(f'the model for these parameters has a non-finite {what}')
-    return BuiltModel(model, discrete, table, tuple(names), cd, e)
+    return BuiltModel(model, discrete, table)
 
 
 class SimulationSession:
@@ -224,7 +229,7 @@ class SimulationSession:
     # --- outputs --------------------------------------------------------------------------------
     def output_vector(self) -> np.ndarray:
         """Return y = [C D] [x, u] + e now, in the order of `built.names`."""
-        return self.built.cd @ self.sim.stepper.state_and_input + self.built.e
+        return self.built.system.output_of(self.sim.stepper.state_and_input)
 
     def outputs(self) -> dict:
         """

@@ -11,13 +11,13 @@ road_rate_right_m_per_s, lateral_acceleration_m_per_s2] sampled at the model's s
 import numpy as np
 from scipy.signal import lfilter
 
-from .discretize import DiscreteModel, discretize
+from .discretize import DiscreteModel
 from .roll_plane import N_INPUTS, RollPlaneModel
 
 
 def discrete_model(model: RollPlaneModel, dt_s: float, hold: str = 'foh') -> DiscreteModel:
-    """Exact discretisation of a roll-plane model."""
-    return discretize(model.a, model.b, model.b0, dt_s, hold)
+    """Exact discretisation of a roll-plane model (its LinearSystem)."""
+    return model.system.discretize(dt_s, hold)
 
 
 class Stepper:
@@ -232,6 +232,6 @@ def simulate(model: RollPlaneModel, u, dt_s, x0=None, hold='foh'):
 
 def outputs(model: RollPlaneModel, x, u):
     """Evaluate the named outputs, a dict of arrays, for states x and inputs u."""
-    names, c, d, e = model.output_maps()
-    y = np.asarray(x) @ c.T + np.asarray(u) @ d.T + e
-    return {name: y[..., i] for i, name in enumerate(names)}
+    system = model.system
+    y = system.output(x, u)
+    return {name: y[..., i] for i, name in enumerate(system.output_names)}

@@ -10,7 +10,6 @@ import math
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from geometry_msgs.msg import AccelStamped, Point, PointStamped
 from nav_msgs.msg import Odometry
-import numpy as np
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import Marker, MarkerArray
 
@@ -150,25 +149,21 @@ def _line(points, marker_id, ns, frame_id, rgba, width, stamp_s):
     return m
 
 
-def roll_plane_markers(frame_id, stamp_s, body, axle, springs, rod, roll_centre, road):
+def roll_plane_markers(frame_id, stamp_s, drawing):
     """
-    Build the roll-plane MarkerArray (x = 0): bodies, springs, rod, roll centre, road.
+    Build the roll-plane MarkerArray (x = 0) of a `model.drawing.roll_plane_drawing`.
 
-    Each argument is a list of (y, z) points in the road frame (roll_centre one point).
+    Line strips for the bodies, springs, rod and road, a sphere at the roll centre.
     """
     arr = MarkerArray()
-    arr.markers.append(
-        _line(body, 0, 'sprung_mass', frame_id, (0.2, 0.4, 0.9, 1.0), 0.03, stamp_s)
-    )
-    arr.markers.append(
-        _line(axle, 1, 'unsprung_mass', frame_id, (0.3, 0.3, 0.3, 1.0), 0.05, stamp_s)
-    )
-    for i, spring in enumerate(springs):
-        arr.markers.append(
-            _line(spring, 2 + i, 'springs', frame_id, (0.1, 0.7, 0.2, 1.0), 0.04, stamp_s)
-        )
-    arr.markers.append(_line(rod, 4, 'panhard_rod', frame_id, (0.9, 0.5, 0.1, 1.0), 0.04, stamp_s))
-    arr.markers.append(_line(road, 5, 'road', frame_id, (0.5, 0.35, 0.2, 1.0), 0.02, stamp_s))
+    lines = [(drawing['body'], 0, 'sprung_mass', (0.2, 0.4, 0.9, 1.0), 0.03),
+             (drawing['axle'], 1, 'unsprung_mass', (0.3, 0.3, 0.3, 1.0), 0.05)]
+    lines += [(spring, 2 + i, 'springs', (0.1, 0.7, 0.2, 1.0), 0.04)
+              for i, spring in enumerate(drawing['springs'])]
+    lines += [(drawing['rod'], 4, 'panhard_rod', (0.9, 0.5, 0.1, 1.0), 0.04),
+              (drawing['road'], 5, 'road', (0.5, 0.35, 0.2, 1.0), 0.02)]
+    for points, marker_id, ns, rgba, width in lines:
+        arr.markers.append(_line(points, marker_id, ns, frame_id, rgba, width, stamp_s))
     rc = Marker()
     s_to_stamp(stamp_s, rc.header.stamp)
     rc.header.frame_id = frame_id
@@ -176,22 +171,9 @@ def roll_plane_markers(frame_id, stamp_s, body, axle, springs, rod, roll_centre,
     rc.id = 6
     rc.type = Marker.SPHERE
     rc.action = Marker.ADD
-    rc.pose.position.y, rc.pose.position.z = float(roll_centre[0]), float(roll_centre[1])
+    rc.pose.position.y, rc.pose.position.z = (float(v) for v in drawing['roll_centre'])
     rc.pose.orientation.w = 1.0
     rc.scale.x = rc.scale.y = rc.scale.z = 0.08
     rc.color.r, rc.color.g, rc.color.b, rc.color.a = 0.9, 0.1, 0.1, 1.0
     arr.markers.append(rc)
     return arr
-
-
-def body_outline(centre_y, centre_z, roll, half_width, below, above):
-    """Return a rolled rectangle about (centre_y, centre_z) as closed (y, z) points."""
-    c, s = np.cos(roll), np.sin(roll)
-    corners = [
-        (-half_width, -below),
-        (half_width, -below),
-        (half_width, above),
-        (-half_width, above),
-        (-half_width, -below),
-    ]
-    return [(centre_y + c * dy - s * dz, centre_z + s * dy + c * dz) for dy, dz in corners]

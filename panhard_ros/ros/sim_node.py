@@ -29,22 +29,21 @@ from rclpy.qos import qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu, JointState
 from std_srvs.srv import SetBool, Trigger
 from visualization_msgs.msg import MarkerArray
-import yaml
 
 from . import messages
 from .direct_inputs import DirectInputs
 from .node_main import run_node, vehicle_source, wants_help
 from .packed import PackedMessage, serialize
 from .parameter_descriptors import declare, help_lines, refuse_undeclared
-from ..model.inputs import INPUT_PARAMETERS, InputLimits, REJECT_REASONS, stamp_to_ns
+from .session_recorder import SessionRecorder
+from ..model.drawing import roll_plane_drawing
+from ..model.inputs import INPUT_PARAMETERS, InputLimits, REJECT_REASONS
 from ..model.kinetostatics import ConvergenceError
 from ..model.parameters import ModelOptions, ParameterError, schema_specs, VehicleParameters
 from ..model.parameters import ParameterSpec as P
 from ..model.realtime import ns_to_s, s_to_ns
-from ..model.session import build_model, LOG_TIMES, SESSION_PARAMETERS, SimulationSession
-from ..recording.definitions import message_definition, type_hash
-from ..recording.writer import McapRecorder, publish_time_ns, qos_yaml, RecordingError, Topic
-from ..resources import definition_prefixes
+from ..model.session import build_model, SESSION_PARAMETERS, SimulationSession
+from ..recording.writer import qos_yaml
 
 PR_SET_TIMERSLACK = 29   # linux/prctl.h
 
@@ -171,10 +170,7 @@ class SimNode(Node):
             ('road_profile', JointState, 'road_profile', self._input_qos),
             ('lateral_acceleration', lateral_type, 'lateral_acceleration', self._input_qos),
         ])
-        self._recorder = None
-        self._recording_state = 'off'
-        if self._settings['recording.path']:
-            self._start_recording()
+        self._start_recording()
         self.create_service(Trigger, '~/reset', self._on_reset)
         self.create_service(SetBool, '~/pause', self._on_pause)
         self.add_on_set_parameters_callback(self._validate_parameters)
@@ -281,7 +277,7 @@ class SimNode(Node):
                     self._settings[name] = self.get_parameter(name).value
             self.session.max_substeps = self._settings['integration.max_substeps_per_tick']
             self.session.limits = self._input_limits()
-            if self._recorder is not None:
+            if self.recording.active:
                 self._record_parameters()
             if built is not None:
                 self.session.install(built, keep_state=True)
@@ -328,7 +324,7 @@ class SimNode(Node):
                     now_ns = self._now_ns()   # one clock reading per batch
                 # Recorded at the clock reading the session accepts it at: the replay offers it
                 # to its own session at the same reading, in the same order.
-                self._record_input(entry.key, msg, data, now_ns)
+                self.recording.received(entry.key, msg, data, now_ns)
                 rejected = self.session.offer(entry.key, msg, entry.type_name, now_ns * 1e-9)
                 if rejected is not None:
                     self._reject(entry.key, rejected)
@@ -418,10 +414,9 @@ class SimNode(Node):
             if loop.is_alive() and loop is not threading.current_thread():
                 loop.join(timeout=2.0)
         lock = getattr(self, '_lock', None)
-        if lock is not None and getattr(self, '_recorder', None) is not None:
+        if lock is not None and getattr(self, 'recording', None) is not None:
             with lock:
-                self._recording_call(self._recorder.close)
-                self._recorder = None
+                self.recording.close()
         inputs = getattr(self, '_inputs', None)
         if inputs is not None and (loop is None or not loop.is_alive()):
             inputs.destroy()
@@ -459,7 +454,7 @@ class SimNode(Node):
              (y['load_transfer_ratio'], self._settings['rollover.ltr_warning_threshold'],
               lift_off)),
         )
-        recording = self._recorder is not None
+        recording = self.recording.active
         pub = self._pub
         if self._tick_count % self._count_subscribers_every == 0:
             self._subscribed = {key: p.get_subscription_count() > 0 for key, p in pub.items()}
@@ -467,134 +462,39 @@ class SimNode(Node):
             if recording or self._subscribed[key]:
                 data = self._packed[key].pack(stamp_ns, value_of(*args))
                 pub[key].publish(data)
-                self._record_output(key, data, now_ns)
+                self.recording.published(key, data, now_ns)
         self._tick_count += 1
         if (self._markers_every and self._tick_count % self._markers_every == 0
                 and (recording or self._subscribed['markers'])):
-            self._publish_message('markers', self._markers(y, rc, stamp_s), now_ns)
-        flush_period = self._settings['recording.flush_period_s']
-        if self._recorder is not None and stamp_s - self._last_flush_s >= flush_period:
-            self._last_flush_s = stamp_s
-            self._recording_call(self._recorder.flush)
-
-    def _markers(self, y, rc, stamp_s):
-        p, g = self.session.model.params, self.session.model.geometry
-        u = self.session.sim.stepper.u
-
-        def on(body, point):
-            rest = g.sprung_cg if body == 'sprung' else g.unsprung_cg
-            roll = y[f'{body}_roll_rad']
-            dy, dz = point[0] - rest[0], point[1] - rest[1]
-            c, s = math.cos(roll), math.sin(roll)
-            return (y[f'{body}_y_m'] + c * dy - s * dz, y[f'{body}_z_m'] + s * dy + c * dz)
-
-        base = g.sprung_cg[1] - p.sprung_cg_above_base_m
-        body = messages.body_outline(
-            *on('sprung', (g.sprung_cg[0], base + 0.5 * 1.8)),
-            y['sprung_roll_rad'],
-            p.half_tyre_track_m + 0.2,
-            0.9,
-            0.9,
-        )
-        r0 = p.unsprung_cg_height_m
-        axle = [
-            on('unsprung', (-p.half_tyre_track_m, 0.0)),
-            on('unsprung', (-p.half_tyre_track_m, r0)),
-            on('unsprung', (p.half_tyre_track_m, r0)),
-            on('unsprung', (p.half_tyre_track_m, 0.0)),
-        ]
-        springs = [
-            [
-                on('unsprung', (sgn * p.half_spring_track_m, r0)),
-                on('sprung', (sgn * p.half_spring_track_m, base)),
-            ]
-            for sgn in (1.0, -1.0)
-        ]
-        rod = [on('unsprung', g.rod_axle_joint), on('sprung', g.rod_body_joint)]
-        w = p.half_tyre_track_m + 0.4
-        road = [(-w, u[1]), (-p.half_tyre_track_m, u[1]), (p.half_tyre_track_m, u[0]), (w, u[0])]
-        return messages.roll_plane_markers(
-            self._settings['frame_id'], stamp_s, body, axle, springs, rod, rc, road
-        )
+            drawing = roll_plane_drawing(self.session.model, y, self.session.sim.stepper.u)
+            self._publish_message('markers', messages.roll_plane_markers(
+                self._settings['frame_id'], stamp_s, drawing), now_ns)
+        self.recording.flush_if_due(stamp_s)
 
     # --- recording ----------------------------------------------------------------------------
     def _start_recording(self):
-        settings = self._settings
-        try:
-            self._recorder = McapRecorder(
-                settings['recording.path'],
-                split_size_bytes=int(settings['recording.split_size_mb'] * 1e6),
-                split_duration_s=settings['recording.split_duration_s'],
-                compression=settings['recording.compression'],
-                stamp=time.strftime('panhard_ros_%Y%m%d_%H%M%S'))
-        except ValueError as exc:
-            raise ParameterError(f'recording: {exc}') from exc
-        prefixes = definition_prefixes()
-        sensor = qos_yaml(reliable=False, depth=settings['input.queue_depth'])
+        sensor = qos_yaml(reliable=False, depth=self._settings['input.queue_depth'])
         reliable = qos_yaml(reliable=True, depth=10)
-        entries = [(key, pub.topic_name, pub.msg_type, reliable) for key, pub in self._pub.items()]
-        entries += [(sub.key, sub.topic_name, sub.msg_type, sensor) for sub in self._inputs]
-        self._recorded = {}
-        for key, topic, msg_type, qos in entries:
-            name = messages.type_name(msg_type)
-            definition = message_definition(name, prefixes)
-            self._recorder.add_topic(
-                Topic(topic, name, definition, qos, type_hash(name, prefixes)))
-            self._recorded[key] = topic
-        self._last_flush_s = -math.inf
-        self._recording_state = 'recording'
+        topics = [(key, pub.topic_name, pub.msg_type, reliable) for key, pub in self._pub.items()]
+        topics += [(sub.key, sub.topic_name, sub.msg_type, sensor) for sub in self._inputs]
+        self.recording = SessionRecorder(self._settings, topics, self.get_logger())
         self._record_parameters()
 
     def _record_parameters(self):
         names = self.list_parameters([], 0).names
-        values = {name: self.get_parameter(name).value for name in sorted(names)}
-        self._recording_call(lambda: self._recorder.add_metadata('panhard_ros/parameters', {
-            'node': self.get_fully_qualified_name(),
-            'time_ns': str(self.get_clock().now().nanoseconds),
-            'log_times': LOG_TIMES,
-            'parameters_yaml': yaml.safe_dump(values, sort_keys=True)}))
+        self.recording.parameters(
+            self.get_fully_qualified_name(), self.get_clock().now().nanoseconds,
+            {name: self.get_parameter(name).value for name in sorted(names)})
 
     def _record_event(self, kind):
         """Record a reset, pause or resume in its place among the messages, for the replay."""
-        self._recording_call(lambda: self._recorder.add_metadata('panhard_ros/event', {
-            'kind': kind, 'clock_ns': str(self._now_ns()),
-            'simulation_time_ns': str(self.session.sim.time_ns)}, repeat=False))
-
-    def _recording_call(self, action):
-        """Run a recorder action; a write error stops the recording, never the simulation."""
-        if self._recorder is None:
-            return
-        try:
-            action()
-        except RecordingError as exc:
-            self._recording_state = f'error: {exc}'
-            self._recorder = None
-            self.get_logger().error(f'recording stopped, the simulation goes on: {exc}')
-
-    def _record_output(self, key, data, now_ns):
-        """Record an output's serialised bytes, logged at the clock reading it was made at."""
-        if self._recorder is not None:
-            self._recording_call(
-                lambda: self._recorder.write(self._recorded[key], data, now_ns, now_ns))
+        self.recording.event(kind, self._now_ns(), self.session.sim.time_ns)
 
     def _publish_message(self, key, msg, now_ns):
         """Publish a message built now and record the same bytes, logged at `now_ns`."""
         data = serialize(msg)
         self._pub[key].publish(data)
-        self._record_output(key, data, now_ns)
-
-    def _record_input(self, key, msg, data, now_ns):
-        """Record an input as received (its serialised bytes), logged at clock `now_ns`."""
-        if self._recorder is not None:
-            sent = publish_time_ns(stamp_to_ns(msg.header.stamp), now_ns)
-            self._recording_call(
-                lambda: self._recorder.write(self._recorded[key], data, now_ns, sent))
-
-    def _recording_summary(self):
-        if self._recorder is not None:
-            return (f'recording to {self._recorder.current_path} '
-                    f'({self._recorder.message_count} messages)')
-        return self._recording_state
+        self.recording.published(key, data, now_ns)
 
     # --- diagnostics --------------------------------------------------------------------------
     def _publishers_of(self, key):
@@ -636,7 +536,7 @@ class SimNode(Node):
             ('steps_skipped', sim.steps_skipped),
             ('paused', session.paused),
             ('model_dof', session.model.options.dof),
-            ('recording', self._recording_summary()),
+            ('recording', self.recording.summary()),
         ]
         stale = []
         problems = []
@@ -678,8 +578,8 @@ class SimNode(Node):
         if stale:
             problems.append('stale input: ' + ', '.join(stale) + ' (last value held)')
         level = DiagnosticStatus.WARN if problems else DiagnosticStatus.OK
-        if self._recording_state.startswith('error'):
-            problems.append(f'recording stopped: {self._recording_state}')
+        if self.recording.state.startswith('error'):
+            problems.append(f'recording stopped: {self.recording.state}')
             level = DiagnosticStatus.ERROR
         values.append(('failure', self.failure or ''))
         if self.failure:

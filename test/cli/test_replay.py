@@ -247,3 +247,25 @@ def test_replay_as_run_follows_pauses_resets_and_parameter_changes(ros_context, 
     assert as_run['sprung_roll_rad_relative'] < 1e-14, as_run
     # As stamped knows nothing of them: it departs from the recording.
     assert summary['max_deviation_as_stamped']['sprung_roll_rad_relative'] > 1e-3
+
+
+def test_replay_needs_neither_rclpy_nor_message_packages(recording, tmp_path):
+    """The replay is the library and the recording: it runs with every ROS package blocked."""
+    import subprocess
+    block = (
+        'import sys\n'
+        'class Block:\n'
+        '    def find_spec(self, name, path=None, target=None):\n'
+        '        top = name.split(".")[0]\n'
+        '        if top in ("rclpy", "rosidl_runtime_py") or top.endswith(("_msgs", "_srvs")):\n'
+        '            raise ImportError(f"blocked: {name}")\n'
+        'sys.meta_path.insert(0, Block())\n'
+        'from panhard_ros.cli import replay\n'
+        f'sys.exit(replay.main([{str(recording)!r}, "--out", {str(tmp_path / "out")!r}]))\n')
+    root = Path(__file__).resolve().parents[2]
+    result = subprocess.run([sys.executable, '-c', block], capture_output=True, text=True,
+                            timeout=120, env={**__import__('os').environ, 'PYTHONPATH': str(root)})
+    assert result.returncode == 0, result.stderr[-2000:]
+    summary = json.loads((tmp_path / 'out' / 'summary.json').read_text())
+    assert summary['replayed'] == 'as_run'
+    assert summary['max_deviation_as_run']['sprung_y_m'] == 0.0

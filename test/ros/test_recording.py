@@ -110,8 +110,8 @@ def test_full_disk_is_reported_and_the_simulation_goes_on(ros_context, tmp_path)
                                           ('recording.flush_period_s', 0.05)])
     try:
         t0 = drive(rig, 1.0)
-        assert rig.node._recording_state.startswith('error')
-        assert 'No space left' in rig.node._recording_state
+        assert rig.node.recording.state.startswith('error')
+        assert 'No space left' in rig.node.recording.state
         rig.advance(t0 + 2.0)
         assert rig.node.session.sim.steps_total >= 1900
     finally:
@@ -124,8 +124,8 @@ def test_unwritable_path_is_reported(ros_context, tmp_path):
     rig = Harness(ros_context, overrides=[('recording.path', str(blocker / 'run.mcap'))])
     try:
         drive(rig, 0.5)
-        assert rig.node._recording_state.startswith('error')
-        assert rig.node._recording_summary().startswith('error: ')
+        assert rig.node.recording.state.startswith('error')
+        assert rig.node.recording.summary().startswith('error: ')
     finally:
         rig.close()
 

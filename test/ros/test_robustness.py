@@ -182,7 +182,7 @@ def test_negative_and_extreme_stamps_are_counted_and_recorded(recorded_rig):
                 want[reason] = want.get(reason, 0) + 1
         assert dict(rig.node.session.rejected[topic]) == want
     rig.advance(t0 + 2.0)   # still stepping
-    assert rig.node.failure is None and rig.node._recording_state == 'recording'
+    assert rig.node.failure is None and rig.node.recording.state == 'recording'
     rig.close()
     counts = decode_everything(path)
     assert counts['/road_profile'] == 2 and counts['/lateral_acceleration'] == 2

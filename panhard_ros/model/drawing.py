@@ -1,0 +1,53 @@
+"""
+The roll plane drawn at a state: the bodies, springs, rod and road as (y, z) polylines.
+
+Points of each body move with it (its cg's displacement and its roll about the cg); the road
+is the input elevation under each tyre. The node turns the drawing into a MarkerArray; a plot
+can draw it as it is. Road frame, m.
+"""
+
+import math
+
+BODY_HEIGHT_M = 1.8    # the drawn body box: from 0.9 m below to 0.9 m above its centre
+BODY_OVERHANG_M = 0.2  # beyond the tyres, each side
+ROAD_MARGIN_M = 0.4    # road drawn beyond the tyres, each side
+
+
+def rolled_rectangle(centre_y, centre_z, roll, half_width, below, above):
+    """Return a rectangle rolled about (centre_y, centre_z) as closed (y, z) points."""
+    c, s = math.cos(roll), math.sin(roll)
+    corners = [(-half_width, -below), (half_width, -below), (half_width, above),
+               (-half_width, above), (-half_width, -below)]
+    return [(centre_y + c * dy - s * dz, centre_z + s * dy + c * dz) for dy, dz in corners]
+
+
+def roll_plane_drawing(model, y, u):
+    """
+    Return {'body', 'axle', 'springs' (two lines), 'rod', 'road', 'roll_centre'} at a state.
+
+    `y` are the model's named outputs (with `roll_centre_y_m` / `roll_centre_z_m`, as
+    `SimulationSession.outputs` gives them), `u` the input vector (road elevations first).
+    """
+    p, g = model.params, model.geometry
+
+    def on(body, point):
+        rest = g.sprung_cg if body == 'sprung' else g.unsprung_cg
+        roll = y[f'{body}_roll_rad']
+        dy, dz = point[0] - rest[0], point[1] - rest[1]
+        c, s = math.cos(roll), math.sin(roll)
+        return (y[f'{body}_y_m'] + c * dy - s * dz, y[f'{body}_z_m'] + s * dy + c * dz)
+
+    base = g.sprung_cg[1] - p.sprung_cg_above_base_m   # the spring tops on the body
+    half = 0.5 * BODY_HEIGHT_M
+    body = rolled_rectangle(*on('sprung', (g.sprung_cg[0], base + half)), y['sprung_roll_rad'],
+                            p.half_tyre_track_m + BODY_OVERHANG_M, half, half)
+    r0, b = p.unsprung_cg_height_m, p.half_tyre_track_m
+    axle = [on('unsprung', (-b, 0.0)), on('unsprung', (-b, r0)), on('unsprung', (b, r0)),
+            on('unsprung', (b, 0.0))]
+    springs = [[on('unsprung', (sign * p.half_spring_track_m, r0)),
+                on('sprung', (sign * p.half_spring_track_m, base))] for sign in (1.0, -1.0)]
+    rod = [on('unsprung', g.rod_axle_joint), on('sprung', g.rod_body_joint)]
+    w = b + ROAD_MARGIN_M
+    road = [(-w, u[1]), (-b, u[1]), (b, u[0]), (w, u[0])]
+    return {'body': body, 'axle': axle, 'springs': springs, 'rod': rod, 'road': road,
+            'roll_centre': (y['roll_centre_y_m'], y['roll_centre_z_m'])}

@@ -1,0 +1,117 @@
+"""
+sim_node's recording: what it takes and publishes, its parameters and its events, to MCAP.
+
+Each input is logged at the clock reading the session accepted it at, each output at the reading
+of the tick that made it, and parameter changes and events (reset, pause, resume) in their place
+among the messages (`model.session.LOG_TIMES`): what panhard-replay needs to re-run the session
+as it ran. A write error stops the recording, never the simulation.
+"""
+
+import math
+import time
+
+import yaml
+
+from . import messages
+from ..model.inputs import stamp_to_ns
+from ..model.parameters import ParameterError
+from ..model.session import LOG_TIMES
+from ..recording.definitions import message_definition, type_hash
+from ..recording.writer import McapRecorder, publish_time_ns, RecordingError, Topic
+from ..resources import definition_prefixes
+
+
+class SessionRecorder:
+    """A McapRecorder with sim_node's topics; `state` is 'recording', 'off' or 'error: ...'."""
+
+    def __init__(self, settings, topics, logger):
+        """
+        Open the recording that `settings` (the node's recording.* parameters) ask for.
+
+        `topics`: (key, resolved topic name, message type, offered-QoS YAML) of every input and
+        output; ParameterError if the path cannot be recorded to.
+        """
+        self._logger = logger
+        self._recorder = None
+        self.state = 'off'
+        self._flush_period_s = settings['recording.flush_period_s']
+        self._last_flush_s = -math.inf
+        if not settings['recording.path']:
+            return
+        try:
+            self._recorder = McapRecorder(
+                settings['recording.path'],
+                split_size_bytes=int(settings['recording.split_size_mb'] * 1e6),
+                split_duration_s=settings['recording.split_duration_s'],
+                compression=settings['recording.compression'],
+                stamp=time.strftime('panhard_ros_%Y%m%d_%H%M%S'))
+        except ValueError as exc:
+            raise ParameterError(f'recording: {exc}') from exc
+        prefixes = definition_prefixes()
+        self._topics = {}
+        for key, topic, msg_type, qos in topics:
+            name = messages.type_name(msg_type)
+            self._recorder.add_topic(
+                Topic(topic, name, message_definition(name, prefixes), qos,
+                      type_hash(name, prefixes)))
+            self._topics[key] = topic
+        self.state = 'recording'
+
+    @property
+    def active(self) -> bool:
+        """Return True while recording."""
+        return self._recorder is not None
+
+    def summary(self) -> str:
+        """Say what is recorded where, or why not (for /diagnostics)."""
+        if self._recorder is not None:
+            return (f'recording to {self._recorder.current_path} '
+                    f'({self._recorder.message_count} messages)')
+        return self.state
+
+    def _call(self, action):
+        if self._recorder is None:
+            return
+        try:
+            action()
+        except RecordingError as exc:
+            self.state = f'error: {exc}'
+            self._recorder = None
+            self._logger.error(f'recording stopped, the simulation goes on: {exc}')
+
+    def received(self, key, msg, data, now_ns):
+        """Record an input's bytes as they came, logged at the clock reading `now_ns`."""
+        if self._recorder is not None:
+            sent = publish_time_ns(stamp_to_ns(msg.header.stamp), now_ns)
+            self._call(lambda: self._recorder.write(self._topics[key], data, now_ns, sent))
+
+    def published(self, key, data, now_ns):
+        """Record an output's bytes, logged at the clock reading it was made at."""
+        if self._recorder is not None:
+            self._call(lambda: self._recorder.write(self._topics[key], data, now_ns, now_ns))
+
+    def parameters(self, node_name, clock_ns, values):
+        """Record the node's parameter values (name -> value), at start and on every change."""
+        self._call(lambda: self._recorder.add_metadata('panhard_ros/parameters', {
+            'node': node_name, 'time_ns': str(clock_ns), 'log_times': LOG_TIMES,
+            'parameters_yaml': yaml.safe_dump(values, sort_keys=True)}))
+
+    def event(self, kind, clock_ns, simulation_time_ns):
+        """Record a reset, pause or resume, in its place among the messages."""
+        self._call(lambda: self._recorder.add_metadata('panhard_ros/event', {
+            'kind': kind, 'clock_ns': str(clock_ns),
+            'simulation_time_ns': str(simulation_time_ns)}, repeat=False))
+
+    def flush_if_due(self, stamp_s):
+        """Close the open chunk every recording.flush_period_s of simulation time."""
+        if self._recorder is not None and stamp_s - self._last_flush_s >= self._flush_period_s:
+            self._last_flush_s = stamp_s
+            self._call(self._recorder.flush)
+
+    def close(self):
+        """Finish the file (idempotent)."""
+        if self._recorder is not None:
+            self._call(self._recorder.close)
+            self._recorder = None
+            if self.state == 'recording':
+                self.state = 'closed'
