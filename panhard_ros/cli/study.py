@@ -140,6 +140,19 @@ def write_tables(out: Path, columns, rows, csv_too):
     return paths
 
 
+def plotted_values(study, key, rows):
+    """
+    Return the values of `key` a plot shows, in order, and whether they are numbers.
+
+    Numbers ascending; names (road classes) in the study file's order, not alphabetically.
+    """
+    present = {r[key] for r in rows}
+    numeric = all(isinstance(v, (int, float)) for v in present)
+    if numeric:
+        return sorted(present), True
+    return [v for v in dict.fromkeys(study.vary[key]) if v in present], False
+
+
 def plots(study, out: Path, rows):
     """One PNG per (metric, varied parameter): mean over seeds, with the seeds' range."""
     import matplotlib
@@ -157,11 +170,7 @@ def plots(study, out: Path, rows):
         # One at a time: the cases with the other parameters at nominal. Grid: all cases.
         sel = ok if study.design == 'grid' else [
             r for r in ok if all(r[k] == nominal[k] for k in others)]
-        present = {r[key] for r in sel}
-        numeric = all(isinstance(v, (int, float)) for v in present)
-        # Numbers in order; names (road classes) in the study's order, not alphabetically.
-        xs = sorted(present) if numeric else [v for v in dict.fromkeys(study.vary[key])
-                                              if v in present]
+        xs, numeric = plotted_values(study, key, sel)
         if not xs:
             continue
         for metric in study.metrics:

@@ -120,3 +120,17 @@ def test_every_metric_has_an_axis_label_with_its_unit():
         assert label != metric and label.endswith(')'), metric
     assert quantity_label('vehicle.spring_rate_n_per_m') == (
         'suspension spring rate, each side (N/m)')
+
+
+def test_road_classes_are_plotted_in_the_study_order():
+    from panhard_ros.analysis.study import parse_study
+    from panhard_ros.cli.study import plotted_values
+    s = parse_study({**STUDY, 'vary': {'scenario.road.class': ['smooth', 'medium', 'rough'],
+                                       'vehicle.spring_rate_n_per_m': [480000.0, 350000.0]},
+                     'metrics': ['sprung_roll_frequency_hz']})
+    rows = [{'scenario.road.class': c, 'vehicle.spring_rate_n_per_m': r}
+            for c in ('rough', 'medium', 'smooth') for r in (480000.0, 350000.0)]
+    classes = plotted_values(s, 'scenario.road.class', rows)
+    assert classes == (['smooth', 'medium', 'rough'], False)
+    rates = plotted_values(s, 'vehicle.spring_rate_n_per_m', rows)
+    assert rates == ([350000.0, 480000.0], True)
