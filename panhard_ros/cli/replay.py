@@ -2,10 +2,13 @@
 panhard-replay: re-simulate an MCAP recording offline and report ride and handling figures.
 
 Reads the recording as a stream (complete or torn), takes its road profile and lateral acceleration
-(the topics and message types are options, so any MCAP with these inputs will do), re-simulates
-them on the recorded step grid with the recorded parameters (or --params), and compares the result
-with the recorded sprung odometry where there is one. Writes DIR/summary.json (figures, units in
-the key names), DIR/timeseries.csv (100 Hz), DIR/psd.csv and PNG plots, and prints a summary table.
+(the topics and message types are options, so any MCAP with these inputs will do) and re-simulates
+them with the recorded parameters (or --params): as run (`AsRun`: through the node's own
+simulation session, at the recorded clock readings, with the recorded events) where the recording
+allows it, and as stamped (`AsStamped`: every sample at its stamp) always; both are compared with
+the recorded sprung odometry. The report (`Report`) follows the chosen one: DIR/summary.json
+(figures, units in the key names), DIR/timeseries.csv (100 Hz), DIR/psd.csv and PNG plots, and a
+summary table on stdout.
 """
 
 import argparse
