@@ -146,12 +146,11 @@ class SimulationSession:
             return
         stepper = self.stepper_class(built.discrete, built.model.static_state())
         sim = ClockedSimulation(stepper, now_s, self._max_substeps)
+        self.sim = sim
         if old is not None:
             sim.road, sim.lateral = old.road, old.lateral
             sim.time_s = old.time_s
-            u = sim.inputs_at(sim.time_s)
-            stepper.reset(built.model.static_state(u), u)
-        self.sim = sim
+            self.reset()
 
     # --- inputs ---------------------------------------------------------------------------------
     def offer(self, topic: str, msg, type_name: str, now_s: float) -> Optional[InputRejected]:
@@ -210,8 +209,7 @@ class SimulationSession:
             if now_s <= 0.0:
                 return False
             sim.time_s = now_s
-            u = sim.inputs_at(now_s)
-            sim.stepper.reset(self.model.static_state(u), u)
+            self.reset()
             self.started = True
             self.start_time_s = now_s
         if self.paused:

@@ -16,7 +16,7 @@ import threading
 import time
 import traceback
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import AccelStamped, PointStamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
@@ -31,17 +31,18 @@ from std_srvs.srv import SetBool, Trigger
 from visualization_msgs.msg import MarkerArray
 
 from . import messages
+from .diagnostics import SimulationDiagnostics
 from .direct_inputs import DirectInputs
 from .node_main import run_node, vehicle_source, wants_help
 from .packed import PackedMessage, serialize
 from .parameter_descriptors import declare, help_lines, refuse_undeclared
 from .session_recorder import SessionRecorder
 from ..model.drawing import roll_plane_drawing
-from ..model.inputs import INPUT_PARAMETERS, InputLimits, REJECT_REASONS
+from ..model.inputs import INPUT_PARAMETERS, InputLimits
 from ..model.kinetostatics import ConvergenceError
 from ..model.parameters import ModelOptions, ParameterError, schema_specs, VehicleParameters
 from ..model.parameters import ParameterSpec as P
-from ..model.realtime import ns_to_s, s_to_ns
+from ..model.realtime import ns_to_s
 from ..model.session import build_model, SESSION_PARAMETERS, SimulationSession
 from ..recording.writer import qos_yaml
 
@@ -183,12 +184,7 @@ class SimNode(Node):
         # Subscribers are counted about ten times a second, not on every tick: a new subscriber
         # gets its first message within 0.1 s.
         self._count_subscribers_every = max(1, round(publish_hz / 10.0))
-        self._diag_wall = time.monotonic()
-        self._diag_clock = None
-        self._diag_steps = 0
-        self._diag_overruns = 0
-        self._diag_rejected = 0
-        self._diag_queue_full = {}
+        self._diagnostics = SimulationDiagnostics()
         self.create_timer(self._settings['diagnostics_period_s'], self._publish_diagnostics)
         # The stepping loop runs in its own thread, not on an executor timer, and takes the inputs
         # itself (DirectInputs): each executor wake costs about 0.4 ms of rclpy bookkeeping, as
@@ -429,7 +425,7 @@ class SimNode(Node):
         if not session.tick(now_ns * 1e-9):
             return  # sim time not yet received
         if starting:
-            self._diag_clock = now_ns * 1e-9
+            self._diagnostics.clock_s = now_ns * 1e-9
         self._publish(session.sim.time_ns, now_ns)
 
     def _publish(self, stamp_ns, now_ns):
@@ -497,127 +493,16 @@ class SimNode(Node):
         self.recording.published(key, data, now_ns)
 
     # --- diagnostics --------------------------------------------------------------------------
-    def _publishers_of(self, key):
-        """Count an input's publishers and name those of another type (from the ROS graph)."""
-        entry = self._inputs[key]
-        matching, wrong = 0, []
-        for info in self.get_publishers_info_by_topic(entry.topic_name):
-            if info.topic_type == entry.type_name:
-                matching += 1
-            else:
-                node = f'{info.node_namespace.rstrip("/")}/{info.node_name}'
-                if info.node_name.startswith('_NODE_NAME_UNKNOWN'):
-                    node = 'a node not yet discovered'   # the DDS reader is known first
-                wrong.append(f'{node} publishes {info.topic_type}')
-        return matching, wrong
-
     def _publish_diagnostics(self):
         with self._lock:
             self._publish_diagnostics_locked()
 
     def _publish_diagnostics_locked(self):
-        session = self.session
-        sim = session.sim
-        wall = time.monotonic()
-        now = self._now_s()
-        dwall = max(wall - self._diag_wall, 1e-9)
-        steps = sim.steps_total - self._diag_steps
-        sim_advance = steps * sim.dt_s
-        clock_advance = (now - self._diag_clock) if self._diag_clock is not None else 0.0
-        overruns = sim.overruns - self._diag_overruns
-        rejected_total = sum(sum(c.values()) for c in session.rejected.values())
-        new_rejections = rejected_total - self._diag_rejected
-        values = [
-            ('real_time_factor', sim_advance / dwall),
-            ('sim_time_per_clock_time', sim_advance / clock_advance if clock_advance > 0 else 0.0),
-            ('step_rate_hz', steps / dwall),
-            ('steps_total', sim.steps_total),
-            ('step_overruns', sim.overruns),
-            ('steps_skipped', sim.steps_skipped),
-            ('paused', session.paused),
-            ('model_dof', session.model.options.dof),
-            ('recording', self.recording.summary()),
-        ]
-        stale = []
-        problems = []
-        for topic in ('road_profile', 'lateral_acceleration'):
-            last = session.last_sample_s.get(topic)
-            age = now - last if last is not None else math.inf
-            values.append((f'{topic}.age_s', age if last is not None else 'never received'))
-            values.append((f'{topic}.accepted', session.accepted[topic]))
-            values.append((f'{topic}.late', session.late[topic]))
-            queue_full = self._inputs[topic].queue_full
-            values.append((f'{topic}.queue_full', queue_full))
-            if queue_full > self._diag_queue_full.get(topic, 0):
-                problems.append(f'{topic}: input queue found full (input.queue_depth '
-                                f'{self._inputs[topic].depth}), older samples may be lost')
-                self.get_logger().warning(problems[-1])
-            self._diag_queue_full[topic] = queue_full
-            publishers, wrong = self._publishers_of(topic)
-            values.append((f'{topic}.publishers', publishers))
-            values.append((f'{topic}.wrong_type_publishers', '; '.join(wrong)))
-            if wrong:
-                problems.append(f'{topic}: publisher of another type ({"; ".join(wrong)}), '
-                                f'expected {self._inputs[topic].type_name}')
-            if last is not None and age > self._settings['input.max_age_s']:
-                stale.append(topic)
-            for reason in REJECT_REASONS:
-                values.append((f'{topic}.rejected.{reason}', session.rejected[topic][reason]))
-        ltr = self._outputs['load_transfer_ratio']
-        threshold = self._settings['rollover.ltr_warning_threshold']
-        values += [
-            ('load_transfer_ratio', ltr),
-            ('rollover_warning', abs(ltr) > threshold),
-            ('roll_centre_table_clipped', self._outputs['roll_centre_table_clipped']),
-            ('tyre_lift_off_publishes', self._lift_offs),
-        ]
-        if new_rejections:
-            problems.append(f'{new_rejections} input samples rejected')
-        if overruns:
-            problems.append(f'{overruns} ticks over integration.max_substeps_per_tick')
-        if stale:
-            problems.append('stale input: ' + ', '.join(stale) + ' (last value held)')
-        level = DiagnosticStatus.WARN if problems else DiagnosticStatus.OK
-        if self.recording.state.startswith('error'):
-            problems.append(f'recording stopped: {self.recording.state}')
-            level = DiagnosticStatus.ERROR
-        values.append(('failure', self.failure or ''))
-        if self.failure:
-            problems.insert(0, f'simulation stopped on an unexpected error: {self.failure}')
-            level = DiagnosticStatus.ERROR
-        hw = self.get_fully_qualified_name()
-        arr = DiagnosticArray()
-        messages.s_to_stamp(now, arr.header.stamp)
-        arr.status.append(
-            messages.diagnostic_status(
-                f'{hw}: simulation',
-                hw,
-                level,
-                '; '.join(problems) if problems else 'running',
-                values,
-            )
-        )
-        rollover = abs(ltr) > threshold
-        arr.status.append(
-            messages.diagnostic_status(
-                f'{hw}: rollover',
-                hw,
-                DiagnosticStatus.WARN if rollover else DiagnosticStatus.OK,
-                (
-                    f'|LTR| = {abs(ltr):.3f} > {threshold:g}: rollover warning'
-                    if rollover
-                    else f'|LTR| = {abs(ltr):.3f}'
-                ),
-                [('load_transfer_ratio', ltr), ('warning_threshold', threshold)],
-            )
-        )
-        self._publish_message('diagnostics', arr, s_to_ns(now))
-        self._diag_wall, self._diag_clock = wall, now
-        self._diag_steps, self._diag_overruns, self._diag_rejected = (
-            sim.steps_total,
-            sim.overruns,
-            rejected_total,
-        )
+        now_ns = self._now_ns()
+        report = self._diagnostics.report(
+            self, self.session, self._inputs, self._settings, self.recording, now_ns * 1e-9,
+            self._outputs, self._lift_offs, self.failure)
+        self._publish_message('diagnostics', report, now_ns)
 
 
 def help_text() -> str:

@@ -1,0 +1,133 @@
+"""
+sim_node's /diagnostics: the session's health since the last report, as a DiagnosticArray.
+
+`<node>: simulation` (real-time factor, steps, overruns, the inputs' ages, counts by reason,
+queue overflows, publishers of another type, recording, a failure; WARN or ERROR with the
+reasons) and `<node>: rollover` (WARN while |LTR| is above the threshold).
+"""
+
+import math
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+
+from . import messages
+from ..model.inputs import REJECT_REASONS
+from ..model.session import TOPICS
+
+
+class SimulationDiagnostics:
+    """The counters at the last report, so that each report says what happened since."""
+
+    def __init__(self):
+        self.wall_s = time.monotonic()
+        self.clock_s = None   # set when the simulation starts
+        self.steps = 0
+        self.overruns = 0
+        self.rejected = 0
+        self.queue_full = {}
+
+    def report(self, node, session, inputs, settings, recording, now_s, outputs, lift_offs,
+               failure):
+        """
+        Build the DiagnosticArray of `node` at clock `now_s`; note the counters.
+
+        `inputs` are the node's DirectInputs, `settings` its parameters, `recording` its
+        SessionRecorder; `outputs` the session's last outputs, `lift_offs` the ticks published
+        with a tyre off the road, `failure` the stepping thread's error or None.
+        """
+        sim = session.sim
+        wall = time.monotonic()
+        dwall = max(wall - self.wall_s, 1e-9)
+        steps = sim.steps_total - self.steps
+        sim_advance = steps * sim.dt_s
+        clock_advance = (now_s - self.clock_s) if self.clock_s is not None else 0.0
+        overruns = sim.overruns - self.overruns
+        rejected_total = sum(sum(c.values()) for c in session.rejected.values())
+        new_rejections = rejected_total - self.rejected
+        values = [
+            ('real_time_factor', sim_advance / dwall),
+            ('sim_time_per_clock_time', sim_advance / clock_advance if clock_advance > 0 else 0.0),
+            ('step_rate_hz', steps / dwall),
+            ('steps_total', sim.steps_total),
+            ('step_overruns', sim.overruns),
+            ('steps_skipped', sim.steps_skipped),
+            ('paused', session.paused),
+            ('model_dof', session.model.options.dof),
+            ('recording', recording.summary()),
+        ]
+        stale, problems = [], []
+        for topic in TOPICS:
+            entry = inputs[topic]
+            last = session.last_sample_s.get(topic)
+            age = now_s - last if last is not None else math.inf
+            values.append((f'{topic}.age_s', age if last is not None else 'never received'))
+            values.append((f'{topic}.accepted', session.accepted[topic]))
+            values.append((f'{topic}.late', session.late[topic]))
+            values.append((f'{topic}.queue_full', entry.queue_full))
+            if entry.queue_full > self.queue_full.get(topic, 0):
+                problems.append(f'{topic}: input queue found full (input.queue_depth '
+                                f'{entry.depth}), older samples may be lost')
+                node.get_logger().warning(problems[-1])
+            self.queue_full[topic] = entry.queue_full
+            publishers, wrong = publishers_of(node, entry)
+            values.append((f'{topic}.publishers', publishers))
+            values.append((f'{topic}.wrong_type_publishers', '; '.join(wrong)))
+            if wrong:
+                problems.append(f'{topic}: publisher of another type ({"; ".join(wrong)}), '
+                                f'expected {entry.type_name}')
+            if last is not None and age > settings['input.max_age_s']:
+                stale.append(topic)
+            for reason in REJECT_REASONS:
+                values.append((f'{topic}.rejected.{reason}', session.rejected[topic][reason]))
+        ltr = outputs['load_transfer_ratio']
+        threshold = settings['rollover.ltr_warning_threshold']
+        values += [
+            ('load_transfer_ratio', ltr),
+            ('rollover_warning', abs(ltr) > threshold),
+            ('roll_centre_table_clipped', outputs['roll_centre_table_clipped']),
+            ('tyre_lift_off_publishes', lift_offs),
+        ]
+        if new_rejections:
+            problems.append(f'{new_rejections} input samples rejected')
+        if overruns:
+            problems.append(f'{overruns} ticks over integration.max_substeps_per_tick')
+        if stale:
+            problems.append('stale input: ' + ', '.join(stale) + ' (last value held)')
+        level = DiagnosticStatus.WARN if problems else DiagnosticStatus.OK
+        if recording.state.startswith('error'):
+            problems.append(f'recording stopped: {recording.state}')
+            level = DiagnosticStatus.ERROR
+        values.append(('failure', failure or ''))
+        if failure:
+            problems.insert(0, f'simulation stopped on an unexpected error: {failure}')
+            level = DiagnosticStatus.ERROR
+        hw = node.get_fully_qualified_name()
+        arr = DiagnosticArray()
+        messages.s_to_stamp(now_s, arr.header.stamp)
+        arr.status.append(messages.diagnostic_status(
+            f'{hw}: simulation', hw, level, '; '.join(problems) if problems else 'running',
+            values))
+        rollover = abs(ltr) > threshold
+        arr.status.append(messages.diagnostic_status(
+            f'{hw}: rollover', hw, DiagnosticStatus.WARN if rollover else DiagnosticStatus.OK,
+            (f'|LTR| = {abs(ltr):.3f} > {threshold:g}: rollover warning' if rollover
+             else f'|LTR| = {abs(ltr):.3f}'),
+            [('load_transfer_ratio', ltr), ('warning_threshold', threshold)]))
+        self.wall_s, self.clock_s = wall, now_s
+        self.steps, self.overruns, self.rejected = sim.steps_total, sim.overruns, rejected_total
+        return arr
+
+
+def publishers_of(node, entry):
+    """Count an input's publishers and name those of another type (from the ROS graph)."""
+    matching, wrong = 0, []
+    for info in node.get_publishers_info_by_topic(entry.topic_name):
+        if info.topic_type == entry.type_name:
+            matching += 1
+        else:
+            name = f'{info.node_namespace.rstrip("/")}/{info.node_name}'
+            if info.node_name.startswith('_NODE_NAME_UNKNOWN'):
+                name = 'a node not yet discovered'   # the DDS reader is known first
+            wrong.append(f'{name} publishes {info.topic_type}')
+    return matching, wrong
