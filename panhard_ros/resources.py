@@ -24,12 +24,17 @@ def share_directory() -> Path:
     raise FileNotFoundError(f'cannot find the {PACKAGE} share directory (config/)')
 
 
+def _shipped_file(kind: str, folder: str, name: str, file_name: str) -> Path:
+    """Return share/panhard_ros/<folder>/<file_name>; FileNotFoundError lists those shipped."""
+    path = share_directory() / folder / file_name
+    if not path.is_file():
+        raise FileNotFoundError(not_shipped(kind, name, folder))
+    return path
+
+
 def config_path(name: str = 'highway_bus.yaml') -> Path:
     """Return the path of a config file shipped with the package."""
-    path = share_directory() / 'config' / name
-    if not path.is_file():
-        raise FileNotFoundError(not_shipped('config', name, 'config'))
-    return path
+    return _shipped_file('config', 'config', name, name)
 
 
 def vehicle_config(name: str) -> Path:
@@ -69,7 +74,5 @@ def not_shipped(kind: str, name: str, folder: str) -> str:
 
 def study_path(name: str) -> Path:
     """Return a study file shipped with the package (studies/<name>.yaml)."""
-    path = share_directory() / 'studies' / (name if name.endswith('.yaml') else f'{name}.yaml')
-    if not path.is_file():
-        raise FileNotFoundError(not_shipped('study', name, 'studies'))
-    return path
+    return _shipped_file('study', 'studies', name,
+                         name if name.endswith('.yaml') else f'{name}.yaml')

@@ -122,10 +122,10 @@ class Deviation:
         self.peak = dict.fromkeys(self.KEYS, 0.0)
         self.compared = 0
 
-    def add(self, recorded, simulated):
-        """Compare one recorded (y, z, roll) with the re-simulated one."""
-        for key, r, v in zip(self.KEYS, recorded, simulated):
-            self.largest[key] = max(self.largest[key], abs(r - v))
+    def add(self, recorded, y, system):
+        """Compare one recorded (y, z, roll) with the re-simulated outputs `y` of `system`."""
+        for key, r in zip(self.KEYS, recorded):
+            self.largest[key] = max(self.largest[key], abs(r - y[system.index(key)]))
             self.peak[key] = max(self.peak[key], abs(r))
         self.compared += 1
 
@@ -156,14 +156,10 @@ class AsRun:
         self.step_s, self.hold, self.report = step_s, hold, report
         self.deviation = Deviation()
         self.tick_mismatches = 0
-        self.events = Counter()
+        self.applied = Counter()   # the recorded events applied, by kind
         self._segments = []    # closed: [x0 (None: go on from the last), u0, rows, times]
         self._open = None
         self._x_last = None
-        self._use(built)
-
-    def _use(self, built):
-        self._index = {n: i for i, n in enumerate(built.names)}
         self._modal = ModalFilter(built.discrete)
 
     def tick(self, now_s, stamp_ns, recorded):
@@ -172,10 +168,8 @@ class AsRun:
         session.tick(now_s)
         if session.sim.time_ns != stamp_ns:
             self.tick_mismatches += 1
-        y, index = session.output_vector(), self._index
-        self.deviation.add(recorded, (y[index['sprung_y_m']], y[index['sprung_z_m']],
-                                      y[index['sprung_roll_rad']]))
-        self._take_events()
+        self.deviation.add(recorded, session.output_vector(), session.built.system)
+        self._take_stepper_notes()
 
     def metadata(self, name, values):
         """Apply a recorded event (reset, pause, resume) or a parameter change, in its place."""
@@ -186,8 +180,8 @@ class AsRun:
                 session.reset()
             elif kind in ('pause', 'resume'):
                 session.paused = kind == 'pause'
-            self.events[kind] += 1
-            self._take_events()
+            self.applied[kind] += 1
+            self._take_stepper_notes()
         elif name == 'panhard_ros/parameters':
             params = yaml.safe_load(values['parameters_yaml'])
             vehicle, options = vehicle_from_recorded(params)
@@ -198,11 +192,11 @@ class AsRun:
             session.limits = limits
             session.max_substeps = setting(params, 'integration.max_substeps_per_tick')
             session.install(built, keep_state=True)
-            self._use(built)
-            self.events['parameters'] += 1
-            self._take_events()
+            self._modal = ModalFilter(built.discrete)
+            self.applied['parameters'] += 1
+            self._take_stepper_notes()
 
-    def _take_events(self):
+    def _take_stepper_notes(self):
         sim = self.session.sim
         events, sim.stepper.events = sim.stepper.events, []
         # This tick's rows end at the simulation time, one step apart (a jump comes first).
@@ -225,7 +219,8 @@ class AsRun:
 
     def run(self, final=False):
         """Run the noted inputs through the modal filter into the report (all if final)."""
-        if self._open is not None and (final or sum(map(len, self._open[2])) >= 4096):
+        if self._open is not None and (final or sum(map(len, self._open[2]))
+                                       >= ModalFilter.CHUNK):
             self._close()
         built = self.session.built
         nx = built.model.n_states
@@ -247,8 +242,8 @@ class AsStamped:
     (its first state's stamp plus k steps, in integer ns).
     """
 
-    def __init__(self, model, modal, dt):
-        self.model, self.modal, self.dt = model, modal, dt
+    def __init__(self, model, modal, dt, report):
+        self.model, self.modal, self.dt, self.report = model, modal, dt, report
         self.dt_ns = int(round(dt * NS_PER_S))
         self.times = {'road_profile': [], 'lateral_acceleration': []}
         self.values = {'road_profile': [], 'lateral_acceleration': []}
@@ -279,8 +274,8 @@ class AsStamped:
         ends = [t[-1] for t in self.times.values() if t]
         return min(ends) if len(ends) == 2 else (ends[0] if ends else -math.inf)
 
-    def advance(self, until_s, report=None):
-        """Simulate the grid up to `until_s`; into `report` too if given."""
+    def advance(self, until_s):
+        """Simulate the grid up to `until_s`, into the report."""
         if self.t0_ns is None:
             return
         t0 = ns_to_s(self.t0_ns)
@@ -297,15 +292,12 @@ class AsStamped:
         x = self.modal.run(self.x, u)
         self.x, self.k = x[-1], k_end
         x, u, grid = x[1:], u[1:], grid[1:]
-        y = self.model.system.output(x, u)
-        index = {n: i for i, n in enumerate(self.model.system.output_names)}
+        system = self.model.system
+        y = system.output(x, u)
         for j, k in enumerate(range(k0 + 1, k_end + 1)):
             if k in self.recorded:
-                self.deviation.add(self.recorded.pop(k), (
-                    y[j, index['sprung_y_m']], y[j, index['sprung_z_m']],
-                    y[j, index['sprung_roll_rad']]))
-        if report is not None:
-            report.add(grid, u, y)
+                self.deviation.add(self.recorded.pop(k), y[j], system)
+        self.report.add(grid, u, y)
         # Forget samples no longer needed for grid times >= grid[-1] (keep one before).
         for topic in self.times:
             keep = max(int(np.searchsorted(self.times[topic], grid[-1], side='right')) - 1, 0)
@@ -429,7 +421,8 @@ def _replay(args, out):
               if as_run_possible else None)
     # The session that accepts the samples: the as-run one, or one of its own.
     session = as_run.session if as_run is not None else SimulationSession(built, limits)
-    as_stamped = AsStamped(built.model, ModalFilter(built.discrete), dt)
+    as_stamped = AsStamped(built.model, ModalFilter(built.discrete), dt,
+                           out_report if mode == 'as_stamped' else _NoReport)
     types = {args.road_topic: 'road_profile', args.lateral_topic: 'lateral_acceleration'}
     parameter_records = 0
 
@@ -468,7 +461,7 @@ def _replay(args, out):
             as_stamped.t0_ns = s_to_ns(min(t[0] for t in as_stamped.times.values() if t))
         if as_stamped.t0_ns is not None and (as_stamped.latest_s - ns_to_s(as_stamped.t0_ns)
                                              - as_stamped.k * dt) > args.window:
-            as_stamped.advance(as_stamped.latest_s, out_report if mode == 'as_stamped' else None)
+            as_stamped.advance(as_stamped.latest_s)
             if as_run is not None:
                 as_run.run()
         if (report.file_bytes >= PROGRESS_MIN_BYTES
@@ -489,7 +482,7 @@ def _replay(args, out):
                           f'--road-topic and --lateral-topic choose others)')
     last = max([as_stamped.latest_s] + [ns_to_s(as_stamped.t0_ns) + k * dt
                                         for k in as_stamped.recorded])
-    as_stamped.advance(last, out_report if mode == 'as_stamped' else None)
+    as_stamped.advance(last)
     if as_run is not None:
         as_run.run(final=True)
     out_report.close()
@@ -555,7 +548,7 @@ def _finish(args, out, report, recorded, options, dt, mode, session, out_report,
         'max_deviation_as_stamped': as_stamped.deviation.summary(),
         'max_deviation_as_run': as_run.deviation.summary() if as_run is not None else None,
         'tick_mismatches_as_run': as_run.tick_mismatches if as_run is not None else None,
-        'events_as_run': dict(as_run.events) if as_run is not None else None,
+        'events_as_run': dict(as_run.applied) if as_run is not None else None,
         'peak_abs_load_transfer_ratio': out_report.ltr_peak,
         'time_above_ltr_threshold_s': out_report.ltr_above_s,
         'ltr_threshold': out_report.threshold,

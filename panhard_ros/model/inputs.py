@@ -39,14 +39,17 @@ INPUT_PARAMETERS = (
 )
 
 
+_DEFAULTS = {spec.name.split('.', 1)[1]: spec.default for spec in INPUT_PARAMETERS}
+
+
 @dataclass(frozen=True)
 class InputLimits:
     """What an input may be: its age against the clock and the size of its values (SI)."""
 
-    max_age_s: float = INPUT_PARAMETERS[0].default
-    max_road_elevation_m: float = INPUT_PARAMETERS[1].default
-    max_road_rate_m_per_s: float = INPUT_PARAMETERS[2].default
-    max_lateral_acceleration_m_per_s2: float = INPUT_PARAMETERS[3].default
+    max_age_s: float = _DEFAULTS['max_age_s']
+    max_road_elevation_m: float = _DEFAULTS['max_road_elevation_m']
+    max_road_rate_m_per_s: float = _DEFAULTS['max_road_rate_m_per_s']
+    max_lateral_acceleration_m_per_s2: float = _DEFAULTS['max_lateral_acceleration_m_per_s2']
 
     @classmethod
     def from_parameters(cls, values) -> 'InputLimits':

@@ -316,7 +316,15 @@ class ParameterSpec:
             if value not in self.choices or type(value) is not type(self.choices[0]):
                 raise ParameterError(f'{self.name} = {value!r}: must be one of '
                                      f'{", ".join(map(repr, self.choices))}')
-        elif isinstance(self.default, (int, float)) and not isinstance(self.default, bool):
+        elif isinstance(self.default, str):
+            if not isinstance(value, str):
+                raise ParameterError(f'{self.name} = {value!r}: expected a string')
+        elif isinstance(self.default, bool):
+            if not isinstance(value, bool):
+                raise ParameterError(f'{self.name} = {value!r}: expected true or false')
+        else:
+            if isinstance(self.default, int) and not isinstance(value, int):
+                raise ParameterError(f'{self.name} = {value!r}: expected an integer')
             _check_number(self.name, value, {'low': self.low, 'high': self.high,
                                              'low_open': self.low_open, 'unit': self.unit})
 
@@ -343,20 +351,8 @@ def _check_number(name, value, meta):
 def validate(params):
     """Check every field and the geometry; raise ParameterError naming the parameter."""
     for f in fields(params):
-        value = getattr(params, f.name)
-        meta = f.metadata
-        if meta['choices'] is not None:
-            if value not in meta['choices'] or type(value) is not type(meta['choices'][0]):
-                raise ParameterError(
-                    f'{f.name} = {value!r}: must be one of {", ".join(map(repr, meta["choices"]))}'
-                )
-        elif isinstance(f.default, str):
-            if not isinstance(value, str):
-                raise ParameterError(f'{f.name} = {value!r}: expected a string')
-        else:
-            if isinstance(f.default, int) and not isinstance(value, int):
-                raise ParameterError(f'{f.name} = {value!r}: expected an integer')
-            _check_number(f.name, value, meta)
+        ParameterSpec.from_row(f.name, {'default': f.default, **f.metadata}).check(
+            getattr(params, f.name))
     if isinstance(params, VehicleParameters):
         _validate_geometry(params)
 

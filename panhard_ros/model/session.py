@@ -111,7 +111,6 @@ class SimulationSession:
         self.accepted = Counter()
         self.late = Counter()
         self.rejected = {topic: Counter() for topic in TOPICS}
-        self.last_sample_s = {}   # topic -> stamp of the latest accepted sample
         self.last_accepted = None   # (topic, stamp, values) of the latest accepted sample
         self.started = False
         self.paused = False
@@ -163,37 +162,32 @@ class SimulationSession:
 
     def offer_road(self, msg, now_s: float) -> Optional[InputRejected]:
         """Accept a road_profile sample (JointState-like) at clock `now_s`; or the rejection."""
-        try:
-            t = self._sample_time(msg.header.stamp, now_s, 'road_profile')
-            sample = parse_road_profile(msg, self.limits)
-            self._accept('road_profile', self.sim.road, t, sample, now_s)
-        except InputRejected as exc:
-            self.rejected['road_profile'][exc.reason] += 1
-            return exc
-        return None
+        return self._offer('road_profile', self.sim.road, msg.header.stamp, now_s,
+                           lambda: parse_road_profile(msg, self.limits))
 
     def offer_lateral(self, value, field: str, stamp, now_s: float) -> Optional[InputRejected]:
         """Accept a lateral acceleration (`field` names it in messages) at clock `now_s`."""
+        return self._offer('lateral_acceleration', self.sim.lateral, stamp, now_s,
+                           lambda: (parse_lateral_acceleration(value, field, self.limits),))
+
+    def last_sample_s(self, topic: str):
+        """Return the stamp of the latest accepted sample of `topic`, or None."""
+        track = self.sim.road if topic == 'road_profile' else self.sim.lateral
+        return track.last_time
+
+    def _offer(self, topic, track, stamp, now_s, parse):
+        """Check a sample in order (stamp's form, values by `parse`, stamp's time); keep it."""
         try:
-            t = self._sample_time(stamp, now_s, 'lateral_acceleration')
-            a_y = parse_lateral_acceleration(value, field, self.limits)
-            self._accept('lateral_acceleration', self.sim.lateral, t, (a_y,), now_s)
+            t = parse_stamp(stamp, topic)
+            t = now_s if t == 0.0 else t   # a zero stamp means "now"
+            values = parse()
+            check_stamp(t, track.last_time, now_s, self.limits.max_age_s, topic)
         except InputRejected as exc:
-            self.rejected['lateral_acceleration'][exc.reason] += 1
+            self.rejected[topic][exc.reason] += 1
             return exc
-        return None
-
-    @staticmethod
-    def _sample_time(stamp, now_s, topic):
-        t = parse_stamp(stamp, topic)
-        return now_s if t == 0.0 else t   # a zero stamp means "now"
-
-    def _accept(self, topic, track, t, values, now_s):
-        check_stamp(t, track.last_time, now_s, self.limits.max_age_s, topic)
         previous = track.last_time
         track.add(t, values)
         self.accepted[topic] += 1
-        self.last_sample_s[topic] = t
         self.last_accepted = (topic, t, values)
         # Late: the sample changes an input the simulation has already used. A sample shapes
         # the inputs from the previous sample's stamp on (interpolated towards it), the first

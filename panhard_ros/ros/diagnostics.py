@@ -59,7 +59,7 @@ class SimulationDiagnostics:
         stale, problems = [], []
         for topic in TOPICS:
             entry = inputs[topic]
-            last = session.last_sample_s.get(topic)
+            last = session.last_sample_s(topic)
             age = now_s - last if last is not None else math.inf
             values.append((f'{topic}.age_s', age if last is not None else 'never received'))
             values.append((f'{topic}.accepted', session.accepted[topic]))

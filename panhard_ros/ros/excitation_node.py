@@ -22,7 +22,7 @@ from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import JointState
 
 from . import messages
-from .node_main import run_node, wants_help
+from .node_main import run_node
 from .parameter_descriptors import declare, help_lines, refuse_undeclared
 from ..excitation.scenarios import (
     ExcitationSource,
@@ -165,11 +165,8 @@ def help_text() -> str:
 
 def main(args=None):
     """Run `ros2 run panhard_ros excitation_node`: 0 when done or stopped, 2 on bad parameters."""
-    argv = sys.argv if args is None else args
-    if wants_help(argv):
-        print(help_text())
-        return 0
-    return run_node('excitation_node', ExcitationNode, args, done=lambda node: node.finished)
+    return run_node('excitation_node', ExcitationNode, args, done=lambda node: node.finished,
+                    help_text=help_text)
 
 
 if __name__ == '__main__':

@@ -79,16 +79,20 @@ def vehicle_source(argv):
     return ', '.join(files) if files else None
 
 
-def run_node(name, make_node, args=None, errors=(), done=None, failure=None):
+def run_node(name, make_node, args=None, errors=(), done=None, failure=None, help_text=None):
     """
     Create a node with `make_node()` and spin it; return the process exit code.
 
-    Bad parameters (ParameterError, rclpy's ParameterException and `errors`), including a params
+    With -h or --help among the arguments, print `help_text()` instead and give 0. Bad
+    parameters (ParameterError, rclpy's ParameterException and `errors`), including a params
     file that is missing or does not parse, print one line naming them and give 2;
     SIGINT/SIGTERM, or `done(node)` becoming true, give a clean 0; `failure(node)` returning a
     message (the node has stopped on an unexpected error) gives 1.
     """
     argv = sys.argv if args is None else args
+    if help_text is not None and wants_help(argv):
+        print(help_text())
+        return 0
     try:
         for path in params_files(argv):
             check_params_file(path)

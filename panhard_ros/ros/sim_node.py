@@ -33,7 +33,7 @@ from visualization_msgs.msg import MarkerArray
 from . import messages
 from .diagnostics import SimulationDiagnostics
 from .direct_inputs import DirectInputs
-from .node_main import run_node, vehicle_source, wants_help
+from .node_main import run_node, vehicle_source
 from .packed import PackedMessage, serialize
 from .parameter_descriptors import declare, help_lines, refuse_undeclared
 from .session_recorder import SessionRecorder
@@ -524,13 +524,10 @@ def help_text() -> str:
 
 def main(args=None):
     """Run `ros2 run panhard_ros sim_node`: 0 on a signal, 2 on bad parameters, 1 on a failure."""
-    argv = sys.argv if args is None else args
-    if wants_help(argv):
-        print(help_text())
-        return 0
-    source = vehicle_source(argv)
+    source = vehicle_source(sys.argv if args is None else args)
     return run_node('sim_node', lambda: SimNode(vehicle_source=source), args,
-                    errors=(ValueError, ConvergenceError), failure=lambda node: node.failure)
+                    errors=(ValueError, ConvergenceError), failure=lambda node: node.failure,
+                    help_text=help_text)
 
 
 if __name__ == '__main__':
