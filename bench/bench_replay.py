@@ -6,9 +6,14 @@ Benchmark the offline re-simulation and panhard-replay on long recordings with 1
    the same linearly interpolated inputs) in the same run, both scored against the exact solution.
 2. End to end: MCAP recordings of --minutes and --long-minutes are written (as sim_node writes its
    inputs), then `panhard-replay` runs on each in its own process: wall time, simulated seconds per
-   wall second and peak resident memory.
+   wall second and peak resident memory. These hold inputs only, so they replay as stamped.
+3. As run, on recordings sim_node itself made (in this process, driven on /clock with 100 Hz
+   inputs, publishing and recording everything at 100 Hz): a short one (--short-seconds) and a
+   long one (--run-seconds); the replay re-runs each tick through the node's own session. Besides
+   the end-to-end speed, the speed beyond start-up: the extra simulated seconds of the long one
+   over its extra wall time (the short one, in the same run, is the baseline).
 
-    .venv/bin/python bench/bench_replay.py [--minutes 10] [--long-minutes 60]
+    .venv/bin/python bench/bench_replay.py [--minutes 10] [--long-minutes 60] [--run-seconds 120]
 """
 
 import argparse
@@ -110,6 +115,31 @@ def write_recording(path, minutes):
     rec.close()
 
 
+def sim_node_recording(path, seconds):
+    """Record a sim_node run of `seconds` on /clock (the tests' harness: real rclpy, no mocks)."""
+    sys.path.insert(0, str(ROOT / 'test' / 'ros'))
+    from harness import Harness
+    from rclpy.context import Context
+    import rclpy
+    context = Context()
+    rclpy.init(context=context)
+    rig = Harness(context, overrides=[('recording.path', str(path))])
+    try:
+        t0 = rig.start(100.0)
+        for k in range(1, int(round(seconds / 0.01)) + 1):
+            t = t0 + 0.01 * k
+            tau = t - t0
+            rig.deliver(lambda: rig.road(t, 0.01 * np.sin(7.0 * tau), 0.006 * np.sin(11.0 * tau)),
+                        'road_profile')
+            rig.deliver(lambda: rig.lateral(t, 0.3 * G * np.sin(2 * np.pi * 0.3 * tau)),
+                        'lateral_acceleration')
+            rig.advance(t)
+    finally:
+        rig.close()
+        rclpy.shutdown(context=context)
+    return next(Path(path).parent.glob(Path(path).name + '*'))
+
+
 def end_to_end(path, minutes):
     out = Path(path).with_suffix('')
     start = time.perf_counter()
@@ -127,6 +157,10 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[1])
     ap.add_argument('--minutes', type=int, default=10)
     ap.add_argument('--long-minutes', type=int, default=60)
+    ap.add_argument('--run-seconds', type=float, default=120.0,
+                    help='length of the sim_node recording replayed as run')
+    ap.add_argument('--short-seconds', type=float, default=10.0,
+                    help='length of the short sim_node recording (the start-up baseline)')
     ap.add_argument('--core-only', action='store_true', help='skip the end-to-end replays')
     args = ap.parse_args()
     c = core(args.minutes)
@@ -152,6 +186,21 @@ def main():
             print(f'replay of a {minutes} min recording ({r["file_mb"]:.0f} MB, written in '
                   f'{written:.0f} s): {r["wall_s"]:.1f} s -> {r["speed"]:.1f}x real time, peak '
                   f'memory {r["peak_rss_mb"]:.0f} MB')
+        runs = []
+        for seconds in (args.short_seconds, args.run_seconds):
+            start = time.perf_counter()
+            path = sim_node_recording(Path(tmp) / f'run_{seconds:g}s.mcap', seconds)
+            written = time.perf_counter() - start
+            runs.append(end_to_end(path, seconds / 60.0))
+            r = runs[-1]
+            print(f'replay as run of a {seconds:g} s sim_node recording ({r["file_mb"]:.1f} MB, '
+                  f'recorded in {written:.0f} s): {r["wall_s"]:.2f} s -> {r["speed"]:.1f}x real '
+                  f'time, peak memory {r["peak_rss_mb"]:.0f} MB')
+        extra_s = (args.run_seconds - args.short_seconds)
+        extra_wall = runs[1]['wall_s'] - runs[0]['wall_s']
+        print(f'  beyond start-up ({runs[0]["wall_s"]:.2f} s for the {args.short_seconds:g} s '
+              f'one): {extra_s:g} s more in {extra_wall:.2f} s more -> '
+              f'{extra_s / extra_wall:.0f}x real time')
 
 
 if __name__ == '__main__':

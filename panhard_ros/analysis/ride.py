@@ -9,8 +9,6 @@ rms, peak, crest factor (peak over rms of the same, weighted, signal), VDV = (in
 MTVV (largest running 1 s rms).
 """
 
-from collections import deque
-
 import numpy as np
 from scipy import signal
 
@@ -60,7 +58,7 @@ class SignalFigures:
         self.peak = 0.0
         self.mtvv = 0.0
         self._window = int(round(mtvv_window_s * fs_hz))
-        self._tail = deque(maxlen=self._window)   # last window of squared samples
+        self._tail = np.empty(0)   # the last window of squared samples
 
     def add(self, x):
         """Add a chunk of samples."""
@@ -72,12 +70,12 @@ class SignalFigures:
         self.sum2 += float(sq.sum())
         self.sum4 += float((sq * sq).sum())
         self.peak = max(self.peak, float(np.abs(x).max()))
-        joined = np.concatenate([np.fromiter(self._tail, float, len(self._tail)), sq])
+        joined = np.concatenate([self._tail, sq])
         if joined.size >= self._window:
             c = np.concatenate([[0.0], np.cumsum(joined)])
             running = (c[self._window:] - c[:-self._window]) / self._window
             self.mtvv = max(self.mtvv, float(np.sqrt(max(running.max(), 0.0))))
-        self._tail.extend(sq[-self._window:])
+        self._tail = joined[-self._window:] if self._window else joined[:0]
 
     @property
     def rms(self) -> float:

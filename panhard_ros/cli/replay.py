@@ -20,20 +20,31 @@ from pathlib import Path
 import shutil
 import sys
 import tempfile
+from typing import NamedTuple
 
+from mcap.records import Channel, Metadata, Schema
 import numpy as np
 import yaml
 
 from ..analysis.frequency_response import transfer_matrix
 from ..analysis.ride import SignalFigures, StreamingWelch, WeightedSignal
 from ..model import parameters
-from ..model.inputs import InputLimits, stamp_to_ns
-from ..model.realtime import inputs_on_grid, NS_PER_S, ns_to_s, s_to_ns
+from ..model.inputs import (
+    batch_from_messages,
+    InputLimits,
+    lateral_batch,
+    LATERAL_FIELDS,
+    road_batch,
+    RoadSample,
+    SampleBatch,
+    stamp_to_ns,
+)
+from ..model.realtime import inputs_on_grid, NS_PER_S, ns_to_s, s_to_ns, SampleHistory
 from ..model.roll_plane import load_transfer_ratio, N_INPUTS
 from ..model.session import build_model, LOG_TIMES, setting, SimulationSession
 from ..model.simulate import ModalFilter, TeeStepper
-from ..recording.cdr import decoder
-from ..recording.reader import check_mcap, iter_messages, NotMcapError, ReadReport, schemas_of
+from ..recording.cdr import decode_block
+from ..recording.reader import check_mcap, iter_records, MessageBlock, NotMcapError, ReadReport
 
 PROGRESS_MIN_BYTES = 20_000_000   # progress lines for files that take more than a second
 FIGURE_SIGNALS = (
@@ -43,20 +54,28 @@ FIGURE_SIGNALS = (
     ('sprung_aroll_rad_per_s2', 'sprung_roll_acceleration'),
 )
 PSD_SIGNALS = ('sprung_roll_rad', 'sprung_ay_m_per_s2', 'sprung_az_m_per_s2')
+CSV_COLUMNS = ('time_s', 'road_left_m', 'road_right_m', 'lateral_acceleration_m_per_s2',
+               'sprung_roll_rad', 'sprung_y_m', 'sprung_ay_m_per_s2', 'sprung_az_m_per_s2',
+               'load_transfer_ratio', 'roll_centre_y_m', 'roll_centre_z_m', 'stamp_s')
+CSV_ROW = '%.6f' + ',%.9g' * (len(CSV_COLUMNS) - 2) + ',%.6f\r\n'
 
 
 class Report:
     """
     The figures, CSV rows and PSD input of a re-simulation, from the first input sample on.
 
-    `add(grid_s, u, y)` takes consecutive steps (times, input rows, output rows); what comes
-    before `origin_s` (the idle time before the excitation) is left out.
+    `add(grid_s, u, y)` takes consecutive steps (times, input rows, rows of the OUTPUTS); what
+    comes before `origin_s` (the idle time before the excitation) is left out.
     """
 
-    def __init__(self, out, dt, names, vehicle, table, threshold):
+    # The outputs a report reads (and a deviation compares), evaluated only these.
+    OUTPUTS = ('sprung_roll_rad', 'sprung_y_m', 'sprung_z_m', 'sprung_ay_m_per_s2',
+               'sprung_az_m_per_s2', 'sprung_aroll_rad_per_s2', 'tyre_left', 'tyre_right')
+
+    def __init__(self, out, dt, vehicle, table, threshold):
         fs = 1.0 / dt
         self.dt, self.threshold, self.table, self.vehicle = dt, threshold, table, vehicle
-        self.index = {n: i for i, n in enumerate(names)}
+        self.index = {n: i for i, n in enumerate(self.OUTPUTS)}
         self.figures = {key: SignalFigures(fs) for _, key in FIGURE_SIGNALS}
         self.weighted = {'lateral_Wd': WeightedSignal('Wd', fs),
                          'vertical_Wk': WeightedSignal('Wk', fs)}
@@ -68,18 +87,12 @@ class Report:
         self.steps = 0
         self.decimate = max(1, int(round(0.01 / dt)))
         self._file = open(out / 'timeseries.csv', 'w', newline='')
-        self._csv = csv.writer(self._file)
-        self._csv.writerow(['time_s', 'road_left_m', 'road_right_m',
-                            'lateral_acceleration_m_per_s2', 'sprung_roll_rad', 'sprung_y_m',
-                            'sprung_ay_m_per_s2', 'sprung_az_m_per_s2', 'load_transfer_ratio',
-                            'roll_centre_y_m', 'roll_centre_z_m', 'stamp_s'])
+        csv.writer(self._file).writerow(CSV_COLUMNS)
 
-    def add(self, grid_s, u, y, names=None):
-        """Take consecutive steps: their times (s), input rows and output rows (of `names`)."""
+    def add(self, grid_s, u, y):
+        """Take consecutive steps: their times (s), input rows and output rows (of OUTPUTS)."""
         if self.origin_s is None:
             return
-        if names is not None and any(self.index.get(n) != i for i, n in enumerate(names)):
-            y = y[:, [list(names).index(n) for n in self.index]]   # to this report's order
         first = int(np.searchsorted(grid_s, self.origin_s - 1e-9))
         grid_s, u, y = grid_s[first:], u[first:], y[first:]
         if not len(grid_s):
@@ -100,12 +113,13 @@ class Report:
         self.rc_max = np.maximum(self.rc_max, rc.max(axis=0))
         start = (self.decimate - self.steps % self.decimate) % self.decimate
         self.steps += len(grid_s)
-        for j in range(start, len(grid_s), self.decimate):
-            self._csv.writerow([f'{grid_s[j] - self.origin_s:.6f}'] + [f'{v:.9g}' for v in (
-                u[j, 0], u[j, 1], u[j, 4], y[j, index['sprung_roll_rad']],
-                y[j, index['sprung_y_m']], y[j, index['sprung_ay_m_per_s2']],
-                y[j, index['sprung_az_m_per_s2']], ltr[j], rc[j, 0], rc[j, 1])]
-                + [f'{grid_s[j]:.6f}'])
+        j = slice(start, None, self.decimate)
+        table = np.column_stack([
+            grid_s[j] - self.origin_s, u[j, 0], u[j, 1], u[j, 4],
+            y[j, index['sprung_roll_rad']], y[j, index['sprung_y_m']],
+            y[j, index['sprung_ay_m_per_s2']], y[j, index['sprung_az_m_per_s2']], ltr[j],
+            rc[j, 0], rc[j, 1], grid_s[j]])
+        self._file.write(''.join(CSV_ROW % tuple(row) for row in table.tolist()))
 
     def close(self):
         """Finish the CSV file."""
@@ -122,10 +136,10 @@ class Deviation:
         self.peak = dict.fromkeys(self.KEYS, 0.0)
         self.compared = 0
 
-    def add(self, recorded, y, system):
-        """Compare one recorded (y, z, roll) with the re-simulated outputs `y` of `system`."""
+    def add(self, recorded, y, names):
+        """Compare one recorded (y, z, roll) with the re-simulated outputs `y` (of `names`)."""
         for key, r in zip(self.KEYS, recorded):
-            self.largest[key] = max(self.largest[key], abs(r - y[system.index(key)]))
+            self.largest[key] = max(self.largest[key], abs(r - y[names.index(key)]))
             self.peak[key] = max(self.peak[key], abs(r))
         self.compared += 1
 
@@ -168,7 +182,7 @@ class AsRun:
         session.tick(now_s)
         if session.sim.time_ns != stamp_ns:
             self.tick_mismatches += 1
-        self.deviation.add(recorded, session.output_vector(), session.built.system)
+        self.deviation.add(recorded, session.output_vector(), session.built.names)
         self._take_stepper_notes()
 
     def metadata(self, name, values):
@@ -230,7 +244,8 @@ class AsRun:
                 x0 = built.model.static_state(u0)   # a new model of another order
             x = self._modal.run(self._x_last if x0 is None else x0, np.vstack([u0, rows]))[1:]
             self._x_last = x[-1]
-            self.report.add(ns_to_s(times), rows, built.system.output(x, rows), built.names)
+            self.report.add(ns_to_s(times), rows,
+                            built.system.output(x, rows, outputs=Report.OUTPUTS))
         self._segments = []
 
 
@@ -245,33 +260,41 @@ class AsStamped:
     def __init__(self, model, modal, dt, report):
         self.model, self.modal, self.dt, self.report = model, modal, dt, report
         self.dt_ns = int(round(dt * NS_PER_S))
-        self.times = {'road_profile': [], 'lateral_acceleration': []}
-        self.values = {'road_profile': [], 'lateral_acceleration': []}
+        self.samples = {'road_profile': SampleHistory(len(RoadSample._fields)),
+                        'lateral_acceleration': SampleHistory(1)}
         self.deviation = Deviation()
         self.t0_ns = None
         self.k = 0
         self.x = None
         self.recorded = {}   # grid index -> recorded (y, z, roll)
 
-    def add_sample(self, topic, t, values):
-        """Take an accepted sample (a later one at the same stamp replaces it)."""
-        times, vals = self.times[topic], self.values[topic]
-        if times and times[-1] == t:
-            vals[-1] = tuple(values)
-        else:
-            times.append(t)
-            vals.append(tuple(values))
+    def add(self, checked, rows=slice(None)):
+        """Take the samples a session accepted (of a CheckedBatch), those of `rows` of it."""
+        ok = np.zeros(len(checked.reason), bool)
+        ok[rows] = True
+        ok &= checked.accepted
+        if ok.any():
+            self.samples[checked.batch.topic].extend(checked.time_s[ok],
+                                                     checked.batch.track_rows(ok))
 
-    def add_recorded(self, stamp_ns, recorded):
-        """Note a recorded state to compare with; the first one fixes the grid."""
+    def add_recorded(self, stamps_ns, states):
+        """Note recorded states to compare with (stamps, int ns); the first fixes the grid."""
+        if not len(stamps_ns):
+            return
         if self.t0_ns is None:
-            self.t0_ns = stamp_ns
-        self.recorded[int(round((stamp_ns - self.t0_ns) / self.dt_ns))] = recorded
+            self.t0_ns = int(stamps_ns[0])
+        k = np.rint((np.asarray(stamps_ns) - self.t0_ns) / self.dt_ns).astype(np.int64)
+        self.recorded.update(zip(k.tolist(), map(tuple, np.asarray(states).tolist())))
+
+    def start_at(self, time_s):
+        """Start the grid at a sample's stamp, unless a recorded state has started it."""
+        if self.t0_ns is None:
+            self.t0_ns = s_to_ns(time_s)
 
     @property
     def latest_s(self):
         """Return the latest stamp on both inputs (the grid can be filled up to it)."""
-        ends = [t[-1] for t in self.times.values() if t]
+        ends = [h.last_time for h in self.samples.values() if len(h)]
         return min(ends) if len(ends) == 2 else (ends[0] if ends else -math.inf)
 
     def advance(self, until_s):
@@ -284,25 +307,20 @@ class AsStamped:
         if k_end <= k0:
             return
         grid = ns_to_s(self.t0_ns + self.dt_ns * np.arange(k0, k_end + 1, dtype=np.int64))
-        u = inputs_on_grid(grid, self.times['road_profile'], self.values['road_profile'],
-                           self.times['lateral_acceleration'],
-                           self.values['lateral_acceleration'])
+        road, lateral = self.samples['road_profile'], self.samples['lateral_acceleration']
+        u = inputs_on_grid(grid, road.times_s, road.values, lateral.times_s, lateral.values)
         if self.x is None:
             self.x = self.model.static_state(u[0])
         x = self.modal.run(self.x, u)
         self.x, self.k = x[-1], k_end
         x, u, grid = x[1:], u[1:], grid[1:]
-        system = self.model.system
-        y = system.output(x, u)
+        y = self.model.system.output(x, u, outputs=Report.OUTPUTS)
         for j, k in enumerate(range(k0 + 1, k_end + 1)):
             if k in self.recorded:
-                self.deviation.add(self.recorded.pop(k), y[j], system)
+                self.deviation.add(self.recorded.pop(k), y[j], Report.OUTPUTS)
         self.report.add(grid, u, y)
-        # Forget samples no longer needed for grid times >= grid[-1] (keep one before).
-        for topic in self.times:
-            keep = max(int(np.searchsorted(self.times[topic], grid[-1], side='right')) - 1, 0)
-            del self.times[topic][:keep]
-            del self.values[topic][:keep]
+        for history in self.samples.values():   # keep what grid times >= grid[-1] need
+            history.forget_before(grid[-1])
 
 
 def recorded_parameters(report):
@@ -385,18 +403,14 @@ def _arguments():
 def _replay(args, out):
     """Re-simulate args.file, write the report files into `out`; return the summary."""
     from mcap_ros2.decoder import DecoderFactory
-    factory = DecoderFactory()
-    decoders = {}
-    for name, schema in schemas_of(args.file).items():
-        decoders[name] = decoder(name, factory.decoder_for('cdr', schema))
 
-    # The parameters record comes first in our files: read up to the first message for it.
+    # The parameters record comes first in our files: read up to the first messages for it.
     report = ReadReport()
-    stream = iter_messages(args.file, report, metadata=True)
-    records = []
-    for item in stream:
-        records.append(item)
-        if item[0] is not None:
+    records = iter_records(args.file, report)
+    head = []
+    for item in records:
+        head.append(item)
+        if isinstance(item, MessageBlock):
             break
     recorded = recorded_parameters(report)
     if args.params:
@@ -414,7 +428,7 @@ def _replay(args, out):
     as_run_possible = (first_record.get('log_times') == LOG_TIMES and not args.params
                        and args.step is None)
     mode = 'as_stamped' if args.as_stamped or not as_run_possible else 'as_run'
-    out_report = Report(out, dt, built.names, vehicle, built.table,
+    out_report = Report(out, dt, vehicle, built.table,
                         setting(recorded, 'rollover.ltr_warning_threshold'))
     as_run = (AsRun(built, limits, setting(recorded, 'integration.max_substeps_per_tick'), dt,
                     hold, out_report if mode == 'as_run' else _NoReport)
@@ -423,42 +437,22 @@ def _replay(args, out):
     session = as_run.session if as_run is not None else SimulationSession(built, limits)
     as_stamped = AsStamped(built.model, ModalFilter(built.discrete), dt,
                            out_report if mode == 'as_stamped' else _NoReport)
-    types = {args.road_topic: 'road_profile', args.lateral_topic: 'lateral_acceleration'}
+    roles = {args.road_topic: 'road_profile', args.lateral_topic: 'lateral_acceleration',
+             args.odometry_topic: 'odometry'}
+    reading = _Blocks(roles, DecoderFactory())
     parameter_records = 0
-
     progress_next = 0.1
-    topics_seen = set()
-    for topic, schema, log_ns, _, data in _chain(records, stream):
-        if topic is None:   # a metadata record, in its place: `schema` is its name
-            parameter_records += schema == 'panhard_ros/parameters'
-            if as_run is not None and (schema != 'panhard_ros/parameters'
+    for item in _chain(head, records):
+        if isinstance(item, Metadata):   # in its place among the messages
+            parameter_records += item.name == 'panhard_ros/parameters'
+            if as_run is not None and (item.name != 'panhard_ros/parameters'
                                        or parameter_records > 1):
-                as_run.metadata(schema, data)
+                as_run.metadata(item.name, dict(item.metadata))
             continue
-        topics_seen.add(topic)
-        decode = decoders.get(schema)
-        if decode is None or topic not in (args.road_topic, args.lateral_topic,
-                                           args.odometry_topic):
+        if not isinstance(item, MessageBlock):
+            reading.add_record(item)
             continue
-        msg = decode(data)
-        if topic == args.odometry_topic:
-            q = msg.pose.pose.orientation
-            state = (msg.pose.pose.position.y, msg.pose.pose.position.z,
-                     2 * math.atan2(q.x, q.w))
-            stamp_ns = stamp_to_ns(msg.header.stamp)
-            as_stamped.add_recorded(stamp_ns, state)
-            if as_run is not None:
-                as_run.tick(log_ns * 1e-9, stamp_ns, state)
-        else:
-            key = types[topic]
-            if session.offer(key, msg, schema if key != 'road_profile' else None,
-                             log_ns * 1e-9) is None:
-                _, t, values = session.last_accepted
-                as_stamped.add_sample(key, t, values)
-                if out_report.origin_s is None:
-                    out_report.origin_s = t
-        if as_stamped.t0_ns is None and as_stamped.latest_s > -math.inf:
-            as_stamped.t0_ns = s_to_ns(min(t[0] for t in as_stamped.times.values() if t))
+        _replay_block(session, as_run, as_stamped, out_report, *reading.decode(item))
         if as_stamped.t0_ns is not None and (as_stamped.latest_s - ns_to_s(as_stamped.t0_ns)
                                              - as_stamped.k * dt) > args.window:
             as_stamped.advance(as_stamped.latest_s)
@@ -472,7 +466,7 @@ def _replay(args, out):
                 progress_next += 0.1
     if out_report.origin_s is None:
         out_report.close()
-        seen = ', '.join(sorted(topics_seen)) or 'none'
+        seen = ', '.join(sorted(reading.topics_seen)) or 'none'
         rejected = sum(sum(c.values()) for c in session.rejected.values())
         detail = (f'; all {rejected} input samples rejected '
                   f'({ {k: dict(v) for k, v in session.rejected.items() if v} })'
@@ -490,11 +484,155 @@ def _replay(args, out):
                    as_run, as_stamped)
 
 
+class Ticks(NamedTuple):
+    """The recorded sprung odometry of a block: rows, log times (ns), stamps (ns), states."""
+
+    rows: np.ndarray
+    log_ns: np.ndarray
+    stamp_ns: np.ndarray
+    states: np.ndarray   # (n, 3): y (m), z (m), roll (rad)
+
+
+class _Blocks:
+    """
+    A recording's message blocks decoded for the replay, one block at a time.
+
+    The inputs come as a SampleBatch each (with their rows and log times), the recorded sprung
+    odometry as Ticks.
+    """
+
+    def __init__(self, roles, factory):
+        self.roles, self.factory = roles, factory
+        self.schemas, self.channels = {}, {}
+        self.topics = {}
+        self.topics_seen = set()
+
+    def add_record(self, record):
+        """Take a Schema or Channel record."""
+        if isinstance(record, Schema):
+            self.schemas[record.id] = record
+        elif isinstance(record, Channel):
+            self.topics[record.id] = record.topic
+            schema = self.schemas.get(record.schema_id)
+            role = self.roles.get(record.topic)
+            if role is not None and schema is not None and record.message_encoding == 'cdr':
+                self.channels[record.id] = (role, schema.name,
+                                            self.factory.decoder_for('cdr', schema))
+
+    def decode(self, block):
+        """Return ({topic: (rows, log_ns, SampleBatch)}, Ticks) of a MessageBlock."""
+        ids = np.unique(block.channel)
+        self.topics_seen.update(self.topics.get(int(c), '?') for c in ids)
+        inputs, ticks = {}, Ticks(np.empty(0, np.int64), np.empty(0, np.int64),
+                                  np.empty(0, np.int64), np.empty((0, 3)))
+        by_role = {}
+        for channel in ids:
+            if int(channel) in self.channels:
+                role, type_name, generic = self.channels[int(channel)]
+                by_role.setdefault(role, []).append((type_name, generic, channel))
+        for role, channels in by_role.items():
+            rows = np.flatnonzero(np.isin(block.channel, [c for _, _, c in channels]))
+            parts = []
+            for type_name, generic, channel in channels:
+                mine = np.flatnonzero(block.channel[rows] == channel)
+                decoded = decode_block(block, rows[mine], type_name, generic)
+                parts.extend(_parts(role, type_name, decoded, rows))
+            if role == 'odometry':
+                order = np.argsort(np.concatenate([p[0] for p in parts]), kind='stable')
+                stamp_ns = np.concatenate([p[1] for p in parts])[order]
+                states = np.concatenate([p[2] for p in parts])[order]
+                ticks = Ticks(rows, block.log_time_ns[rows], stamp_ns, states)
+            else:
+                inputs[role] = (rows, block.log_time_ns[rows], SampleBatch.merge(parts))
+        return inputs, ticks
+
+
+def _parts(role, type_name, decoded, rows):
+    """Pieces of a role's batch: (positions among `rows`, SampleBatch or stamps and states)."""
+    parts = []
+    for group in decoded.groups:
+        where = np.searchsorted(rows, group.rows)
+        if role == 'road_profile':
+            batch = road_batch(group.sec, group.nanosec, group.template.name,
+                               group.runs['position'], group.runs['velocity'])
+        elif role == 'lateral_acceleration' and type_name in LATERAL_FIELDS:
+            batch = lateral_batch(group.sec, group.nanosec,
+                                  group.field(LATERAL_FIELDS[type_name]), type_name)
+        else:
+            stamp_ns = group.sec * NS_PER_S + group.nanosec
+            qx = group.field('pose.pose.orientation.x')
+            qw = group.field('pose.pose.orientation.w')
+            states = np.column_stack([group.field('pose.pose.position.y'),
+                                      group.field('pose.pose.position.z'),
+                                      2 * np.arctan2(qx, qw)])
+            parts.append((where, stamp_ns, states))
+            continue
+        parts.append((where, batch))
+    if decoded.singles:
+        where = np.searchsorted(rows, [row for row, _ in decoded.singles])
+        msgs = [msg for _, msg in decoded.singles]
+        if role == 'odometry':
+            stamp_ns = np.array([stamp_to_ns(m.header.stamp) for m in msgs], np.int64)
+            states = np.array([(m.pose.pose.position.y, m.pose.pose.position.z,
+                                2 * math.atan2(m.pose.pose.orientation.x,
+                                               m.pose.pose.orientation.w)) for m in msgs])
+            parts.append((where, stamp_ns, states))
+        else:
+            parts.append((where, batch_from_messages(role, msgs, type_name)))
+    return parts
+
+
+def _first_accepted(checked_by_topic):
+    """Return the first accepted sample's (row, stamp) of {topic: (rows, CheckedBatch)}."""
+    # (The first in file order: the report's time 0, and the as-stamped grid's origin unless
+    # a recorded state comes before it.)
+    first = None
+    for rows, checked in checked_by_topic.values():
+        ok = np.flatnonzero(checked.accepted)
+        if len(ok) and (first is None or rows[ok[0]] < first[0]):
+            first = (int(rows[ok[0]]), float(checked.time_s[ok[0]]))
+    return first
+
+
+def _replay_block(session, as_run, as_stamped, out_report, inputs, ticks):
+    """
+    Replay one block of a recording.
+
+    Its inputs are checked at once, and applied as run (those between two ticks before the
+    later tick) or all at once (as stamped only, without as run).
+    """
+    checked = {topic: (rows, session.check(batch, log_ns * 1e-9))
+               for topic, (rows, log_ns, batch) in inputs.items()}
+    for _, c in checked.values():
+        as_stamped.add(c)
+    first = _first_accepted(checked)
+    if first is not None and out_report.origin_s is None:
+        out_report.origin_s = first[1]
+    if first is not None and (not len(ticks.rows) or first[0] < ticks.rows[0]):
+        as_stamped.start_at(first[1])
+    as_stamped.add_recorded(ticks.stamp_ns, ticks.states)
+    if as_run is None:
+        for _, c in checked.values():
+            session.apply(c)
+        return
+    bounds = {topic: np.searchsorted(rows, ticks.rows) for topic, (rows, _) in checked.items()}
+    start = dict.fromkeys(checked, 0)
+    for j in range(len(ticks.rows) + 1):
+        for topic, (rows, c) in checked.items():
+            end = int(bounds[topic][j]) if j < len(ticks.rows) else len(rows)
+            if end > start[topic]:
+                session.apply(c, slice(start[topic], end))
+                start[topic] = end
+        if j < len(ticks.rows):
+            as_run.tick(int(ticks.log_ns[j]) * 1e-9, int(ticks.stamp_ns[j]),
+                        tuple(ticks.states[j].tolist()))
+
+
 class _NoReport:
     """Where a re-simulation's steps go when the report is another's."""
 
     @staticmethod
-    def add(grid_s, u, y, names=None):
+    def add(grid_s, u, y):
         """Drop them."""
 
 

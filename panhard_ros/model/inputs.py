@@ -1,20 +1,28 @@
 """
 Acceptance of input samples: the checks, in their order, and the reasons a sample is refused.
 
-ROS-free: the samples are objects with the message's attribute names (a ROS message, or the
-plain objects `recording.cdr` decodes), so sim_node and panhard-replay apply the same checks.
+ROS-free and vectorised: samples of one topic come as a `SampleBatch` (stamps and values as
+arrays, one row per sample), built from messages (objects with the message's attribute names: a
+ROS message, or what `recording.cdr` decodes) or straight from decoded arrays. `check_batch` is the
+one rule sim_node and panhard-replay both apply, a batch of one sample or a chunk of thousands.
 `InputRejected.reason` is one of REJECT_REASONS, what /diagnostics counts.
 """
 
 from dataclasses import dataclass
 import math
-from typing import NamedTuple
+from typing import Dict, NamedTuple, Optional, Sequence, Tuple
+
+import numpy as np
 
 from .parameters import ParameterSpec as P
 from .parameters import STANDARD_GRAVITY_M_PER_S2
 from .realtime import NS_PER_S
 
 REJECT_REASONS = ('malformed', 'non_finite', 'out_of_range', 'out_of_order', 'stale', 'future')
+_CODE = {reason: code for code, reason in enumerate(REJECT_REASONS)}
+# The order of the checks: a sample is counted under the first it fails.
+REJECT_ORDER = ('malformed', 'non_finite', 'out_of_range', 'stale', 'future', 'out_of_order')
+ACCEPTED = -1   # the reason code of an accepted sample
 
 
 class InputRejected(ValueError):
@@ -58,21 +66,35 @@ class InputLimits:
                       for spec in INPUT_PARAMETERS})
 
 
-class RoadSample(NamedTuple):
-    """One road_profile sample: elevation under each tyre (m, up) and its rate (m/s)."""
+class Column(NamedTuple):
+    """One value of a sample: its field in messages, its unit and the limit on its size."""
 
-    left_m: float
-    right_m: float
-    left_rate_m_per_s: float
-    right_rate_m_per_s: float
-    has_rate: bool   # False: the sender gave no rates (the track's slope stands in)
+    field: str
+    unit: str
+    limit: str   # the InputLimits field (and, prefixed with `input.`, the parameter)
 
+
+# The values of a sample of each topic, in the order they are checked. Road: elevation (m, up)
+# and its rate (m/s) under each tyre; a road sample without rates has zeros there and
+# `has_rate` False (the track's slope stands in). Lateral acceleration: a_y (m/s^2, + left).
+ROAD_COLUMNS = (
+    Column('road_profile.position[left]', 'm', 'max_road_elevation_m'),
+    Column('road_profile.position[right]', 'm', 'max_road_elevation_m'),
+    Column('road_profile.velocity[left]', 'm/s', 'max_road_rate_m_per_s'),
+    Column('road_profile.velocity[right]', 'm/s', 'max_road_rate_m_per_s'),
+)
 
 # Where a lateral_acceleration message of each accepted type holds a_y (m/s^2, + to the left).
 LATERAL_FIELDS = {
     'geometry_msgs/msg/AccelStamped': 'accel.linear.y',
     'sensor_msgs/msg/Imu': 'linear_acceleration.y',
 }
+
+
+def lateral_columns(type_name: str) -> Tuple[Column]:
+    """Return the one column of a lateral_acceleration sample of `type_name`."""
+    return (Column(f'lateral_acceleration.{LATERAL_FIELDS[type_name]}', 'm/s^2',
+                   'max_lateral_acceleration_m_per_s2'),)
 
 
 def lateral_value(msg, type_name: str) -> float:
@@ -93,81 +115,270 @@ def stamp_to_ns(stamp) -> int:
     return stamp.sec * NS_PER_S + stamp.nanosec
 
 
-def parse_stamp(stamp, topic: str) -> float:
-    """Return an input's header stamp in seconds; `malformed` if nanosec is not below 1e9."""
-    if not 0 <= stamp.nanosec < NS_PER_S:
-        raise InputRejected(
-            'malformed',
-            f'{topic}.header.stamp.nanosec = {stamp.nanosec}: must be below {NS_PER_S}')
-    return stamp_to_s(stamp)
+class RoadSample(NamedTuple):
+    """A road track's row: elevation under each tyre (m, up), its rate (m/s), rates given."""
+
+    left_m: float
+    right_m: float
+    left_rate_m_per_s: float
+    right_rate_m_per_s: float
+    has_rate: bool   # False: the sender gave no rates (the track's slope stands in)
 
 
-def parse_road_profile(msg, limits: InputLimits) -> RoadSample:
-    """Check a road_profile JointState (names left/right, position m, velocity m/s or empty)."""
-    names = list(msg.name)
+class SampleBatch(NamedTuple):
+    """
+    Samples of one topic in arrival order: header stamps, values (one row each) and faults.
+
+    `faults` maps a row to the detail of a fault in its form (`malformed`), found when the row
+    was read; its values are then NaN and not looked at.
+    """
+
+    topic: str
+    columns: Tuple[Column]
+    sec: np.ndarray        # int64
+    nanosec: np.ndarray    # int64
+    values: np.ndarray     # (n, len(columns)) float
+    has_rate: np.ndarray   # bool: road rates given (road_profile only)
+    faults: Dict[int, str]
+
+    def __len__(self):
+        return len(self.sec)
+
+    def track_rows(self, rows) -> np.ndarray:
+        """Return the values of `rows` as a track keeps them (road: RoadSample's columns)."""
+        if self.topic == 'road_profile':
+            return np.column_stack([self.values[rows], self.has_rate[rows]])
+        return self.values[rows]
+
+    def take(self, rows) -> 'SampleBatch':
+        """Return the samples at `rows` (a slice or ascending indices), in their order."""
+        index = np.arange(len(self))[rows]
+        faults = {}
+        if self.faults:
+            where = {int(row): k for k, row in enumerate(index)}
+            faults = {where[row]: detail for row, detail in self.faults.items() if row in where}
+        return SampleBatch(self.topic, self.columns, self.sec[index], self.nanosec[index],
+                           self.values[index], self.has_rate[index], faults)
+
+    @staticmethod
+    def merge(parts) -> 'SampleBatch':
+        """
+        Return one batch made of `parts`.
+
+        `parts` are (rows, batch) pairs; their rows (positions in the merged batch) cover
+        0..n-1 once between them.
+        """
+        parts = [(np.asarray(rows, dtype=np.int64), batch) for rows, batch in parts]
+        if len(parts) == 1:
+            return parts[0][1]
+        n = sum(len(rows) for rows, _ in parts)
+        first = parts[0][1]
+        sec, nanosec = np.empty(n, np.int64), np.empty(n, np.int64)
+        values = np.empty((n, first.values.shape[1]))
+        has_rate, faults = np.empty(n, bool), {}
+        for rows, batch in parts:
+            sec[rows], nanosec[rows] = batch.sec, batch.nanosec
+            values[rows], has_rate[rows] = batch.values, batch.has_rate
+            faults.update({int(rows[k]): detail for k, detail in batch.faults.items()})
+        return SampleBatch(first.topic, first.columns, sec, nanosec, values, has_rate, faults)
+
+
+def road_layout(names: Sequence[str], n_position: int, n_velocity: int):
+    """
+    Return (left index, right index, rates given) of a road_profile JointState's arrays.
+
+    Raise `malformed` unless the names are left and right (any order), with two positions and
+    zero or two velocities.
+    """
+    names = list(names)
     if sorted(names) != ['left', 'right']:
         raise InputRejected(
             'malformed', f'road_profile.name = {names!r}: expected ["left", "right"] in any order'
         )
-    if len(msg.position) != 2:
+    if n_position != 2:
         raise InputRejected(
-            'malformed', f'road_profile.position has {len(msg.position)} values: expected 2'
-        )
-    if len(msg.velocity) not in (0, 2):
+            'malformed', f'road_profile.position has {n_position} values: expected 2')
+    if n_velocity not in (0, 2):
         raise InputRejected(
-            'malformed', f'road_profile.velocity has {len(msg.velocity)} values: expected 0 or 2'
-        )
-    il, ir = names.index('left'), names.index('right')
-    pos = (float(msg.position[il]), float(msg.position[ir]))
-    vel = (float(msg.velocity[il]), float(msg.velocity[ir])) if len(msg.velocity) else (0.0, 0.0)
-    for field, values in (('position', pos), ('velocity', vel)):
-        for side, v in zip(('left', 'right'), values):
-            if not math.isfinite(v):
-                raise InputRejected('non_finite', f'road_profile.{field}[{side}] = {v!r}')
-    bounds = (('position', pos, 'm', 'input.max_road_elevation_m', limits.max_road_elevation_m),
-              ('velocity', vel, 'm/s', 'input.max_road_rate_m_per_s',
-               limits.max_road_rate_m_per_s))
-    for field, values, unit, parameter, limit in bounds:
-        for side, v in zip(('left', 'right'), values):
-            if abs(v) > limit:
-                raise InputRejected(
-                    'out_of_range',
-                    f'road_profile.{field}[{side}] = {v!r} {unit}: |value| > '
-                    f'{parameter} = {limit}')
-    return RoadSample(pos[0], pos[1], vel[0], vel[1], bool(len(msg.velocity)))
+            'malformed', f'road_profile.velocity has {n_velocity} values: expected 0 or 2')
+    return names.index('left'), names.index('right'), n_velocity == 2
 
 
-def parse_lateral_acceleration(value: float, field: str, limits: InputLimits) -> float:
-    """Check one lateral-acceleration value (m/s^2, + to the left)."""
-    value = float(value)
-    if not math.isfinite(value):
-        raise InputRejected('non_finite', f'{field} = {value!r}')
-    limit = limits.max_lateral_acceleration_m_per_s2
-    if abs(value) > limit:
-        raise InputRejected(
-            'out_of_range',
-            f'{field} = {value!r} m/s^2: |value| > input.max_lateral_acceleration_m_per_s2 = '
-            f'{limit}',
-        )
-    return value
+def road_batch(sec, nanosec, names, position, velocity) -> SampleBatch:
+    """Road samples that share one layout: `names` for all, position and velocity (n, k)."""
+    sec, nanosec = _ints(sec), _ints(nanosec)
+    n = len(sec)
+    position, velocity = np.asarray(position, float), np.asarray(velocity, float)
+    values = np.zeros((n, 4))
+    try:
+        il, ir, rates = road_layout(names, position.shape[1] if position.ndim == 2 else 0,
+                                    velocity.shape[1] if velocity.ndim == 2 else 0)
+    except InputRejected as exc:
+        values[:] = math.nan
+        return SampleBatch('road_profile', ROAD_COLUMNS, sec, nanosec, values,
+                           np.zeros(n, bool), dict.fromkeys(range(n), exc.detail))
+    values[:, 0], values[:, 1] = position[:, il], position[:, ir]
+    if rates:
+        values[:, 2], values[:, 3] = velocity[:, il], velocity[:, ir]
+    return SampleBatch('road_profile', ROAD_COLUMNS, sec, nanosec, values,
+                       np.full(n, rates), {})
 
 
-def check_stamp(time_s: float, last_s, now_s: float, max_age_s: float, topic: str) -> None:
-    """Reject a stamp more than max_age_s off the clock, or before the latest accepted one."""
-    if time_s < now_s - max_age_s:
-        raise InputRejected(
-            'stale',
-            f'{topic} stamp {time_s:.6f} s is {now_s - time_s:.3f} s old: > '
-            f'input.max_age_s = {max_age_s}',
-        )
-    if time_s > now_s + max_age_s:
-        raise InputRejected(
-            'future',
-            f'{topic} stamp {time_s:.6f} s is {time_s - now_s:.3f} s ahead of the clock: > '
-            f'input.max_age_s = {max_age_s}',
-        )
-    if last_s is not None and time_s < last_s:
-        raise InputRejected(
-            'out_of_order',
-            f'{topic} stamp {time_s:.6f} s precedes the latest accepted {last_s:.6f} s',
-        )
+def road_batch_from_messages(msgs) -> SampleBatch:
+    """Road samples from JointState messages (or objects with their attributes)."""
+    rows, faults, has_rate = [], {}, []
+    for i, msg in enumerate(msgs):
+        try:
+            il, ir, rates = road_layout(msg.name, len(msg.position), len(msg.velocity))
+        except InputRejected as exc:
+            faults[i] = exc.detail
+            rows.append((math.nan,) * 4)
+            has_rate.append(False)
+            continue
+        p, v = msg.position, msg.velocity
+        rows.append((p[il], p[ir], v[il], v[ir]) if rates else (p[il], p[ir], 0.0, 0.0))
+        has_rate.append(rates)
+    return SampleBatch('road_profile', ROAD_COLUMNS, *_stamps(msgs),
+                       np.array(rows, float).reshape(len(rows), 4), np.array(has_rate, bool),
+                       faults)
+
+
+def lateral_batch(sec, nanosec, values, type_name: str) -> SampleBatch:
+    """Lateral accelerations (m/s^2) of messages of `type_name`, with their stamps."""
+    sec = _ints(sec)
+    return SampleBatch('lateral_acceleration', lateral_columns(type_name), sec, _ints(nanosec),
+                       np.asarray(values, float).reshape(len(sec), 1),
+                       np.zeros(len(sec), bool), {})
+
+
+def lateral_batch_from_messages(msgs, type_name: str) -> SampleBatch:
+    """Lateral-acceleration samples from messages of `type_name` (see LATERAL_FIELDS)."""
+    sec, nanosec = _stamps(msgs)
+    return lateral_batch(sec, nanosec, [lateral_value(m, type_name) for m in msgs], type_name)
+
+
+def batch_from_messages(topic: str, msgs, type_name: Optional[str] = None) -> SampleBatch:
+    """Return a batch of `topic` (road_profile, or lateral_acceleration of `type_name`)."""
+    if topic == 'road_profile':
+        return road_batch_from_messages(msgs)
+    return lateral_batch_from_messages(msgs, type_name)
+
+
+def _ints(values):
+    return np.asarray(values, dtype=np.int64).reshape(-1)
+
+
+def _stamps(msgs):
+    return (_ints([m.header.stamp.sec for m in msgs]),
+            _ints([m.header.stamp.nanosec for m in msgs]))
+
+
+class CheckedBatch(NamedTuple):
+    """
+    What `check_batch` found: each row's time and reason code (ACCEPTED or a REJECT_REASONS index).
+
+    `latest_s` is the latest stamp accepted before each row (None: none yet); `rejection(i)` is
+    the fault of row i with its detail, named by field and value.
+    """
+
+    batch: SampleBatch
+    time_s: np.ndarray
+    reason: np.ndarray
+    column: Optional[np.ndarray]   # the value a non_finite or out_of_range row failed on
+    now_s: np.ndarray       # one reading, or one per row
+    latest_s: np.ndarray    # NaN: nothing accepted before
+    limits: 'InputLimits'
+
+    @property
+    def accepted(self) -> np.ndarray:
+        """Return the mask of the accepted rows."""
+        return self.reason == ACCEPTED
+
+    def counts(self, rows=slice(None)) -> Dict[str, int]:
+        """Return the rejected rows' count by reason (of `rows`: a slice or indices)."""
+        reason = self.reason[rows]
+        if reason.max(initial=ACCEPTED) == ACCEPTED:
+            return {}
+        counts = np.bincount(reason + 1, minlength=len(REJECT_REASONS) + 1)[1:]
+        return {REJECT_REASONS[c]: int(k) for c, k in enumerate(counts) if k}
+
+    def reason_name(self, i: int) -> Optional[str]:
+        """Return the REJECT_REASONS name of row i's fault (None if it was accepted)."""
+        code = int(self.reason[i])
+        return None if code == ACCEPTED else REJECT_REASONS[code]
+
+    def rejection(self, i: int) -> Optional[InputRejected]:
+        """Return row i's fault (None if it was accepted)."""
+        code = int(self.reason[i])
+        if code == ACCEPTED:
+            return None
+        reason, batch, topic = REJECT_REASONS[code], self.batch, self.batch.topic
+        t, max_age = float(self.time_s[i]), self.limits.max_age_s
+        now = float(np.broadcast_to(self.now_s, self.time_s.shape)[i])
+        if reason == 'malformed':
+            nanosec = int(batch.nanosec[i])
+            if not 0 <= nanosec < NS_PER_S:
+                return InputRejected('malformed', f'{topic}.header.stamp.nanosec = {nanosec}: '
+                                                  f'must be below {NS_PER_S}')
+            return InputRejected('malformed', batch.faults[i])
+        if reason in ('non_finite', 'out_of_range'):
+            column = batch.columns[self.column[i]]
+            v = float(batch.values[i, self.column[i]])
+            if reason == 'non_finite':
+                return InputRejected(reason, f'{column.field} = {v!r}')
+            limit = getattr(self.limits, column.limit)
+            return InputRejected(reason, f'{column.field} = {v!r} {column.unit}: |value| > '
+                                         f'input.{column.limit} = {limit}')
+        if reason == 'stale':
+            return InputRejected(reason, f'{topic} stamp {t:.6f} s is {now - t:.3f} s old: > '
+                                         f'input.max_age_s = {max_age}')
+        if reason == 'future':
+            return InputRejected(reason, f'{topic} stamp {t:.6f} s is {t - now:.3f} s ahead of '
+                                         f'the clock: > input.max_age_s = {max_age}')
+        return InputRejected(reason, f'{topic} stamp {t:.6f} s precedes the latest accepted '
+                                     f'{float(self.latest_s[i]):.6f} s')
+
+
+def check_batch(batch: SampleBatch, now_s, latest_s: Optional[float],
+                limits: InputLimits) -> CheckedBatch:
+    """
+    Check each sample of a batch in arrival order, after the latest accepted stamp `latest_s`.
+
+    A sample is counted under the first check it fails, in this order: the stamp's form (nanosec
+    below 1e9) and the message's (`batch.faults`): malformed; every value finite: non_finite;
+    |value| within its limit: out_of_range; the stamp within max_age_s of the clock `now_s` (one
+    reading, or one per row): stale, future; not before the latest stamp accepted so far:
+    out_of_order. A zero stamp means "now".
+    """
+    now_s = np.asarray(now_s, dtype=float)
+    time_s = batch.sec + batch.nanosec * 1e-9
+    zero = time_s == 0.0
+    if zero.any():
+        time_s = np.where(zero, now_s, time_s)
+    values = batch.values
+    not_finite = ~np.isfinite(values)
+    over = np.abs(values) > [getattr(limits, c.limit) for c in batch.columns]   # NaN: False
+    checks = [batch.nanosec.astype(np.uint64) >= NS_PER_S, not_finite.any(axis=1),
+              over.any(axis=1), time_s < now_s - limits.max_age_s,
+              time_s > now_s + limits.max_age_s]
+    if batch.faults:
+        checks[0][list(batch.faults)] = True
+    failed = checks[0] | checks[1] | checks[2] | checks[3] | checks[4]
+    if failed.any():
+        reason = np.select(checks, [_CODE[r] for r in REJECT_ORDER[:5]], ACCEPTED)
+        reason = reason.astype(np.int8)
+        column = np.where(checks[1], not_finite.argmax(axis=1), over.argmax(axis=1))
+        passed = np.where(failed, -np.inf, time_s)
+    else:
+        reason = np.full(len(batch), ACCEPTED, dtype=np.int8)
+        column = None
+        passed = time_s
+    # The latest stamp accepted before each row: the running maximum of the stamps that passed
+    # the checks above (one that fails the order check is below it, so it changes nothing).
+    before = np.maximum.accumulate(np.concatenate(
+        ([-np.inf if latest_s is None else latest_s], passed[:-1])))
+    out_of_order = time_s < before
+    if out_of_order.any():
+        reason[out_of_order & (reason == ACCEPTED)] = _CODE['out_of_order']
+    return CheckedBatch(batch, time_s, reason, column, now_s,
+                        np.where(before == -np.inf, np.nan, before), limits)

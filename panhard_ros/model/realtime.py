@@ -51,6 +51,64 @@ def s_to_ns(time_s: float) -> int:
     return sec * NS_PER_S + int(round((time_s - sec) * NS_PER_S))
 
 
+def last_at_each_time(times_s, values, width: int):
+    """
+    Return samples in time order with each run of equal times cut to its last sample.
+
+    That is the rule of a track: a later sample at the same stamp replaces the earlier. Raise
+    if the times are out of order.
+    """
+    times_s = np.asarray(times_s, dtype=float).reshape(-1)
+    values = np.asarray(values, dtype=float).reshape(len(times_s), -1)
+    if values.shape[1] != width:
+        raise ValueError(f'sample has {values.shape[1]} values: expected {width}')
+    if len(times_s) < 2:
+        return times_s, values
+    if np.any(times_s[1:] < times_s[:-1]):
+        raise ValueError('samples out of time order')
+    last = np.append(times_s[1:] != times_s[:-1], True)
+    return times_s[last], values[last]
+
+
+class SampleHistory:
+    """
+    All samples of an input from some time on, as arrays.
+
+    The offline grid's `inputs_on_grid` reads them; the same-time rule is `SampleTrack`'s.
+    """
+
+    def __init__(self, width: int):
+        self.width = width
+        self.times_s = np.empty(0)
+        self.values = np.empty((0, width))
+
+    def __len__(self):
+        return len(self.times_s)
+
+    @property
+    def last_time(self):
+        """Stamp of the latest sample, or None."""
+        return float(self.times_s[-1]) if len(self.times_s) else None
+
+    def extend(self, times_s, values) -> None:
+        """Append samples in time order (see `SampleTrack.extend`)."""
+        times_s, values = last_at_each_time(times_s, values, self.width)
+        if not len(times_s):
+            return
+        if len(self.times_s) and times_s[0] < self.times_s[-1]:
+            raise ValueError(
+                f'sample at {times_s[0]} s precedes the latest one at {self.times_s[-1]} s')
+        if len(self.times_s) and times_s[0] == self.times_s[-1]:
+            self.times_s, self.values = self.times_s[:-1], self.values[:-1]
+        self.times_s = np.concatenate([self.times_s, times_s])
+        self.values = np.concatenate([self.values, values])
+
+    def forget_before(self, time_s: float) -> None:
+        """Drop the samples no longer needed from `time_s` on (one before it is kept)."""
+        keep = max(int(np.searchsorted(self.times_s, time_s, side='right')) - 1, 0)
+        self.times_s, self.values = self.times_s[keep:], self.values[keep:]
+
+
 class SampleTrack:
     """
     Time-ordered samples of a vector input; keeps the last `capacity` samples.
@@ -75,19 +133,29 @@ class SampleTrack:
         return self._times[-1] if self._times else None
 
     def add(self, time_s: float, values) -> None:
-        """Append a sample; its time must not precede the latest one (the caller rejects those)."""
-        if self._times and time_s < self._times[-1]:
-            raise ValueError(
-                f'sample at {time_s} s precedes the latest one at {self._times[-1]} s'
-            )
-        values = tuple(float(v) for v in values)
-        if len(values) != self.width:
-            raise ValueError(f'sample has {len(values)} values: expected {self.width}')
-        if self._times and time_s == self._times[-1]:
-            self._values[-1] = values
+        """Append a sample (see `extend`)."""
+        self.extend([time_s], [values])
+
+    def extend(self, times_s, values) -> None:
+        """
+        Append samples in time order (one row of `values` each).
+
+        A later one at the same time replaces the earlier. Their times must not precede the
+        latest one (the caller rejects those); only the last `capacity` are kept.
+        """
+        times_s, values = last_at_each_time(times_s, values, self.width)
+        if not len(times_s):
             return
-        self._times.append(float(time_s))
-        self._values.append(values)
+        if self._times and times_s[0] < self._times[-1]:
+            raise ValueError(
+                f'sample at {times_s[0]} s precedes the latest one at {self._times[-1]} s')
+        rows = [tuple(row) for row in values[-self._times.maxlen:].tolist()]
+        times = times_s[-self._times.maxlen:].tolist()
+        if self._times and times[0] == self._times[-1]:
+            self._values[-1] = rows.pop(0)
+            times.pop(0)
+        self._times.extend(times)
+        self._values.extend(rows)
 
     def clear(self):
         """Forget all samples."""

@@ -14,16 +14,7 @@ from typing import NamedTuple, Optional
 
 import numpy as np
 
-from .inputs import (
-    check_stamp,
-    InputLimits,
-    InputRejected,
-    LATERAL_FIELDS,
-    lateral_value,
-    parse_lateral_acceleration,
-    parse_road_profile,
-    parse_stamp,
-)
+from .inputs import batch_from_messages, check_batch, CheckedBatch, InputLimits, SampleBatch
 from .kinetostatics import KinetostaticModel, RollCentreTable
 from .parameters import ParameterSpec as P
 from .realtime import ClockedSimulation
@@ -98,10 +89,10 @@ class SimulationSession:
     """
     One vehicle's simulation driven by samples and a clock: what sim_node runs, without ROS.
 
-    `offer_road` / `offer_lateral` accept or reject a sample (counted by reason); `tick(now_s)`
-    starts the step grid at the first reading (static equilibrium for the inputs then) and steps
-    to each later one; `outputs()` gives the labelled outputs with the load transfer ratio, the
-    lift-off flag and the roll centre in the road frame.
+    `offer_batch` accepts or rejects samples (counted by reason; `check` and `apply` are its
+    two halves); `tick(now_s)` starts the step grid at the first reading (static equilibrium
+    for the inputs then) and steps to each later one; `outputs()` gives the labelled outputs
+    with the load transfer ratio, the lift-off flag and the roll centre in the road frame.
     """
 
     def __init__(self, built: BuiltModel, limits: InputLimits, max_substeps: int = 200,
@@ -111,7 +102,6 @@ class SimulationSession:
         self.accepted = Counter()
         self.late = Counter()
         self.rejected = {topic: Counter() for topic in TOPICS}
-        self.last_accepted = None   # (topic, stamp, values) of the latest accepted sample
         self.started = False
         self.paused = False
         self.start_time_s = None
@@ -152,48 +142,60 @@ class SimulationSession:
             self.reset()
 
     # --- inputs ---------------------------------------------------------------------------------
-    def offer(self, topic: str, msg, type_name: str, now_s: float) -> Optional[InputRejected]:
-        """Accept a sample of `topic` (a TOPICS name; lateral: a LATERAL_FIELDS type)."""
-        if topic == 'road_profile':
-            return self.offer_road(msg, now_s)
-        return self.offer_lateral(lateral_value(msg, type_name),
-                                  f'lateral_acceleration.{LATERAL_FIELDS[type_name]}',
-                                  msg.header.stamp, now_s)
+    def offer_batch(self, batch: SampleBatch, now_s) -> CheckedBatch:
+        """
+        Accept or reject each sample of a batch (in order) at the clock reading(s) `now_s`.
 
-    def offer_road(self, msg, now_s: float) -> Optional[InputRejected]:
-        """Accept a road_profile sample (JointState-like) at clock `now_s`; or the rejection."""
-        return self._offer('road_profile', self.sim.road, msg.header.stamp, now_s,
-                           lambda: parse_road_profile(msg, self.limits))
+        The accepted ones join their track and are counted, the rejected ones are counted by
+        reason; the result says which was which and why. No tick may come between a batch's
+        samples (the node offers what it takes before each tick).
+        """
+        checked = self.check(batch, now_s)
+        self.apply(checked)
+        return checked
 
-    def offer_lateral(self, value, field: str, stamp, now_s: float) -> Optional[InputRejected]:
-        """Accept a lateral acceleration (`field` names it in messages) at clock `now_s`."""
-        return self._offer('lateral_acceleration', self.sim.lateral, stamp, now_s,
-                           lambda: (parse_lateral_acceleration(value, field, self.limits),))
+    def check(self, batch: SampleBatch, now_s) -> CheckedBatch:
+        """Check a batch after the latest sample accepted on its topic; nothing is kept yet."""
+        return check_batch(batch, now_s, self.last_sample_s(batch.topic), self.limits)
 
-    def last_sample_s(self, topic: str):
-        """Return the stamp of the latest accepted sample of `topic`, or None."""
-        track = self.sim.road if topic == 'road_profile' else self.sim.lateral
-        return track.last_time
+    def apply(self, checked: CheckedBatch, rows=slice(None)):
+        """
+        Keep and count the samples `rows` of a checked batch, now.
 
-    def _offer(self, topic, track, stamp, now_s, parse):
-        """Check a sample in order (stamp's form, values by `parse`, stamp's time); keep it."""
-        try:
-            t = parse_stamp(stamp, topic)
-            t = now_s if t == 0.0 else t   # a zero stamp means "now"
-            values = parse()
-            check_stamp(t, track.last_time, now_s, self.limits.max_age_s, topic)
-        except InputRejected as exc:
-            self.rejected[topic][exc.reason] += 1
-            return exc
-        previous = track.last_time
-        track.add(t, values)
-        self.accepted[topic] += 1
-        self.last_accepted = (topic, t, values)
+        A batch may be checked at once and applied in parts, in order, with ticks between them
+        (the replay: the samples between two recorded ticks); nothing else may be offered on its
+        topic meanwhile.
+        """
+        batch = checked.batch
+        topic = batch.topic
+        for reason, count in checked.counts(rows).items():
+            self.rejected[topic][reason] += count
+        ok = np.arange(len(batch))[rows][checked.accepted[rows]]
+        if not len(ok):
+            return
+        self.accepted[topic] += len(ok)
+        times = checked.time_s[ok]
+        self._track(topic).extend(times, batch.track_rows(ok))
         # Late: the sample changes an input the simulation has already used. A sample shapes
         # the inputs from the previous sample's stamp on (interpolated towards it), the first
         # one from its own stamp; a replay "as stamped" departs from the live run from here.
-        if self.started and self.sim.time_s >= (t if previous is None else previous):
-            self.late[topic] += 1
+        if self.started:
+            previous = checked.latest_s[ok]
+            previous = np.where(np.isnan(previous), times, previous)
+            late = int(np.count_nonzero(self.sim.time_s >= previous))
+            if late:
+                self.late[topic] += late
+
+    def offer(self, topic: str, msg, type_name: Optional[str], now_s: float):
+        """Offer one message of `topic` (lateral: of `type_name`); its InputRejected, or None."""
+        return self.offer_batch(batch_from_messages(topic, [msg], type_name), now_s).rejection(0)
+
+    def last_sample_s(self, topic: str):
+        """Return the stamp of the latest accepted sample of `topic`, or None."""
+        return self._track(topic).last_time
+
+    def _track(self, topic: str):
+        return self.sim.road if topic == 'road_profile' else self.sim.lateral
 
     # --- stepping -------------------------------------------------------------------------------
     def tick(self, now_s: float) -> bool:

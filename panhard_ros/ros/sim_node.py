@@ -19,6 +19,7 @@ import traceback
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import AccelStamped, PointStamped
 from nav_msgs.msg import Odometry
+import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 from rclpy._rclpy_pybind11 import RCLError
 from rclpy.clock import JumpThreshold
@@ -38,7 +39,7 @@ from .packed import PackedMessage, serialize
 from .parameter_descriptors import declare, help_lines, refuse_undeclared
 from .session_recorder import SessionRecorder
 from ..model.drawing import roll_plane_drawing
-from ..model.inputs import INPUT_PARAMETERS, InputLimits
+from ..model.inputs import batch_from_messages, INPUT_PARAMETERS, InputLimits
 from ..model.kinetostatics import ConvergenceError
 from ..model.parameters import ModelOptions, ParameterError, schema_specs, VehicleParameters
 from ..model.parameters import ParameterSpec as P
@@ -304,26 +305,34 @@ class SimNode(Node):
         return self._now_ns() * 1e-9
 
     # --- inputs -------------------------------------------------------------------------------
-    def _reject(self, topic, exc):
-        key = (topic, exc.reason)
-        wall = time.monotonic()
-        if wall - self._warned.get(key, -math.inf) > 5.0:
-            self._warned[key] = wall
-            self.get_logger().warning(f'rejected {topic} sample ({exc}); counted on /diagnostics')
+    def _reject(self, topic, checked):
+        """Log a batch's rejected samples: one line per topic and reason every 5 s at most."""
+        for i in np.flatnonzero(~checked.accepted):
+            key = (topic, checked.reason_name(i))
+            wall = time.monotonic()
+            if wall - self._warned.get(key, -math.inf) > 5.0:
+                self._warned[key] = wall
+                self.get_logger().warning(
+                    f'rejected {topic} sample ({checked.rejection(i)}); counted on /diagnostics')
 
     def _take_inputs(self):
         """Take, record and offer every input message waiting to the session (stepping thread)."""
-        now_ns = None
+        taken = {}
         for entry, msg, data in self._inputs.take():
-            with self._lock:
-                if now_ns is None:
-                    now_ns = self._now_ns()   # one clock reading per batch
-                # Recorded at the clock reading the session accepts it at: the replay offers it
-                # to its own session at the same reading, in the same order.
-                self.recording.received(entry.key, msg, data, now_ns)
-                rejected = self.session.offer(entry.key, msg, entry.type_name, now_ns * 1e-9)
-                if rejected is not None:
-                    self._reject(entry.key, rejected)
+            taken.setdefault(entry, []).append((msg, data))
+        if not taken:
+            return
+        with self._lock:
+            now_ns = self._now_ns()   # one clock reading per batch
+            for entry, items in taken.items():
+                # Recorded at the clock reading the session accepts them at: the replay offers
+                # them to its own session at the same reading, in the same order.
+                for msg, data in items:
+                    self.recording.received(entry.key, msg, data, now_ns)
+                batch = batch_from_messages(entry.key, [msg for msg, _ in items], entry.type_name)
+                checked = self.session.offer_batch(batch, now_ns * 1e-9)
+                if not checked.accepted.all():
+                    self._reject(entry.key, checked)
 
     # --- services -----------------------------------------------------------------------------
     def _on_reset(self, request, response):

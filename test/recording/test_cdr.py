@@ -47,3 +47,63 @@ def test_accel_stamped(frame):
     assert (fast.accel.linear.x, fast.accel.linear.y, fast.accel.linear.z) == (0.1, -2.943, 9.8)
     assert fast.accel.angular.x == 0.25 and fast.header.frame_id == frame
     assert (fast.header.stamp.sec, fast.header.stamp.nanosec) == (7, 8)
+
+
+def test_odometry():
+    from nav_msgs.msg import Odometry
+    from panhard_ros.recording.cdr import decode_odometry
+    msg = Odometry()
+    msg.header.frame_id, msg.child_frame_id = 'road', 'sprung_mass'
+    msg.pose.pose.position.y, msg.pose.pose.orientation.x = 0.25, 0.1
+    msg.pose.pose.orientation.w, msg.pose.covariance[35] = 0.995, 4.0
+    msg.twist.twist.angular.x, msg.twist.covariance[0] = -0.5, 3.0
+    fast = decode_odometry(serialize_message(msg))
+    assert (fast.header.frame_id, fast.child_frame_id) == ('road', 'sprung_mass')
+    assert fast.pose.pose.position.y == 0.25 and fast.pose.pose.orientation.w == 0.995
+    assert fast.pose.covariance[35] == 4.0 and fast.twist.covariance[0] == 3.0
+    assert fast.twist.twist.angular.x == -0.5
+
+
+def _block(payloads):
+    """Return a MessageBlock of serialised messages, as a chunk holds them (back to back)."""
+    import struct
+    from panhard_ros.recording.reader import _message_block
+    data, positions = b'', []
+    for k, payload in enumerate(payloads):
+        positions.append(len(data))
+        data += struct.pack('<BQHIQQ', 5, 22 + len(payload), 1, k, 1000 + k, 2000 + k) + payload
+    return _message_block(data, positions)
+
+
+def test_a_block_decodes_as_columns_where_the_layout_is_shared():
+    import numpy as np
+    from panhard_ros.recording.cdr import decode_block
+    generic = DecoderFactory().decoder_for('cdr', _schema('sensor_msgs/msg/JointState'))
+    msgs = []
+    for k in range(40):
+        names = ['left', 'right'] if k % 10 else ['right', 'left']   # the same length
+        velocity = [0.1 * k, -0.1 * k] if k < 30 else []
+        msg = JointState(name=names, position=[0.001 * k, -0.002 * k], velocity=velocity)
+        msg.header.stamp.sec, msg.header.stamp.nanosec = 100 + k, 1000 * k
+        msgs.append(msg)
+    block = _block([serialize_message(m) for m in msgs])
+    assert block.log_time_ns.tolist() == list(range(1000, 1040))
+    decoded = decode_block(block, np.arange(40), 'sensor_msgs/msg/JointState', generic)
+    seen = {}
+    for group in decoded.groups:
+        for j, row in enumerate(group.rows):
+            seen[int(row)] = (group.template.name, group.sec[j], group.nanosec[j],
+                              group.runs['position'][j].tolist(),
+                              group.runs['velocity'][j].tolist())
+    for row, msg in decoded.singles:
+        seen[row] = (msg.name, msg.header.stamp.sec, msg.header.stamp.nanosec, msg.position,
+                     msg.velocity)
+    assert sorted(seen) == list(range(40))
+    # The rows with the other names (k = 0, 10, 20 and, without velocities, 30) share their
+    # layout with too few: they are decoded one by one.
+    assert [row for row, _ in decoded.singles] == [0, 10, 20, 30]
+    assert len(decoded.groups) == 2
+    for k, msg in enumerate(msgs):
+        names, sec, nanosec, position, velocity = seen[k]
+        assert list(names) == list(msg.name) and (sec, nanosec) == (100 + k, 1000 * k)
+        assert position == list(msg.position) and velocity == list(msg.velocity)
