@@ -140,17 +140,29 @@ def sim_node_recording(path, seconds):
     return next(Path(path).parent.glob(Path(path).name + '*'))
 
 
+# The replay in a process of its own, reporting its peak resident memory: VmHWM of its own
+# address space (getrusage's maxrss would count the benchmark's, copied at the fork, too).
+REPLAY = """
+import sys
+from panhard_ros.cli import replay
+status = replay.main(sys.argv[1:])
+with open('/proc/self/status') as f:
+    print(next(line for line in f if line.startswith('VmHWM')).split()[1], file=sys.stderr)
+sys.exit(status)
+"""
+
+
 def end_to_end(path, minutes):
     out = Path(path).with_suffix('')
     start = time.perf_counter()
-    proc = subprocess.Popen([sys.executable, '-m', 'panhard_ros.cli.replay', str(path), '--out',
-                             str(out)], env=dict(os.environ, PYTHONPATH=str(ROOT)),
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    _, status, usage = os.wait4(proc.pid, 0)
+    proc = subprocess.run([sys.executable, '-c', REPLAY, str(path), '--out', str(out)],
+                          env=dict(os.environ, PYTHONPATH=str(ROOT)), stdout=subprocess.DEVNULL,
+                          stderr=subprocess.PIPE, text=True)
     wall = time.perf_counter() - start
-    assert status == 0, f'replay failed on {path}'
+    assert proc.returncode == 0, f'replay failed on {path}: {proc.stderr}'
+    peak_kb = int(proc.stderr.strip().splitlines()[-1])
     return {'minutes': minutes, 'wall_s': wall, 'speed': minutes * 60.0 / wall,
-            'peak_rss_mb': usage.ru_maxrss / 1024.0, 'file_mb': Path(path).stat().st_size / 1e6}
+            'peak_rss_mb': peak_kb / 1024.0, 'file_mb': Path(path).stat().st_size / 1e6}
 
 
 def main():

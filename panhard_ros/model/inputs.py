@@ -9,6 +9,7 @@ one rule sim_node and panhard-replay both apply, a batch of one sample or a chun
 """
 
 from dataclasses import dataclass
+from functools import lru_cache
 import math
 from typing import Dict, NamedTuple, Optional, Sequence, Tuple
 
@@ -286,7 +287,7 @@ class CheckedBatch(NamedTuple):
     reason: np.ndarray
     column: Optional[np.ndarray]   # the value a non_finite or out_of_range row failed on
     now_s: np.ndarray       # one reading, or one per row
-    latest_s: np.ndarray    # NaN: nothing accepted before
+    latest_s: np.ndarray    # -inf: nothing accepted before
     limits: 'InputLimits'
 
     @property
@@ -339,6 +340,12 @@ class CheckedBatch(NamedTuple):
                                      f'{float(self.latest_s[i]):.6f} s')
 
 
+@lru_cache(maxsize=64)
+def _bounds(columns, limits) -> np.ndarray:
+    """Return the limit on |value| of each column."""
+    return np.array([getattr(limits, column.limit) for column in columns])
+
+
 def check_batch(batch: SampleBatch, now_s, latest_s: Optional[float],
                 limits: InputLimits) -> CheckedBatch:
     """
@@ -352,33 +359,36 @@ def check_batch(batch: SampleBatch, now_s, latest_s: Optional[float],
     """
     now_s = np.asarray(now_s, dtype=float)
     time_s = batch.sec + batch.nanosec * 1e-9
-    zero = time_s == 0.0
-    if zero.any():
-        time_s = np.where(zero, now_s, time_s)
+    if not time_s.all():
+        time_s = np.where(time_s == 0.0, now_s, time_s)
     values = batch.values
-    not_finite = ~np.isfinite(values)
-    over = np.abs(values) > [getattr(limits, c.limit) for c in batch.columns]   # NaN: False
-    checks = [batch.nanosec.astype(np.uint64) >= NS_PER_S, not_finite.any(axis=1),
-              over.any(axis=1), time_s < now_s - limits.max_age_s,
-              time_s > now_s + limits.max_age_s]
+    within = np.abs(values) <= _bounds(batch.columns, limits)   # NaN: False
+    stamp_ok = batch.nanosec.astype(np.uint64) < NS_PER_S
+    oldest, newest = now_s - limits.max_age_s, now_s + limits.max_age_s
+    passed = stamp_ok & within.all(axis=1) & (time_s >= oldest) & (time_s <= newest)
     if batch.faults:
+        passed[list(batch.faults)] = False
+    column = None
+    if passed.all():
+        reason = np.full(len(batch), ACCEPTED, dtype=np.int8)
+        candidates = time_s
+    else:
+        not_finite = ~np.isfinite(values)
+        checks = [~stamp_ok, not_finite.any(axis=1), ~within.all(axis=1), time_s < oldest,
+                  time_s > newest]
         checks[0][list(batch.faults)] = True
-    failed = checks[0] | checks[1] | checks[2] | checks[3] | checks[4]
-    if failed.any():
         reason = np.select(checks, [_CODE[r] for r in REJECT_ORDER[:5]], ACCEPTED)
         reason = reason.astype(np.int8)
-        column = np.where(checks[1], not_finite.argmax(axis=1), over.argmax(axis=1))
-        passed = np.where(failed, -np.inf, time_s)
-    else:
-        reason = np.full(len(batch), ACCEPTED, dtype=np.int8)
-        column = None
-        passed = time_s
+        column = np.where(checks[1], not_finite.argmax(axis=1), (~within).argmax(axis=1))
+        candidates = np.where(passed, time_s, -np.inf)
     # The latest stamp accepted before each row: the running maximum of the stamps that passed
     # the checks above (one that fails the order check is below it, so it changes nothing).
-    before = np.maximum.accumulate(np.concatenate(
-        ([-np.inf if latest_s is None else latest_s], passed[:-1])))
+    first = -np.inf if latest_s is None else latest_s
+    if len(batch) == 1:
+        before = np.array([first])
+    else:
+        before = np.maximum.accumulate(np.concatenate(([first], candidates[:-1])))
     out_of_order = time_s < before
     if out_of_order.any():
         reason[out_of_order & (reason == ACCEPTED)] = _CODE['out_of_order']
-    return CheckedBatch(batch, time_s, reason, column, now_s,
-                        np.where(before == -np.inf, np.nan, before), limits)
+    return CheckedBatch(batch, time_s, reason, column, now_s, before, limits)

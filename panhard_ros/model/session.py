@@ -14,7 +14,14 @@ from typing import NamedTuple, Optional
 
 import numpy as np
 
-from .inputs import batch_from_messages, check_batch, CheckedBatch, InputLimits, SampleBatch
+from .inputs import (
+    ACCEPTED,
+    batch_from_messages,
+    check_batch,
+    CheckedBatch,
+    InputLimits,
+    SampleBatch,
+)
 from .kinetostatics import KinetostaticModel, RollCentreTable
 from .parameters import ParameterSpec as P
 from .realtime import ClockedSimulation
@@ -158,9 +165,9 @@ class SimulationSession:
         """Check a batch after the latest sample accepted on its topic; nothing is kept yet."""
         return check_batch(batch, now_s, self.last_sample_s(batch.topic), self.limits)
 
-    def apply(self, checked: CheckedBatch, rows=slice(None)):
+    def apply(self, checked: CheckedBatch, rows: slice = slice(None)):
         """
-        Keep and count the samples `rows` of a checked batch, now.
+        Keep and count the samples `rows` (a slice) of a checked batch, now.
 
         A batch may be checked at once and applied in parts, in order, with ticks between them
         (the replay: the samples between two recorded ticks); nothing else may be offered on its
@@ -168,20 +175,24 @@ class SimulationSession:
         """
         batch = checked.batch
         topic = batch.topic
-        for reason, count in checked.counts(rows).items():
-            self.rejected[topic][reason] += count
-        ok = np.arange(len(batch))[rows][checked.accepted[rows]]
-        if not len(ok):
-            return
-        self.accepted[topic] += len(ok)
+        accepted = checked.reason[rows] == ACCEPTED
+        if accepted.all():
+            ok = rows   # a slice: views instead of copies
+        else:
+            for reason, count in checked.counts(rows).items():
+                self.rejected[topic][reason] += count
+            ok = np.flatnonzero(accepted) + (rows.start or 0)
         times = checked.time_s[ok]
+        if not len(times):
+            return
+        self.accepted[topic] += len(times)
         self._track(topic).extend(times, batch.track_rows(ok))
         # Late: the sample changes an input the simulation has already used. A sample shapes
         # the inputs from the previous sample's stamp on (interpolated towards it), the first
         # one from its own stamp; a replay "as stamped" departs from the live run from here.
         if self.started:
             previous = checked.latest_s[ok]
-            previous = np.where(np.isnan(previous), times, previous)
+            previous = np.where(previous > -np.inf, previous, times)
             late = int(np.count_nonzero(self.sim.time_s >= previous))
             if late:
                 self.late[topic] += late
