@@ -72,6 +72,11 @@ class KinetostaticModel:
         self._d1 = p.sprung_cg_above_rod_m - p.sprung_cg_above_base_m
         self._free_length = self._free_lengths()
 
+    @property
+    def free_lengths_m(self) -> np.ndarray:
+        """Return the springs' free lengths (left, right), m."""
+        return self._free_length.copy()
+
     # --- geometry -----------------------------------------------------------------------------
     def _points(self, theta, alpha, psi, offset):
         p, s = self.params, self._s

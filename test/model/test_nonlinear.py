@@ -1,0 +1,155 @@
+"""model.nonlinear: its static limit is the kinetostatic model, small motion the linear one."""
+
+import numpy as np
+from panhard_ros.analysis import thesis
+from panhard_ros.model.kinetostatics import KinetostaticModel
+from panhard_ros.model.nonlinear import (
+    N_COORDINATES,
+    NonlinearRollPlaneModel,
+    ROD_ANGLE,
+    ROLL_S,
+    ROLL_U,
+    Y_U,
+    Z_U,
+)
+from panhard_ros.model.parameters import ModelOptions, VehicleParameters
+from panhard_ros.model.roll_plane import N_INPUTS, RollPlaneModel
+import pytest
+
+BUS = VehicleParameters()
+
+
+@pytest.fixture(scope='module')
+def model():
+    return NonlinearRollPlaneModel(BUS)
+
+
+def held(psi=0.0):
+    return np.array([0.0, BUS.unsprung_cg_height_m, psi])
+
+
+def test_the_nominal_pose_is_the_static_equilibrium(model):
+    np.testing.assert_allclose(model.static_coordinates(), model.nominal_coordinates, atol=1e-12)
+    forces = model.forces(model.static_state(), np.zeros(N_INPUTS))
+    weight = (BUS.sprung_mass_kg + BUS.unsprung_mass_kg) * BUS.gravity_m_per_s2
+    assert forces.tyre_vertical.sum() == pytest.approx(weight, rel=1e-12)
+    assert forces.spring == pytest.approx([BUS.sprung_mass_kg * BUS.gravity_m_per_s2 / 2] * 2,
+                                          rel=1e-9)
+
+
+def test_static_limit_is_the_kinetostatic_model(model):
+    # Axle held, a lateral force at the sprung cg: the kinetostatic model's equilibrium.
+    kinetostatic = KinetostaticModel(BUS)
+    for force in np.linspace(-44.5e3, 44.5e3, 9):
+        q = model.static_coordinates(sprung_force_n=(force, 0.0), held=held())
+        state = kinetostatic.solve(force)
+        assert q[ROLL_S] == pytest.approx(state.sprung_roll_rad, rel=1e-9, abs=1e-12)
+        assert q[ROD_ANGLE] == pytest.approx(state.rod_angle_rad, rel=1e-9, abs=1e-12)
+        cg = model.sprung_cg(q).position
+        assert cg[0] == pytest.approx(state.cg_y_m, abs=1e-9)
+        assert cg[1] - BUS.unsprung_cg_height_m == pytest.approx(state.cg_z_m, abs=1e-9)
+
+
+@pytest.mark.parametrize('direction,sign', [('toward_E', -1.0), ('toward_S', 1.0)])
+def test_static_limit_gives_the_thesis_figures(model, direction, sign):
+    # Section 2.4 (the bus has E on the right: a force toward E is -y).
+    case = thesis.KINETOSTATICS[direction]
+    force = sign * thesis.KINETOSTATICS_FORCE_N
+    q = model.static_coordinates(sprung_force_n=(force, 0.0), held=held())
+    assert np.degrees(q[ROLL_S]) == pytest.approx(case['sprung_roll_deg'], rel=0.005)
+    assert np.degrees(q[ROD_ANGLE]) == pytest.approx(case['rod_angle_deg'], rel=0.005)
+
+
+def test_static_limit_with_the_axle_rolled(model):
+    # Section 2.5.2: an axle roll of +3 deg adds about 3.6 deg of sprung roll.
+    psi = np.radians(3.0)
+    q = model.static_coordinates(held=held(psi))
+    assert q[ROLL_S] == pytest.approx(KinetostaticModel(BUS).solve(0.0, psi).sprung_roll_rad,
+                                      rel=1e-9)
+    assert np.degrees(q[ROLL_S]) == pytest.approx(thesis.AXLE_ROLL_3_DEG_ADDS_SPRUNG_ROLL_DEG,
+                                                  rel=0.02)
+
+
+def _to_linear_coordinates(model, q0):
+    """Jacobian of the linear 5-DOF model's coordinates with respect to the nonlinear ones."""
+    reference = np.array([BUS.axle_end_sign * BUS.rod_body_half_track_m, 0.0])
+
+    def linear(q):
+        return np.array([model.body_point(q, reference).position[1], q[ROLL_S], q[Y_U], q[Z_U],
+                         q[ROLL_U]])
+    t = np.empty((N_COORDINATES, N_COORDINATES))
+    for i in range(N_COORDINATES):
+        dq = np.zeros(N_COORDINATES)
+        dq[i] = 1e-7
+        t[:, i] = (linear(q0 + dq) - linear(q0 - dq)) / 2e-7
+    return t
+
+
+def test_small_motion_limit_is_the_linear_model(model):
+    """
+    Check the linearisation about rest against the linear 5-DOF model, to 1e-6.
+
+    It is the linear model with the overturning term plus the geometric roll stiffness the
+    linear model leaves out (`geometric_roll_stiffness`).
+    """
+    linear = RollPlaneModel(BUS, ModelOptions(dof=5, overturning_moment=True))
+    assert linear.coordinate_names == ('sprung_z_m', 'sprung_roll_rad', 'unsprung_y_m',
+                                       'unsprung_z_m', 'unsprung_roll_rad')
+    x0 = model.static_state()
+    a, b = model.linearised(x0, np.zeros(N_INPUTS))
+    mass = model.mass_matrix(x0[:N_COORDINATES])
+    n = N_COORDINATES
+    t_inv = np.linalg.inv(_to_linear_coordinates(model, x0[:n]))
+
+    def in_linear(matrix):
+        return t_inv.T @ matrix @ t_inv
+
+    stiffness, damping = in_linear(-mass @ a[n:, :n]), in_linear(-mass @ a[n:, n:])
+    terms = model.geometric_roll_stiffness()
+    geometric = np.zeros((n, n))
+    tilt = terms['spring_preload_tilt']
+    geometric[np.ix_([1, 4], [1, 4])] = [[tilt, -tilt], [-tilt, tilt]]
+    geometric[4, 4] += terms['tyre_preload'] + terms['sprung_weight_at_rod']
+    scale = np.abs(linear.stiffness).max()
+    assert np.abs(in_linear(mass) - linear.mass).max() < 1e-6 * np.abs(linear.mass).max()
+    assert np.abs(damping - linear.damping).max() < 1e-6 * np.abs(linear.damping).max()
+    assert np.abs(stiffness - linear.stiffness - geometric).max() < 1e-6 * scale
+    inputs = t_inv.T @ (mass @ b[n:])
+    assert np.abs(inputs - linear.input_matrix).max() < 1e-6 * np.abs(linear.input_matrix).max()
+    # The geometric terms are small beside the roll stiffness, but far above 1e-6.
+    assert 1e-3 < abs(geometric[4, 4]) / linear.stiffness[4, 4] < 2e-2
+    assert tilt == pytest.approx(BUS.sprung_mass_kg * BUS.gravity_m_per_s2 * 0.42 * 0.1 / 0.52,
+                                 rel=1e-9)
+
+
+def test_a_wheel_off_the_road_carries_nothing(model):
+    x = model.static_state()
+    x[Z_U] += 0.2   # the axle lifted 0.2 m: both wheels off the road
+    forces = model.forces(x, np.zeros(N_INPUTS))
+    assert not forces.in_contact.any()
+    assert forces.tyre_vertical.tolist() == [0.0, 0.0]
+    assert forces.tyre_lateral.tolist() == [0.0, 0.0]
+    # On the road again, pressed 1 cm further: each tyre carries its share plus k_t 0.01.
+    x[Z_U] -= 0.21
+    forces = model.forces(x, np.zeros(N_INPUTS))
+    assert forces.in_contact.all() and forces.tyre_vertical.min() > 0
+
+
+def test_energy_is_conserved_without_damping():
+    # The equations of motion and the energy agree: with the dampers off, a free vibration
+    # (the axle thrown up at 5 cm/s, the tyres on the road) keeps its energy.
+    from scipy.integrate import solve_ivp
+    undamped = NonlinearRollPlaneModel(BUS.with_values(damping_n_s_per_m=0.0))
+    x0 = undamped.static_state()
+    x0[N_COORDINATES + Z_U] = 0.05
+    x0[N_COORDINATES + ROLL_S] = 0.02
+    u = np.zeros(N_INPUTS)
+    sol = solve_ivp(lambda t, x: undamped.derivative(x, u), (0.0, 1.0), x0, method='DOP853',
+                    rtol=1e-11, atol=1e-12, max_step=2e-3)
+    assert sol.success
+    assert all(undamped.forces(x, u).in_contact.all() for x in sol.y.T)
+    energy = np.array([undamped.energy(x) for x in sol.y.T])
+    kinetic = 0.5 * x0[N_COORDINATES:] @ undamped.mass_matrix(x0[:N_COORDINATES]) \
+        @ x0[N_COORDINATES:]
+    assert np.ptp(energy) < 1e-9 * kinetic
+    assert np.ptp(sol.y[ROLL_S]) > 1e-3   # it did move
