@@ -14,7 +14,11 @@ Generalised coordinates q = [unsprung_y_m, unsprung_z_m, unsprung_roll_rad, rod_
 sprung_roll_rad]: the axle cg in the road frame (REP 103: y left, z up, roll about +x; origin on
 the road under the axle cg at rest), the rod's elevation angle of S over E, and the body's roll.
 The massless rod carries no coordinate of its own; the body's lateral and vertical position
-follow from E, the rod angle and the roll. State x = [q, q']; inputs u as the linear models':
+follow from E, the rod angle and the roll. State x = [q, q', tyre anchors]: each tyre's lateral
+spring runs from its contact point to an anchor on the road (y, m), which stays put while the
+tyre is on the road and follows the contact point while it is off (the deflection is held in the
+air and the spring takes up again where it left off on landing: energy is neither made nor lost
+at a lift-off or a landing). Inputs u as the linear models':
 road elevation left/right (m), their rates (m/s), lateral acceleration a_y (m/s^2, d'Alembert
 force -m a_y on each mass).
 
@@ -42,6 +46,10 @@ COORDINATE_NAMES = ('unsprung_y_m', 'unsprung_z_m', 'unsprung_roll_rad', 'rod_an
                     'sprung_roll_rad')
 N_COORDINATES = len(COORDINATE_NAMES)
 Y_U, Z_U, ROLL_U, ROD_ANGLE, ROLL_S = range(N_COORDINATES)
+STATE_NAMES = (COORDINATE_NAMES + tuple(f'{name}_rate' for name in COORDINATE_NAMES)
+               + ('tyre_anchor_left_y_m', 'tyre_anchor_right_y_m'))
+N_STATES = len(STATE_NAMES)
+ANCHORS = slice(2 * N_COORDINATES, N_STATES)
 
 
 def _rotate(angle, r):
@@ -79,7 +87,7 @@ class NonlinearRollPlaneModel:
     def __init__(self, params: VehicleParameters):
         self.params = p = params
         self.n_coordinates = N_COORDINATES
-        self.n_states = 2 * N_COORDINATES
+        self.n_states = N_STATES
         self._s = p.axle_end_sign
         self._g = p.gravity_m_per_s2
         r0 = p.unsprung_cg_height_m
@@ -102,6 +110,9 @@ class NonlinearRollPlaneModel:
         # The tyres' free heights: at the nominal pose on a flat road they carry the whole
         # vehicle (the weights' moment about the axle centre shares it between them).
         self.tyre_free_compression_m = self._tyre_preload() / p.tyre_vertical_stiffness_n_per_m
+        # The anchors at rest: under the contact points of the nominal pose.
+        self.rest_anchors_m = np.array([self.axle_point(self.nominal_coordinates, c).position[0]
+                                        for c in self._contact])
 
     # --- kinematics -----------------------------------------------------------------------------
     def axle_point(self, q, local) -> Point:
@@ -170,9 +181,15 @@ class NonlinearRollPlaneModel:
         """Return the elements' forces in state x under inputs u."""
         return self._forces_and_q(x, u)[0]
 
+    def _state(self, x):
+        """Return (q, q', anchors) of x; a state of [q, q'] only has the anchors at rest."""
+        x = np.asarray(x, float)
+        anchors = x[ANCHORS] if len(x) == N_STATES else self.rest_anchors_m
+        return x[:N_COORDINATES], x[N_COORDINATES:2 * N_COORDINATES], anchors
+
     def _forces_and_q(self, x, u):
         p = self.params
-        q, qd = np.asarray(x[:N_COORDINATES], float), np.asarray(x[N_COORDINATES:], float)
+        q, qd, anchors = self._state(x)
         generalised = np.zeros(N_COORDINATES)
         spring, damper = np.zeros(2), np.zeros(2)
         for i in range(2):
@@ -185,7 +202,6 @@ class NonlinearRollPlaneModel:
             damper[i] = -p.damping_n_s_per_m * rate
             generalised += jac.T @ (damper[i] * axis)
         vertical, lateral, contact = np.zeros(2), np.zeros(2), np.zeros(2, bool)
-        rest = self.nominal_coordinates
         for i, (road, rate) in enumerate(((ROAD_LEFT, RATE_LEFT), (ROAD_RIGHT, RATE_RIGHT))):
             point = self.axle_point(q, self._contact[i])
             velocity = point.jacobian @ qd
@@ -195,7 +211,7 @@ class NonlinearRollPlaneModel:
             if compression > 0.0 and force > 0.0:
                 contact[i] = True
                 vertical[i] = force
-                slip = point.position[0] - self.axle_point(rest, self._contact[i]).position[0]
+                slip = point.position[0] - anchors[i]
                 lateral[i] = -(p.tyre_lateral_stiffness_n_per_m * slip
                                + p.tyre_lateral_damping_n_s_per_m * velocity[0])
                 generalised += point.jacobian.T @ np.array([lateral[i], vertical[i]])
@@ -209,7 +225,7 @@ class NonlinearRollPlaneModel:
 
     def generalised_forces(self, x, u, sprung_force_n=(0.0, 0.0)) -> np.ndarray:
         """Return Q(q, q', u), with an optional extra force (y, z) at the sprung cg."""
-        q = np.asarray(x[:N_COORDINATES], float)
+        q = self._state(x)[0]
         generalised = self._forces_and_q(x, u)[1]
         if np.any(sprung_force_n):
             generalised = generalised + self.sprung_cg(q).jacobian.T @ np.asarray(sprung_force_n)
@@ -218,21 +234,29 @@ class NonlinearRollPlaneModel:
     # --- dynamics -------------------------------------------------------------------------------
     def accelerations(self, x, u) -> np.ndarray:
         """Return q'' in state x under inputs u."""
-        q, qd = np.asarray(x[:N_COORDINATES], float), np.asarray(x[N_COORDINATES:], float)
+        return self._rates(x, u)[0]
+
+    def _rates(self, x, u):
+        q, qd, _ = self._state(x)
+        forces, generalised = self._forces_and_q(x, u)
         jg = self.sprung_cg(q).jacobian
-        rhs = (self.generalised_forces(x, u)
-               - self.params.sprung_mass_kg * jg.T @ self._sprung_cg_quadratic(q, qd))
-        return np.linalg.solve(self.mass_matrix(q), rhs)
+        rhs = generalised - self.params.sprung_mass_kg * jg.T @ self._sprung_cg_quadratic(q, qd)
+        # An anchor follows its contact point while the tyre is off the road.
+        anchor_rates = np.array([0.0 if forces.in_contact[i] else
+                                 (self.axle_point(q, self._contact[i]).jacobian @ qd)[0]
+                                 for i in range(2)])
+        return np.linalg.solve(self.mass_matrix(q), rhs), anchor_rates
 
     def derivative(self, x, u) -> np.ndarray:
-        """Return x' = [q', q'']."""
-        return np.concatenate([np.asarray(x[N_COORDINATES:], float), self.accelerations(x, u)])
+        """Return x' = [q', q'', the anchors' rates] (a full state)."""
+        accelerations, anchor_rates = self._rates(x, u)
+        return np.concatenate([self._state(x)[1], accelerations, anchor_rates])
 
     def energy(self, x, u=None) -> float:
         """Return the kinetic, elastic and gravitational energy of x in J, on the road of u."""
         p = self.params
         u = np.zeros(N_INPUTS) if u is None else u
-        q, qd = np.asarray(x[:N_COORDINATES], float), np.asarray(x[N_COORDINATES:], float)
+        q, qd, anchors = self._state(x)
         kinetic = 0.5 * qd @ self.mass_matrix(q) @ qd
         elastic = 0.0
         for i in range(2):
@@ -243,12 +267,59 @@ class NonlinearRollPlaneModel:
                 + self.tyre_free_compression_m[i]
             if compression > 0.0:
                 elastic += 0.5 * p.tyre_vertical_stiffness_n_per_m * compression ** 2
-                slip = point.position[0] - self.axle_point(
-                    self.nominal_coordinates, self._contact[i]).position[0]
-                elastic += 0.5 * p.tyre_lateral_stiffness_n_per_m * slip ** 2
+            # The lateral deflection's energy, held while the tyre is off the road.
+            slip = point.position[0] - anchors[i]
+            elastic += 0.5 * p.tyre_lateral_stiffness_n_per_m * slip ** 2
         gravity = self._g * (p.sprung_mass_kg * self.sprung_cg(q).position[1]
                              + p.unsprung_mass_kg * q[Z_U])
         return float(kinetic + elastic + gravity)
+
+    def tyre_compression(self, x, u, side: int) -> float:
+        """Return a tyre's compression (m; < 0: off the road by as much); side 0 left, 1 right."""
+        point = self.axle_point(self._state(x)[0], self._contact[side])
+        return float(u[(ROAD_LEFT, ROAD_RIGHT)[side]] - point.position[1]
+                     + self.tyre_free_compression_m[side])
+
+    def simulate(self, x0, u, duration_s: float, rtol=1e-11, atol=1e-12, max_step=2e-3):
+        """
+        Integrate from x0 under constant inputs u for `duration_s`: (times, states (n, 12)).
+
+        scipy's DOP853, stopped at every lift-off and landing (the contact forces switch there)
+        and restarted just past it, so that no step spans a switch.
+        """
+        from scipy.integrate import solve_ivp
+
+        u = np.asarray(u, float)
+        t, x = 0.0, np.asarray(x0, float)
+        times, states = [np.array([t])], [x[None, :]]
+        while t < duration_s:
+            events = []
+            for side in range(2):
+                off = self.tyre_compression(x, u, side) < 0.0
+
+                def event(_, y, side=side):
+                    return self.tyre_compression(y, u, side)
+                event.terminal = True
+                event.direction = 1.0 if off else -1.0   # the next switch: landing or lift-off
+                events.append(event)
+            sol = solve_ivp(lambda _, y: self.derivative(y, u), (t, duration_s), x,
+                            method='DOP853', rtol=rtol, atol=atol, max_step=max_step,
+                            events=events)
+            if not sol.success:
+                raise ArithmeticError(f'integration failed at t = {t} s: {sol.message}')
+            times.append(sol.t[1:])
+            states.append(sol.y.T[1:])
+            t, x = float(sol.t[-1]), sol.y[:, -1]
+            if sol.status == 0:
+                break
+            # Clear of the switch by one explicit step of SWITCH_STEP_S (its error is of the
+            # order of the acceleration times its square: 1e-16 m), so that the restart does
+            # not find it again.
+            x = x + self.SWITCH_STEP_S * self.derivative(x, u)
+            t += self.SWITCH_STEP_S
+        return np.concatenate(times), np.concatenate(states)
+
+    SWITCH_STEP_S = 1e-9
 
     # --- equilibria -----------------------------------------------------------------------------
     def static_coordinates(self, u=None, sprung_force_n=(0.0, 0.0),
@@ -285,8 +356,9 @@ class NonlinearRollPlaneModel:
         return q
 
     def static_state(self, u=None) -> np.ndarray:
-        """Return the static state [q, 0] under constant inputs u."""
-        return np.concatenate([self.static_coordinates(u), np.zeros(N_COORDINATES)])
+        """Return the static state [q, 0, anchors at rest] under constant inputs u."""
+        return np.concatenate([self.static_coordinates(u), np.zeros(N_COORDINATES),
+                               self.rest_anchors_m])
 
     def geometric_roll_stiffness(self, x0=None) -> dict:
         """

@@ -104,7 +104,8 @@ def test_small_motion_limit_is_the_linear_model(model):
     def in_linear(matrix):
         return t_inv.T @ matrix @ t_inv
 
-    stiffness, damping = in_linear(-mass @ a[n:, :n]), in_linear(-mass @ a[n:, n:])
+    stiffness = in_linear(-mass @ a[n:2 * n, :n])
+    damping = in_linear(-mass @ a[n:2 * n, n:2 * n])
     terms = model.geometric_roll_stiffness()
     geometric = np.zeros((n, n))
     tilt = terms['spring_preload_tilt']
@@ -114,7 +115,7 @@ def test_small_motion_limit_is_the_linear_model(model):
     assert np.abs(in_linear(mass) - linear.mass).max() < 1e-6 * np.abs(linear.mass).max()
     assert np.abs(damping - linear.damping).max() < 1e-6 * np.abs(linear.damping).max()
     assert np.abs(stiffness - linear.stiffness - geometric).max() < 1e-6 * scale
-    inputs = t_inv.T @ (mass @ b[n:])
+    inputs = t_inv.T @ (mass @ b[n:2 * n])
     assert np.abs(inputs - linear.input_matrix).max() < 1e-6 * np.abs(linear.input_matrix).max()
     # The geometric terms are small beside the roll stiffness, but far above 1e-6.
     assert 1e-3 < abs(geometric[4, 4]) / linear.stiffness[4, 4] < 2e-2
@@ -149,7 +150,33 @@ def test_energy_is_conserved_without_damping():
     assert sol.success
     assert all(undamped.forces(x, u).in_contact.all() for x in sol.y.T)
     energy = np.array([undamped.energy(x) for x in sol.y.T])
-    kinetic = 0.5 * x0[N_COORDINATES:] @ undamped.mass_matrix(x0[:N_COORDINATES]) \
-        @ x0[N_COORDINATES:]
+    v0 = x0[N_COORDINATES:2 * N_COORDINATES]
+    kinetic = 0.5 * v0 @ undamped.mass_matrix(x0[:N_COORDINATES]) @ v0
     assert np.ptp(energy) < 1e-9 * kinetic
     assert np.ptp(sol.y[ROLL_S]) > 1e-3   # it did move
+
+
+def test_energy_is_conserved_without_damping_through_lift_offs():
+    # The axle thrown up at 1.2 m/s: the wheels leave the road and land, one at a time, over
+    # and over; a lifted tyre's lateral deflection is held until it lands.
+    undamped = NonlinearRollPlaneModel(BUS.with_values(damping_n_s_per_m=0.0))
+    x0 = undamped.static_state()
+    x0[N_COORDINATES + Z_U] = 1.2
+    x0[N_COORDINATES + ROLL_U] = 0.3
+    u = np.zeros(N_INPUTS)
+    times, states = undamped.simulate(x0, u, 1.5)
+    contacts = np.array([[undamped.tyre_compression(x, u, side) > 0 for side in range(2)]
+                         for x in states])
+    switches = np.count_nonzero(np.diff(contacts.astype(int), axis=0))
+    assert switches >= 4 and not contacts.all(axis=1).all() and contacts[-1].any()
+    energy = np.array([undamped.energy(x, u) for x in states])
+    kinetic = energy[0] - undamped.energy(undamped.static_state(), u)
+    assert np.ptp(energy) < 1e-6 * kinetic
+    # On the road a tyre's anchor stays where it is; off it, it follows the tyre.
+    anchors = states[:, 2 * N_COORDINATES:]
+    for side in range(2):
+        on = contacts[:-1, side] & contacts[1:, side]
+        off = ~contacts[:-1, side] & ~contacts[1:, side]
+        # (to the 1 ns step that clears a switch: 1e-9 s times the tyre's lateral speed)
+        assert np.abs(np.diff(anchors[:, side])[on]).max() < 1e-8
+        assert np.abs(np.diff(anchors[:, side])[off]).max() > 1e-4
