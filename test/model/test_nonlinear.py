@@ -85,6 +85,16 @@ def _to_linear_coordinates(model, q0):
     return t
 
 
+def _geometric_in_linear(model):
+    """Return the geometric roll terms as a stiffness matrix in the linear 5-DOF coordinates."""
+    terms = model.geometric_roll_stiffness()
+    geometric = np.zeros((N_COORDINATES, N_COORDINATES))
+    tilt = terms['spring_preload_tilt']
+    geometric[np.ix_([1, 4], [1, 4])] = [[tilt, -tilt], [-tilt, tilt]]   # theta_s, theta_u
+    geometric[4, 4] += terms['tyre_preload'] + terms['sprung_weight_at_rod']
+    return geometric
+
+
 def test_small_motion_limit_is_the_linear_model(model):
     """
     Check the linearisation about rest against the linear 5-DOF model, to 1e-6.
@@ -106,11 +116,7 @@ def test_small_motion_limit_is_the_linear_model(model):
 
     stiffness = in_linear(-mass @ a[n:2 * n, :n])
     damping = in_linear(-mass @ a[n:2 * n, n:2 * n])
-    terms = model.geometric_roll_stiffness()
-    geometric = np.zeros((n, n))
-    tilt = terms['spring_preload_tilt']
-    geometric[np.ix_([1, 4], [1, 4])] = [[tilt, -tilt], [-tilt, tilt]]
-    geometric[4, 4] += terms['tyre_preload'] + terms['sprung_weight_at_rod']
+    geometric = _geometric_in_linear(model)
     scale = np.abs(linear.stiffness).max()
     assert np.abs(in_linear(mass) - linear.mass).max() < 1e-6 * np.abs(linear.mass).max()
     assert np.abs(damping - linear.damping).max() < 1e-6 * np.abs(linear.damping).max()
@@ -119,8 +125,37 @@ def test_small_motion_limit_is_the_linear_model(model):
     assert np.abs(inputs - linear.input_matrix).max() < 1e-6 * np.abs(linear.input_matrix).max()
     # The geometric terms are small beside the roll stiffness, but far above 1e-6.
     assert 1e-3 < abs(geometric[4, 4]) / linear.stiffness[4, 4] < 2e-2
+    tilt = model.geometric_roll_stiffness()['spring_preload_tilt']
     assert tilt == pytest.approx(BUS.sprung_mass_kg * BUS.gravity_m_per_s2 * 0.42 * 0.1 / 0.52,
                                  rel=1e-9)
+
+
+def _frequencies_hz(a):
+    return np.sort([value.imag / (2 * np.pi) for value in np.linalg.eigvals(a)
+                    if value.imag > 0])
+
+
+def test_its_modes_beside_the_linear_ones(model):
+    # The linearisation's modes (the anchors held: on the road they do not move) are those of
+    # the linear model with the overturning term and the geometric roll terms; the table in
+    # doc/validation.md lists them beside the linear models' and the thesis's.
+    x0 = model.static_state()
+    a, _ = model.linearised(x0, np.zeros(N_INPUTS))
+    n = N_COORDINATES
+    # The anchors add two zero roots: on the road they do not move.
+    assert np.count_nonzero(np.abs(np.linalg.eigvals(a)) < 1e-6) == 2
+    nonlinear = _frequencies_hz(a[:2 * n, :2 * n])
+    linear = RollPlaneModel(BUS, ModelOptions(dof=5, overturning_moment=True))
+    geometric = _geometric_in_linear(model)
+    minv = np.linalg.inv(linear.mass)
+    with_terms = np.block([[np.zeros((n, n)), np.eye(n)],
+                           [-minv @ (linear.stiffness + geometric), -minv @ linear.damping]])
+    np.testing.assert_allclose(nonlinear, _frequencies_hz(with_terms), rtol=1e-6)
+    # Beside the linear model with the overturning term: the spring tilt stiffens the sprung
+    # roll by about 1.3 %, the preloads soften the axle's roll by about 0.4 %.
+    plain = _frequencies_hz(linear.a)
+    assert nonlinear[0] / plain[0] == pytest.approx(1.013, abs=0.002)
+    assert nonlinear[4] / plain[4] == pytest.approx(0.996, abs=0.001)
 
 
 def test_a_wheel_off_the_road_carries_nothing(model):
