@@ -268,11 +268,9 @@ class AsStamped:
         self.x = None
         self.recorded = {}   # grid index -> recorded (y, z, roll)
 
-    def add(self, checked, rows=slice(None)):
-        """Take the samples a session accepted (of a CheckedBatch), those of `rows` of it."""
-        ok = np.zeros(len(checked.reason), bool)
-        ok[rows] = True
-        ok &= checked.accepted
+    def add(self, checked):
+        """Take the samples a session accepted (of a CheckedBatch)."""
+        ok = checked.accepted
         if ok.any():
             self.samples[checked.batch.topic].extend(checked.time_s[ok],
                                                      checked.batch.track_rows(ok))
@@ -547,6 +545,20 @@ class _Blocks:
         return inputs, ticks
 
 
+# The fields of the recorded sprung odometry the replay compares with (of pose.pose).
+ODOMETRY_FIELDS = ('position.y', 'position.z', 'orientation.x', 'orientation.w')
+
+
+def _pose_field(msg, name):
+    part, axis = name.split('.')
+    return getattr(getattr(msg.pose.pose, part), axis)
+
+
+def _recorded_states(y, z, qx, qw):
+    """Return recorded (y, z, roll) rows from the odometry's position and quaternion (roll)."""
+    return np.column_stack([y, z, 2 * np.arctan2(qx, qw)])
+
+
 def _parts(role, type_name, decoded, rows):
     """Pieces of a role's batch: (positions among `rows`, SampleBatch or stamps and states)."""
     parts = []
@@ -559,13 +571,8 @@ def _parts(role, type_name, decoded, rows):
             batch = lateral_batch(group.sec, group.nanosec,
                                   group.field(LATERAL_FIELDS[type_name]), type_name)
         else:
-            stamp_ns = group.sec * NS_PER_S + group.nanosec
-            qx = group.field('pose.pose.orientation.x')
-            qw = group.field('pose.pose.orientation.w')
-            states = np.column_stack([group.field('pose.pose.position.y'),
-                                      group.field('pose.pose.position.z'),
-                                      2 * np.arctan2(qx, qw)])
-            parts.append((where, stamp_ns, states))
+            parts.append((where, group.sec * NS_PER_S + group.nanosec, _recorded_states(
+                *(group.field(f'pose.pose.{name}') for name in ODOMETRY_FIELDS))))
             continue
         parts.append((where, batch))
     if decoded.singles:
@@ -573,10 +580,8 @@ def _parts(role, type_name, decoded, rows):
         msgs = [msg for _, msg in decoded.singles]
         if role == 'odometry':
             stamp_ns = np.array([stamp_to_ns(m.header.stamp) for m in msgs], np.int64)
-            states = np.array([(m.pose.pose.position.y, m.pose.pose.position.z,
-                                2 * math.atan2(m.pose.pose.orientation.x,
-                                               m.pose.pose.orientation.w)) for m in msgs])
-            parts.append((where, stamp_ns, states))
+            fields = np.array([[_pose_field(m, name) for name in ODOMETRY_FIELDS] for m in msgs])
+            parts.append((where, stamp_ns, _recorded_states(*fields.T)))
         else:
             parts.append((where, batch_from_messages(role, msgs, type_name)))
     return parts

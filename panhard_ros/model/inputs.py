@@ -151,16 +151,6 @@ class SampleBatch(NamedTuple):
             return np.column_stack([self.values[rows], self.has_rate[rows]])
         return self.values[rows]
 
-    def take(self, rows) -> 'SampleBatch':
-        """Return the samples at `rows` (a slice or ascending indices), in their order."""
-        index = np.arange(len(self))[rows]
-        faults = {}
-        if self.faults:
-            where = {int(row): k for k, row in enumerate(index)}
-            faults = {where[row]: detail for row, detail in self.faults.items() if row in where}
-        return SampleBatch(self.topic, self.columns, self.sec[index], self.nanosec[index],
-                           self.values[index], self.has_rate[index], faults)
-
     @staticmethod
     def merge(parts) -> 'SampleBatch':
         """
@@ -278,7 +268,7 @@ class CheckedBatch(NamedTuple):
     """
     What `check_batch` found: each row's time and reason code (ACCEPTED or a REJECT_REASONS index).
 
-    `latest_s` is the latest stamp accepted before each row (None: none yet); `rejection(i)` is
+    `latest_s` is the latest stamp accepted before each row (-inf: none yet); `rejection(i)` is
     the fault of row i with its detail, named by field and value.
     """
 

@@ -63,7 +63,7 @@ def _perp(r):
 
 
 class Point(NamedTuple):
-    """A point's position (road frame), its Jacobian d(position)/dq (2 x 5) and its velocity."""
+    """A point's position (road frame) and its Jacobian d(position)/dq (2 x 5)."""
 
     position: np.ndarray
     jacobian: np.ndarray

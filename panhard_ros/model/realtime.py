@@ -70,6 +70,15 @@ def last_at_each_time(times_s, values, width: int):
     return times_s[last], values[last]
 
 
+def _replaces_latest(latest_s, first_s) -> bool:
+    """Whether samples from `first_s` on replace the latest (same time); raise if they precede."""
+    if latest_s is None:
+        return False
+    if first_s < latest_s:
+        raise ValueError(f'sample at {first_s} s precedes the latest one at {latest_s} s')
+    return first_s == latest_s
+
+
 class SampleHistory:
     """
     All samples of an input from some time on, as arrays.
@@ -95,10 +104,7 @@ class SampleHistory:
         times_s, values = last_at_each_time(times_s, values, self.width)
         if not len(times_s):
             return
-        if len(self.times_s) and times_s[0] < self.times_s[-1]:
-            raise ValueError(
-                f'sample at {times_s[0]} s precedes the latest one at {self.times_s[-1]} s')
-        if len(self.times_s) and times_s[0] == self.times_s[-1]:
+        if _replaces_latest(self.last_time, times_s[0]):
             self.times_s, self.values = self.times_s[:-1], self.values[:-1]
         self.times_s = np.concatenate([self.times_s, times_s])
         self.values = np.concatenate([self.values, values])
@@ -146,12 +152,10 @@ class SampleTrack:
         times_s, values = last_at_each_time(times_s, values, self.width)
         if not len(times_s):
             return
-        if self._times and times_s[0] < self._times[-1]:
-            raise ValueError(
-                f'sample at {times_s[0]} s precedes the latest one at {self._times[-1]} s')
+        replaces = _replaces_latest(self.last_time, times_s[0])
         rows = [tuple(row) for row in values[-self._times.maxlen:].tolist()]
         times = times_s[-self._times.maxlen:].tolist()
-        if self._times and times[0] == self._times[-1]:
+        if replaces and times[0] == self._times[-1]:
             self._values[-1] = rows.pop(0)
             times.pop(0)
         self._times.extend(times)

@@ -104,8 +104,8 @@ def test_arrays_and_messages_make_the_same_batch():
                              [m.position for m in msgs], [m.velocity for m in msgs])
     for a, b in zip(from_msgs[2:6], from_arrays[2:6]):
         np.testing.assert_array_equal(a, b)
-    merged = SampleBatch.merge([([0, 2], from_msgs.take([0, 2])),
-                                ([1, 3], from_msgs.take(slice(1, None, 2)))])
+    merged = SampleBatch.merge([([0, 2], batch_from_messages('road_profile', msgs[0::2])),
+                                ([1, 3], batch_from_messages('road_profile', msgs[1::2]))])
     np.testing.assert_array_equal(merged.values, from_msgs.values)
     broken = road_batch([10, 10], [0, 1], ['left', 'middle'], [[0, 0]] * 2, [[], []])
     assert sorted(broken.faults) == [0, 1] and 'middle' in broken.faults[1]

@@ -4,6 +4,7 @@ import numpy as np
 from panhard_ros.analysis import thesis
 from panhard_ros.model.kinetostatics import KinetostaticModel
 from panhard_ros.model.nonlinear import (
+    COORDINATE_NAMES,
     N_COORDINATES,
     NonlinearRollPlaneModel,
     ROD_ANGLE,
@@ -171,35 +172,33 @@ def test_a_wheel_off_the_road_carries_nothing(model):
     assert forces.in_contact.all() and forces.tyre_vertical.min() > 0
 
 
+def _thrown(**rates):
+    """Return an undamped bus at rest but for the given coordinate rates, and no inputs."""
+    undamped = NonlinearRollPlaneModel(BUS.with_values(damping_n_s_per_m=0.0))
+    x0 = undamped.static_state()
+    for name, rate in rates.items():
+        x0[N_COORDINATES + COORDINATE_NAMES.index(name)] = rate
+    return undamped, x0, np.zeros(N_INPUTS)
+
+
 def test_energy_is_conserved_without_damping():
     # The equations of motion and the energy agree: with the dampers off, a free vibration
     # (the axle thrown up at 5 cm/s, the tyres on the road) keeps its energy.
-    from scipy.integrate import solve_ivp
-    undamped = NonlinearRollPlaneModel(BUS.with_values(damping_n_s_per_m=0.0))
-    x0 = undamped.static_state()
-    x0[N_COORDINATES + Z_U] = 0.05
-    x0[N_COORDINATES + ROLL_S] = 0.02
-    u = np.zeros(N_INPUTS)
-    sol = solve_ivp(lambda t, x: undamped.derivative(x, u), (0.0, 1.0), x0, method='DOP853',
-                    rtol=1e-11, atol=1e-12, max_step=2e-3)
-    assert sol.success
-    assert all(undamped.forces(x, u).in_contact.all() for x in sol.y.T)
-    energy = np.array([undamped.energy(x) for x in sol.y.T])
+    undamped, x0, u = _thrown(unsprung_z_m=0.05, sprung_roll_rad=0.02)
+    _, states = undamped.simulate(x0, u, 1.0)
+    assert all(undamped.forces(x, u).in_contact.all() for x in states)
+    energy = np.array([undamped.energy(x) for x in states])
     v0 = x0[N_COORDINATES:2 * N_COORDINATES]
     kinetic = 0.5 * v0 @ undamped.mass_matrix(x0[:N_COORDINATES]) @ v0
     assert np.ptp(energy) < 1e-9 * kinetic
-    assert np.ptp(sol.y[ROLL_S]) > 1e-3   # it did move
+    assert np.ptp(states[:, ROLL_S]) > 1e-3   # it did move
 
 
 def test_energy_is_conserved_without_damping_through_lift_offs():
     # The axle thrown up at 1.2 m/s: the wheels leave the road and land, one at a time, over
     # and over; a lifted tyre's lateral deflection is held until it lands.
-    undamped = NonlinearRollPlaneModel(BUS.with_values(damping_n_s_per_m=0.0))
-    x0 = undamped.static_state()
-    x0[N_COORDINATES + Z_U] = 1.2
-    x0[N_COORDINATES + ROLL_U] = 0.3
-    u = np.zeros(N_INPUTS)
-    times, states = undamped.simulate(x0, u, 1.5)
+    undamped, x0, u = _thrown(unsprung_z_m=1.2, unsprung_roll_rad=0.3)
+    _, states = undamped.simulate(x0, u, 1.5)
     contacts = np.array([[undamped.tyre_compression(x, u, side) > 0 for side in range(2)]
                          for x in states])
     switches = np.count_nonzero(np.diff(contacts.astype(int), axis=0))
