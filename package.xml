@@ -27,6 +27,8 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <!-- model.kind nonlinear: its integrator is compiled by numba -->
+  <exec_depend>python3-numba</exec_depend>
   <!-- From PyPI (pip install mcap mcap-ros2-support): recording and replay. -->
   <exec_depend>python3-mcap-pip</exec_depend>
   <exec_depend>python3-mcap-ros2-support-pip</exec_depend>

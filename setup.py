@@ -32,9 +32,10 @@ setup(
         ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
         ('share/' + package_name + '/studies', glob('studies/*.yaml')),
     ],
-    # mcap writes sim_node's recordings; mcap-ros2-support decodes them in panhard-replay.
+    # mcap writes sim_node's recordings; mcap-ros2-support decodes them in panhard-replay;
+    # numba compiles the nonlinear model's integrator (model.kind nonlinear).
     install_requires=['setuptools', 'numpy', 'scipy', 'pyyaml', 'matplotlib', 'mcap',
-                      'mcap-ros2-support'],
+                      'mcap-ros2-support', 'numba'],
     extras_require={
         'ros': ros_wheels,
         # panhard-study: Dask distributed for the cases, pyarrow for the Parquet table.

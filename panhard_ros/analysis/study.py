@@ -37,7 +37,6 @@ from .ride import WeightedSignal
 from ..excitation.scenarios import ExcitationSource, from_ros_names, settings_schema
 from ..model.parameters import load as load_parameters
 from ..model.parameters import ModelOptions, ParameterError, schema, VehicleParameters
-from ..model.realtime import inputs_on_grid
 from ..model.roll_plane import load_transfer_ratio, RollPlaneModel
 from ..model.simulate import simulate
 
@@ -368,18 +367,7 @@ def _frequency_metrics(model, source, metrics) -> Dict[str, float]:
 
 def _time_metrics(model, source, duration_s, metrics) -> Dict[str, float]:
     total_s = SETTLE_S + duration_s
-    n_samples = source.count_until(total_s)
-    samples = source.samples(0, n_samples)
-    road = np.column_stack([samples.left_m, samples.right_m,
-                            samples.left_rate_m_per_s if samples.left_rate_m_per_s is not None
-                            else np.zeros(n_samples),
-                            samples.right_rate_m_per_s if samples.right_rate_m_per_s is not None
-                            else np.zeros(n_samples),
-                            np.full(n_samples, 1.0 if samples.left_rate_m_per_s is not None
-                                    else 0.0)])
-    grid = np.arange(0.0, total_s + 0.5 * STEP_S, STEP_S)
-    u = inputs_on_grid(grid, samples.time_s, road, samples.time_s,
-                       samples.lateral_acceleration_m_per_s2[:, None])
+    grid, u = source.model_inputs(total_s, STEP_S)
     x = simulate(model, u, STEP_S)
     keep = grid >= SETTLE_S
     # Only the outputs the metrics use: the full output map is eight times the work and memory.

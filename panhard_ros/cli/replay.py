@@ -40,7 +40,7 @@ from ..model.inputs import (
     stamp_to_ns,
 )
 from ..model.realtime import inputs_on_grid, NS_PER_S, ns_to_s, s_to_ns, SampleHistory
-from ..model.roll_plane import load_transfer_ratio, N_INPUTS
+from ..model.roll_plane import load_transfer_ratio, N_INPUTS, RollPlaneModel
 from ..model.session import build_model, LOG_TIMES, setting, SimulationSession
 from ..model.simulate import ModalFilter, TeeStepper
 from ..recording.cdr import decode_block
@@ -107,7 +107,8 @@ class Report:
         ltr = load_transfer_ratio(left, right)
         self.ltr_peak = max(self.ltr_peak, float(np.abs(ltr).max()))
         self.ltr_above_s += float(np.count_nonzero(np.abs(ltr) > self.threshold)) * self.dt
-        self.lift_off_s += float(np.count_nonzero((left < 0) | (right < 0))) * self.dt
+        # Off the road: the linear model's force below zero, the nonlinear model's zero.
+        self.lift_off_s += float(np.count_nonzero((left <= 0) | (right <= 0))) * self.dt
         rc = self.table.centres(-self.vehicle.sprung_mass_kg * y[:, index['sprung_ay_m_per_s2']])
         self.rc_min = np.minimum(self.rc_min, rc.min(axis=0))
         self.rc_max = np.maximum(self.rc_max, rc.max(axis=0))
@@ -166,15 +167,16 @@ class AsRun:
 
     def __init__(self, built, limits, max_substeps, step_s, hold, report):
         self.session = SimulationSession(built, limits, max_substeps,
-                                         stepper_class=TeeStepper)
+                                         stepper_class=TeeStepper, keep_states=True)
         self.step_s, self.hold, self.report = step_s, hold, report
         self.deviation = Deviation()
         self.tick_mismatches = 0
         self.applied = Counter()   # the recorded events applied, by kind
-        self._segments = []    # closed: [x0 (None: go on from the last), u0, rows, times]
+        # closed: [x0 (None: go on from the last), u0, rows, times, states (nonlinear)]
+        self._segments = []
         self._open = None
         self._x_last = None
-        self._modal = ModalFilter(built.discrete)
+        self._modal = built.record_runner()
 
     def tick(self, now_s, stamp_ns, recorded):
         """Step to a recorded tick; compare the state with the recorded (y, z, roll)."""
@@ -206,7 +208,7 @@ class AsRun:
             session.limits = limits
             session.max_substeps = setting(params, 'integration.max_substeps_per_tick')
             session.install(built, keep_state=True)
-            self._modal = ModalFilter(built.discrete)
+            self._modal = built.record_runner()
             self.applied['parameters'] += 1
             self._take_stepper_notes()
 
@@ -218,31 +220,41 @@ class AsRun:
         for event in events:
             if event[0] == 'reset':
                 self._close()
-                self._open = [event[1], event[2], [], []]
+                self._open = [event[1], event[2], [], [], []]
             else:
                 rows = event[1]
                 self._open[2].append(rows)
                 self._open[3].append(end_ns + sim.dt_ns * np.arange(1, len(rows) + 1))
+                if len(event) > 2:
+                    self._open[4].append(event[2])   # the nonlinear stepper's own states
                 end_ns = int(self._open[3][-1][-1])
 
     def _close(self):
         if self._open is not None and self._open[2]:
             self._segments.append(self._open)
             last_row = self._open[2][-1][-1]
-            self._open = [None, last_row, [], []]
+            self._open = [None, last_row, [], [], []]
 
     def run(self, final=False):
-        """Run the noted inputs through the modal filter into the report (all if final)."""
+        """
+        Run the noted inputs through the modal filter into the report (all if final).
+
+        A nonlinear stepper noted its states: they go to the report as they are.
+        """
         if self._open is not None and (final or sum(map(len, self._open[2]))
                                        >= ModalFilter.CHUNK):
             self._close()
         built = self.session.built
         nx = built.model.n_states
-        for x0, u0, rows, times in self._segments:
+        for x0, u0, rows, times, states in self._segments:
             rows, times = np.vstack(rows), np.concatenate(times)
-            if x0 is None and len(self._x_last) != nx:
-                x0 = built.model.static_state(u0)   # a new model of another order
-            x = self._modal.run(self._x_last if x0 is None else x0, np.vstack([u0, rows]))[1:]
+            if states:
+                x = np.vstack(states)
+            else:
+                if x0 is None and len(self._x_last) != nx:
+                    x0 = built.model.static_state(u0)   # a new model of another order
+                x = self._modal.run(self._x_last if x0 is None else x0,
+                                    np.vstack([u0, rows]))[1:]
             self._x_last = x[-1]
             self.report.add(ns_to_s(times), rows,
                             built.system.output(x, rows, outputs=Report.OUTPUTS))
@@ -433,7 +445,7 @@ def _replay(args, out):
               if as_run_possible else None)
     # The session that accepts the samples: the as-run one, or one of its own.
     session = as_run.session if as_run is not None else SimulationSession(built, limits)
-    as_stamped = AsStamped(built.model, ModalFilter(built.discrete), dt,
+    as_stamped = AsStamped(built.model, built.record_runner(), dt,
                            out_report if mode == 'as_stamped' else _NoReport)
     roles = {args.road_topic: 'road_profile', args.lateral_topic: 'lateral_acceleration',
              args.odometry_topic: 'odometry'}
@@ -647,7 +659,10 @@ def _finish(args, out, report, recorded, options, dt, mode, session, out_report,
     s = out_report.welch.csd()
     freq = out_report.welch.frequency_hz
     keep = (freq > 0) & (freq <= 30)
-    h, hnames = transfer_matrix(session.model, freq[keep])
+    # The nonlinear model has no transfer function: its small-motion limit predicts instead.
+    linear = (RollPlaneModel(session.model.params, parameters.ModelOptions(
+        dof=5, overturning_moment=True)) if session.built.nonlinear else session.model)
+    h, hnames = transfer_matrix(linear, freq[keep])
     psd_rows = []
     predicted = {}
     for i, name in enumerate(PSD_SIGNALS):
@@ -676,6 +691,10 @@ def _finish(args, out, report, recorded, options, dt, mode, session, out_report,
         'rejected_inputs': {k: dict(v) for k, v in session.rejected.items() if v},
         'late_inputs': dict(session.late),
         'simulated_duration_s': as_stamped.k * dt, 'step_s': dt, 'model_dof': options.dof,
+        'model_kind': options.kind,
+        'psd_predicted_by': (
+            "the linear 5-DOF model with the overturning moment (the nonlinear model's "
+            'small-motion limit)' if options.kind == 'nonlinear' else 'the model replayed'),
         'parameters_from': str(args.params) if args.params else (
             'recording' if recorded else 'built-in defaults'),
         'replayed': mode,
@@ -696,6 +715,10 @@ def _finish(args, out, report, recorded, options, dt, mode, session, out_report,
         'time_above_ltr_threshold_s': out_report.ltr_above_s,
         'ltr_threshold': out_report.threshold,
         'time_with_tyre_lift_off_s': out_report.lift_off_s,
+        # The nonlinear model's lift-offs, landings and time off the road, per tyre.
+        'tyre_contact_events': (
+            (session.contact_counts() if mode == 'as_run' else as_stamped.modal.counts())
+            if options.kind == 'nonlinear' else None),
         'roll_centre_y_range_m': [float(out_report.rc_min[0]), float(out_report.rc_max[0])],
         'roll_centre_z_range_m': [float(out_report.rc_min[1]), float(out_report.rc_max[1])],
     }
@@ -759,6 +782,11 @@ def _print_summary(args, summary, out):
          f'{summary["time_above_ltr_threshold_s"]:.2f} s (> {summary["ltr_threshold"]:g})'),
         ('roll centre y / z range', f'{rc_y[0]:.3f}..{rc_y[1]:.3f} / '
          f'{rc_z[0]:.3f}..{rc_z[1]:.3f} m (from the axle cg)'),
+        *([] if summary['tyre_contact_events'] is None else [
+            ('tyre lift-offs left / right, time off the road',
+             f'{events["lift_offs_left"]} / {events["lift_offs_right"]}, '
+             f'{events["airborne_left_s"]:.3f} / {events["airborne_right_s"]:.3f} s')
+            for events in [summary['tyre_contact_events']]]),
         ('largest deviation from recorded, as run', deviation(summary['max_deviation_as_run'])),
         ('largest deviation, as stamped (ideal)',
          deviation(summary['max_deviation_as_stamped'])),

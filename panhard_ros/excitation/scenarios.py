@@ -20,6 +20,7 @@ import numpy as np
 from . import deterministic, road
 from ..model.parameters import ParameterError, schema, setting, validate, VehicleParameters
 from ..model.parameters import STANDARD_GRAVITY_M_PER_S2
+from ..model.realtime import inputs_on_grid
 
 G = STANDARD_GRAVITY_M_PER_S2   # the scenarios' "g" (0.3 g lane change)
 
@@ -303,6 +304,25 @@ class ExcitationSource:
                        None if rates[0] is None else np.asarray(rates[0], float),
                        None if rates[1] is None else np.asarray(rates[1], float),
                        np.asarray(lateral, float))
+
+    def model_inputs(self, duration_s: float, step_s: float):
+        """
+        Return (grid, u): the model's inputs every `step_s` from 0 to `duration_s`.
+
+        As sim_node takes the samples: interpolated linearly between them (the road's rates from
+        the samples where the source gives them, else the interpolant's slope).
+        """
+        n = self.count_until(duration_s)
+        samples = self.samples(0, n)
+        has_rates = samples.left_rate_m_per_s is not None
+        zero = np.zeros(n)
+        road = np.column_stack([samples.left_m, samples.right_m,
+                                samples.left_rate_m_per_s if has_rates else zero,
+                                samples.right_rate_m_per_s if has_rates else zero,
+                                np.full(n, 1.0 if has_rates else 0.0)])
+        grid = np.arange(0.0, duration_s + 0.5 * step_s, step_s)
+        return grid, inputs_on_grid(grid, samples.time_s, road, samples.time_s,
+                                    samples.lateral_acceleration_m_per_s2[:, None])
 
     def _potholes(self, t):
         s = self.settings

@@ -27,6 +27,7 @@ M from the masses' cg Jacobians and gamma the velocity-quadratic part of the spr
 acceleration.
 """
 
+from functools import lru_cache
 from typing import NamedTuple, Optional
 
 import numpy as np
@@ -34,10 +35,8 @@ import numpy as np
 from .kinetostatics import KinetostaticModel
 from .parameters import VehicleParameters
 from .roll_plane import (
-    LATERAL_ACCELERATION,
+    geometry,
     N_INPUTS,
-    RATE_LEFT,
-    RATE_RIGHT,
     ROAD_LEFT,
     ROAD_RIGHT,
 )
@@ -50,6 +49,13 @@ STATE_NAMES = (COORDINATE_NAMES + tuple(f'{name}_rate' for name in COORDINATE_NA
                + ('tyre_anchor_left_y_m', 'tyre_anchor_right_y_m'))
 N_STATES = len(STATE_NAMES)
 ANCHORS = slice(2 * N_COORDINATES, N_STATES)
+
+
+@lru_cache(maxsize=None)
+def _kernel():
+    """Import the compiled kernel on first use (numba's import costs about a second)."""
+    from . import nonlinear_kernel
+    return nonlinear_kernel
 
 
 def _rotate(angle, r):
@@ -113,6 +119,39 @@ class NonlinearRollPlaneModel:
         # The anchors at rest: under the contact points of the nominal pose.
         self.rest_anchors_m = np.array([self.axle_point(self.nominal_coordinates, c).position[0]
                                         for c in self._contact])
+        self.parameter_vector = self._parameter_vector()
+        self.geometry = geometry(p)   # the points at rest, as the linear models have them
+
+    def _parameter_vector(self) -> np.ndarray:
+        """Return the compiled kernel's parameters (`nonlinear_kernel.PARAMETER_NAMES`)."""
+        p = self.params
+        values = {
+            'sprung_mass': p.sprung_mass_kg, 'unsprung_mass': p.unsprung_mass_kg,
+            'sprung_inertia': p.sprung_roll_inertia_kg_m2,
+            'unsprung_inertia': p.unsprung_roll_inertia_kg_m2, 'gravity': self._g,
+            'axle_end_sign': self._s, 'rod_length': p.rod_length_m,
+            'e_y': self._e_local[0], 'e_z': self._e_local[1],
+            'cg_y': self._cg_local[0], 'cg_z': self._cg_local[1],
+            'spring_rate': p.spring_rate_n_per_m, 'damping': p.damping_n_s_per_m,
+            'tyre_stiffness': p.tyre_vertical_stiffness_n_per_m,
+            'tyre_damping': p.tyre_vertical_damping_n_s_per_m,
+            'tyre_lateral_stiffness': p.tyre_lateral_stiffness_n_per_m,
+            'tyre_lateral_damping': p.tyre_lateral_damping_n_s_per_m,
+            'element_top_z': self._spring_top[0][1], 'tyre_z': self._contact[0][1],
+            'inverse_total_mass': 1.0 / (p.sprung_mass_kg + p.unsprung_mass_kg),
+            'sprung_share': p.sprung_mass_kg / (p.sprung_mass_kg + p.unsprung_mass_kg),
+            'reduced_mass': (p.sprung_mass_kg * p.unsprung_mass_kg
+                             / (p.sprung_mass_kg + p.unsprung_mass_kg)),
+        }
+        for i, side in enumerate(('left', 'right')):
+            values[f'spring_top_y_{side}'] = self._spring_top[i][0]
+            values[f'spring_bottom_y_{side}'] = self._spring_bottom[i][0]
+            values[f'damper_top_y_{side}'] = self._damper_top[i][0]
+            values[f'damper_bottom_y_{side}'] = self._damper_bottom[i][0]
+            values[f'tyre_y_{side}'] = self._contact[i][0]
+            values[f'spring_free_length_{side}'] = self.spring_free_length_m[i]
+            values[f'tyre_free_compression_{side}'] = self.tyre_free_compression_m[i]
+        return np.array([values[name] for name in _kernel().PARAMETER_NAMES], dtype=float)
 
     # --- kinematics -----------------------------------------------------------------------------
     def axle_point(self, q, local) -> Point:
@@ -137,14 +176,6 @@ class NonlinearRollPlaneModel:
         """Return the sprung mass's cg."""
         return self.body_point(q, self._cg_local)
 
-    def _sprung_cg_quadratic(self, q, qd):
-        """Return the part of the sprung cg's acceleration quadratic in the velocities."""
-        s, length = self._s, self.params.rod_length_m
-        alpha = q[ROD_ANGLE]
-        return -(qd[ROLL_U] ** 2 * _rotate(q[ROLL_U], self._e_local)
-                 + qd[ROD_ANGLE] ** 2 * length * np.array([-s * np.cos(alpha), np.sin(alpha)])
-                 + qd[ROLL_S] ** 2 * _rotate(q[ROLL_S], self._cg_local))
-
     def mass_matrix(self, q) -> np.ndarray:
         """Return M(q) (5 x 5): the masses' translations and rolls."""
         p = self.params
@@ -168,18 +199,30 @@ class NonlinearRollPlaneModel:
         a = np.array([[1.0, 1.0], contacts])
         return np.linalg.solve(a, np.array([w_s + w_u, w_s * cg_y]))
 
-    def _element(self, q, qd, top_local, bottom_local):
-        """Length, its rate, the unit axis (bottom to top) and the relative Jacobian."""
-        top, bottom = self.body_point(q, top_local), self.axle_point(q, bottom_local)
-        d = top.position - bottom.position
-        length = float(np.hypot(d[0], d[1]))
-        axis = d / length
-        jac = top.jacobian - bottom.jacobian
-        return length, float(axis @ (jac @ qd)), axis, jac
+    def _spring_length(self, q, side):
+        """Return a spring's length between its body and axle points."""
+        top = self.body_point(q, self._spring_top[side]).position
+        return float(np.hypot(*(top - self.axle_point(q, self._spring_bottom[side]).position)))
+
+    def _evaluate(self, x, u, mode=None, sprung_force_n=(0.0, 0.0)):
+        """Evaluate the compiled model: (q'', the kernel's forces vector, Q), fresh arrays."""
+        kernel = _kernel()
+        q, qd, anchors = self._state(x)
+        x = np.concatenate([q, qd, anchors])
+        mode = np.full(2, kernel.BY_STATE) if mode is None else np.asarray(mode, np.int64)
+        acc, forces, gen = np.zeros(N_COORDINATES), np.zeros(kernel.N_FORCES), np.zeros(5)
+        kernel.evaluate(x, np.asarray(u, float), mode, self.parameter_vector,
+                        float(sprung_force_n[0]), float(sprung_force_n[1]), acc, forces, gen)
+        return acc, forces, gen
 
     def forces(self, x, u) -> Forces:
         """Return the elements' forces in state x under inputs u."""
-        return self._forces_and_q(x, u)[0]
+        k = _kernel()
+        f = self._evaluate(x, u)[1]
+        return Forces(f[k.F_SPRING:k.F_SPRING + 2], f[k.F_DAMPER:k.F_DAMPER + 2],
+                      f[k.F_TYRE_VERTICAL:k.F_TYRE_VERTICAL + 2],
+                      f[k.F_TYRE_LATERAL:k.F_TYRE_LATERAL + 2],
+                      f[k.F_CONTACT:k.F_CONTACT + 2] == 1.0)
 
     def _state(self, x):
         """Return (q, q', anchors) of x; a state of [q, q'] only has the anchors at rest."""
@@ -187,70 +230,21 @@ class NonlinearRollPlaneModel:
         anchors = x[ANCHORS] if len(x) == N_STATES else self.rest_anchors_m
         return x[:N_COORDINATES], x[N_COORDINATES:2 * N_COORDINATES], anchors
 
-    def _forces_and_q(self, x, u):
-        p = self.params
-        q, qd, anchors = self._state(x)
-        generalised = np.zeros(N_COORDINATES)
-        spring, damper = np.zeros(2), np.zeros(2)
-        for i in range(2):
-            length, rate, axis, jac = self._element(q, qd, self._spring_top[i],
-                                                    self._spring_bottom[i])
-            spring[i] = p.spring_rate_n_per_m * (self.spring_free_length_m[i] - length)
-            generalised += jac.T @ (spring[i] * axis)
-            length, rate, axis, jac = self._element(q, qd, self._damper_top[i],
-                                                    self._damper_bottom[i])
-            damper[i] = -p.damping_n_s_per_m * rate
-            generalised += jac.T @ (damper[i] * axis)
-        vertical, lateral, contact = np.zeros(2), np.zeros(2), np.zeros(2, bool)
-        for i, (road, rate) in enumerate(((ROAD_LEFT, RATE_LEFT), (ROAD_RIGHT, RATE_RIGHT))):
-            point = self.axle_point(q, self._contact[i])
-            velocity = point.jacobian @ qd
-            compression = u[road] - point.position[1] + self.tyre_free_compression_m[i]
-            force = (p.tyre_vertical_stiffness_n_per_m * compression
-                     + p.tyre_vertical_damping_n_s_per_m * (u[rate] - velocity[1]))
-            if compression > 0.0 and force > 0.0:
-                contact[i] = True
-                vertical[i] = force
-                slip = point.position[0] - anchors[i]
-                lateral[i] = -(p.tyre_lateral_stiffness_n_per_m * slip
-                               + p.tyre_lateral_damping_n_s_per_m * velocity[0])
-                generalised += point.jacobian.T @ np.array([lateral[i], vertical[i]])
-        # Gravity and the d'Alembert force of the vehicle's lateral acceleration.
-        a_y = u[LATERAL_ACCELERATION]
-        generalised += self.sprung_cg(q).jacobian.T @ (
-            p.sprung_mass_kg * np.array([-a_y, -self._g]))
-        generalised[Y_U] -= p.unsprung_mass_kg * a_y
-        generalised[Z_U] -= p.unsprung_mass_kg * self._g
-        return Forces(spring, damper, vertical, lateral, contact), generalised
-
     def generalised_forces(self, x, u, sprung_force_n=(0.0, 0.0)) -> np.ndarray:
-        """Return Q(q, q', u), with an optional extra force (y, z) at the sprung cg."""
-        q = self._state(x)[0]
-        generalised = self._forces_and_q(x, u)[1]
-        if np.any(sprung_force_n):
-            generalised = generalised + self.sprung_cg(q).jacobian.T @ np.asarray(sprung_force_n)
-        return generalised
+        """Return Q(q, q', u) less the velocity-quadratic term, with an extra force at the cg."""
+        return self._evaluate(x, u, sprung_force_n=sprung_force_n)[2]
 
     # --- dynamics -------------------------------------------------------------------------------
-    def accelerations(self, x, u) -> np.ndarray:
-        """Return q'' in state x under inputs u."""
-        return self._rates(x, u)[0]
+    def accelerations(self, x, u, mode=None) -> np.ndarray:
+        """Return q'' in state x under inputs u (tyre modes by the state, or imposed)."""
+        return self._evaluate(x, u, mode)[0]
 
-    def _rates(self, x, u):
-        q, qd, _ = self._state(x)
-        forces, generalised = self._forces_and_q(x, u)
-        jg = self.sprung_cg(q).jacobian
-        rhs = generalised - self.params.sprung_mass_kg * jg.T @ self._sprung_cg_quadratic(q, qd)
-        # An anchor follows its contact point while the tyre is off the road.
-        anchor_rates = np.array([0.0 if forces.in_contact[i] else
-                                 (self.axle_point(q, self._contact[i]).jacobian @ qd)[0]
-                                 for i in range(2)])
-        return np.linalg.solve(self.mass_matrix(q), rhs), anchor_rates
-
-    def derivative(self, x, u) -> np.ndarray:
+    def derivative(self, x, u, mode=None) -> np.ndarray:
         """Return x' = [q', q'', the anchors' rates] (a full state)."""
-        accelerations, anchor_rates = self._rates(x, u)
-        return np.concatenate([self._state(x)[1], accelerations, anchor_rates])
+        k = _kernel()
+        acc, forces, _ = self._evaluate(x, u, mode)
+        return np.concatenate([self._state(x)[1], acc,
+                               forces[k.F_ANCHOR_RATE:k.F_ANCHOR_RATE + 2]])
 
     def energy(self, x, u=None) -> float:
         """Return the kinetic, elastic and gravitational energy of x in J, on the road of u."""
@@ -260,7 +254,7 @@ class NonlinearRollPlaneModel:
         kinetic = 0.5 * qd @ self.mass_matrix(q) @ qd
         elastic = 0.0
         for i in range(2):
-            length = self._element(q, qd, self._spring_top[i], self._spring_bottom[i])[0]
+            length = self._spring_length(q, i)
             elastic += 0.5 * p.spring_rate_n_per_m * (self.spring_free_length_m[i] - length) ** 2
             point = self.axle_point(q, self._contact[i])
             compression = u[(ROAD_LEFT, ROAD_RIGHT)[i]] - point.position[1] \
@@ -280,46 +274,66 @@ class NonlinearRollPlaneModel:
         return float(u[(ROAD_LEFT, ROAD_RIGHT)[side]] - point.position[1]
                      + self.tyre_free_compression_m[side])
 
-    def simulate(self, x0, u, duration_s: float, rtol=1e-11, atol=1e-12, max_step=2e-3):
-        """
-        Integrate from x0 under constant inputs u for `duration_s`: (times, states (n, 12)).
+    def modes(self, x, u) -> np.ndarray:
+        """Return each tyre's mode in state x under inputs u: 1 on the road, 0 off it."""
+        g = self._evaluate(x, u)[1][_kernel().F_SWITCH:_kernel().F_SWITCH + 2]
+        return (g > 0.0).astype(np.int64)
 
-        scipy's DOP853, stopped at every lift-off and landing (the contact forces switch there)
-        and restarted just past it, so that no step spans a switch.
+    def simulate(self, x0, u, duration_s: float, rtol=1e-11, atol=1e-12, max_step=2e-3,
+                 t_eval=None, breakpoints_s=()):
+        """
+        Integrate from x0 for `duration_s` with scipy's DOP853: (times, states (n, 12), switches).
+
+        u is an input vector or a function of time; `breakpoints_s` are times where it has kinks
+        (the integration restarts there). Each tyre keeps its mode (on or off the road) between
+        switches: the integration stops where its switching function changes sign and restarts
+        with the mode switched, so no step spans a lift-off or a landing. `t_eval` asks for the
+        states at given times instead of at the solver's steps. `switches` lists
+        (time, side, new mode).
         """
         from scipy.integrate import solve_ivp
 
-        u = np.asarray(u, float)
-        t, x = 0.0, np.asarray(x0, float)
-        times, states = [np.array([t])], [x[None, :]]
-        while t < duration_s:
-            events = []
-            for side in range(2):
-                off = self.tyre_compression(x, u, side) < 0.0
-
-                def event(_, y, side=side):
-                    return self.tyre_compression(y, u, side)
-                event.terminal = True
-                event.direction = 1.0 if off else -1.0   # the next switch: landing or lift-off
-                events.append(event)
-            sol = solve_ivp(lambda _, y: self.derivative(y, u), (t, duration_s), x,
-                            method='DOP853', rtol=rtol, atol=atol, max_step=max_step,
-                            events=events)
-            if not sol.success:
-                raise ArithmeticError(f'integration failed at t = {t} s: {sol.message}')
-            times.append(sol.t[1:])
-            states.append(sol.y.T[1:])
-            t, x = float(sol.t[-1]), sol.y[:, -1]
-            if sol.status == 0:
-                break
-            # Clear of the switch by one explicit step of SWITCH_STEP_S (its error is of the
-            # order of the acceleration times its square: 1e-16 m), so that the restart does
-            # not find it again.
-            x = x + self.SWITCH_STEP_S * self.derivative(x, u)
-            t += self.SWITCH_STEP_S
-        return np.concatenate(times), np.concatenate(states)
-
-    SWITCH_STEP_S = 1e-9
+        k = _kernel()
+        inputs = u if callable(u) else (lambda _, c=np.asarray(u, float): c)
+        x = np.concatenate(self._state(x0))
+        mode = self.modes(x, inputs(0.0))
+        t = 0.0
+        ends = sorted({float(b) for b in breakpoints_s if 0.0 < b < duration_s} | {duration_s})
+        times, states, switches = [np.array([t])], [x[None, :]], []
+        wanted = None if t_eval is None else np.asarray(t_eval, float)
+        if wanted is not None:
+            at_start = wanted[wanted <= 0.0]
+            times, states = [at_start], [np.repeat(x[None, :], len(at_start), axis=0)]
+        for end in ends:
+            while t < end:
+                events = []
+                for side in range(2):
+                    def event(time_s, y, side=side):
+                        return self._evaluate(y, inputs(time_s))[1][k.F_SWITCH + side]
+                    event.terminal = True
+                    event.direction = -1.0 if mode[side] == 1 else 1.0
+                    events.append(event)
+                # The solver's steps, or the wanted times in this stretch and its end.
+                segment = None if wanted is None else np.append(
+                    wanted[(wanted > t) & (wanted < end)], end)
+                sol = solve_ivp(lambda time_s, y, m=mode.copy(): self.derivative(
+                    y, inputs(time_s), m), (t, end), x, method='DOP853', rtol=rtol, atol=atol,
+                    max_step=max_step, events=events, t_eval=segment)
+                if not sol.success:
+                    raise ArithmeticError(f'integration failed at t = {t} s: {sol.message}')
+                y = np.asarray(sol.y).reshape(N_STATES, -1).T
+                solver_t = np.asarray(sol.t, float)
+                keep = slice(1, None) if wanted is None else np.isin(solver_t, wanted)
+                times.append(solver_t[keep])
+                states.append(y[keep])
+                if sol.status == 1:
+                    side = next(i for i in range(2) if len(sol.t_events[i]))
+                    t, x = float(sol.t_events[side][0]), sol.y_events[side][0]
+                    mode[side] = 1 - mode[side]
+                    switches.append((t, side, int(mode[side])))
+                else:
+                    t, x = end, y[-1]
+        return np.concatenate(times), np.concatenate(states), switches
 
     # --- equilibria -----------------------------------------------------------------------------
     def static_coordinates(self, u=None, sprung_force_n=(0.0, 0.0),
@@ -347,13 +361,18 @@ class NonlinearRollPlaneModel:
             x = np.concatenate([q, np.zeros(N_COORDINATES)])
             return self.generalised_forces(x, u, sprung_force_n)[free] / scale
 
-        solution = root(residual, q0[free], method='hybr', tol=tolerance * 1e-2)
-        q = q0.copy()
-        q[free] = solution.x
-        # (hybr may report no progress once the residual is at round-off: the residual decides.)
-        if np.max(np.abs(residual(solution.x))) > tolerance:
-            raise ArithmeticError(f'nonlinear static equilibrium not found: {solution.message}')
-        return q
+        # hybr may stop short on a stiff (near-rigid) vehicle, or report no progress once the
+        # residual is at round-off: the residual decides, and a restart from where it stopped
+        # (a fresh Jacobian) gets another chance.
+        z = q0[free]
+        for _ in range(3):
+            solution = root(residual, z, method='hybr', tol=tolerance * 1e-2)
+            z = solution.x
+            if np.max(np.abs(residual(z))) <= tolerance:
+                q = q0.copy()
+                q[free] = z
+                return q
+        raise ArithmeticError(f'nonlinear static equilibrium not found: {solution.message}')
 
     def static_state(self, u=None) -> np.ndarray:
         """Return the static state [q, 0, anchors at rest] under constant inputs u."""
@@ -383,8 +402,7 @@ class NonlinearRollPlaneModel:
         forces = self.forces(x0, np.zeros(N_INPUTS))
         d1 = p.sprung_cg_above_rod_m - p.sprung_cg_above_base_m
         h = p.rod_above_unsprung_cg_m
-        lengths = [self._element(q, np.zeros(N_COORDINATES), self._spring_top[i],
-                                 self._spring_bottom[i])[0] for i in range(2)]
+        lengths = [self._spring_length(q, i) for i in range(2)]
         return {
             'spring_preload_tilt': float(sum(f * d1 * h / length
                                              for f, length in zip(forces.spring, lengths))),
@@ -410,3 +428,172 @@ class NonlinearRollPlaneModel:
             du[i] = step
             b[:, i] = (self.derivative(x0, u0 + du) - self.derivative(x0, u0 - du)) / (2 * step)
         return a, b
+
+    @property
+    def system(self) -> 'NonlinearOutputs':
+        """Return the labelled output map (the linear models' outputs, and the contacts)."""
+        return NonlinearOutputs(self)
+
+
+class NonlinearOutputs:
+    """
+    The nonlinear model's outputs by name, as a LinearSystem gives the linear ones.
+
+    `output(x, u, outputs)` for rows of states and inputs (the tyres' modes from the states),
+    `output_of(x, u, mode)` for one state in known modes (a stepper's).
+    """
+
+    def __init__(self, model: NonlinearRollPlaneModel):
+        self.model = model
+        self.output_names = _kernel().OUTPUT_NAMES
+        self.state_names = STATE_NAMES
+
+    def index(self, name: str) -> int:
+        """Return an output's position in `output_names`."""
+        return self.output_names.index(name)
+
+    def output_of(self, x, u, mode) -> np.ndarray:
+        """Return the outputs of one state and input with the tyres in `mode`."""
+        k = _kernel()
+        y = np.empty(k.N_OUTPUTS)
+        k.outputs(np.asarray(x, float), np.asarray(u, float), np.asarray(mode, np.int64),
+                  self.model.parameter_vector, np.zeros(N_COORDINATES), np.zeros(k.N_FORCES),
+                  np.zeros(N_COORDINATES), y)
+        return y
+
+    def output(self, x, u, outputs=None) -> np.ndarray:
+        """Return the outputs (all, or the named ones in that order) of rows of x and u."""
+        k = _kernel()
+        x, u = np.atleast_2d(np.asarray(x, float)), np.atleast_2d(np.asarray(u, float))
+        y = np.empty((len(x), k.N_OUTPUTS))
+        k.outputs_of_rows(x, u, self.model.parameter_vector, y)
+        if outputs is not None:
+            y = y[:, [self.index(name) for name in outputs]]
+        return y
+
+
+class NonlinearDiscretisation(NamedTuple):
+    """The nonlinear model with its fixed step and input hold: what a NonlinearStepper runs."""
+
+    model: NonlinearRollPlaneModel
+    dt_s: float
+    hold: str
+
+    @property
+    def foh(self) -> bool:
+        """Return whether the inputs run linearly between samples (else held)."""
+        return self.hold == 'foh'
+
+
+class NonlinearStepper:
+    """
+    The nonlinear model advanced by fixed steps (the compiled 8th-order Runge-Kutta integrator).
+
+    The interface of `model.simulate.Stepper`: `x`, `u`, `reset`, `advance`; and the tyres'
+    `mode`, the event `counters` (lift-offs, landings, time off the road) and `rolled_over`,
+    after which `advance` takes no more steps until a reset. With `keep_states`, `events` notes
+    each reset and each run of steps with its states (the replay's report).
+    """
+
+    def __init__(self, discrete: NonlinearDiscretisation, x0, u0=None, keep_states=False):
+        k = _kernel()
+        self.discrete = discrete
+        self._work = k.make_work()
+        self.counters = np.zeros(k.N_COUNTERS)
+        self.keep_states = keep_states
+        self.events = []
+        self._none = np.zeros((0, N_STATES))
+        self.reset(x0, u0)
+
+    @property
+    def model(self) -> NonlinearRollPlaneModel:
+        """Return the model being stepped."""
+        return self.discrete.model
+
+    def counts(self) -> dict:
+        """
+        Return the tyre events since the stepper was made, by name.
+
+        Per tyre: `lift_offs_left`, `landings_left`, `airborne_left_s` (time off the road),
+        and the same for the right; `switches_unresolved` (contact switches a step could not
+        place: more than it allows, a graze). Resets do not clear them.
+        """
+        return {name: (float(v) if name.endswith('_s') else int(v))
+                for name, v in zip(_kernel().COUNTER_FIELDS, self.counters)}
+
+    def reset(self, x0, u0=None):
+        """Set the state (its tyre modes from it) and the input at its time."""
+        self.x = np.array(np.concatenate(self.model._state(x0)), dtype=float)
+        self.u = np.zeros(N_INPUTS) if u0 is None else np.array(u0, dtype=float)
+        self.mode = self.model.modes(self.x, self.u)
+        self.rolled_over = False
+        if self.keep_states:
+            self.events.append(('reset', self.x.copy(), self.u.copy()))
+
+    def jump_to_input(self, u):
+        """Keep the state and the tyres' modes, take u as its time's (skipped steps)."""
+        self.u = np.array(u, dtype=float)
+        if self.keep_states:
+            self.events.append(('reset', self.x.copy(), self.u.copy()))
+
+    def set_discrete(self, discrete: NonlinearDiscretisation):
+        """Change the model (new parameters) keeping the state."""
+        self.discrete = discrete
+
+    def advance(self, inputs):
+        """Take one step per row of `inputs` (the input at each step's end); return the state."""
+        rows = np.array(inputs, dtype=float).reshape(-1, N_INPUTS)
+        if self.rolled_over or not len(rows):
+            return self.x
+        d = self.discrete
+        states = np.empty((len(rows), N_STATES)) if self.keep_states else self._none
+        taken = _kernel().advance(self.x, self.u, rows, d.dt_s, d.foh, self.mode,
+                                  self.model.parameter_vector, self.counters, self._work, states)
+        if taken < len(rows):
+            # Rolled over: the state stays where it went over, the inputs go on.
+            self.rolled_over = True
+        self.u = rows[-1].copy()
+        if self.keep_states:
+            states[taken:] = self.x
+            self.events.append(('rows', rows, states))
+        return self.x
+
+    def output_vector(self, system: NonlinearOutputs) -> np.ndarray:
+        """Return the outputs now (the tyres in their current modes)."""
+        return system.output_of(self.x, self.u, self.mode)
+
+
+class RecordRunner:
+    """
+    Whole-record simulation of the nonlinear model, as `model.simulate.ModalFilter` runs one.
+
+    `run(x0, u)` returns the states at each input row (x[0] = x0 at u[0]); a run continued from
+    its own last state keeps its tyres' modes.
+    """
+
+    def __init__(self, discrete: NonlinearDiscretisation):
+        self.discrete = discrete
+        self._stepper = NonlinearStepper(discrete, discrete.model.static_state())
+        self._last = None
+
+    def run(self, x0, u):
+        """Return the states at each row of u from x0."""
+        u = np.asarray(u, dtype=float)
+        stepper = self._stepper
+        if self._last is None or not np.array_equal(x0, self._last):
+            stepper.reset(x0, u[0])
+        else:
+            stepper.u = u[0].copy()
+        k = _kernel()
+        states = np.empty((len(u), N_STATES))
+        states[0] = stepper.x
+        d = self.discrete
+        taken = k.advance(stepper.x, stepper.u, u[1:], d.dt_s, d.foh, stepper.mode,
+                          d.model.parameter_vector, stepper.counters, stepper._work, states[1:])
+        states[1 + taken:] = stepper.x
+        self._last = stepper.x.copy()
+        return states
+
+    def counts(self) -> dict:
+        """Return the tyre events of all runs so far (NonlinearStepper.counts)."""
+        return self._stepper.counts()

@@ -228,6 +228,15 @@ class VehicleParameters:
 class ModelOptions:
     """Choices of model that are not properties of the vehicle."""
 
+    kind: str = setting(
+        'linear',
+        '',
+        'linear: the thesis models (section 3.2), small motion; nonlinear: the 5-DOF rigid-rod '
+        'model at any angle with tyres that leave the road (model.dof must be 5; the '
+        'overturning moment is inherent)',
+        'linear: Yin 1997; nonlinear: its chapter 2 geometry',
+        choices=('linear', 'nonlinear'),
+    )
     dof: int = setting(
         5,
         '',
@@ -245,6 +254,9 @@ class ModelOptions:
 
     def __post_init__(self):
         validate(self)
+        if self.kind == 'nonlinear' and self.dof != 5:
+            raise ParameterError(f'model.dof = {self.dof}: model.kind nonlinear is the 5-DOF '
+                                 'rigid-rod model; set model.dof to 5')
 
 
 def schema(cls=VehicleParameters):

@@ -304,7 +304,7 @@ class ClockedSimulation:
             self.overruns += 1
             self.steps_skipped += due - taken
             self._steps_since_origin += due - taken
-            self.stepper.reset(self.stepper.x.copy(), self.inputs_at(self.time_s))
+            self.stepper.jump_to_input(self.inputs_at(self.time_s))
         first = self._steps_since_origin + 1
         self._steps_since_origin += taken
         origin, dt = self._origin_ns, self.dt_ns   # step times as time_s gives them

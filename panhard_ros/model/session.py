@@ -23,10 +23,16 @@ from .inputs import (
     SampleBatch,
 )
 from .kinetostatics import KinetostaticModel, RollCentreTable
+from .nonlinear import (
+    NonlinearDiscretisation,
+    NonlinearRollPlaneModel,
+    NonlinearStepper,
+    RecordRunner,
+)
 from .parameters import ParameterSpec as P
 from .realtime import ClockedSimulation
 from .roll_plane import load_transfer_ratio, RollPlaneModel
-from .simulate import discrete_model, Stepper
+from .simulate import discrete_model, ModalFilter, Stepper
 
 TOPICS = ('road_profile', 'lateral_acceleration')
 # The session's settings as the node declares them; the replay reads recorded ones by these.
@@ -58,13 +64,13 @@ LOG_TIMES = 'session clock'
 class BuiltModel(NamedTuple):
     """Everything a session steps with, built (and checked) before it is installed."""
 
-    model: RollPlaneModel
-    discrete: object       # model.discretize.DiscreteModel
+    model: object          # RollPlaneModel or NonlinearRollPlaneModel
+    discrete: object       # model.discretize.DiscreteModel or NonlinearDiscretisation
     table: RollCentreTable
 
     @property
     def system(self):
-        """Return the model's LinearSystem (outputs, names)."""
+        """Return the model's labelled outputs (a LinearSystem, or NonlinearOutputs)."""
         return self.model.system
 
     @property
@@ -72,20 +78,41 @@ class BuiltModel(NamedTuple):
         """Return the output names."""
         return self.model.system.output_names
 
+    @property
+    def nonlinear(self) -> bool:
+        """Return whether this is the nonlinear model."""
+        return isinstance(self.model, NonlinearRollPlaneModel)
+
+    def stepper(self, x0, linear_class=Stepper, keep_states=False):
+        """Return a stepper for this model from x0 (`linear_class` for a linear one)."""
+        if self.nonlinear:
+            return NonlinearStepper(self.discrete, x0, keep_states=keep_states)
+        return linear_class(self.discrete, x0)
+
+    def record_runner(self):
+        """Return a whole-record runner (`run(x0, u)`): a ModalFilter, or a RecordRunner."""
+        return RecordRunner(self.discrete) if self.nonlinear else ModalFilter(self.discrete)
+
 
 def build_model(vehicle, options, step_s, hold, max_lateral_acceleration_m_per_s2):
     """
-    Build a model, its discretisation and its roll-centre table; raise if any part fails.
+    Build a model (`options.kind`), its stepping and its roll-centre table; raise if any fails.
 
-    Its step matrix, output map and static state must be finite, or the model is refused: a
-    parameter change is validated by building all of it.
+    The linear model's step matrix, output map and static state must be finite, the nonlinear
+    model's static state too, or the model is refused: a parameter change is validated by
+    building all of it.
     """
-    model = RollPlaneModel(vehicle, options)
-    discrete = discrete_model(model, step_s, hold)
     max_force = vehicle.sprung_mass_kg * max_lateral_acceleration_m_per_s2
     table = RollCentreTable(KinetostaticModel(vehicle), max_force, nodes_per_side=40)
-    checks = (('discretised step matrix', discrete.step_matrix),
-              ('static state', model.static_state()), ('output map', model.system.cd))
+    if options.kind == 'nonlinear':
+        model = NonlinearRollPlaneModel(vehicle)
+        discrete = NonlinearDiscretisation(model, step_s, hold)
+        checks = (('static state', model.static_state()),)
+    else:
+        model = RollPlaneModel(vehicle, options)
+        discrete = discrete_model(model, step_s, hold)
+        checks = (('discretised step matrix', discrete.step_matrix),
+                  ('static state', model.static_state()), ('output map', model.system.cd))
     for what, values in checks:
         if not np.all(np.isfinite(values)):
             raise ArithmeticError(f'the model for these parameters has a non-finite {what}')
@@ -103,14 +130,17 @@ class SimulationSession:
     """
 
     def __init__(self, built: BuiltModel, limits: InputLimits, max_substeps: int = 200,
-                 time_s: float = 0.0, stepper_class=Stepper):
+                 time_s: float = 0.0, stepper_class=Stepper, keep_states=False):
         self.limits = limits
+        # The replay's: a linear model's stepper class, a nonlinear stepper keeping its states.
         self.stepper_class = stepper_class
+        self.keep_states = keep_states
         self.accepted = Counter()
         self.late = Counter()
         self.rejected = {topic: Counter() for topic in TOPICS}
         self.started = False
         self.paused = False
+        self.reset_note = ''   # why the last reset could not use the static equilibrium
         self.start_time_s = None
         self.sim: Optional[ClockedSimulation] = None
         self._max_substeps = int(max_substeps)
@@ -137,10 +167,15 @@ class SimulationSession:
         """Step with `built` from now on; the state is kept where the state vector is the same."""
         self.built = built
         old = self.sim
-        if keep_state and old is not None and old.stepper.x.shape[0] == built.model.n_states:
+        if (keep_state and old is not None and old.stepper.x.shape[0] == built.model.n_states
+                and built.nonlinear == isinstance(old.stepper, NonlinearStepper)):
             old.stepper.set_discrete(built.discrete)
             return
-        stepper = self.stepper_class(built.discrete, built.model.static_state())
+        stepper = built.stepper(built.model.static_state(), self.stepper_class,
+                                self.keep_states)
+        if isinstance(stepper, NonlinearStepper) and isinstance(getattr(old, 'stepper', None),
+                                                                NonlinearStepper):
+            stepper.counters[:] = old.stepper.counters   # the events run on
         sim = ClockedSimulation(stepper, now_s, self._max_substeps)
         self.sim = sim
         if old is not None:
@@ -229,25 +264,51 @@ class SimulationSession:
         """Put the state back to the static equilibrium for the inputs at the current time."""
         sim = self.sim
         u = sim.inputs_at(sim.time_s)
-        sim.stepper.reset(self.model.static_state(u), u)
+        try:
+            x0 = self.model.static_state(u)
+        except ArithmeticError:
+            # The nonlinear vehicle has no equilibrium under these inputs (a_y past its
+            # tip-over): it starts from its rest on a flat road and the inputs take it from there.
+            x0 = self.model.static_state()
+            self.reset_note = ('no static equilibrium under the current inputs: reset to the '
+                               'rest on a flat road instead')
+        else:
+            self.reset_note = ''
+        sim.stepper.reset(x0, u)
+
+    @property
+    def rolled_over(self) -> bool:
+        """Return whether the vehicle has rolled over (nonlinear model; terminal until reset)."""
+        return getattr(self.sim.stepper, 'rolled_over', False)
+
+    def contact_counts(self) -> dict:
+        """Return the nonlinear model's tyre events (NonlinearStepper.counts); {} if linear."""
+        stepper = self.sim.stepper
+        return stepper.counts() if isinstance(stepper, NonlinearStepper) else {}
 
     # --- outputs --------------------------------------------------------------------------------
     def output_vector(self) -> np.ndarray:
         """Return y = [C D] [x, u] + e now, in the order of `built.names`."""
-        return self.built.system.output_of(self.sim.stepper.state_and_input)
+        return self.sim.stepper.output_vector(self.built.system)
 
     def outputs(self) -> dict:
         """
-        Return the named outputs now, with three derived ones.
+        Return the named outputs now, with derived ones.
 
-        `load_transfer_ratio` (+1: all load on the right tyre), `tyre_lift_off` (a tyre force
-        below zero: the linear model's lift-off), `roll_centre_y_m` / `roll_centre_z_m` (the
-        suspension's roll centre in the road frame at the sprung mass's current lateral load)
-        and `roll_centre_table_clipped` (the load beyond the table's range).
+        `load_transfer_ratio` (+1: all load on the right tyre), `tyre_lift_off` (a tyre off the
+        road; the linear model's: a tyre force below zero), `rolled_over` (the nonlinear
+        vehicle has rolled over: its state stays there until a reset), `roll_centre_y_m` /
+        `roll_centre_z_m` (the suspension's roll centre in the road frame at the sprung mass's
+        current lateral load) and `roll_centre_table_clipped` (the load beyond the table's
+        range).
         """
         y = dict(zip(self.built.names, self.output_vector().tolist()))
         y['load_transfer_ratio'] = float(load_transfer_ratio(y['tyre_left'], y['tyre_right']))
-        y['tyre_lift_off'] = y['tyre_left'] < 0.0 or y['tyre_right'] < 0.0
+        if self.built.nonlinear:
+            y['tyre_lift_off'] = not (y['tyre_left_in_contact'] and y['tyre_right_in_contact'])
+        else:
+            y['tyre_lift_off'] = y['tyre_left'] < 0.0 or y['tyre_right'] < 0.0
+        y['rolled_over'] = self.rolled_over
         force = -self.model.params.sprung_mass_kg * y['sprung_ay_m_per_s2']
         rc_y, rc_z, clipped = self.built.table(force)
         roll = y['unsprung_roll_rad']

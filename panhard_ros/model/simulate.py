@@ -54,6 +54,14 @@ class Stepper:
         self._z[: self._nx] = x0
         self._z[self._nx:self._nx + N_INPUTS] = 0.0 if u0 is None else u0
 
+    def jump_to_input(self, u):
+        """Keep the state, take the input u as its time's (a jump over skipped steps)."""
+        self.reset(self.x.copy(), u)
+
+    def output_vector(self, system) -> np.ndarray:
+        """Return y = [C D] [x, u] + e now (the model's LinearSystem)."""
+        return system.output_of(self.state_and_input)
+
     def set_discrete(self, discrete: DiscreteModel):
         """Change the transition (new parameters or step) keeping the state."""
         if discrete.ad.shape != self.discrete.ad.shape:

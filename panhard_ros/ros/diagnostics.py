@@ -53,7 +53,8 @@ class SimulationDiagnostics:
             ('step_overruns', sim.overruns),
             ('steps_skipped', sim.steps_skipped),
             ('paused', session.paused),
-            ('model_dof', session.model.options.dof),
+            ('model_kind', 'nonlinear' if session.built.nonlinear else 'linear'),
+            ('model_dof', 5 if session.built.nonlinear else session.model.options.dof),
             ('recording', recording.summary()),
         ]
         stale, problems = [], []
@@ -87,7 +88,10 @@ class SimulationDiagnostics:
             ('rollover_warning', abs(ltr) > threshold),
             ('roll_centre_table_clipped', outputs['roll_centre_table_clipped']),
             ('tyre_lift_off_publishes', lift_offs),
+            ('rolled_over', outputs['rolled_over']),
         ]
+        # The nonlinear model's tyre events: lift-offs, landings, time off the road.
+        values += list(session.contact_counts().items())
         if new_rejections:
             problems.append(f'{new_rejections} input samples rejected')
         if overruns:
@@ -97,6 +101,10 @@ class SimulationDiagnostics:
         level = DiagnosticStatus.WARN if problems else DiagnosticStatus.OK
         if recording.state.startswith('error'):
             problems.append(f'recording stopped: {recording.state}')
+            level = DiagnosticStatus.ERROR
+        if outputs['rolled_over']:
+            problems.insert(0, 'the vehicle has rolled over: its state stays there until '
+                               '~/reset')
             level = DiagnosticStatus.ERROR
         values.append(('failure', failure or ''))
         if failure:
@@ -109,11 +117,17 @@ class SimulationDiagnostics:
             f'{hw}: simulation', hw, level, '; '.join(problems) if problems else 'running',
             values))
         rollover = abs(ltr) > threshold
+        if outputs['rolled_over']:
+            level, message = DiagnosticStatus.ERROR, 'rolled over (until ~/reset)'
+        elif rollover:
+            level = DiagnosticStatus.WARN
+            message = f'|LTR| = {abs(ltr):.3f} > {threshold:g}: rollover warning'
+        else:
+            level, message = DiagnosticStatus.OK, f'|LTR| = {abs(ltr):.3f}'
         arr.status.append(messages.diagnostic_status(
-            f'{hw}: rollover', hw, DiagnosticStatus.WARN if rollover else DiagnosticStatus.OK,
-            (f'|LTR| = {abs(ltr):.3f} > {threshold:g}: rollover warning' if rollover
-             else f'|LTR| = {abs(ltr):.3f}'),
-            [('load_transfer_ratio', ltr), ('warning_threshold', threshold)]))
+            f'{hw}: rollover', hw, level, message,
+            [('load_transfer_ratio', ltr), ('warning_threshold', threshold),
+             ('rolled_over', outputs['rolled_over'])]))
         self.wall_s, self.clock_s = wall, now_s
         self.steps, self.overruns, self.rejected = sim.steps_total, sim.overruns, rejected_total
         return arr

@@ -51,6 +51,13 @@ FORCES_FIELDS = (('effort', len(FORCE_NAMES)),)
 LOAD_TRANSFER_NAMES = ('load_transfer_ratio', 'warning_threshold', 'rollover_warning',
                        'tyre_lift_off')
 LOAD_TRANSFER_FIELDS = (('position', len(LOAD_TRANSFER_NAMES)),)
+# The nonlinear model's tyre contacts (its `tyre_contact` topic): on the road now (0/1), the
+# lift-offs and landings counted and the time off the road summed since the node started, and
+# whether the vehicle has rolled over (0/1: terminal until ~/reset).
+TYRE_CONTACT_NAMES = ('left_in_contact', 'right_in_contact', 'left_lift_offs',
+                      'right_lift_offs', 'left_landings', 'right_landings', 'left_airborne_s',
+                      'right_airborne_s', 'rolled_over')
+TYRE_CONTACT_FIELDS = (('position', len(TYRE_CONTACT_NAMES)),)
 
 
 def odometry_prototype(frame_id: str, child_frame_id: str) -> Odometry:
@@ -119,6 +126,22 @@ def load_transfer_values(ltr: float, threshold: float, lift_off: bool):
     """LOAD_TRANSFER_FIELDS: LTR, its warning threshold, the warning and tyre lift-off (0/1)."""
     return (float(ltr), float(threshold), 1.0 if abs(ltr) > threshold else 0.0,
             1.0 if lift_off else 0.0)
+
+
+def tyre_contact_prototype() -> JointState:
+    """Return `tyre_contact`: names TYRE_CONTACT_NAMES, their values in position."""
+    msg = JointState()
+    msg.name = list(TYRE_CONTACT_NAMES)
+    return msg
+
+
+def tyre_contact_values(y, counts):
+    """TYRE_CONTACT_FIELDS from the session's outputs and its `contact_counts`."""
+    return (float(y['tyre_left_in_contact']), float(y['tyre_right_in_contact']),
+            float(counts['lift_offs_left']), float(counts['lift_offs_right']),
+            float(counts['landings_left']), float(counts['landings_right']),
+            counts['airborne_left_s'], counts['airborne_right_s'],
+            1.0 if y['rolled_over'] else 0.0)
 
 
 def diagnostic_status(name, hardware_id, level, message, values):

@@ -134,6 +134,7 @@ class SimNode(Node):
             'roll_centre': (PointStamped, 'roll_centre'),
             'forces': (JointState, 'forces'),
             'load_transfer': (JointState, 'load_transfer'),
+            'tyre_contact': (JointState, 'tyre_contact'),
             'markers': (MarkerArray, 'markers'),
             'diagnostics': (DiagnosticArray, '/diagnostics'),
         }
@@ -158,6 +159,8 @@ class SimNode(Node):
             'forces': PackedMessage(messages.forces_prototype(), messages.FORCES_FIELDS),
             'load_transfer': PackedMessage(messages.load_transfer_prototype(),
                                            messages.LOAD_TRANSFER_FIELDS),
+            'tyre_contact': PackedMessage(messages.tyre_contact_prototype(),
+                                          messages.TYRE_CONTACT_FIELDS),
         }
         lateral_type = (Imu if self._settings['input.lateral_acceleration_type'] == 'imu'
                         else AccelStamped)
@@ -179,6 +182,7 @@ class SimNode(Node):
         self.add_post_set_parameters_callback(self._apply_parameters)
 
         self._tick_count = 0
+        self._was_rolled_over = False
         markers_hz = self._settings['markers_rate_hz']
         publish_hz = self._settings['publish_rate_hz']
         self._markers_every = max(1, round(publish_hz / markers_hz)) if markers_hz > 0 else 0
@@ -203,10 +207,9 @@ class SimNode(Node):
         if vehicle_source is None:
             overridden = any(n.startswith('vehicle.') for n in self._parameter_overrides)
             vehicle_source = 'parameter overrides' if overridden else 'defaults'
-        moment = 'with' if options.overturning_moment else 'without'
         self.get_logger().info(
-            f'vehicle from {vehicle_source}; linear {options.dof}-DOF model {moment} the '
-            f'overturning moment, step {self._settings["integration.step_s"] * 1e3:g} ms '
+            f'vehicle from {vehicle_source}; {describe_model(options)}, step '
+            f'{self._settings["integration.step_s"] * 1e3:g} ms '
             f'({self._settings["integration.hold"]}), publishing at {publish_hz:g} Hz in frame '
             f'"{self._settings["frame_id"]}"'
         )
@@ -341,9 +344,8 @@ class SimNode(Node):
             time_s = self.session.sim.time_s
             self._record_event('reset')
         response.success = True
-        response.message = (
-            f'state reset to the static equilibrium for the inputs at t = {time_s:.6f} s'
-        )
+        done = self.session.reset_note or 'state reset to the static equilibrium for the inputs'
+        response.message = f'{done} at t = {time_s:.6f} s'
         self.get_logger().info(response.message)
         return response
 
@@ -443,12 +445,19 @@ class SimNode(Node):
 
         A topic nobody subscribes to is neither packed nor sent (unless recording).
         """
-        y = self._outputs = self.session.outputs()   # LTR and lift-off feed /diagnostics too
+        session = self.session
+        y = self._outputs = session.outputs()   # LTR and lift-off feed /diagnostics too
         stamp_s = ns_to_s(stamp_ns)
         rc = (y['roll_centre_y_m'], y['roll_centre_z_m'])
         lift_off = y['tyre_lift_off']
         self._lift_offs += lift_off
-        values = (
+        if y['rolled_over'] != self._was_rolled_over:
+            self._was_rolled_over = y['rolled_over']
+            if y['rolled_over']:
+                self.get_logger().error(
+                    f'the vehicle has rolled over at t = {stamp_s:.3f} s: its state stays there '
+                    '(ERROR on /diagnostics) until ~/reset')
+        values = [
             ('sprung_odom', messages.odometry_values, (y, 'sprung')),
             ('unsprung_odom', messages.odometry_values, (y, 'unsprung')),
             ('sprung_accel', messages.acceleration_values, (y, 'sprung')),
@@ -458,7 +467,10 @@ class SimNode(Node):
             ('load_transfer', messages.load_transfer_values,
              (y['load_transfer_ratio'], self._settings['rollover.ltr_warning_threshold'],
               lift_off)),
-        )
+        ]
+        if session.built.nonlinear:
+            values.append(('tyre_contact', messages.tyre_contact_values,
+                           (y, session.contact_counts())))
         recording = self.recording.active
         pub = self._pub
         if self._tick_count % self._count_subscribers_every == 0:
@@ -514,6 +526,14 @@ class SimNode(Node):
         self._publish_message('diagnostics', report, now_ns)
 
 
+def describe_model(options) -> str:
+    """Say which model the options choose, for the start-up log."""
+    if options.kind == 'nonlinear':
+        return 'nonlinear 5-DOF rigid-rod model (tyres leave the road; rollover is terminal)'
+    moment = 'with' if options.overturning_moment else 'without'
+    return f'linear {options.dof}-DOF model {moment} the overturning moment'
+
+
 def help_text() -> str:
     """Compose --help: usage, topics and every parameter with default, unit and range."""
     lines = [
@@ -522,7 +542,8 @@ def help_text() -> str:
         'Integrates the roll-plane model of a Panhard-rod beam axle in real time (or on /clock',
         'under use_sim_time) from road_profile (sensor_msgs/JointState) and lateral_acceleration',
         '(geometry_msgs/AccelStamped or sensor_msgs/Imu); publishes sprung/ and unsprung/',
-        'odometry and acceleration, roll_centre, forces, load_transfer, markers and /diagnostics;',
+        'odometry and acceleration, roll_centre, forces, load_transfer, tyre_contact (nonlinear',
+        'model), markers and /diagnostics;',
         'services ~/reset and ~/pause. Shipped vehicles: share/panhard_ros/config/*.yaml.',
         'Exit codes: 0 on SIGINT/SIGTERM, 2 on bad parameters, 1 if the simulation fails.',
         '',

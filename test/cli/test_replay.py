@@ -269,3 +269,32 @@ def test_replay_needs_neither_rclpy_nor_message_packages(recording, tmp_path):
     summary = json.loads((tmp_path / 'out' / 'summary.json').read_text())
     assert summary['replayed'] == 'as_run'
     assert summary['max_deviation_as_run']['sprung_y_m'] == 0.0
+
+
+def test_replay_of_a_nonlinear_recording_counts_the_lift_offs(ros_context, tmp_path):
+    """model.kind nonlinear: a pothole in a turn bounces the inner wheel; replayed to 1e-9."""
+    path = tmp_path / 'nonlinear.mcap'
+    rig = Harness(ros_context, overrides=[('recording.path', str(path)),
+                                          ('model.kind', 'nonlinear')])
+    try:
+        t0 = rig.start()
+        for k in range(1, 201):
+            t = t0 + 0.01 * k
+            s = t - t0
+            left = -0.05 * np.sin(np.pi * (s - 0.5) / 0.1) if 0.5 < s < 0.6 else 0.0
+            rig.deliver(lambda: rig.road(t, left, 0.0), 'road_profile')
+            rig.deliver(lambda: rig.lateral(t, 0.3 * G), 'lateral_acceleration')
+            rig.advance(t)
+        live = rig.node.session.contact_counts()
+    finally:
+        rig.close()
+    assert live['lift_offs_left'] >= 1
+    out = tmp_path / 'report'
+    assert replay.main([str(path), '--out', str(out)]) == 0
+    summary = json.loads((out / 'summary.json').read_text())
+    assert summary['model_kind'] == 'nonlinear' and summary['replayed'] == 'as_run'
+    for deviation in (summary['max_deviation_as_run'], summary['max_deviation_as_stamped']):
+        assert max(deviation[k] for k in ('sprung_y_m', 'sprung_z_m', 'sprung_roll_rad')) < 1e-9
+    assert summary['tyre_contact_events'] == live
+    assert summary['time_with_tyre_lift_off_s'] == pytest.approx(live['airborne_left_s'],
+                                                                 abs=0.0011)

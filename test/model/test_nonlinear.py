@@ -185,7 +185,7 @@ def test_energy_is_conserved_without_damping():
     # The equations of motion and the energy agree: with the dampers off, a free vibration
     # (the axle thrown up at 5 cm/s, the tyres on the road) keeps its energy.
     undamped, x0, u = _thrown(unsprung_z_m=0.05, sprung_roll_rad=0.02)
-    _, states = undamped.simulate(x0, u, 1.0)
+    _, states, _ = undamped.simulate(x0, u, 1.0)
     assert all(undamped.forces(x, u).in_contact.all() for x in states)
     energy = np.array([undamped.energy(x) for x in states])
     v0 = x0[N_COORDINATES:2 * N_COORDINATES]
@@ -198,7 +198,7 @@ def test_energy_is_conserved_without_damping_through_lift_offs():
     # The axle thrown up at 1.2 m/s: the wheels leave the road and land, one at a time, over
     # and over; a lifted tyre's lateral deflection is held until it lands.
     undamped, x0, u = _thrown(unsprung_z_m=1.2, unsprung_roll_rad=0.3)
-    _, states = undamped.simulate(x0, u, 1.5)
+    _, states, _ = undamped.simulate(x0, u, 1.5)
     contacts = np.array([[undamped.tyre_compression(x, u, side) > 0 for side in range(2)]
                          for x in states])
     switches = np.count_nonzero(np.diff(contacts.astype(int), axis=0))
@@ -211,6 +211,5 @@ def test_energy_is_conserved_without_damping_through_lift_offs():
     for side in range(2):
         on = contacts[:-1, side] & contacts[1:, side]
         off = ~contacts[:-1, side] & ~contacts[1:, side]
-        # (to the 1 ns step that clears a switch: 1e-9 s times the tyre's lateral speed)
-        assert np.abs(np.diff(anchors[:, side])[on]).max() < 1e-8
+        assert np.abs(np.diff(anchors[:, side])[on]).max() == 0.0
         assert np.abs(np.diff(anchors[:, side])[off]).max() > 1e-4

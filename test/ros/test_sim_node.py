@@ -12,6 +12,7 @@ from nav_msgs.msg import Odometry
 import numpy as np
 from panhard_ros.model.kinetostatics import KinetostaticModel
 from panhard_ros.model.parameters import VehicleParameters
+from panhard_ros.model.realtime import inputs_on_grid
 from panhard_ros.model.roll_plane import RollPlaneModel
 from panhard_ros.model.simulate import outputs, simulate
 from panhard_ros.ros.sim_node import SimNode, tighten_timer_slack
@@ -456,3 +457,86 @@ def test_a_full_input_queue_is_counted_and_reported(ros_context):
         assert 'road_profile: input queue found full (input.queue_depth 5)' in status.message
     finally:
         rig.close()
+
+
+NONLINEAR = (('model.kind', 'nonlinear'),)
+
+
+def test_nonlinear_node_lifts_a_wheel_and_matches_the_offline_runner(ros_context):
+    """model.kind nonlinear: a pothole in a 0.3 g turn bounces the inner wheel; node == runner."""
+    h = Harness(ros_context, overrides=NONLINEAR)
+    contact = []
+    h.driver.create_subscription(JointState, 'tyre_contact', contact.append, 100)
+    try:
+        t0 = h.start()
+        samples = np.round(t0 + 0.01 * np.arange(1, 301), 9)
+        t = samples - t0
+        # A 50 mm deep pothole 0.1 s long under the left track, in a steady 0.3 g left turn.
+        left = np.where((t > 0.5) & (t < 0.6), -0.05 * np.sin(np.pi * (t - 0.5) / 0.1), 0.0)
+        lateral = np.full(len(samples), 0.3 * G)
+        for time_s, road, a_y in zip(samples, left, lateral):
+            h.deliver(lambda: h.lateral(time_s, a_y), 'lateral_acceleration')
+            h.deliver(lambda: h.road(time_s, road, 0.0), 'road_profile')
+            h.advance(time_s)
+        session = h.node.session
+        assert session.built.nonlinear and session.sim.overruns == 0
+        counts = session.contact_counts()
+        assert counts['lift_offs_left'] >= 1 and counts['landings_left'] >= 1
+        assert counts['airborne_left_s'] > 0.05
+        n = int(round((session.sim.time_s - t0) / DT))
+        grid = t0 + DT * np.arange(n + 1)
+        road = np.column_stack([left, np.zeros((len(left), 4))])
+        u = inputs_on_grid(grid, samples, road, samples, lateral[:, None])
+        runner = session.built.record_runner()
+        x = runner.run(session.built.model.static_state(u[0]), u)
+        scale = np.abs(x).max(axis=0) + 1e-12
+        np.testing.assert_array_less(np.abs(session.sim.stepper.x - x[-1]) / scale, 1e-12)
+        y = session.built.system.output(x, u, ['tyre_left', 'tyre_right'])
+        assert y.min() == 0.0   # off the road: no force, and never a negative one
+        assert h.spin_until(lambda: contact and contact[-1].position[2] == counts[
+            'lift_offs_left'])
+        names = list(contact[-1].name)
+        assert names[:3] == ['left_in_contact', 'right_in_contact', 'left_lift_offs']
+        assert names[-1] == 'rolled_over' and contact[-1].position[-1] == 0.0
+    finally:
+        h.close()
+
+
+def test_a_nonlinear_rollover_is_terminal_until_reset(ros_context):
+    diagnostics = []
+    h = Harness(ros_context, overrides=NONLINEAR)
+    h.driver.create_subscription(DiagnosticArray, '/diagnostics', diagnostics.append, 10)
+    try:
+        t0 = h.start()
+        # 1.2 g held: past the bus's tip-over (about 0.85 g, README), it goes over.
+        h.deliver(lambda: h.lateral(t0 + 0.001, 1.2 * G), 'lateral_acceleration')
+        for k in range(1, 41):
+            h.advance(t0 + 0.1 * k)
+        session = h.node.session
+        y = h.node.outputs()
+        assert y['rolled_over'] and y['tyre_left'] == 0.0
+        frozen = session.sim.stepper.x.copy()
+        assert abs(frozen[4]) > 0.3   # well past the static roll
+        h.advance(t0 + 5.0)
+        np.testing.assert_array_equal(session.sim.stepper.x, frozen)
+        h.advance(t0 + 6.5)   # the clock stays here: no tick comes between the calls below
+        assert h.spin_until(lambda: any(
+            s.level == DiagnosticStatus.ERROR and 'rolled over' in s.message
+            for d in diagnostics for s in d.status))
+        reset = h.driver.create_client(Trigger, 'sim_node/reset')
+        assert h.spin_until(reset.service_is_ready)
+
+        def call_reset():
+            future = reset.call_async(Trigger.Request())
+            assert h.spin_until(future.done) and future.result().success
+            return future.result().message
+        # Still at 1.2 g there is no equilibrium to reset to: it starts from rest and says so.
+        assert 'no static equilibrium' in call_reset()
+        assert not h.node.outputs()['rolled_over']
+        h.deliver(lambda: h.lateral(h.now, 0.0), 'lateral_acceleration')
+        assert 'static equilibrium for the inputs' in call_reset()
+        assert not h.node.outputs()['rolled_over']
+        np.testing.assert_allclose(session.sim.stepper.x[:10],
+                                   session.built.model.static_state()[:10], atol=1e-9)
+    finally:
+        h.close()

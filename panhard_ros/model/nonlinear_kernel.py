@@ -1,0 +1,523 @@
+"""
+The nonlinear roll-plane model's equations of motion and its fixed-step integrator, compiled.
+
+`model.nonlinear` builds the parameter vector (`PARAMETER_NAMES`) and wraps these functions; they
+are written in scalar Python that numba compiles once per machine (cached beside the source or
+in NUMBA_CACHE_DIR), so that the node can integrate at 1 kHz with an 8th-order method: one
+evaluation of the right-hand side costs well under a microsecond here, against about a
+millisecond for the same arithmetic on small numpy arrays.
+
+Every point's Jacobian d(position)/dq has identity columns for the axle's translation (y, z) and
+three rotation columns (axle roll, rod angle, body roll), each the point's lever turned by +90 deg:
+a force F at the point adds F to Q[y, z] and (column . F) to the three rotations.
+
+Tyres: each has a mode, in contact (1) or off the road (0). In contact its vertical force is
+k_t c + c_t c' (c the compression) and its lateral force the spring to its anchor plus the damper;
+off the road both are zero and the anchor follows the contact point. The switching function
+g = min(k_t c, F) (N) is positive exactly where the tyre presses on the road; the integrator keeps
+a tyre's mode through a step and locates each sign change of g to switch it there, so no step
+spans a lift-off or a landing.
+"""
+
+from collections import namedtuple
+import math
+
+import numba
+import numpy as np
+from scipy.integrate import DOP853
+
+PARAMETER_NAMES = (
+    'sprung_mass', 'unsprung_mass', 'sprung_inertia', 'unsprung_inertia', 'gravity',
+    'axle_end_sign', 'rod_length', 'e_y', 'e_z', 'cg_y', 'cg_z',
+    'spring_rate', 'damping', 'tyre_stiffness', 'tyre_damping', 'tyre_lateral_stiffness',
+    'tyre_lateral_damping',
+    'spring_top_y_left', 'spring_top_y_right', 'spring_bottom_y_left', 'spring_bottom_y_right',
+    'damper_top_y_left', 'damper_top_y_right', 'damper_bottom_y_left', 'damper_bottom_y_right',
+    'element_top_z', 'tyre_y_left', 'tyre_y_right', 'tyre_z',
+    'spring_free_length_left', 'spring_free_length_right',
+    'tyre_free_compression_left', 'tyre_free_compression_right',
+    # Derived once: 1 / (m_s + m_u), m_s / (m_s + m_u), m_s m_u / (m_s + m_u).
+    'inverse_total_mass', 'sprung_share', 'reduced_mass',
+)
+(MS, MU, IS, IU, G, SIGN, L, EY, EZ, CGY, CGZ, K, C, KT, CT, KL, CL, SPRING_TOP, _, SPRING_BOTTOM,
+ _, DAMPER_TOP, _, DAMPER_BOTTOM, _, TOP_Z, TYRE_Y, _, TYRE_Z, FREE_LENGTH, _, TYRE_FREE, _,
+ INVERSE_TOTAL_MASS, SPRUNG_SHARE, REDUCED_MASS) = range(len(PARAMETER_NAMES))
+N_PARAMETERS = len(PARAMETER_NAMES)
+
+# Coordinates and state (as model.nonlinear names them).
+Y_U, Z_U, ROLL_U, ROD_ANGLE, ROLL_S = range(5)
+N_Q = 5
+N_STATES = 12
+# Inputs (as model.roll_plane orders them).
+ROAD_LEFT, ROAD_RIGHT, RATE_LEFT, RATE_RIGHT, LATERAL_ACCELERATION = range(5)
+N_INPUTS = 5
+
+# The `forces` vector every evaluation fills.
+FORCE_FIELDS = (
+    'spring_left', 'spring_right', 'damper_left', 'damper_right',
+    'tyre_vertical_left', 'tyre_vertical_right', 'tyre_lateral_left', 'tyre_lateral_right',
+    'in_contact_left', 'in_contact_right', 'switch_left', 'switch_right',
+    'body_element_force_y', 'body_element_force_z', 'anchor_rate_left', 'anchor_rate_right',
+)
+(F_SPRING, _, F_DAMPER, _, F_TYRE_VERTICAL, _, F_TYRE_LATERAL, _, F_CONTACT, _, F_SWITCH, _,
+ F_BODY_Y, F_BODY_Z, F_ANCHOR_RATE, _) = range(len(FORCE_FIELDS))
+N_FORCES = len(FORCE_FIELDS)
+
+# Tyre modes: decided from the state (the sign of g), or imposed.
+BY_STATE = -1
+
+# The event counters `advance` keeps, per tyre (left, right).
+COUNTER_FIELDS = ('lift_offs_left', 'lift_offs_right', 'landings_left', 'landings_right',
+                  'airborne_left_s', 'airborne_right_s', 'switches_unresolved')
+(LIFT_OFFS, _, LANDINGS, _, AIRBORNE_S, _, UNRESOLVED) = range(len(COUNTER_FIELDS))
+N_COUNTERS = len(COUNTER_FIELDS)
+
+# Dormand and Prince's 8th-order method (scipy's DOP853 coefficients, its 8th-order solution),
+# used with a fixed step. Module constants: numba compiles them in.
+N_STAGES = len(DOP853.B)
+RK_A = np.ascontiguousarray(DOP853.A, dtype=float)
+RK_B = np.ascontiguousarray(DOP853.B, dtype=float)
+RK_C = np.ascontiguousarray(DOP853.C, dtype=float)
+MAX_SWITCHES_PER_STEP = 16
+ROOT_TOLERANCE_S = 1e-14
+
+# fastmath: contractions and reassociation, about a quarter faster here; the results stay
+# deterministic for a build (the replay re-runs the same code).
+_jit = numba.njit(cache=True, fastmath=True, nogil=True)
+_inline = numba.njit(cache=True, fastmath=True, nogil=True, inline='always')
+
+# The work arrays of one integration (a namedtuple of arrays: numba reads its fields).
+Work = namedtuple('Work', 'stages x u forces acc gen trial end g u_previous by_state')
+
+
+def make_work() -> Work:
+    """Allocate the work arrays `rk_step`, `fixed_step` and `advance` use."""
+    return Work(np.zeros((N_STAGES, N_STATES)), np.zeros(N_STATES), np.zeros(N_INPUTS),
+                np.zeros(N_FORCES), np.zeros(N_Q), np.zeros(N_Q),
+                np.zeros(N_STATES), np.zeros(N_STATES), np.zeros(2), np.zeros(N_INPUTS),
+                np.full(2, BY_STATE, dtype=np.int64))
+
+
+@_inline
+def _solve_mass(b_y, b_z, b_roll_u, b_rod, b_roll_s, ru_y, ru_z, al_y, al_z, rs_y, rs_z, p, acc):
+    """
+    Solve M q'' = b into acc, M = m_s J^T J + diag(m_u, m_u, I_u, 0, I_s) (see `mass_matrix`).
+
+    J = [I | R], R's columns the sprung cg's rotation columns (ru, al, rs). Eliminating the
+    translations, whose block is (m_s + m_u) I, leaves the rotations' Schur complement
+    S = m_s m_u / (m_s + m_u) R^T R + diag(I_u, 0, I_s), a 3 x 3 solved by its adjugate.
+    """
+    ms = p[MS]
+    reduced, share, inverse_mass = p[REDUCED_MASS], p[SPRUNG_SHARE], p[INVERSE_TOTAL_MASS]
+    s00 = reduced * (ru_y * ru_y + ru_z * ru_z) + p[IU]
+    s01 = reduced * (ru_y * al_y + ru_z * al_z)
+    s02 = reduced * (ru_y * rs_y + ru_z * rs_z)
+    s11 = reduced * (al_y * al_y + al_z * al_z)
+    s12 = reduced * (al_y * rs_y + al_z * rs_z)
+    s22 = reduced * (rs_y * rs_y + rs_z * rs_z) + p[IS]
+    r0 = b_roll_u - share * (ru_y * b_y + ru_z * b_z)
+    r1 = b_rod - share * (al_y * b_y + al_z * b_z)
+    r2 = b_roll_s - share * (rs_y * b_y + rs_z * b_z)
+    c00 = s11 * s22 - s12 * s12
+    c01 = s02 * s12 - s01 * s22
+    c02 = s01 * s12 - s02 * s11
+    c11 = s00 * s22 - s02 * s02
+    c12 = s01 * s02 - s00 * s12
+    c22 = s00 * s11 - s01 * s01
+    inverse = 1.0 / (s00 * c00 + s01 * c01 + s02 * c02)
+    a_ru = (c00 * r0 + c01 * r1 + c02 * r2) * inverse
+    a_al = (c01 * r0 + c11 * r1 + c12 * r2) * inverse
+    a_rs = (c02 * r0 + c12 * r1 + c22 * r2) * inverse
+    acc[Y_U] = (b_y - ms * (ru_y * a_ru + al_y * a_al + rs_y * a_rs)) * inverse_mass
+    acc[Z_U] = (b_z - ms * (ru_z * a_ru + al_z * a_al + rs_z * a_rs)) * inverse_mass
+    acc[ROLL_U] = a_ru
+    acc[ROD_ANGLE] = a_al
+    acc[ROLL_S] = a_rs
+
+
+@_inline
+def _levers(x, p):
+    """
+    Return the rotations and levers of a pose.
+
+    (cos, sin) of the axle's and the body's roll, E from the axle cg, the rod E -> S and its
+    rod-angle column, the sprung cg from S. Each lever turned by +90 deg is its rotation's
+    Jacobian column.
+    """
+    thu, al, ths = x[2], x[3], x[4]
+    cu, su = math.cos(thu), math.sin(thu)
+    ca, sa = math.cos(al), math.sin(al)
+    cs, ss = math.cos(ths), math.sin(ths)
+    sign, length = p[SIGN], p[L]
+    ely, elz = cu * p[EY] - su * p[EZ], su * p[EY] + cu * p[EZ]
+    rod_y, rod_z = -sign * length * ca, length * sa
+    ral_y, ral_z = sign * length * sa, length * ca
+    gly, glz = cs * p[CGY] - ss * p[CGZ], ss * p[CGY] + cs * p[CGZ]
+    return cu, su, cs, ss, ely, elz, rod_y, rod_z, ral_y, ral_z, gly, glz
+
+
+@_inline
+def _tyre(x, u, p, side, cu, su):
+    """
+    Return a tyre's contact point and force law: (lever y, roll column y, z, velocity y, F, g).
+
+    F = k_t c + c_t c' is the vertical force it would press with (unclamped), g = min(k_t c, F)
+    its switching function.
+    """
+    cly = cu * p[TYRE_Y + side] - su * p[TYRE_Z]
+    clz = su * p[TYRE_Y + side] + cu * p[TYRE_Z]
+    vy = x[5] - clz * x[7]
+    vz = x[6] + cly * x[7]
+    compression = u[ROAD_LEFT + side] - (x[1] + clz) + p[TYRE_FREE + side]
+    vertical = p[KT] * compression + p[CT] * (u[RATE_LEFT + side] - vz)
+    return cly, -clz, cly, vy, vertical, min(p[KT] * compression, vertical)
+
+
+@_jit
+def evaluate(x, u, mode, p, extra_y, extra_z, acc, forces, gen):
+    """
+    Evaluate the model in state x under inputs u: accelerations, element forces, Q.
+
+    `mode` (2 ints) imposes each tyre's contact (1) or not (0), or leaves it to the state
+    (BY_STATE). (extra_y, extra_z) is an added force at the sprung cg (statics). Fills
+    `acc` (q''), `forces` (FORCE_FIELDS) and `gen` (Q without the velocity-quadratic term).
+    """
+    yu, zu = x[0], x[1]
+    wu, wal, ws = x[7], x[8], x[9]
+    cu, su, cs, ss, ely, elz, rod_y, rod_z, ral_y, ral_z, gly, glz = _levers(x, p)
+    eru_y, eru_z = -elz, ely
+    s_y, s_z = yu + ely + rod_y, zu + elz + rod_z
+    # Q accumulates in scalars (no stores on its dependency chains).
+    q_y = q_z = q_roll_u = q_rod = q_roll_s = 0.0
+    body_fy = body_fz = 0.0
+    top_z = p[TOP_Z]
+    # Springs and dampers: top on the body, bottom on the axle, forces positive in compression.
+    for element in range(4):
+        side = element % 2
+        if element < 2:
+            top_y, bottom_y = p[SPRING_TOP + side], p[SPRING_BOTTOM + side]
+        else:
+            top_y, bottom_y = p[DAMPER_TOP + side], p[DAMPER_BOTTOM + side]
+        tly, tlz = cs * top_y - ss * top_z, ss * top_y + cs * top_z
+        bly, blz = cu * bottom_y, su * bottom_y
+        dy = (s_y + tly) - (yu + bly)
+        dz = (s_z + tlz) - (zu + blz)
+        distance = math.sqrt(dy * dy + dz * dz)
+        inverse = 1.0 / distance
+        ay, az = dy * inverse, dz * inverse
+        # Relative Jacobian (top - bottom): no translation columns.
+        ru_y, ru_z = eru_y + blz, eru_z - bly
+        rs_y, rs_z = -tlz, tly
+        if element < 2:
+            f = p[K] * (p[FREE_LENGTH + side] - distance)
+            forces[F_SPRING + side] = f
+        else:
+            rate = (ay * (ru_y * wu + ral_y * wal + rs_y * ws)
+                    + az * (ru_z * wu + ral_z * wal + rs_z * ws))
+            f = -p[C] * rate
+            forces[F_DAMPER + side] = f
+        fy, fz = f * ay, f * az
+        body_fy += fy
+        body_fz += fz
+        q_roll_u += ru_y * fy + ru_z * fz
+        q_rod += ral_y * fy + ral_z * fz
+        q_roll_s += rs_y * fy + rs_z * fz
+    forces[F_BODY_Y] = body_fy
+    forces[F_BODY_Z] = body_fz
+    # Tyres: contact points on the axle.
+    for side in range(2):
+        cly, cru_y, cru_z, vy, vertical, g = _tyre(x, u, p, side, cu, su)
+        forces[F_SWITCH + side] = g
+        if mode[side] == 1 or (mode[side] == BY_STATE and g > 0.0):
+            lateral = -(p[KL] * ((yu + cly) - x[10 + side]) + p[CL] * vy)
+            forces[F_TYRE_VERTICAL + side] = vertical
+            forces[F_TYRE_LATERAL + side] = lateral
+            forces[F_CONTACT + side] = 1.0
+            forces[F_ANCHOR_RATE + side] = 0.0
+            q_y += lateral
+            q_z += vertical
+            q_roll_u += cru_y * lateral + cru_z * vertical
+        else:
+            forces[F_TYRE_VERTICAL + side] = 0.0
+            forces[F_TYRE_LATERAL + side] = 0.0
+            forces[F_CONTACT + side] = 0.0
+            forces[F_ANCHOR_RATE + side] = vy
+    # The sprung cg's Jacobian's rotation columns: E's (axle roll), the rod's, its own lever's.
+    rs_y, rs_z = -glz, gly
+    ms = p[MS]
+    # Gravity, the d'Alembert force of a_y and the extra force, on the sprung cg and the axle.
+    a_y = u[LATERAL_ACCELERATION]
+    fy = -ms * a_y + extra_y
+    fz = -ms * p[G] + extra_z
+    q_y += fy - p[MU] * a_y
+    q_z += fz - p[MU] * p[G]
+    q_roll_u += eru_y * fy + eru_z * fz
+    q_rod += ral_y * fy + ral_z * fz
+    q_roll_s += rs_y * fy + rs_z * fz
+    gen[Y_U], gen[Z_U], gen[ROLL_U], gen[ROD_ANGLE], gen[ROLL_S] = (q_y, q_z, q_roll_u, q_rod,
+                                                                    q_roll_s)
+    # The sprung cg's acceleration quadratic in the velocities: -(w^2 lever) per rotation.
+    qy = -(wu * wu * ely + wal * wal * rod_y + ws * ws * gly)
+    qz = -(wu * wu * elz + wal * wal * rod_z + ws * ws * glz)
+    # M q'' = Q - m_s J^T quadratic.
+    _solve_mass(q_y - ms * qy, q_z - ms * qz, q_roll_u - ms * (eru_y * qy + eru_z * qz),
+                q_rod - ms * (ral_y * qy + ral_z * qz), q_roll_s - ms * (rs_y * qy + rs_z * qz),
+                eru_y, eru_z, ral_y, ral_z, rs_y, rs_z, p, acc)
+
+
+@_inline
+def derivative(x, u, mode, p, out, row, acc, forces, gen):
+    """Fill out[row] = x' = [q', q'', the anchors' rates] (see `evaluate`)."""
+    evaluate(x, u, mode, p, 0.0, 0.0, acc, forces, gen)
+    for i in range(N_Q):
+        out[row, i] = x[N_Q + i]
+        out[row, N_Q + i] = acc[i]
+    out[row, 10] = forces[F_ANCHOR_RATE]
+    out[row, 11] = forces[F_ANCHOR_RATE + 1]
+
+
+@_inline
+def _inputs_at(u0, u1, fraction, foh, u):
+    if foh:
+        for i in range(N_INPUTS):
+            u[i] = u0[i] + fraction * (u1[i] - u0[i])
+    else:
+        for i in range(N_INPUTS):
+            u[i] = u0[i]
+
+
+@_jit
+def rk_step(x, u0, u1, dt, foh, t0, h, mode, p, work, x_out):
+    """
+    One 8th-order step of length h from x at t0 into a fixed step [0, dt] into x_out.
+
+    The inputs run from u0 at 0 to u1 at dt (foh: linearly; zoh: u0 held); the tyre modes stay
+    `mode` throughout.
+    """
+    k = work.stages
+    xs, u, acc, forces, gen = work.x, work.u, work.acc, work.forces, work.gen
+    # Loops with the state index innermost: contiguous rows of k, which the compiler vectorises.
+    for s in range(N_STAGES):
+        for i in range(N_STATES):
+            xs[i] = 0.0
+        for j in range(s):
+            a = RK_A[s, j]
+            for i in range(N_STATES):
+                xs[i] += a * k[j, i]
+        for i in range(N_STATES):
+            xs[i] = x[i] + h * xs[i]
+        _inputs_at(u0, u1, (t0 + RK_C[s] * h) / dt, foh, u)
+        derivative(xs, u, mode, p, k, s, acc, forces, gen)
+    for i in range(N_STATES):
+        x_out[i] = 0.0
+    for s in range(N_STAGES):
+        b = RK_B[s]
+        for i in range(N_STATES):
+            x_out[i] += b * k[s, i]
+    for i in range(N_STATES):
+        x_out[i] = x[i] + h * x_out[i]
+
+
+@_jit
+def switching(x, u, p, work):
+    """Fill work.g with each tyre's switching function g (positive: pressing on the road)."""
+    cu, su = math.cos(x[2]), math.sin(x[2])
+    for side in range(2):
+        work.g[side] = _tyre(x, u, p, side, cu, su)[5]
+
+
+@_jit
+def _g_after(x, u0, u1, dt, foh, t0, h, mode, p, work, side):
+    """Return tyre `side`'s g after a step of h from x at t0 (its end state in work.trial)."""
+    rk_step(x, u0, u1, dt, foh, t0, h, mode, p, work, work.trial)
+    _inputs_at(u0, u1, (t0 + h) / dt, foh, work.u)
+    switching(work.trial, work.u, p, work)
+    return work.g[side]
+
+
+@_jit
+def fixed_step(x, u0, u1, dt, foh, mode, p, counters, work):
+    """
+    Advance x (in place) by one fixed step dt, switching tyre modes where g changes sign.
+
+    `mode` (2 ints, 1 contact / 0 off) is carried from step to step and updated here;
+    `counters` (COUNTER_FIELDS) count lift-offs and landings and sum each tyre's time off the
+    road.
+    """
+    t = 0.0
+    switches = 0
+    while True:
+        h = dt - t
+        rk_step(x, u0, u1, dt, foh, t, h, mode, p, work, work.end)
+        _inputs_at(u0, u1, 1.0, foh, work.u)
+        switching(work.end, work.u, p, work)
+        g_end0, g_end1 = work.g[0], work.g[1]
+        # The earliest change of sign among the tyres whose g disagrees with their mode.
+        first_side = -1
+        first_time = h
+        _inputs_at(u0, u1, t / dt, foh, work.u)
+        switching(x, work.u, p, work)
+        g_start0, g_start1 = work.g[0], work.g[1]
+        if switches < MAX_SWITCHES_PER_STEP:
+            for side in range(2):
+                g_start = g_start0 if side == 0 else g_start1
+                g_end = g_end0 if side == 0 else g_end1
+                if (g_end > 0.0) == (mode[side] == 1):
+                    continue
+                if (g_start > 0.0) != (mode[side] == 1):
+                    # Already on the other side (a graze within the last step): switch now.
+                    root = 0.0
+                else:
+                    # Illinois regula falsi on the step length.
+                    lo, hi, g_lo, g_hi = 0.0, h, g_start, g_end
+                    root = hi
+                    kept = 0
+                    for _ in range(100):
+                        if hi - lo <= ROOT_TOLERANCE_S:
+                            break
+                        trial = (lo * g_hi - hi * g_lo) / (g_hi - g_lo)
+                        if not lo < trial < hi:
+                            trial = 0.5 * (lo + hi)
+                        g_trial = _g_after(x, u0, u1, dt, foh, t, trial, mode, p, work, side)
+                        if (g_trial > 0.0) == (g_lo > 0.0):
+                            lo, g_lo = trial, g_trial
+                            if kept == 1:
+                                g_hi *= 0.5
+                            kept = 1
+                        else:
+                            hi, g_hi = trial, g_trial
+                            if kept == -1:
+                                g_lo *= 0.5
+                            kept = -1
+                    root = hi   # just past the switch: g there has the new mode's sign
+                if root < first_time or first_side < 0:
+                    first_side, first_time = side, root
+        elif (g_end0 > 0.0) != (mode[0] == 1) or (g_end1 > 0.0) != (mode[1] == 1):
+            counters[UNRESOLVED] += 1.0
+        if first_side < 0:
+            for side in range(2):
+                if mode[side] == 0:
+                    counters[AIRBORNE_S + side] += h
+            for i in range(N_STATES):
+                x[i] = work.end[i]
+            return switches
+        if first_time > 0.0:
+            rk_step(x, u0, u1, dt, foh, t, first_time, mode, p, work, work.end)
+            for i in range(N_STATES):
+                x[i] = work.end[i]
+            for side in range(2):
+                if mode[side] == 0:
+                    counters[AIRBORNE_S + side] += first_time
+        t += first_time
+        if mode[first_side] == 1:
+            mode[first_side] = 0
+            counters[LIFT_OFFS + first_side] += 1.0
+        else:
+            mode[first_side] = 1
+            counters[LANDINGS + first_side] += 1.0
+        switches += 1
+        if t >= dt:
+            return switches
+
+
+# The outputs `outputs` fills: the linear models' names (model.roll_plane), then the contacts.
+OUTPUT_NAMES = (
+    'sprung_y_m', 'sprung_z_m', 'sprung_roll_rad', 'sprung_vy_m_per_s', 'sprung_vz_m_per_s',
+    'sprung_vroll_rate_rad_per_s', 'sprung_ay_m_per_s2', 'sprung_az_m_per_s2',
+    'sprung_aroll_rad_per_s2', 'unsprung_y_m', 'unsprung_z_m', 'unsprung_roll_rad',
+    'unsprung_vy_m_per_s', 'unsprung_vz_m_per_s', 'unsprung_vroll_rate_rad_per_s',
+    'unsprung_ay_m_per_s2', 'unsprung_az_m_per_s2', 'unsprung_aroll_rad_per_s2',
+    'spring_left', 'spring_right', 'damper_left', 'damper_right', 'tyre_left', 'tyre_right',
+    'tyre_lateral', 'panhard_rod', 'tyre_left_in_contact', 'tyre_right_in_contact',
+)
+N_OUTPUTS = len(OUTPUT_NAMES)
+
+
+@_jit
+def outputs(x, u, mode, p, acc, forces, gen, y):
+    """
+    Fill y (OUTPUT_NAMES) for state x under inputs u, the tyres in `mode`.
+
+    As the linear models give them: positions in the road frame, accelerations inertial (a_y
+    added to the lateral ones), forces positive in compression with their static share, the
+    road's lateral force on both tyres (+ left), the rod's axial force (+ in tension).
+    """
+    evaluate(x, u, mode, p, 0.0, 0.0, acc, forces, gen)
+    yu, zu, vyu, vzu, wu, wal, ws = x[0], x[1], x[5], x[6], x[7], x[8], x[9]
+    _, _, _, _, ely, elz, rod_y, rod_z, ral_y, ral_z, gly, glz = _levers(x, p)
+    eru_y, eru_z, rs_y, rs_z = -elz, ely, -glz, gly
+    a_y = u[LATERAL_ACCELERATION]
+    # The sprung cg: J q' and J q'' + the velocity-quadratic part.
+    vy = vyu + eru_y * wu + ral_y * wal + rs_y * ws
+    vz = vzu + eru_z * wu + ral_z * wal + rs_z * ws
+    ay = (acc[Y_U] + eru_y * acc[ROLL_U] + ral_y * acc[ROD_ANGLE] + rs_y * acc[ROLL_S]
+          - (wu * wu * ely + wal * wal * rod_y + ws * ws * gly))
+    az = (acc[Z_U] + eru_z * acc[ROLL_U] + ral_z * acc[ROD_ANGLE] + rs_z * acc[ROLL_S]
+          - (wu * wu * elz + wal * wal * rod_z + ws * ws * glz))
+    values = (yu + ely + rod_y + gly, zu + elz + rod_z + glz, x[4], vy, vz, ws, ay + a_y, az,
+              acc[ROLL_S], yu, zu, x[2], vyu, vzu, wu, acc[Y_U] + a_y, acc[Z_U], acc[ROLL_U])
+    for i in range(18):
+        y[i] = values[i]
+    y[18], y[19] = forces[F_SPRING], forces[F_SPRING + 1]
+    y[20], y[21] = forces[F_DAMPER], forces[F_DAMPER + 1]
+    y[22], y[23] = forces[F_TYRE_VERTICAL], forces[F_TYRE_VERTICAL + 1]
+    y[24] = forces[F_TYRE_LATERAL] + forces[F_TYRE_LATERAL + 1]
+    # The rod, a two-force member, holds the body: its force on S is what the body's Newton
+    # equation leaves over, -T along E -> S.
+    ms = p[MS]
+    rod_fy = ms * ay - forces[F_BODY_Y] + ms * a_y
+    rod_fz = ms * az - forces[F_BODY_Z] + ms * p[G]
+    y[25] = -(rod_fy * rod_y + rod_fz * rod_z) / p[L]
+    y[26], y[27] = forces[F_CONTACT], forces[F_CONTACT + 1]
+
+
+@_jit
+def outputs_of_rows(x, u, p, y):
+    """Fill y (rows x N_OUTPUTS) for rows of states and inputs, the tyres' modes by the state."""
+    acc, forces, gen = np.zeros(N_Q), np.zeros(N_FORCES), np.zeros(N_Q)
+    mode = np.full(2, BY_STATE, dtype=np.int64)
+    for n in range(x.shape[0]):
+        outputs(x[n], u[n], mode, p, acc, forces, gen, y[n])
+
+
+@_jit
+def rolled_over(x, mode, p):
+    """
+    Return whether the vehicle has rolled over: a tyre off the road, the cg beyond the other.
+
+    Past that the weight's moment about the remaining contact rolls it further: it does not
+    come back under gravity alone.
+    """
+    if mode[0] == mode[1]:
+        return False
+    yu = x[0]
+    cu, su, _, _, ely, _, rod_y, _, _, _, gly, _ = _levers(x, p)
+    cg_y = yu + ely + rod_y + gly
+    total_y = (p[MS] * cg_y + p[MU] * yu) / (p[MS] + p[MU])
+    loaded = 1 if mode[0] == 0 else 0
+    contact_y = yu + cu * p[TYRE_Y + loaded] - su * p[TYRE_Z]
+    return total_y < contact_y if loaded == 1 else total_y > contact_y
+
+
+@_jit
+def advance(x, u_start, rows, dt, foh, mode, p, counters, work, states):
+    """
+    Take one fixed step per row of inputs (the input at each step's end) from x at u_start.
+
+    x and `mode` are updated in place; `states` (rows x 12, or 0 rows) receives each step's state.
+    Return the number of steps taken: fewer than the rows if the vehicle rolled over (it stops).
+    """
+    u0 = work.u_previous
+    for i in range(N_INPUTS):
+        u0[i] = u_start[i]
+    keep = states.shape[0] > 0
+    for n in range(rows.shape[0]):
+        fixed_step(x, u0, rows[n], dt, foh, mode, p, counters, work)
+        if keep:
+            for i in range(N_STATES):
+                states[n, i] = x[i]
+        for i in range(N_INPUTS):
+            u0[i] = rows[n, i]
+        if rolled_over(x, mode, p):
+            return n + 1
+    return rows.shape[0]

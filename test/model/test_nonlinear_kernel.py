@@ -1,0 +1,177 @@
+"""model.nonlinear_kernel: the compiled equations and the fixed-step integrator the node runs."""
+
+import numpy as np
+from panhard_ros.excitation.scenarios import ExcitationSource, ScenarioSettings
+from panhard_ros.model import nonlinear_kernel as kernel
+from panhard_ros.model.discretize import discretize
+from panhard_ros.model.nonlinear import (
+    COORDINATE_NAMES,
+    N_COORDINATES,
+    NonlinearDiscretisation,
+    NonlinearRollPlaneModel,
+    RecordRunner,
+    ROLL_S,
+)
+from panhard_ros.model.parameters import ModelOptions, VehicleParameters
+from panhard_ros.model.roll_plane import N_INPUTS, RollPlaneModel
+from panhard_ros.resources import vehicle_config
+import pytest
+
+BUS = VehicleParameters()
+DT = 1e-3
+
+
+@pytest.fixture(scope='module')
+def model():
+    return NonlinearRollPlaneModel(BUS)
+
+
+def run(model, x0, u, dt=DT):
+    """Run the node's integrator over rows of inputs: (states, the runner's event counts)."""
+    runner = RecordRunner(NonlinearDiscretisation(model, dt, 'foh'))
+    return runner.run(x0, u), runner.counts()
+
+
+def test_the_mass_matrix_solve_is_the_mass_matrix(model):
+    # The kernel solves M q'' = b by a Schur complement; M of the model's Jacobians times its
+    # q'' must give back Q at rest (no velocity terms).
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        x = model.static_state()
+        x[:N_COORDINATES] += rng.normal(scale=[0.01, 0.005, 0.05, 0.05, 0.1])
+        u = rng.normal(scale=[0.01, 0.01, 0.1, 0.1, 2.0])
+        q = x[:N_COORDINATES]
+        np.testing.assert_allclose(model.mass_matrix(q) @ model.accelerations(x, u),
+                                   model.generalised_forces(x, u), rtol=1e-10, atol=1e-6)
+
+
+def test_the_rod_force_is_axial_and_the_outputs_at_rest_are_the_linear_ones(model):
+    system = model.system
+    x0 = model.static_state()
+    y = dict(zip(system.output_names, system.output_of(x0, np.zeros(N_INPUTS), [1, 1])))
+    linear = RollPlaneModel(BUS).system
+    rest = dict(zip(linear.output_names, linear.output(
+        RollPlaneModel(BUS).static_state(), np.zeros(N_INPUTS))))
+    for name, value in rest.items():
+        assert y[name] == pytest.approx(value, abs=1e-9 * max(1.0, abs(value))), name
+    # In a hard left turn, at rest: what the springs, dampers, weight and d'Alembert force
+    # leave over on the body is the rod's force; a massless rigid link can only push or pull
+    # along itself, so it must be -T along E -> S, T the published tension.
+    u = np.zeros(N_INPUTS)
+    u[4] = 0.5 * BUS.gravity_m_per_s2
+    x = np.concatenate([model.static_coordinates(u), np.zeros(N_COORDINATES),
+                        model.rest_anchors_m])
+    y = dict(zip(system.output_names, system.output_of(x, u, [1, 1])))
+    forces = model._evaluate(x, u)[1]
+    body = np.array([forces[kernel.F_BODY_Y], forces[kernel.F_BODY_Z]])
+    rod_force = -(body + BUS.sprung_mass_kg * np.array([-u[4], -BUS.gravity_m_per_s2]))
+    s, alpha = BUS.axle_end_sign, x[3]
+    along = np.array([-s * np.cos(alpha), np.sin(alpha)])   # E -> S
+    np.testing.assert_allclose(rod_force, -y['panhard_rod'] * along, atol=1e-6 * abs(
+        y['panhard_rod']))
+    assert abs(y['panhard_rod']) > 0.5 * BUS.sprung_mass_kg * u[4]
+
+
+def test_the_fixed_step_integrator_matches_dop853_on_the_demo_scenario(model):
+    """Issue 13 item 5: <= 1e-6 of the peak roll against solve_ivp DOP853 at rtol 1e-11."""
+    duration = 4.0
+    source = ExcitationSource(ScenarioSettings(scenario='lane_change_rough_road',
+                                               duration_s=duration))
+    grid, u = source.model_inputs(duration, DT)
+    x0 = model.static_state(u[0])
+    fixed, counts = run(model, x0, u)
+
+    def inputs(t):
+        return np.array([np.interp(t, grid, u[:, i]) for i in range(N_INPUTS)])
+    # The inputs have kinks at the source's samples: the reference restarts at each.
+    _, reference, switches = model.simulate(x0, inputs, grid[-1], t_eval=grid,
+                                            breakpoints_s=source.times(0, len(grid)))
+    assert len(switches) >= 4   # lift-offs and landings inside the window
+    assert counts['lift_offs_left'] + counts['lift_offs_right'] == sum(
+        1 for _, _, mode in switches if mode == 0)
+    peak = np.abs(reference[:, ROLL_S]).max()
+    assert np.abs(fixed[:, ROLL_S] - reference[:, ROLL_S]).max() <= 1e-6 * peak
+    for i, name in enumerate(COORDINATE_NAMES):
+        scale = np.ptp(reference[:, i])
+        assert np.abs(fixed[:, i] - reference[:, i]).max() <= 1e-6 * scale, name
+
+
+def test_energy_is_kept_over_20_s_of_lift_offs_by_the_fixed_step_integrator():
+    """Issue 13 item 3: all damping zero, the axle thrown off the road again and again."""
+    undamped = NonlinearRollPlaneModel(BUS.with_values(damping_n_s_per_m=0.0))
+    assert BUS.tyre_vertical_damping_n_s_per_m == BUS.tyre_lateral_damping_n_s_per_m == 0.0
+    x0 = undamped.static_state()
+    x0[N_COORDINATES + COORDINATE_NAMES.index('unsprung_z_m')] = 1.2
+    x0[N_COORDINATES + COORDINATE_NAMES.index('unsprung_roll_rad')] = 0.3
+    u = np.zeros((20001, N_INPUTS))
+    states, counts = run(undamped, x0, u)
+    assert counts['lift_offs_left'] >= 10 and counts['lift_offs_right'] >= 10
+    assert counts['switches_unresolved'] == 0
+    energy = np.array([undamped.energy(x) for x in states[::5]])
+    excess = energy[0] - undamped.energy(undamped.static_state())
+    assert np.ptp(energy) <= 1e-6 * excess
+
+
+def test_small_motion_follows_the_linearisation_with_a_quadratic_remainder(model):
+    """
+    Issue 13 item 2, in time: 1 mm of road and 0.01 g against the model's linearisation.
+
+    The linearisation is the linear 5-DOF model plus the geometric terms (test_nonlinear). The
+    remainder is the geometry's second order (a contact point 1.03 m out on an axle rolling by
+    1e-3 rad moves by 5e-7 m against 5e-4 m): relative to the response it is proportional to
+    the amplitude, about 2e-3 at 1 mm, and halves with it.
+    """
+    x0 = model.static_state()
+    a, b = model.linearised(x0, np.zeros(N_INPUTS))
+    step = discretize(a, b, np.zeros(len(x0)), DT, 'foh')
+    t = np.arange(0.0, 5.0 + DT / 2, DT)
+    w1, w2 = 2 * np.pi * 1.3, 2 * np.pi * 0.6
+    errors = []
+    for scale in (1.0, 0.5):
+        u = np.zeros((len(t), N_INPUTS))
+        u[:, 0], u[:, 2] = scale * 1e-3 * np.sin(w1 * t), scale * 1e-3 * w1 * np.cos(w1 * t)
+        u[:, 1] = -scale * 0.5e-3 * np.sin(2 * w1 * t)
+        u[:, 3] = -scale * 0.5e-3 * 2 * w1 * np.cos(2 * w1 * t)
+        u[:, 4] = scale * 0.01 * BUS.gravity_m_per_s2 * np.sin(w2 * t)
+        nonlinear, _ = run(model, x0, u)
+        z = np.zeros(len(x0))
+        linear = np.empty_like(nonlinear)
+        linear[0] = x0
+        for k in range(len(t) - 1):
+            z = step.ad @ z + step.b_current @ u[k] + step.b_next @ u[k + 1]
+            linear[k + 1] = x0 + z
+        errors.append(np.abs(nonlinear[:, ROLL_S] - linear[:, ROLL_S]).max()
+                      / np.abs(linear[:, ROLL_S] - x0[ROLL_S]).max())
+    assert errors[0] < 3e-3
+    assert errors[1] / errors[0] == pytest.approx(0.5, abs=0.02)
+
+
+def test_rolled_over_is_past_the_outer_contact_with_a_wheel_up(model):
+    p = model.parameter_vector
+    x = model.static_state()
+    assert not kernel.rolled_over(x, np.array([1, 1]), p)
+    # Tip the whole vehicle over its right contact (a positive roll lifts the left side) until
+    # its cg is past it: about atan(b / h) = 0.75 rad for the bus.
+    right = np.array([-BUS.half_tyre_track_m, 0.0])
+    for angle, over in ((0.3, False), (0.7, False), (0.8, True), (1.2, True)):
+        tipped = x.copy()
+        c, s = np.cos(angle), np.sin(angle)
+        axle = np.array([x[0], x[1]]) - right
+        tipped[0:2] = right + [c * axle[0] - s * axle[1], s * axle[0] + c * axle[1]]
+        tipped[2] += angle
+        tipped[3] -= BUS.axle_end_sign * angle   # the rod turns with the vehicle
+        tipped[4] += angle
+        assert kernel.rolled_over(tipped, np.array([0, 1]), p) == over
+        assert not kernel.rolled_over(tipped, np.array([1, 1]), p)
+
+
+@pytest.mark.parametrize('name', ['highway_bus', 'heavy_truck'])
+def test_a_session_model_builds_for_the_shipped_vehicles(name):
+    from panhard_ros.model import parameters
+    from panhard_ros.model.session import build_model
+    vehicle, _ = parameters.load(vehicle_config(name))
+    built = build_model(vehicle, ModelOptions(kind='nonlinear'), DT, 'foh', 20.0)
+    assert built.nonlinear and built.names[-2:] == ('tyre_left_in_contact',
+                                                    'tyre_right_in_contact')
+    with pytest.raises(parameters.ParameterError, match='model.dof'):
+        ModelOptions(kind='nonlinear', dof=9)
