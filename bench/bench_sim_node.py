@@ -3,7 +3,7 @@ Benchmark sim_node in real time: real-time factor, step rate, CPU and input-to-o
 
 sim_node runs as its own process (1 kHz integration, 100 Hz publishing, the built-in bus) for
 --duration seconds while this script publishes a 0.3 g / 0.3 Hz lane change and the road at
-100 Hz.
+100 Hz: once with the linear model, once with the nonlinear one (--models).
 Latency probes: at random times (0.05-0.15 s apart) the left road elevation toggles by 5 mm; the
 tyre force responds through its direct feedthrough (k_t times the step), so the first `forces`
 message whose tyre_left has jumped is the first output that reflects that input. Baselines in the
@@ -55,6 +55,10 @@ except BaseException:
 """
 
 
+# CPU targets of one core: the linear node's (issue 4), the nonlinear one's (issue 13).
+CPU_TARGETS = {'linear': 0.10, 'nonlinear': 0.12}
+
+
 def cpu_seconds(pid):
     """User plus system CPU time of a process, from /proc."""
     fields = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
@@ -69,6 +73,8 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
     parser.add_argument('--duration', type=float, default=60.0)
     parser.add_argument('--pings', type=int, default=2000)
+    parser.add_argument('--models', default='linear,nonlinear',
+                        help='model.kind of each sim_node run, in order (comma separated)')
     args = parser.parse_args()
     os.environ.setdefault('ROS_DOMAIN_ID', str(150 + os.getpid() % 50))
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
@@ -115,20 +121,6 @@ def main():
     echo.terminate()
     echo.wait()
 
-    # --- sim_node under load ------
-    sim = subprocess.Popen(
-        [
-            sys.executable,
-            '-m',
-            'panhard_ros.ros.sim_node',
-            '--ros-args',
-            '--params-file',
-            str(ROOT / 'config/highway_bus.yaml'),
-            '--log-level',
-            'warn',
-        ],
-        env=env,
-    )
     road_pub = node.create_publisher(JointState, 'road_profile', qos_profile_sensor_data)
     ay_pub = node.create_publisher(AccelStamped, 'lateral_acceleration', qos_profile_sensor_data)
     forces = []  # (receive wall time, stamp, tyre_left)
@@ -138,9 +130,6 @@ def main():
         lambda m: forces.append((time.perf_counter(), stamp_to_s(m.header.stamp), m.effort[4])),
         reliable,
     )
-    end = time.monotonic() + 30
-    while (road_pub.get_subscription_count() == 0 or not forces) and time.monotonic() < end:
-        rclpy.spin_once(node, timeout_sec=0.05)
     k_t = VehicleParameters().tyre_vertical_stiffness_n_per_m
     step_m = 0.005
 
@@ -177,10 +166,42 @@ def main():
             rclpy.spin_once(node, timeout_sec=0.001)
         return probes, time.perf_counter() - wall0, cpu_seconds(pid) - cpu0
 
-    first_force = len(forces)
-    probes, wall, cpu = stream(sim.pid, args.duration)
-    sim.send_signal(2)
-    sim.wait(timeout=10)
+    def sim_node_run(kind):
+        """Run sim_node with model.kind `kind` under the stream; return its figures."""
+        sim = subprocess.Popen(
+            [sys.executable, '-m', 'panhard_ros.ros.sim_node', '--ros-args', '--params-file',
+             str(ROOT / 'config/highway_bus.yaml'), '-p', f'model.kind:={kind}',
+             '--log-level', 'warn'],
+            env=env,
+        )
+        forces.clear()
+        end = time.monotonic() + 60   # a first nonlinear start compiles its kernel
+        while (road_pub.get_subscription_count() == 0 or not forces) and time.monotonic() < end:
+            rclpy.spin_once(node, timeout_sec=0.05)
+        first_force = len(forces)
+        probes, wall, cpu = stream(sim.pid, args.duration)
+        sim.send_signal(2)
+        sim.wait(timeout=10)
+        while road_pub.get_subscription_count() > 0:
+            rclpy.spin_once(node, timeout_sec=0.05)
+        run = forces[first_force:]
+        times = np.array([r[0] for r in run])
+        stamps = np.array([r[1] for r in run])
+        tyre = np.array([r[2] for r in run])
+        # Slope of simulation time against receive time (least squares): robust to the
+        # delivery jitter of single messages, which the end points alone are not.
+        rtf = float(np.polyfit(times - times[0], stamps - stamps[0], 1)[0])
+        jumps = np.abs(np.diff(tyre)) > 0.5 * k_t * step_m
+        jump_times = times[1:][jumps]
+        latencies = []
+        for sent in probes:
+            after = jump_times[jump_times > sent]
+            if len(after) and after[0] - sent < 0.1:
+                latencies.append(after[0] - sent)
+        return {'kind': kind, 'wall': wall, 'messages': len(run), 'probes': len(probes),
+                'latencies': latencies, 'rtf': rtf, 'cpu': cpu / wall}
+
+    runs = [sim_node_run(kind) for kind in args.models.split(',')]
 
     # --- baseline: a bare rclpy node subscribed to the same input stream ------
     bare = subprocess.Popen(
@@ -196,57 +217,41 @@ def main():
     bare.wait()
 
     # --- figures ------
-    run = forces[first_force:]
-    times = np.array([r[0] for r in run])
-    stamps = np.array([r[1] for r in run])
-    tyre = np.array([r[2] for r in run])
-    # Slope of simulation time against receive time (least squares): robust to the delivery jitter
-    # of single messages, which the end points alone are not.
-    rtf = float(np.polyfit(times - times[0], stamps - stamps[0], 1)[0])
-    # Step rate: the simulation time advanced per wall second, at 1 ms per step.
-    step_rate = rtf * 1000.0
-    jumps = np.abs(np.diff(tyre)) > 0.5 * k_t * step_m
-    jump_times = times[1:][jumps]
-    latencies = []
-    for sent in probes:
-        after = jump_times[jump_times > sent]
-        if len(after) and after[0] - sent < 0.1:
-            latencies.append(after[0] - sent)
     publish_period = 0.01
     ping_p99 = percentile(rtts, 99)
-    lat_p99 = percentile(latencies, 99)
-    print(
-        f'run: {wall:.1f} s wall, {len(run)} force messages, {len(probes)} probes, '
-        f'{len(latencies)} detected'
-    )
-    print(
-        f'real-time factor (published stamps / wall): {rtf:.5f}  '
-        f'(|RTF - 1| = {abs(rtf - 1) * 100:.3f} %, target <= 0.5 %)'
-    )
-    print(f'achieved step rate: {step_rate:.1f} steps/s (1 ms steps)')
-    print(f'publish rate: {len(run) / wall:.1f} Hz')
-    print(
-        f'sim_node CPU: {100 * cpu / wall:.1f} % of one core (target <= 10 %); bare rclpy '
-        f'node on the same input stream: {100 * bare_cpu / bare_wall:.1f} % '
-        f'(ratio {cpu / wall / (bare_cpu / bare_wall):.2f})'
-    )
+    bound = 1.5 * ping_p99 + publish_period
+    bare_share = bare_cpu / bare_wall
     print(
         f'ping-pong RTT (Float64, reliable): median {percentile(rtts, 50) * 1e3:.3f} ms, '
-        f'p99 {ping_p99 * 1e3:.3f} ms ({len(rtts)} pings)'
+        f'p99 {ping_p99 * 1e3:.3f} ms ({len(rtts)} pings); bare rclpy node on the same input '
+        f'stream: {100 * bare_share:.1f} % of one core'
     )
-    print(
-        f'input -> first output reflecting it: median {percentile(latencies, 50) * 1e3:.3f} ms, '
-        f'p99 {lat_p99 * 1e3:.3f} ms, max {max(latencies) * 1e3:.3f} ms'
-    )
-    bound = 1.5 * ping_p99 + publish_period
-    print(
-        f'latency target: p99 <= 1.5 x ping-pong p99 + one publish period = {bound * 1e3:.3f} ms'
-        f' -> {"met" if lat_p99 <= bound else "NOT met"}'
-    )
-    print(
-        f'RTF target {"met" if abs(rtf - 1) <= 0.005 else "NOT met"}; CPU target '
-        f'{"met" if cpu / wall <= 0.10 else "NOT met"}'
-    )
+    for r in runs:
+        latencies, rtf, cpu = r['latencies'], r['rtf'], r['cpu']
+        lat_p99 = percentile(latencies, 99)
+        cpu_target = CPU_TARGETS[r['kind']]
+        print(f'sim_node, model.kind {r["kind"]}: {r["wall"]:.1f} s wall, {r["messages"]} force '
+              f'messages, {r["probes"]} probes, {len(latencies)} detected')
+        print(
+            f'  real-time factor (published stamps / wall): {rtf:.5f}  '
+            f'(|RTF - 1| = {abs(rtf - 1) * 100:.3f} %, target <= 0.5 %); step rate '
+            f'{rtf * 1000.0:.1f} steps/s (1 ms steps); publish rate '
+            f'{r["messages"] / r["wall"]:.1f} Hz'
+        )
+        print(
+            f'  CPU: {100 * cpu:.1f} % of one core (target <= {100 * cpu_target:.0f} %; '
+            f'{cpu / bare_share:.2f} x the bare node)'
+        )
+        print(
+            f'  input -> first output reflecting it: median '
+            f'{percentile(latencies, 50) * 1e3:.3f} ms, p99 {lat_p99 * 1e3:.3f} ms, max '
+            f'{max(latencies) * 1e3:.3f} ms; target p99 <= 1.5 x ping-pong p99 + one publish '
+            f'period = {bound * 1e3:.3f} ms -> {"met" if lat_p99 <= bound else "NOT met"}'
+        )
+        print(
+            f'  RTF target {"met" if abs(rtf - 1) <= 0.005 else "NOT met"}; CPU target '
+            f'{"met" if cpu <= cpu_target else "NOT met"}'
+        )
     node.destroy_node()
     rclpy.try_shutdown()
 

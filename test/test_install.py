@@ -28,7 +28,13 @@ def test_pip_install_with_the_ros_extra_gives_a_working_recording_node(tmp_path)
                             env=env, cwd=tmp_path, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     try:
-        time.sleep(4.0)
+        # Until the recording has begun (the node is up; a loaded host may take a while),
+        # then two more seconds of running.
+        deadline = time.monotonic() + 60.0
+        while (not recording.exists() and proc.poll() is None
+               and time.monotonic() < deadline):
+            time.sleep(0.2)
+        time.sleep(2.0)
         assert proc.poll() is None, proc.communicate()
         proc.send_signal(signal.SIGINT)
         out, err = proc.communicate(timeout=10)

@@ -28,7 +28,8 @@ def test_parameters_doc_is_the_one_generated_from_the_specs():
 
 def test_topics_forces_and_reject_reasons_are_documented():
     for topic in ('road_profile', 'lateral_acceleration', 'sprung/odometry', 'unsprung/odometry',
-                  'sprung/acceleration', 'roll_centre', 'forces', 'load_transfer', 'markers',
+                  'sprung/acceleration', 'roll_centre', 'forces', 'load_transfer', 'tyre_contact',
+                  'markers',
                   '/diagnostics', '~/reset', '~/pause'):
         assert f'`{topic}`' in README, topic
     assert ', '.join(FORCE_NAMES) in README

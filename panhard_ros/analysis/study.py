@@ -30,11 +30,14 @@ from typing import Any, Dict, List
 import numpy as np
 import yaml
 
+from .compare import figures
 from .frequency_response import frequency_response, lateral_acceleration_phasor, road_phasor
 from .modal import modes
 from .random_response import road_response_psd, variance
 from .ride import WeightedSignal
+from .rollover import first_lift, tilt_lift
 from ..excitation.scenarios import ExcitationSource, from_ros_names, settings_schema
+from ..model.nonlinear import NonlinearDiscretisation, NonlinearRollPlaneModel, RecordRunner
 from ..model.parameters import load as load_parameters
 from ..model.parameters import ModelOptions, ParameterError, schema, VehicleParameters
 from ..model.roll_plane import load_transfer_ratio, RollPlaneModel
@@ -51,8 +54,10 @@ TIME_METRICS = (
     'sim_sprung_roll_rms_deg', 'sim_sprung_roll_peak_deg', 'sim_sprung_ay_rms_m_per_s2',
     'sim_sprung_az_rms_m_per_s2', 'sim_peak_abs_ltr', 'sim_time_above_ltr_0_8_s',
     'sim_iso2631_wk_rms_m_per_s2', 'sim_iso2631_wd_rms_m_per_s2',
-    'sim_iso2631_wk_vdv_m_per_s1_75')
-METRICS = FREQUENCY_METRICS + TIME_METRICS
+    'sim_iso2631_wk_vdv_m_per_s1_75', 'sim_time_wheel_off_s', 'sim_lift_offs')
+# The vehicle's static rollover thresholds (analysis.rollover, on the nonlinear model).
+STATIC_METRICS = ('rollover_first_lift_g', 'rollover_tilt_lift_deg')
+METRICS = FREQUENCY_METRICS + TIME_METRICS + STATIC_METRICS
 DESIGNS = ('one_at_a_time', 'grid')
 STEP_S = 1e-3
 SETTLE_S = 2.0   # simulated before the metrics window: the start from rest is not the response
@@ -79,6 +84,11 @@ METRIC_LABELS = {
     'sim_iso2631_wk_rms_m_per_s2': ('ISO 2631-1 Wk-weighted vertical rms', 'm/s^2'),
     'sim_iso2631_wd_rms_m_per_s2': ('ISO 2631-1 Wd-weighted lateral rms', 'm/s^2'),
     'sim_iso2631_wk_vdv_m_per_s1_75': ('ISO 2631-1 Wk-weighted vertical VDV', 'm/s^1.75'),
+    'sim_time_wheel_off_s': ('time with a wheel off the road (linear: a tyre force below zero)',
+                             's'),
+    'sim_lift_offs': ('wheel lift-offs, both tyres', '-'),
+    'rollover_first_lift_g': ('static lateral acceleration of first wheel lift', 'g'),
+    'rollover_tilt_lift_deg': ('tilt-table angle of first wheel lift', 'deg'),
 }
 
 
@@ -290,9 +300,8 @@ def _build(case_or_study, changes, seed):
             vehicle_changes[name] = float(value)
     vehicle = vehicle.with_values(**vehicle_changes)
     options = ModelOptions(**{**options.__dict__, **model_opts})
-    model = RollPlaneModel(vehicle, options)
     settings = from_ros_names(scenario_values)
-    return model, settings
+    return vehicle, options, settings
 
 
 def run_case(case: Dict[str, Any]) -> Dict[str, Any]:
@@ -304,11 +313,17 @@ def run_case(case: Dict[str, Any]) -> Dict[str, Any]:
     start = time.perf_counter()
     row = {'case_id': case['id'], 'seed': case['seed'], **case['changes']}
     try:
-        model, settings = _build(case, case['changes'], case['seed'])
+        vehicle, options, settings = _build(case, case['changes'], case['seed'])
+        # The frequency domain is the linear model's: with model.kind nonlinear, its
+        # small-motion limit (the 5-DOF model with the overturning term).
+        linear = RollPlaneModel(vehicle, options if options.kind == 'linear' else ModelOptions(
+            dof=5, overturning_moment=True))
         source = ExcitationSource(settings)   # one road record for both kinds of metric
-        row.update(_frequency_metrics(model, source, case['metrics']))
+        row.update(_frequency_metrics(linear, source, case['metrics']))
         if _needs_time_domain(case['metrics']):
+            model = linear if options.kind == 'linear' else NonlinearRollPlaneModel(vehicle)
             row.update(_time_metrics(model, source, case['duration_s'], case['metrics']))
+        row.update(_static_metrics(vehicle, case['metrics']))
         row['status'] = 'ok'
         row['error'] = ''
     except Exception as exc:   # noqa: B902 - a failing case is data, not a crash
@@ -368,7 +383,11 @@ def _frequency_metrics(model, source, metrics) -> Dict[str, float]:
 def _time_metrics(model, source, duration_s, metrics) -> Dict[str, float]:
     total_s = SETTLE_S + duration_s
     grid, u = source.model_inputs(total_s, STEP_S)
-    x = simulate(model, u, STEP_S)
+    if isinstance(model, NonlinearRollPlaneModel):
+        x = RecordRunner(NonlinearDiscretisation(model, STEP_S, 'foh')).run(
+            model.static_state(u[0]), u)
+    else:
+        x = simulate(model, u, STEP_S)
     keep = grid >= SETTLE_S
     # Only the outputs the metrics use: the full output map is eight times the work and memory.
     wanted = ('sprung_roll_rad', 'sprung_ay_m_per_s2', 'sprung_az_m_per_s2', 'tyre_left',
@@ -386,6 +405,9 @@ def _time_metrics(model, source, duration_s, metrics) -> Dict[str, float]:
         'sim_peak_abs_ltr': float(np.max(np.abs(ltr))),
         'sim_time_above_ltr_0_8_s': float(np.count_nonzero(np.abs(ltr) > 0.8) * STEP_S),
     }
+    wheels = figures(grid[keep], y['sprung_roll_rad'], y['tyre_left'], y['tyre_right'])
+    values['sim_time_wheel_off_s'] = wheels.time_wheel_off_s
+    values['sim_lift_offs'] = wheels.lift_offs
     if any(m.startswith('sim_iso2631') for m in metrics):
         wk, wd = WeightedSignal('Wk', fs), WeightedSignal('Wd', fs)
         wk.add(y['sprung_az_m_per_s2'])
@@ -394,6 +416,17 @@ def _time_metrics(model, source, duration_s, metrics) -> Dict[str, float]:
         values['sim_iso2631_wd_rms_m_per_s2'] = wd.figures.rms
         values['sim_iso2631_wk_vdv_m_per_s1_75'] = wk.figures.vdv
     return {m: values[m] for m in metrics if m in values}
+
+
+def _static_metrics(vehicle, metrics) -> Dict[str, float]:
+    wanted = [m for m in metrics if m in STATIC_METRICS]
+    if not wanted:
+        return {}
+    g = vehicle.gravity_m_per_s2
+    model = NonlinearRollPlaneModel(vehicle)
+    values = {'rollover_first_lift_g': lambda: first_lift(model) / g,
+              'rollover_tilt_lift_deg': lambda: math.degrees(tilt_lift(vehicle))}
+    return {m: values[m]() for m in wanted}
 
 
 def nominal_values(study: Study) -> Dict[str, Any]:

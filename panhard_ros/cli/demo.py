@@ -1,13 +1,16 @@
 """
-panhard-demo: sim_node and excitation_node on a scenario, recorded to MCAP, then analysed.
+panhard-demo: the linear and the nonlinear vehicle on one scenario, recorded, then analysed.
 
-Starts sim_node (its own process, the chosen vehicle's parameters file, recording to
-OUT/recording/) and, once sim_node is subscribed, excitation_node (its own process) with the
-scenario and its duration. While they run it prints what sim_node publishes every few seconds.
-When the scenario ends it stops sim_node with SIGINT (which closes the recording), runs the replay
-analysis (panhard-replay) on the recording into OUT/report/, prints its summary, and says where
-the report and the recording are. The default is the lane change on the thesis's rough road, 30 s,
-on the built-in highway bus.
+Starts two sim_nodes (their own processes, the chosen vehicle's parameters file): the linear model
+in the root namespace, recording to OUT/recording/, and the nonlinear model (model.kind
+nonlinear) under /nonlinear, on the same input topics, recording to OUT/nonlinear/recording/.
+Once both are subscribed it starts excitation_node (its own process) with the scenario and its
+duration, and prints what both publish every few seconds side by side. When the scenario ends it
+stops them with SIGINT (which closes the recordings), runs the replay analysis (panhard-replay) on
+each recording into OUT/report/ and OUT/nonlinear/report/, prints their summaries, and compares the
+two runs (roll, LTR, tyre forces, lift-offs) in a table and in OUT/comparison.png. `--models`
+runs one of them only. The default is the lane change on the thesis's rough road, 30 s, on the
+built-in highway bus.
 """
 
 import argparse
@@ -25,6 +28,13 @@ from ..model import parameters
 from ..resources import vehicle_config
 
 PRINT_EVERY_S = 5.0
+# Each model's sim_node: its namespace and its output folder under --out.
+NAMESPACES = {'linear': '', 'nonlinear': '/nonlinear'}
+FOLDERS = {'linear': '', 'nonlinear': 'nonlinear'}
+DIAGNOSTIC_KEYS = ('real_time_factor', 'steps_total', 'step_overruns', 'road_profile.accepted',
+                   'lateral_acceleration.accepted', 'road_profile.late',
+                   'lateral_acceleration.late', 'road_profile.queue_full',
+                   'lateral_acceleration.queue_full')
 
 
 def _stop(proc, timeout_s=10.0):
@@ -53,7 +63,12 @@ def main(argv=None):
                         help='a further excitation_node parameter, e.g. -p road.class:=medium '
                              '(repeatable; excitation_node --help lists them)')
     parser.add_argument('--out', type=Path, default=Path('out/demo'), help='output folder')
+    parser.add_argument('--models', default='linear,nonlinear',
+                        help='model.kind of the sim_nodes: linear, nonlinear or both')
     args = parser.parse_args(argv)
+    kinds = args.models.split(',')
+    if not kinds or any(k not in NAMESPACES for k in kinds) or len(set(kinds)) < len(kinds):
+        parser.error(f'--models {args.models}: linear, nonlinear or linear,nonlinear')
     if not args.duration > 0:
         parser.error(f'--duration {args.duration}: must be > 0')
     try:
@@ -70,33 +85,61 @@ def main(argv=None):
 
     from ..model.inputs import stamp_to_s
 
-    recording_dir = args.out / 'recording'
-    recording_dir.mkdir(parents=True, exist_ok=True)
-    before = set(recording_dir.glob('*.mcap'))
     env = dict(os.environ)
     env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     os.environ.update(env)
-    sim = subprocess.Popen(
-        [sys.executable, '-m', 'panhard_ros.ros.sim_node', '--ros-args', '--params-file',
-         str(vehicle_file), '-p', f'recording.path:={recording_dir.resolve()}',
-         '--log-level', 'warn'], env=env)
+    sims, folders, before = {}, {}, {}
+    for kind in kinds:
+        folders[kind] = args.out / FOLDERS[kind]
+        recording_dir = folders[kind] / 'recording'
+        recording_dir.mkdir(parents=True, exist_ok=True)
+        before[kind] = set(recording_dir.glob('*.mcap'))
+        # The nonlinear node under its namespace, on the root's input topics.
+        where = ([] if not NAMESPACES[kind] else
+                 ['-r', f'__ns:={NAMESPACES[kind]}', '-r', 'road_profile:=/road_profile',
+                  '-r', 'lateral_acceleration:=/lateral_acceleration'])
+        sims[kind] = subprocess.Popen(
+            [sys.executable, '-m', 'panhard_ros.ros.sim_node', '--ros-args', '--params-file',
+             str(vehicle_file), '-p', f'model.kind:={kind}',
+             '-p', f'recording.path:={recording_dir.resolve()}', *where,
+             '--log-level', 'warn'], env=env)
     rclpy.init()
     watcher = rclpy.create_node('panhard_demo')
-    latest = {}
-    for topic, kind in (('sprung/odometry', Odometry), ('load_transfer', JointState),
-                        ('forces', JointState), ('/diagnostics', DiagnosticArray)):
-        watcher.create_subscription(kind, topic, lambda m, t=topic: latest.__setitem__(t, m), 10)
+    latest, diagnostics = {}, {}
+    for kind in kinds:
+        for topic, msg_type in (('sprung/odometry', Odometry), ('load_transfer', JointState),
+                                ('forces', JointState)):
+            name = f'{NAMESPACES[kind]}/{topic}' if NAMESPACES[kind] else topic
+            watcher.create_subscription(
+                msg_type, name, lambda m, key=(kind, topic): latest.__setitem__(key, m), 10)
+
+    def on_diagnostics(msg):
+        for status in msg.status:
+            if status.name.endswith(': simulation'):
+                diagnostics[status.name.split(':')[0]] = (msg, status)
+    watcher.create_subscription(DiagnosticArray, '/diagnostics', on_diagnostics, 10)
     excitation = None
-    try:
-        print(f'sim_node (pid {sim.pid}): {vehicle_file}, recording to {recording_dir}/')
-        end = time.monotonic() + 30
-        while watcher.count_subscribers('road_profile') == 0 and time.monotonic() < end:
-            rclpy.spin_once(watcher, timeout_sec=0.05)
+
+    def failed():
+        for kind, sim in sims.items():
             if sim.poll() is not None:
-                print(f'panhard-demo: sim_node exited with {sim.returncode}', file=sys.stderr)
+                print(f'panhard-demo: sim_node ({kind}) exited with {sim.returncode}',
+                      file=sys.stderr)
+                return True
+        return False
+    try:
+        for kind, sim in sims.items():
+            where = f', namespace {NAMESPACES[kind]}' if NAMESPACES[kind] else ''
+            print(f'sim_node {kind} (pid {sim.pid}{where}): {vehicle_file}, recording to '
+                  f'{folders[kind] / "recording"}/')
+        # A first nonlinear start compiles its integrator (numba caches it for the next).
+        end = time.monotonic() + 60
+        while watcher.count_subscribers('road_profile') < len(sims) and time.monotonic() < end:
+            rclpy.spin_once(watcher, timeout_sec=0.05)
+            if failed():
                 return 1
-        if watcher.count_subscribers('road_profile') == 0:
-            print('panhard-demo: sim_node did not subscribe within 30 s', file=sys.stderr)
+        if watcher.count_subscribers('road_profile') < len(sims):
+            print('panhard-demo: sim_node did not subscribe within 60 s', file=sys.stderr)
             return 1
         settings = [f'scenario:={args.scenario}', f'duration_s:={args.duration!r}',
                     f'seed:={args.seed}', *args.settings]
@@ -104,37 +147,40 @@ def main(argv=None):
             [sys.executable, '-m', 'panhard_ros.ros.excitation_node', '--ros-args',
              *[a for s in settings for a in ('-p', s)], '--log-level', 'warn'], env=env)
         print(f'excitation_node (pid {excitation.pid}): {" ".join(settings)}\n')
-        print(f'{"t s":>5} {"roll deg":>9} {"lat mm":>7} {"LTR":>6} {"tyre L/R kN":>13} '
-              f'{"rod kN":>7}')
+        print(f'{"t s":>5} {"model":>9} {"roll deg":>9} {"lat mm":>7} {"LTR":>6} '
+              f'{"tyre L/R kN":>13} {"rod kN":>7}')
+        wanted = {(kind, topic) for kind in kinds
+                  for topic in ('sprung/odometry', 'load_transfer', 'forces')}
         start, next_print = time.monotonic(), PRINT_EVERY_S
         while excitation.poll() is None:
             rclpy.spin_once(watcher, timeout_sec=0.05)
             elapsed = time.monotonic() - start
-            if elapsed >= next_print and {'sprung/odometry', 'load_transfer',
-                                          'forces'} <= set(latest):
+            if elapsed >= next_print and wanted <= set(latest):
                 next_print += PRINT_EVERY_S
-                pose = latest['sprung/odometry'].pose.pose
-                roll = math.degrees(2 * math.atan2(pose.orientation.x, pose.orientation.w))
-                f = dict(zip(latest['forces'].name, latest['forces'].effort))
-                print(f'{elapsed:5.0f} {roll:9.3f} {pose.position.y * 1e3:7.1f} '
-                      f'{latest["load_transfer"].position[0]:6.3f} '
-                      f'{f["tyre_left"] / 1e3:6.1f}/{f["tyre_right"] / 1e3:6.1f} '
-                      f'{f["panhard_rod"] / 1e3:7.1f}')
-            if sim.poll() is not None:
-                print(f'panhard-demo: sim_node exited with {sim.returncode}', file=sys.stderr)
+                for kind in kinds:
+                    pose = latest[kind, 'sprung/odometry'].pose.pose
+                    roll = math.degrees(2 * math.atan2(pose.orientation.x, pose.orientation.w))
+                    forces = latest[kind, 'forces']
+                    f = dict(zip(forces.name, forces.effort))
+                    print(f'{elapsed:5.0f} {kind:>9} {roll:9.3f} {pose.position.y * 1e3:7.1f} '
+                          f'{latest[kind, "load_transfer"].position[0]:6.3f} '
+                          f'{f["tyre_left"] / 1e3:6.1f}/{f["tyre_right"] / 1e3:6.1f} '
+                          f'{f["panhard_rod"] / 1e3:7.1f}')
+            if failed():
                 return 1
         if excitation.returncode != 0:
             print(f'panhard-demo: excitation_node exited with {excitation.returncode}',
                   file=sys.stderr)
             return 1
-        # Let sim_node take the last samples (all sent before the scenario ended) and report
-        # them: wait for a /diagnostics stamped after the end (one comes every second).
+        # Let the sim_nodes take the last samples (all sent before the scenario ended) and
+        # report them: wait for a /diagnostics of each stamped after the end (one a second).
         finished_s = time.time()
         end = time.monotonic() + 5.0
 
         def reported():
-            return ('/diagnostics' in latest
-                    and stamp_to_s(latest['/diagnostics'].header.stamp) > finished_s + 0.05)
+            return len(diagnostics) == len(sims) and all(
+                stamp_to_s(msg.header.stamp) > finished_s + 0.05
+                for msg, _ in diagnostics.values())
         while time.monotonic() < end and not reported():
             rclpy.spin_once(watcher, timeout_sec=0.05)
         if not reported():
@@ -143,35 +189,85 @@ def main(argv=None):
     finally:
         if excitation is not None:
             _stop(excitation)
-        code = _stop(sim)
+        codes = {kind: _stop(sim) for kind, sim in sims.items()}
         watcher.destroy_node()
         rclpy.try_shutdown()
-    print(f'\nsim_node exit code {code}')
-    diag = latest.get('/diagnostics')
-    for status in (diag.status if diag is not None else []):
-        if status.name.endswith('simulation'):
-            values = {kv.key: kv.value for kv in status.values}
+    results = {}
+    for kind in kinds:
+        print(f'\nsim_node {kind} exit code {codes[kind]}')
+        fqn = f'{NAMESPACES[kind]}/sim_node' if NAMESPACES[kind] else '/sim_node'
+        if fqn in diagnostics:
+            values = {kv.key: kv.value for kv in diagnostics[fqn][1].values}
             print('diagnostics: ' + ', '.join(
-                f'{key} {values[key]}' for key in ('real_time_factor', 'steps_total',
-                                                   'step_overruns', 'road_profile.accepted',
-                                                   'lateral_acceleration.accepted',
-                                                   'road_profile.late',
-                                                   'lateral_acceleration.late',
-                                                   'road_profile.queue_full',
-                                                   'lateral_acceleration.queue_full')))
+                f'{key} {values[key]}' for key in DIAGNOSTIC_KEYS))
             rejected = {k: v for k, v in values.items() if '.rejected.' in k and v != '0'}
             print('rejected inputs: ' + (', '.join(f'{k} {v}' for k, v in rejected.items())
                                          or 'none'))
-    recordings = sorted(set(recording_dir.glob('*.mcap')) - before)
-    if code != 0 or not recordings:
-        print('panhard-demo: no recording was written', file=sys.stderr)
-        return 1
-    report = args.out / 'report'
-    print(f'\npanhard-replay {recordings[-1]} --out {report}')
-    result = replay.main([str(recordings[-1]), '--out', str(report)])
-    print(f'\nrecording: {recordings[-1]}\nreport:    {report}/ (summary.json, timeseries.csv, '
-          'psd.csv, timeseries.png, psd.png)')
-    return result
+        recordings = sorted(set((folders[kind] / 'recording').glob('*.mcap')) - before[kind])
+        if codes[kind] != 0 or not recordings:
+            print(f'panhard-demo: no recording was written ({kind})', file=sys.stderr)
+            return 1
+        results[kind] = recordings[-1]
+    for kind, recording in results.items():
+        report = folders[kind] / 'report'
+        print(f'\npanhard-replay {recording} --out {report}')
+        odometry = f'{NAMESPACES[kind]}/sprung/odometry'
+        code = replay.main([str(recording), '--out', str(report), '--odometry-topic', odometry])
+        if code != 0:
+            return code
+    for kind, recording in results.items():
+        print(f'\nrecording ({kind}): {recording}\nreport ({kind}):    '
+              f'{folders[kind] / "report"}/ (summary.json, timeseries.csv, psd.csv, '
+              'timeseries.png, psd.png)')
+    if len(results) == 2:
+        _compare(results, args.out)
+    return 0
+
+
+def _compare(recordings, out):
+    """Print the two runs' figures side by side and plot them (OUT/comparison.png)."""
+    from ..analysis.compare import figures, table
+    from .compare import plot
+
+    runs = {kind: recorded_signals(path, NAMESPACES[kind]) for kind, path in recordings.items()}
+    # Over the same span of simulation time, from the first stamp both have.
+    start = max(run['time_s'][0] for run in runs.values())
+    for run in runs.values():
+        keep = run['time_s'] >= start
+        for key in run:
+            run[key] = run[key][keep]
+        run['time_s'] = run['time_s'] - start
+    print('\nthe two vehicles on the same inputs (from their recordings, 100 Hz):\n')
+    print(table(*(figures(runs[k]['time_s'], runs[k]['sprung_roll_rad'], runs[k]['tyre_left'],
+                          runs[k]['tyre_right']) for k in ('linear', 'nonlinear'))))
+    plot(None, runs, out / 'comparison.png', 'linear and nonlinear on the same inputs')
+    print(f'\ncomparison: {out / "comparison.png"}')
+
+
+def recorded_signals(path, namespace):
+    """Read a sim_node recording's sprung roll and tyre forces over its stamps (s)."""
+    import numpy as np
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    prefix = f'{namespace}/' if namespace else '/'
+    wanted = {f'{prefix}sprung/odometry', f'{prefix}forces'}
+    rows = {name: [] for name in wanted}
+    with open(path, 'rb') as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        for _, channel, _, msg in reader.iter_decoded_messages(topics=sorted(wanted)):
+            stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+            if channel.topic.endswith('odometry'):
+                q = msg.pose.pose.orientation
+                rows[channel.topic].append((stamp, 2 * math.atan2(q.x, q.w)))
+            else:
+                f = dict(zip(msg.name, msg.effort))
+                rows[channel.topic].append((stamp, f['tyre_left'], f['tyre_right']))
+    odometry = np.array(rows[f'{prefix}sprung/odometry'])
+    forces = np.array(rows[f'{prefix}forces'])
+    n = min(len(odometry), len(forces))
+    return {'time_s': odometry[:n, 0], 'sprung_roll_rad': odometry[:n, 1],
+            'tyre_left': forces[:n, 1], 'tyre_right': forces[:n, 2]}
 
 
 if __name__ == '__main__':

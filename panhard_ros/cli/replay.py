@@ -474,6 +474,12 @@ def _replay(args, out):
                   f'{as_stamped.k * dt:.1f} s simulated', file=sys.stderr)
             while progress_next <= report.bytes_read / report.file_bytes:
                 progress_next += 0.1
+    if mode == 'as_run' and as_run.deviation.compared == 0:
+        out_report.close()
+        seen = ', '.join(sorted(reading.topics_seen)) or 'none'
+        raise ReplayError(f'{args.file}: no recorded sim_node ticks on {args.odometry_topic} to '
+                          f'replay as run (topics in the file: {seen}; --odometry-topic names '
+                          'another, --as-stamped re-simulates without them)')
     if out_report.origin_s is None:
         out_report.close()
         seen = ', '.join(sorted(reading.topics_seen)) or 'none'

@@ -115,3 +115,30 @@ def test_section_4_5_trends(key, nominal, metric, rising):
             rows[c['changes'].get(key, nominal)] = run_case(dict(c, metrics=[metric]))[metric]
     values = [rows[k] for k in sorted(rows)]
     assert len(values) >= 3 and values == sorted(values, reverse=not rising)
+
+
+def test_a_nonlinear_study_counts_lift_offs_and_gives_the_rollover_thresholds():
+    """model.kind nonlinear: a seed-002 pothole (after the 2 s settling) bounces the wheel."""
+    metrics = ['sim_time_wheel_off_s', 'sim_lift_offs', 'sim_peak_abs_ltr',
+               'rollover_first_lift_g', 'rollover_tilt_lift_deg', 'sprung_roll_frequency_hz']
+    rows = {}
+    for kind in ('linear', 'nonlinear'):
+        s = parse_study({'name': kind, 'vehicle': 'heavy_truck_offset_payload',
+                         'model': {'kind': kind}, 'vary': {},
+                         'scenario': {'scenario': 'pothole', 'pothole.depth_m': 0.05,
+                                      'pothole.length_m': 0.5, 'pothole.start_s': 3.0},
+                         'seeds': [0], 'duration_s': 3.0, 'metrics': metrics})
+        rows[kind] = run_case(cases(s)[0])
+        assert rows[kind]['status'] == 'ok', rows[kind]['error']
+    linear, nonlinear = rows['linear'], rows['nonlinear']
+    assert nonlinear['sim_lift_offs'] >= 1 and nonlinear['sim_time_wheel_off_s'] > 0.0
+    # The linear model's tyre force goes below zero for longer and more often.
+    assert linear['sim_time_wheel_off_s'] > nonlinear['sim_time_wheel_off_s']
+    assert linear['sim_lift_offs'] > nonlinear['sim_lift_offs']
+    assert nonlinear['sim_peak_abs_ltr'] == 1.0
+    # The static thresholds are the vehicle's (README table), whichever kind the study runs.
+    for row in rows.values():
+        assert row['rollover_first_lift_g'] == pytest.approx(0.7571, abs=1e-4)
+        assert row['rollover_tilt_lift_deg'] == pytest.approx(37.35, abs=0.01)
+    # The frequency domain of a nonlinear study is its small-motion limit, with overturning.
+    assert nonlinear['sprung_roll_frequency_hz'] < linear['sprung_roll_frequency_hz']

@@ -25,7 +25,7 @@ def test_demo_runs_records_replays_and_reports(tmp_path, args, samples):
     out = result.stdout
     printed = out + result.stderr   # shown in full when an assertion fails
     assert result.returncode == 0, printed
-    assert 'sim_node exit code 0' in out and 'rejected inputs: none' in out, printed
+    assert 'sim_node linear exit code 0' in out and 'rejected inputs: none' in out, printed
     assert f'road_profile.accepted {samples},' in out, printed
     assert f'lateral_acceleration.accepted {samples}' in out, printed
     assert 'road_profile.queue_full 0,' in out, printed
@@ -33,7 +33,16 @@ def test_demo_runs_records_replays_and_reports(tmp_path, args, samples):
     rtf = float(out.split('real_time_factor ')[1].split(',')[0])
     assert 0.9 < rtf < 1.1, printed
     recordings = list((tmp_path / 'recording').glob('*.mcap'))
-    assert len(recordings) == 1 and f'recording: {recordings[0]}' in out
+    assert len(recordings) == 1 and f'recording (linear): {recordings[0]}' in out
+    # The nonlinear vehicle beside it, on the same inputs, and the two compared.
+    recordings = list((tmp_path / 'nonlinear' / 'recording').glob('*.mcap'))
+    assert len(recordings) == 1 and f'recording (nonlinear): {recordings[0]}' in out
+    nonlinear = json.loads((tmp_path / 'nonlinear' / 'report' / 'summary.json').read_text())
+    assert nonlinear['model_kind'] == 'nonlinear' and nonlinear['replayed'] == 'as_run'
+    assert max(nonlinear['max_deviation_as_run'][key] for key in (
+        'sprung_y_m', 'sprung_z_m', 'sprung_roll_rad')) <= 1e-9, nonlinear
+    assert 'sim_node nonlinear exit code 0' in out, printed
+    assert '| smallest tyre force (kN) |' in out and (tmp_path / 'comparison.png').is_file()
     summary = json.loads((tmp_path / 'report' / 'summary.json').read_text())
     assert summary['rejected_inputs'] == {} or not any(summary['rejected_inputs'].values())
     # Samples go out 50 ms ahead of their stamps: the node has nearly all of them before it
@@ -67,7 +76,7 @@ def test_demo_replayed_as_run_is_exact_under_load(tmp_path):
         for run in range(3):
             out = tmp_path / f'run{run}'
             result = subprocess.run([sys.executable, '-m', 'panhard_ros.cli.demo',
-                                     '--duration', '3', '--out', str(out)],
+                                     '--duration', '3', '--models', 'linear', '--out', str(out)],
                                     env=env, capture_output=True, text=True, timeout=120,
                                     cwd=ROOT)
             printed = result.stdout + result.stderr

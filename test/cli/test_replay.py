@@ -84,9 +84,14 @@ def test_torn_file_is_read_up_to_the_tear(recording, tmp_path, capsys):
     assert 'torn file' in capsys.readouterr().out
 
 
-def test_topics_by_option(ros_context, tmp_path):
+def test_topics_by_option(ros_context, tmp_path, capsys):
     path = tmp_path / 'ns.mcap'
     record(ros_context, path, namespace='veh', seconds=1.0)
+    # Without the node's own odometry topic there are no ticks to replay as run: said so.
+    assert replay.main([str(path), '--out', str(tmp_path / 'b'), '--road-topic',
+                        '/veh/road_profile', '--lateral-topic',
+                        '/veh/lateral_acceleration']) == 2
+    assert 'no recorded sim_node ticks on /sprung/odometry' in capsys.readouterr().err
     assert replay.main([str(path), '--out', str(tmp_path / 'a'), '--road-topic',
                         '/veh/road_profile', '--lateral-topic', '/veh/lateral_acceleration',
                         '--odometry-topic', '/veh/sprung/odometry']) == 0

@@ -11,6 +11,7 @@ from harness import Harness
 from nav_msgs.msg import Odometry
 import numpy as np
 from panhard_ros.model.kinetostatics import KinetostaticModel
+from panhard_ros.model.nonlinear import NonlinearRollPlaneModel, ROLL_S
 from panhard_ros.model.parameters import VehicleParameters
 from panhard_ros.model.realtime import inputs_on_grid
 from panhard_ros.model.roll_plane import RollPlaneModel
@@ -311,6 +312,19 @@ def test_invalid_parameter_at_run_time_is_refused_and_valid_one_rebuilds(rig):
     assert result.successful and node.session.model.n_coordinates == 9
     rig.advance(t0 + 31.0)
     assert node.outputs()['sprung_roll_rad'] == pytest.approx(expected, rel=1e-3)
+    # The nonlinear model is the 5-DOF one: with model.dof 9 it is refused, with 5 it runs,
+    # from its own static equilibrium under the inputs (which rolls 27 % further than the
+    # thesis's linear model on these soft springs: the overturning moment and the preloads).
+    result = node.set_parameters([Parameter('model.kind', value='nonlinear')])[0]
+    assert not result.successful and 'model.dof' in result.reason
+    results = node.set_parameters([Parameter('model.dof', value=5),
+                                   Parameter('model.kind', value='nonlinear')])
+    assert all(r.successful for r in results) and node.session.built.nonlinear
+    rig.advance(t0 + 32.0)
+    nonlinear = NonlinearRollPlaneModel(VehicleParameters(spring_rate_n_per_m=350e3))
+    static = nonlinear.static_coordinates(np.array([0, 0, 0, 0, 0.2 * G]))[ROLL_S]
+    assert node.outputs()['sprung_roll_rad'] == pytest.approx(static, rel=1e-9)
+    assert static == pytest.approx(1.27 * expected, rel=0.01)
 
 
 def test_declared_parameters_have_descriptors_and_ranges(rig):
