@@ -306,9 +306,11 @@ class ClockedSimulation:
             self._steps_since_origin += due - taken
             self.stepper.jump_to_input(self.inputs_at(self.time_s))
         first = self._steps_since_origin + 1
-        self._steps_since_origin += taken
         origin, dt = self._origin_ns, self.dt_ns   # step times as time_s gives them
         times = [ns_to_s(origin + k * dt) for k in range(first, first + taken)]
         self.stepper.advance(self._input_rows(times))
+        # The counts first, the time last: whoever sees the new time (another thread, a test
+        # waiting for it) sees the steps that took it there.
         self.steps_total += taken
+        self._steps_since_origin += taken
         return taken
