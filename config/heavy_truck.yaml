@@ -30,6 +30,14 @@
       tyre_lateral_stiffness_n_per_m: 5130000.0
       # tyre lateral damping, each side [N s/m]; assumed: not in Table 1; 0, as for the bus
       tyre_lateral_damping_n_s_per_m: 0.0
+      # spring compression beyond its static length at which the bump stop engages (nonlinear model) [m]; assumed: a typical jounce clearance
+      bump_stop_clearance_m: 0.05
+      # bump stop stiffness, each side (nonlinear model; 0: no stop) [N/m]; user: none on the thesis's vehicle
+      bump_stop_stiffness_n_per_m: 0.0
+      # spring extension beyond its static length at which the rebound stop engages (nonlinear model) [m]; assumed: a typical rebound clearance
+      rebound_stop_clearance_m: 0.05
+      # rebound stop stiffness, each side (nonlinear model; 0: no stop) [N/m]; user: none on the thesis's vehicle
+      rebound_stop_stiffness_n_per_m: 0.0
       # half spring track a_s [m]; assumed: not in Table 1; leaf springs under frame rails about 1 m apart
       half_spring_track_m: 0.5
       # half damper track a_d [m]; assumed: not in Table 1; dampers just outboard of the springs

@@ -29,6 +29,14 @@
       tyre_lateral_stiffness_n_per_m: 3504000.0
       # tyre lateral damping, each side [N s/m]; estimated: not legible in the thesis, taken as 0
       tyre_lateral_damping_n_s_per_m: 0.0
+      # spring compression beyond its static length at which the bump stop engages (nonlinear model) [m]; assumed: a typical jounce clearance
+      bump_stop_clearance_m: 0.05
+      # bump stop stiffness, each side (nonlinear model; 0: no stop) [N/m]; user: none on the thesis's vehicle
+      bump_stop_stiffness_n_per_m: 0.0
+      # spring extension beyond its static length at which the rebound stop engages (nonlinear model) [m]; assumed: a typical rebound clearance
+      rebound_stop_clearance_m: 0.05
+      # rebound stop stiffness, each side (nonlinear model; 0: no stop) [N/m]; user: none on the thesis's vehicle
+      rebound_stop_stiffness_n_per_m: 0.0
       # half spring track a_s [m]; Yin 1997, Table 2.2
       half_spring_track_m: 0.7
       # half damper track a_d [m]; estimated: not legible; 0.75 m reproduces the reported response peaks

@@ -4,11 +4,12 @@ Nonlinear roll-plane model: the 5-DOF rigid-rod vehicle at any angle, without li
 The geometry is chapter 2's (the kinetostatic model's points): the Panhard rod a rigid link of
 length L from E on the axle to S on the body, the body placed from S, the springs and dampers
 along their own axes between their body and axle points (the springs preloaded so that the
-nominal pose is the static equilibrium), gravity on each mass where it is. Tyres are unilateral
-point contacts rigidly attached to the axle at road level under each wheel: the vertical force is
-k_t times the compression plus c_t times its rate, never below zero; a wheel off the road carries
-no vertical and no lateral force. The overturning moment and the springs' geometric stiffness come
-out by themselves.
+nominal pose is the static equilibrium, each with a bump and a rebound stop beyond clearances
+from its static length, off unless given a stiffness), gravity on each mass where it is. Tyres
+are unilateral point contacts rigidly attached to the axle at road level under each wheel: the
+vertical force is k_t times the compression plus c_t times its rate, never below zero; a wheel
+off the road carries no vertical and no lateral force. The overturning moment and the springs'
+geometric stiffness come out by themselves.
 
 Generalised coordinates q = [unsprung_y_m, unsprung_z_m, unsprung_roll_rad, rod_angle_rad,
 sprung_roll_rad]: the axle cg in the road frame (REP 103: y left, z up, roll about +x; origin on
@@ -119,6 +120,8 @@ class NonlinearRollPlaneModel:
         # The anchors at rest: under the contact points of the nominal pose.
         self.rest_anchors_m = np.array([self.axle_point(self.nominal_coordinates, c).position[0]
                                         for c in self._contact])
+        self.spring_static_length_m = np.array([self._spring_length(self.nominal_coordinates, i)
+                                                for i in range(2)])
         self.parameter_vector = self._parameter_vector()
         self.geometry = geometry(p)   # the points at rest, as the linear models have them
 
@@ -142,6 +145,10 @@ class NonlinearRollPlaneModel:
             'sprung_share': p.sprung_mass_kg / (p.sprung_mass_kg + p.unsprung_mass_kg),
             'reduced_mass': (p.sprung_mass_kg * p.unsprung_mass_kg
                              / (p.sprung_mass_kg + p.unsprung_mass_kg)),
+            'bump_stop_clearance': p.bump_stop_clearance_m,
+            'bump_stop_stiffness': p.bump_stop_stiffness_n_per_m,
+            'rebound_stop_clearance': p.rebound_stop_clearance_m,
+            'rebound_stop_stiffness': p.rebound_stop_stiffness_n_per_m,
         }
         for i, side in enumerate(('left', 'right')):
             values[f'spring_top_y_{side}'] = self._spring_top[i][0]
@@ -151,6 +158,7 @@ class NonlinearRollPlaneModel:
             values[f'tyre_y_{side}'] = self._contact[i][0]
             values[f'spring_free_length_{side}'] = self.spring_free_length_m[i]
             values[f'tyre_free_compression_{side}'] = self.tyre_free_compression_m[i]
+            values[f'spring_static_length_{side}'] = self.spring_static_length_m[i]
         return np.array([values[name] for name in _kernel().PARAMETER_NAMES], dtype=float)
 
     # --- kinematics -----------------------------------------------------------------------------
@@ -256,6 +264,12 @@ class NonlinearRollPlaneModel:
         for i in range(2):
             length = self._spring_length(q, i)
             elastic += 0.5 * p.spring_rate_n_per_m * (self.spring_free_length_m[i] - length) ** 2
+            # The stops: springs of their own beyond their clearances.
+            static = self.spring_static_length_m[i]
+            bump = max(static - p.bump_stop_clearance_m - length, 0.0)
+            rebound = max(length - static - p.rebound_stop_clearance_m, 0.0)
+            elastic += 0.5 * (p.bump_stop_stiffness_n_per_m * bump ** 2
+                              + p.rebound_stop_stiffness_n_per_m * rebound ** 2)
             point = self.axle_point(q, self._contact[i])
             compression = u[(ROAD_LEFT, ROAD_RIGHT)[i]] - point.position[1] \
                 + self.tyre_free_compression_m[i]

@@ -38,10 +38,14 @@ PARAMETER_NAMES = (
     'tyre_free_compression_left', 'tyre_free_compression_right',
     # Derived once: 1 / (m_s + m_u), m_s / (m_s + m_u), m_s m_u / (m_s + m_u).
     'inverse_total_mass', 'sprung_share', 'reduced_mass',
+    # Bump and rebound stops on each spring, from its length at rest.
+    'spring_static_length_left', 'spring_static_length_right', 'bump_stop_clearance',
+    'bump_stop_stiffness', 'rebound_stop_clearance', 'rebound_stop_stiffness',
 )
 (MS, MU, IS, IU, G, SIGN, L, EY, EZ, CGY, CGZ, K, C, KT, CT, KL, CL, SPRING_TOP, _, SPRING_BOTTOM,
  _, DAMPER_TOP, _, DAMPER_BOTTOM, _, TOP_Z, TYRE_Y, _, TYRE_Z, FREE_LENGTH, _, TYRE_FREE, _,
- INVERSE_TOTAL_MASS, SPRUNG_SHARE, REDUCED_MASS) = range(len(PARAMETER_NAMES))
+ INVERSE_TOTAL_MASS, SPRUNG_SHARE, REDUCED_MASS, STATIC_LENGTH, _, BUMP_CLEARANCE, BUMP_STIFFNESS,
+ REBOUND_CLEARANCE, REBOUND_STIFFNESS) = range(len(PARAMETER_NAMES))
 N_PARAMETERS = len(PARAMETER_NAMES)
 
 # Coordinates and state (as model.nonlinear names them).
@@ -157,6 +161,25 @@ def _levers(x, p):
 
 
 @_inline
+def _spring_force(length, side, p):
+    """
+    Return a spring's force at `length` (N, + in compression), with its stops.
+
+    The bump stop adds its stiffness times the compression beyond the static length plus its
+    clearance; the rebound stop pulls back likewise beyond the extension clearance. The force
+    stays continuous where a stop engages (its stiffness does not).
+    """
+    force = p[K] * (p[FREE_LENGTH + side] - length)
+    bump = p[STATIC_LENGTH + side] - p[BUMP_CLEARANCE] - length
+    if bump > 0.0:
+        force += p[BUMP_STIFFNESS] * bump
+    rebound = length - p[STATIC_LENGTH + side] - p[REBOUND_CLEARANCE]
+    if rebound > 0.0:
+        force -= p[REBOUND_STIFFNESS] * rebound
+    return force
+
+
+@_inline
 def _tyre(x, u, p, side, cu, su):
     """
     Return a tyre's contact point and force law: (lever y, roll column y, z, velocity y, F, g).
@@ -209,7 +232,7 @@ def evaluate(x, u, mode, p, extra_y, extra_z, acc, forces, gen):
         ru_y, ru_z = eru_y + blz, eru_z - bly
         rs_y, rs_z = -tlz, tly
         if element < 2:
-            f = p[K] * (p[FREE_LENGTH + side] - distance)
+            f = _spring_force(distance, side, p)
             forces[F_SPRING + side] = f
         else:
             rate = (ay * (ru_y * wu + ral_y * wal + rs_y * ws)

@@ -93,6 +93,22 @@ class VehicleParameters:
         'estimated: not legible in the thesis, taken as 0',
         **_NONNEG,
     )
+    bump_stop_clearance_m: float = setting(
+        0.05, 'm', 'spring compression beyond its static length at which the bump stop '
+        'engages (nonlinear model)', 'assumed: a typical jounce clearance', **_POS
+    )
+    bump_stop_stiffness_n_per_m: float = setting(
+        0.0, 'N/m', 'bump stop stiffness, each side, added to the spring beyond its clearance '
+        '(nonlinear model; 0: no stop)', 'user', **_NONNEG
+    )
+    rebound_stop_clearance_m: float = setting(
+        0.05, 'm', 'spring extension beyond its static length at which the rebound stop '
+        'engages (nonlinear model)', 'assumed: a typical rebound clearance', **_POS
+    )
+    rebound_stop_stiffness_n_per_m: float = setting(
+        0.0, 'N/m', 'rebound stop stiffness, each side, pulling the spring back beyond its '
+        'clearance (nonlinear model; 0: no stop)', 'user', **_NONNEG
+    )
     half_spring_track_m: float = setting(
         0.7, 'm', 'half spring track a_s', f'{THESIS}, Table 2.2', **_POS
     )

@@ -175,3 +175,46 @@ def test_a_session_model_builds_for_the_shipped_vehicles(name):
                                                     'tyre_right_in_contact')
     with pytest.raises(parameters.ParameterError, match='model.dof'):
         ModelOptions(kind='nonlinear', dof=9)
+
+
+STOPS = BUS.with_values(bump_stop_stiffness_n_per_m=2.0e6, bump_stop_clearance_m=0.03,
+                        rebound_stop_stiffness_n_per_m=1.0e6, rebound_stop_clearance_m=0.04)
+
+
+def test_the_stops_add_their_stiffness_beyond_their_clearances():
+    plain, stopped = NonlinearRollPlaneModel(BUS), NonlinearRollPlaneModel(STOPS)
+    u = np.zeros(N_INPUTS)
+    np.testing.assert_array_equal(plain.static_state(), stopped.static_state())
+    static = stopped.spring_static_length_m
+    for drop, stop in ((0.02, 0.0), (0.05, 0.02), (-0.06, -0.02)):
+        # The body lowered by about `drop` on the rod (its angle turned): the springs shorten.
+        x = stopped.static_state()
+        x[COORDINATE_NAMES.index('rod_angle_rad')] -= np.arcsin(drop / BUS.rod_length_m)
+        lengths = np.array([stopped._spring_length(x[:N_COORDINATES], i) for i in range(2)])
+        linear = BUS.spring_rate_n_per_m * (stopped.spring_free_length_m - lengths)
+        np.testing.assert_allclose(plain.forces(x, u).spring, linear, rtol=1e-9)
+        bump = np.maximum(static - STOPS.bump_stop_clearance_m - lengths, 0.0)
+        rebound = np.maximum(lengths - static - STOPS.rebound_stop_clearance_m, 0.0)
+        assert (bump.max() > 0) == (stop > 0) and (rebound.max() > 0) == (stop < 0)
+        np.testing.assert_allclose(stopped.forces(x, u).spring, linear
+                                   + STOPS.bump_stop_stiffness_n_per_m * bump
+                                   - STOPS.rebound_stop_stiffness_n_per_m * rebound, rtol=1e-9)
+
+
+def test_energy_is_kept_with_the_stops_struck():
+    undamped = NonlinearRollPlaneModel(STOPS.with_values(damping_n_s_per_m=0.0))
+    x0 = undamped.static_state()
+    x0[N_COORDINATES + COORDINATE_NAMES.index('unsprung_z_m')] = 1.2
+    x0[N_COORDINATES + COORDINATE_NAMES.index('unsprung_roll_rad')] = 0.3
+    states, counts = run(undamped, x0, np.zeros((5001, N_INPUTS)))
+    lengths = np.array([[undamped._spring_length(x[:N_COORDINATES], side) for side in range(2)]
+                        for x in states[::5]])
+    static = undamped.spring_static_length_m
+    assert (lengths < static - STOPS.bump_stop_clearance_m).any()      # the bump stops struck
+    assert (lengths > static + STOPS.rebound_stop_clearance_m).any()   # and the rebound stops
+    energy = np.array([undamped.energy(x) for x in states[::5]])
+    excess = energy[0] - undamped.energy(undamped.static_state())
+    # Where a stop engages its stiffness jumps (the force does not). The integrator does not
+    # locate these points as it does lift-offs, so a step across one loses the method's order:
+    # measured 3.5e-5 of the energy put in over these 5 s (1.2e-13 without stops).
+    assert np.ptp(energy) <= 1e-4 * excess
