@@ -12,9 +12,9 @@ from typing import Dict, NamedTuple
 
 import numpy as np
 
-from ..model.nonlinear import NonlinearDiscretisation, NonlinearRollPlaneModel, RecordRunner
-from ..model.parameters import ModelOptions, VehicleParameters
-from ..model.roll_plane import load_transfer_ratio, RollPlaneModel
+from ..model.nonlinear import NonlinearRollPlaneModel, run_record, small_motion_limit
+from ..model.parameters import VehicleParameters
+from ..model.roll_plane import load_transfer_ratio
 from ..model.simulate import simulate
 
 SIGNALS = ('sprung_roll_rad', 'tyre_left', 'tyre_right')
@@ -52,15 +52,14 @@ def simulate_both(vehicle: VehicleParameters, grid, u, dt_s: float) -> Dict[str,
     SIGNALS over the grid, its Figures and (nonlinear) the integrator's event counts.
     """
     out = {}
-    linear = RollPlaneModel(vehicle, ModelOptions(dof=5, overturning_moment=True))
+    linear = small_motion_limit(vehicle)
     y = linear.system.output(simulate(linear, u, dt_s), u, outputs=SIGNALS)
     out['linear'] = {name: y[:, i] for i, name in enumerate(SIGNALS)}
     nonlinear = NonlinearRollPlaneModel(vehicle)
-    runner = RecordRunner(NonlinearDiscretisation(nonlinear, dt_s, 'foh'))
-    x = runner.run(nonlinear.static_state(u[0]), u)
+    x, counts = run_record(nonlinear, u, dt_s)
     y = nonlinear.system.output(x, u, outputs=SIGNALS)
     out['nonlinear'] = {name: y[:, i] for i, name in enumerate(SIGNALS)}
-    out['nonlinear']['counts'] = runner.counts()
+    out['nonlinear']['counts'] = counts
     for run in out.values():
         run['figures'] = figures(grid, run['sprung_roll_rad'], run['tyre_left'],
                                  run['tyre_right'])

@@ -37,7 +37,7 @@ from .random_response import road_response_psd, variance
 from .ride import WeightedSignal
 from .rollover import first_lift, tilt_lift
 from ..excitation.scenarios import ExcitationSource, from_ros_names, settings_schema
-from ..model.nonlinear import NonlinearDiscretisation, NonlinearRollPlaneModel, RecordRunner
+from ..model.nonlinear import NonlinearRollPlaneModel, run_record, small_motion_limit
 from ..model.parameters import load as load_parameters
 from ..model.parameters import ModelOptions, ParameterError, schema, VehicleParameters
 from ..model.roll_plane import load_transfer_ratio, RollPlaneModel
@@ -316,8 +316,8 @@ def run_case(case: Dict[str, Any]) -> Dict[str, Any]:
         vehicle, options, settings = _build(case, case['changes'], case['seed'])
         # The frequency domain is the linear model's: with model.kind nonlinear, its
         # small-motion limit (the 5-DOF model with the overturning term).
-        linear = RollPlaneModel(vehicle, options if options.kind == 'linear' else ModelOptions(
-            dof=5, overturning_moment=True))
+        linear = (RollPlaneModel(vehicle, options) if options.kind == 'linear'
+                  else small_motion_limit(vehicle))
         source = ExcitationSource(settings)   # one road record for both kinds of metric
         row.update(_frequency_metrics(linear, source, case['metrics']))
         if _needs_time_domain(case['metrics']):
@@ -384,8 +384,7 @@ def _time_metrics(model, source, duration_s, metrics) -> Dict[str, float]:
     total_s = SETTLE_S + duration_s
     grid, u = source.model_inputs(total_s, STEP_S)
     if isinstance(model, NonlinearRollPlaneModel):
-        x = RecordRunner(NonlinearDiscretisation(model, STEP_S, 'foh')).run(
-            model.static_state(u[0]), u)
+        x = run_record(model, u, STEP_S)[0]
     else:
         x = simulate(model, u, STEP_S)
     keep = grid >= SETTLE_S

@@ -39,8 +39,9 @@ from ..model.inputs import (
     SampleBatch,
     stamp_to_ns,
 )
+from ..model.nonlinear import small_motion_limit
 from ..model.realtime import inputs_on_grid, NS_PER_S, ns_to_s, s_to_ns, SampleHistory
-from ..model.roll_plane import load_transfer_ratio, N_INPUTS, RollPlaneModel
+from ..model.roll_plane import load_transfer_ratio, N_INPUTS
 from ..model.session import build_model, LOG_TIMES, setting, SimulationSession
 from ..model.simulate import ModalFilter, TeeStepper
 from ..recording.cdr import decode_block
@@ -666,8 +667,8 @@ def _finish(args, out, report, recorded, options, dt, mode, session, out_report,
     freq = out_report.welch.frequency_hz
     keep = (freq > 0) & (freq <= 30)
     # The nonlinear model has no transfer function: its small-motion limit predicts instead.
-    linear = (RollPlaneModel(session.model.params, parameters.ModelOptions(
-        dof=5, overturning_moment=True)) if session.built.nonlinear else session.model)
+    linear = (small_motion_limit(session.model.params) if session.built.nonlinear
+              else session.model)
     h, hnames = transfer_matrix(linear, freq[keep])
     psd_rows = []
     predicted = {}

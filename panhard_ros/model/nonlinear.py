@@ -34,12 +34,13 @@ from typing import NamedTuple, Optional
 import numpy as np
 
 from .kinetostatics import KinetostaticModel
-from .parameters import VehicleParameters
+from .parameters import ModelOptions, VehicleParameters
 from .roll_plane import (
     geometry,
     N_INPUTS,
     ROAD_LEFT,
     ROAD_RIGHT,
+    RollPlaneModel,
 )
 
 COORDINATE_NAMES = ('unsprung_y_m', 'unsprung_z_m', 'unsprung_roll_rad', 'rod_angle_rad',
@@ -271,8 +272,7 @@ class NonlinearRollPlaneModel:
             elastic += 0.5 * (p.bump_stop_stiffness_n_per_m * bump ** 2
                               + p.rebound_stop_stiffness_n_per_m * rebound ** 2)
             point = self.axle_point(q, self._contact[i])
-            compression = u[(ROAD_LEFT, ROAD_RIGHT)[i]] - point.position[1] \
-                + self.tyre_free_compression_m[i]
+            compression = self.tyre_compression(x, u, i)
             if compression > 0.0:
                 elastic += 0.5 * p.tyre_vertical_stiffness_n_per_m * compression ** 2
             # The lateral deflection's energy, held while the tyre is off the road.
@@ -290,8 +290,8 @@ class NonlinearRollPlaneModel:
 
     def modes(self, x, u) -> np.ndarray:
         """Return each tyre's mode in state x under inputs u: 1 on the road, 0 off it."""
-        g = self._evaluate(x, u)[1][_kernel().F_SWITCH:_kernel().F_SWITCH + 2]
-        return (g > 0.0).astype(np.int64)
+        k = _kernel()
+        return (self._evaluate(x, u)[1][k.F_SWITCH:k.F_SWITCH + 2] > 0.0).astype(np.int64)
 
     def simulate(self, x0, u, duration_s: float, rtol=1e-11, atol=1e-12, max_step=2e-3,
                  t_eval=None, breakpoints_s=()):
@@ -449,6 +449,26 @@ class NonlinearRollPlaneModel:
         return NonlinearOutputs(self)
 
 
+def small_motion_limit(vehicle: VehicleParameters) -> RollPlaneModel:
+    """
+    Return the linear model the nonlinear one reduces to in small motion, less its geometric terms.
+
+    The 5-DOF model with the overturning moment (see `geometric_roll_stiffness`): what predicts
+    a nonlinear run's spectra and frequencies where a transfer function is needed.
+    """
+    return RollPlaneModel(vehicle, ModelOptions(dof=5, overturning_moment=True))
+
+
+def run_record(model: NonlinearRollPlaneModel, u, dt_s: float, hold: str = 'foh'):
+    """
+    Simulate a record of inputs sampled every dt_s from rest at u[0]: (states, event counts).
+
+    The nonlinear counterpart of `model.simulate.simulate`, with the node's integrator.
+    """
+    runner = RecordRunner(NonlinearDiscretisation(model, dt_s, hold))
+    return runner.run(model.static_state(u[0]), u), runner.counts()
+
+
 class NonlinearOutputs:
     """
     The nonlinear model's outputs by name, as a LinearSystem gives the linear ones.
@@ -557,20 +577,31 @@ class NonlinearStepper:
     def advance(self, inputs):
         """Take one step per row of `inputs` (the input at each step's end); return the state."""
         rows = np.array(inputs, dtype=float).reshape(-1, N_INPUTS)
-        if self.rolled_over or not len(rows):
+        if not len(rows):
             return self.x
-        d = self.discrete
         states = np.empty((len(rows), N_STATES)) if self.keep_states else self._none
-        taken = _kernel().advance(self.x, self.u, rows, d.dt_s, d.foh, self.mode,
-                                  self.model.parameter_vector, self.counters, self._work, states)
-        if taken < len(rows):
-            # Rolled over: the state stays where it went over, the inputs go on.
-            self.rolled_over = True
-        self.u = rows[-1].copy()
+        self.run_rows(rows, states)
         if self.keep_states:
-            states[taken:] = self.x
             self.events.append(('rows', rows, states))
         return self.x
+
+    def run_rows(self, rows, states):
+        """
+        Step through `rows` (inputs at each step's end), each step's state into `states`.
+
+        `states` has a row per input row, or none. Once rolled over the state stays where it
+        went over (the rest of `states` holds it) and the inputs go on.
+        """
+        taken = 0
+        if not self.rolled_over:
+            d = self.discrete
+            taken = _kernel().advance(self.x, self.u, rows, d.dt_s, d.foh, self.mode,
+                                      self.model.parameter_vector, self.counters, self._work,
+                                      states)
+            self.rolled_over = taken < len(rows)
+        if len(states):
+            states[taken:] = self.x
+        self.u = rows[-1].copy()
 
     def output_vector(self, system: NonlinearOutputs) -> np.ndarray:
         """Return the outputs now (the tyres in their current modes)."""
@@ -598,13 +629,10 @@ class RecordRunner:
             stepper.reset(x0, u[0])
         else:
             stepper.u = u[0].copy()
-        k = _kernel()
         states = np.empty((len(u), N_STATES))
         states[0] = stepper.x
-        d = self.discrete
-        taken = k.advance(stepper.x, stepper.u, u[1:], d.dt_s, d.foh, stepper.mode,
-                          d.model.parameter_vector, stepper.counters, stepper._work, states[1:])
-        states[1 + taken:] = stepper.x
+        if len(u) > 1:
+            stepper.run_rows(u[1:], states[1:])
         self._last = stepper.x.copy()
         return states
 
