@@ -43,6 +43,22 @@
       rebound_stop_clearance_m: 0.05
       # rebound stop stiffness, each side (nonlinear model; 0: no stop) [N/m]; user: none on the thesis's vehicle
       rebound_stop_stiffness_n_per_m: 0.0
+      # spring table, compression from the static length (+ bump) and force beyond the static load (nonlinear model; empty: the linear spring) [m, N]; user: none in seeds 001/002 (linear elements)
+      spring_table_compression_m: []
+      # (see spring_table_compression_m); user: none in seeds 001/002
+      spring_table_force_n: []
+      # damper table, compression velocity (+ bump) and force (nonlinear model; empty: the linear damper) [m/s, N]; user: none in seeds 001/002
+      damper_table_velocity_m_per_s: []
+      # (see damper_table_velocity_m_per_s); user: none in seeds 001/002
+      damper_table_force_n: []
+      # bump stop table, penetration beyond its clearance and force (nonlinear model; empty: bump_stop_stiffness_n_per_m) [m, N]; user: none in seeds 001/002
+      bump_stop_table_penetration_m: []
+      # (see bump_stop_table_penetration_m); user: none in seeds 001/002
+      bump_stop_table_force_n: []
+      # rebound stop table, penetration beyond its clearance and pull (nonlinear model; empty: rebound_stop_stiffness_n_per_m) [m, N]; user: none in seeds 001/002
+      rebound_stop_table_penetration_m: []
+      # (see rebound_stop_table_penetration_m); user: none in seeds 001/002
+      rebound_stop_table_force_n: []
       # half spring track a_s [m]; assumed: not in Table 1; leaf springs under frame rails about 1 m apart
       half_spring_track_m: 0.5
       # half damper track a_d [m]; assumed: not in Table 1; dampers just outboard of the springs

@@ -32,6 +32,22 @@
       rebound_stop_clearance_m: 0.05
       # rebound stop stiffness, each side (nonlinear model; 0: no stop) [N/m]; user: none on the thesis's vehicle
       rebound_stop_stiffness_n_per_m: 0.0
+      # spring table, compression from the static length (+ bump) and force beyond the static load (nonlinear model; empty: the linear spring) [m, N]; user: none on the thesis's vehicle (steel springs, linear)
+      spring_table_compression_m: []
+      # (see spring_table_compression_m); user: none on the thesis's vehicle
+      spring_table_force_n: []
+      # damper table, compression velocity (+ bump) and force (nonlinear model; empty: the linear damper) [m/s, N]; user: none on the thesis's vehicle
+      damper_table_velocity_m_per_s: []
+      # (see damper_table_velocity_m_per_s); user: none on the thesis's vehicle
+      damper_table_force_n: []
+      # bump stop table, penetration beyond its clearance and force (nonlinear model; empty: bump_stop_stiffness_n_per_m) [m, N]; user: none on the thesis's vehicle
+      bump_stop_table_penetration_m: []
+      # (see bump_stop_table_penetration_m); user: none on the thesis's vehicle
+      bump_stop_table_force_n: []
+      # rebound stop table, penetration beyond its clearance and pull (nonlinear model; empty: rebound_stop_stiffness_n_per_m) [m, N]; user: none on the thesis's vehicle
+      rebound_stop_table_penetration_m: []
+      # (see rebound_stop_table_penetration_m); user: none on the thesis's vehicle
+      rebound_stop_table_force_n: []
       # half spring track a_s [m]; Yin 1997, Table 2.2
       half_spring_track_m: 0.7
       # half damper track a_d [m]; estimated: not legible; 0.75 m reproduces the reported response peaks

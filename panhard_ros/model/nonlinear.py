@@ -123,6 +123,11 @@ class NonlinearRollPlaneModel:
                                         for c in self._contact])
         self.spring_static_length_m = np.array([self._spring_length(self.nominal_coordinates, i)
                                                 for i in range(2)])
+        # The springs' loads at rest (statics, whatever their rate): a spring table adds to it.
+        self.spring_static_load_n = p.spring_rate_n_per_m * (self.spring_free_length_m
+                                                             - self.spring_static_length_m)
+        self.tables = {'spring': p.spring_table, 'damper': p.damper_table,
+                       'bump_stop': p.bump_stop_table, 'rebound_stop': p.rebound_stop_table}
         self.parameter_vector = self._parameter_vector()
         self.geometry = geometry(p)   # the points at rest, as the linear models have them
 
@@ -160,7 +165,17 @@ class NonlinearRollPlaneModel:
             values[f'spring_free_length_{side}'] = self.spring_free_length_m[i]
             values[f'tyre_free_compression_{side}'] = self.tyre_free_compression_m[i]
             values[f'spring_static_length_{side}'] = self.spring_static_length_m[i]
-        return np.array([values[name] for name in _kernel().PARAMETER_NAMES], dtype=float)
+            values[f'spring_static_force_{side}'] = self.spring_static_load_n[i]
+        # The tables' points after the named values: each table's abscissae, then its forces.
+        points = []
+        start = len(_kernel().PARAMETER_NAMES)
+        for name, table in self.tables.items():
+            values[f'{name}_table_start'] = start + len(points)
+            values[f'{name}_table_points'] = len(table.x)
+            points.extend(table.x)
+            points.extend(table.f)
+        return np.array([values[name] for name in _kernel().PARAMETER_NAMES] + points,
+                        dtype=float)
 
     # --- kinematics -----------------------------------------------------------------------------
     def axle_point(self, q, local) -> Point:
@@ -263,14 +278,7 @@ class NonlinearRollPlaneModel:
         kinetic = 0.5 * qd @ self.mass_matrix(q) @ qd
         elastic = 0.0
         for i in range(2):
-            length = self._spring_length(q, i)
-            elastic += 0.5 * p.spring_rate_n_per_m * (self.spring_free_length_m[i] - length) ** 2
-            # The stops: springs of their own beyond their clearances.
-            static = self.spring_static_length_m[i]
-            bump = max(static - p.bump_stop_clearance_m - length, 0.0)
-            rebound = max(length - static - p.rebound_stop_clearance_m, 0.0)
-            elastic += 0.5 * (p.bump_stop_stiffness_n_per_m * bump ** 2
-                              + p.rebound_stop_stiffness_n_per_m * rebound ** 2)
+            elastic += self._spring_energy(self._spring_length(q, i), i)
             point = self.axle_point(q, self._contact[i])
             compression = self.tyre_compression(x, u, i)
             if compression > 0.0:
@@ -281,6 +289,28 @@ class NonlinearRollPlaneModel:
         gravity = self._g * (p.sprung_mass_kg * self.sprung_cg(q).position[1]
                              + p.unsprung_mass_kg * q[Z_U])
         return float(kinetic + elastic + gravity)
+
+    def _spring_energy(self, length, side) -> float:
+        """Return a spring's elastic energy at `length`, with its stops (J; 0 at rest)."""
+        p, tables = self.params, self.tables
+        static = self.spring_static_length_m[side]
+        compression = static - length
+        free = self.spring_free_length_m[side]
+        if tables['spring']:
+            energy = (self.spring_static_load_n[side] * compression
+                      + tables['spring'].integral(0.0, compression))
+        else:
+            energy = 0.5 * p.spring_rate_n_per_m * ((free - length) ** 2 - (free - static) ** 2)
+        # The stops: springs of their own beyond their clearances.
+        for name, stiffness, beyond in (
+                ('bump_stop', p.bump_stop_stiffness_n_per_m,
+                 compression - p.bump_stop_clearance_m),
+                ('rebound_stop', p.rebound_stop_stiffness_n_per_m,
+                 -compression - p.rebound_stop_clearance_m)):
+            if beyond > 0.0:
+                table = tables[name]
+                energy += table.integral(0.0, beyond) if table else 0.5 * stiffness * beyond ** 2
+        return float(energy)
 
     def tyre_compression(self, x, u, side: int) -> float:
         """Return a tyre's compression (m; < 0: off the road by as much); side 0 left, 1 right."""
@@ -454,9 +484,17 @@ def small_motion_limit(vehicle: VehicleParameters) -> RollPlaneModel:
     Return the linear model the nonlinear one reduces to in small motion, less its geometric terms.
 
     The 5-DOF model with the overturning moment (see `geometric_roll_stiffness`): what predicts
-    a nonlinear run's spectra and frequencies where a transfer function is needed.
+    a nonlinear run's spectra and frequencies where a transfer function is needed. A spring or
+    damper table enters with its rate at rest (`Table.rate_at_zero`: a damper with different
+    bump and rebound, the mean of the two).
     """
-    return RollPlaneModel(vehicle, ModelOptions(dof=5, overturning_moment=True))
+    rates = {}
+    if vehicle.spring_table:
+        rates['spring_rate_n_per_m'] = vehicle.spring_table.rate_at_zero()
+    if vehicle.damper_table:
+        rates['damping_n_s_per_m'] = vehicle.damper_table.rate_at_zero()
+    return RollPlaneModel(vehicle.with_values(**rates),
+                          ModelOptions(dof=5, overturning_moment=True))
 
 
 def run_record(model: NonlinearRollPlaneModel, u, dt_s: float, hold: str = 'foh'):

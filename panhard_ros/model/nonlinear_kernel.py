@@ -41,12 +41,23 @@ PARAMETER_NAMES = (
     # Bump and rebound stops on each spring, from its length at rest.
     'spring_static_length_left', 'spring_static_length_right', 'bump_stop_clearance',
     'bump_stop_stiffness', 'rebound_stop_clearance', 'rebound_stop_stiffness',
+    # Each spring's load at rest (N, + compression): a spring table's force is beyond it.
+    'spring_static_force_left', 'spring_static_force_right',
+    # Force tables (model.tables): where each one's points start in the vector (abscissae, then
+    # forces) and how many there are (0: the linear element).
+    'spring_table_start', 'spring_table_points', 'damper_table_start', 'damper_table_points',
+    'bump_stop_table_start', 'bump_stop_table_points', 'rebound_stop_table_start',
+    'rebound_stop_table_points',
 )
 (MS, MU, IS, IU, G, SIGN, L, EY, EZ, CGY, CGZ, K, C, KT, CT, KL, CL, SPRING_TOP, _, SPRING_BOTTOM,
  _, DAMPER_TOP, _, DAMPER_BOTTOM, _, TOP_Z, TYRE_Y, _, TYRE_Z, FREE_LENGTH, _, TYRE_FREE, _,
  INVERSE_TOTAL_MASS, SPRUNG_SHARE, REDUCED_MASS, STATIC_LENGTH, _, BUMP_CLEARANCE, BUMP_STIFFNESS,
- REBOUND_CLEARANCE, REBOUND_STIFFNESS) = range(len(PARAMETER_NAMES))
+ REBOUND_CLEARANCE, REBOUND_STIFFNESS, STATIC_FORCE, _, SPRING_TABLE, _, DAMPER_TABLE, _,
+ BUMP_TABLE, _, REBOUND_TABLE, _) = range(len(PARAMETER_NAMES))
+# The vector holds these, then the tables' points.
 N_PARAMETERS = len(PARAMETER_NAMES)
+TABLE_HEADERS = {'spring': SPRING_TABLE, 'damper': DAMPER_TABLE, 'bump_stop': BUMP_TABLE,
+                 'rebound_stop': REBOUND_TABLE}
 
 # Coordinates and state (as model.nonlinear names them).
 Y_U, Z_U, ROLL_U, ROD_ANGLE, ROLL_S = range(5)
@@ -161,21 +172,51 @@ def _levers(x, p):
 
 
 @_inline
+def _table(p, header, value):
+    """
+    Return table `header`'s force at `value`: linear between points, along the end segments out.
+
+    The segment is the last whose first point is at or below `value` (the first below the
+    table), as model.tables.Table.value has it.
+    """
+    start, n = int(p[header]), int(p[header + 1])
+    forces = start + n
+    i = 0
+    while i < n - 2 and value >= p[start + i + 1]:
+        i += 1
+    x0 = p[start + i]
+    f0 = p[forces + i]
+    return f0 + (p[forces + i + 1] - f0) * (value - x0) / (p[start + i + 1] - x0)
+
+
+@_inline
 def _spring_force(length, side, p):
     """
     Return a spring's force at `length` (N, + in compression), with its stops.
 
-    The bump stop adds its stiffness times the compression beyond the static length plus its
-    clearance; the rebound stop pulls back likewise beyond the extension clearance. The force
-    stays continuous where a stop engages (its stiffness does not).
+    Linear (free length and rate) or, with a spring table, the static load plus the table at
+    the compression from the static length. The bump stop adds its stiffness times (or its
+    table at) the compression beyond the static length plus its clearance; the rebound stop
+    pulls back likewise beyond the extension clearance. The force stays continuous where a stop
+    engages (its stiffness does not).
     """
-    force = p[K] * (p[FREE_LENGTH + side] - length)
-    bump = p[STATIC_LENGTH + side] - p[BUMP_CLEARANCE] - length
+    compression = p[STATIC_LENGTH + side] - length
+    if p[SPRING_TABLE + 1] > 0.0:
+        force = p[STATIC_FORCE + side] + _table(p, SPRING_TABLE, compression)
+    else:
+        force = p[K] * (p[FREE_LENGTH + side] - length)
+    bump = compression - p[BUMP_CLEARANCE]
     if bump > 0.0:
-        force += p[BUMP_STIFFNESS] * bump
-    rebound = length - p[STATIC_LENGTH + side] - p[REBOUND_CLEARANCE]
+        if p[BUMP_TABLE + 1] > 0.0:
+            force += _table(p, BUMP_TABLE, bump)
+        else:
+            force += p[BUMP_STIFFNESS] * bump
+    rebound = -compression - p[REBOUND_CLEARANCE]
     if rebound > 0.0:
-        force -= p[REBOUND_STIFFNESS] * rebound
+        if p[REBOUND_TABLE + 1] > 0.0:
+            force -= _table(p, REBOUND_TABLE, rebound)
+        else:
+            force -= p[REBOUND_STIFFNESS] * rebound
     return force
 
 
@@ -237,7 +278,10 @@ def evaluate(x, u, mode, p, extra_y, extra_z, acc, forces, gen):
         else:
             rate = (ay * (ru_y * wu + ral_y * wal + rs_y * ws)
                     + az * (ru_z * wu + ral_z * wal + rs_z * ws))
-            f = -p[C] * rate
+            if p[DAMPER_TABLE + 1] > 0.0:
+                f = _table(p, DAMPER_TABLE, -rate)   # the table's velocity: + in compression
+            else:
+                f = -p[C] * rate
             forces[F_DAMPER + side] = f
         fy, fz = f * ay, f * az
         body_fy += fy

@@ -15,6 +15,8 @@ from typing import Any, Mapping
 
 import yaml
 
+from . import tables
+
 THESIS = 'Yin 1997'
 STANDARD_GRAVITY_M_PER_S2 = 9.80665   # ISO 80000-3; a vehicle's own g is gravity_m_per_s2
 
@@ -39,6 +41,13 @@ def setting(default, unit, description, source, low=None, high=None, low_open=Fa
 
 _POS = {'low': 0.0, 'low_open': True}
 _NONNEG = {'low': 0.0}
+_TABLE_USE = ('nonlinear model; linear between points, extended along the end segments; empty: '
+              'the linear element')
+
+
+def table_setting(unit, description, source='user'):
+    """Make a field holding one list of a force table (empty by default)."""
+    return setting((), unit, f'{description} ({_TABLE_USE})', source)
 
 
 @dataclass(frozen=True)
@@ -109,6 +118,27 @@ class VehicleParameters:
         0.0, 'N/m', 'rebound stop stiffness, each side, pulling the spring back beyond its '
         'clearance (nonlinear model; 0: no stop)', 'user', **_NONNEG
     )
+    spring_table_compression_m: tuple = table_setting(
+        'm', "spring table: each spring's compression from its static length (+ bump), its "
+        'points')
+    spring_table_force_n: tuple = table_setting(
+        'N', "spring table: the force beyond the spring's static load there (+ compression), "
+        'through (0, 0), rising; replaces spring_rate_n_per_m in the nonlinear model')
+    damper_table_velocity_m_per_s: tuple = table_setting(
+        'm/s', "damper table: the damper's compression velocity (+ bump, - rebound), its points")
+    damper_table_force_n: tuple = table_setting(
+        'N', 'damper table: its force there (+ resisting compression), through (0, 0), never '
+        'falling; replaces damping_n_s_per_m in the nonlinear model')
+    bump_stop_table_penetration_m: tuple = table_setting(
+        'm', 'bump stop table: compression beyond bump_stop_clearance_m, from 0')
+    bump_stop_table_force_n: tuple = table_setting(
+        'N', 'bump stop table: its force there, from 0, never falling; instead of '
+        'bump_stop_stiffness_n_per_m')
+    rebound_stop_table_penetration_m: tuple = table_setting(
+        'm', 'rebound stop table: extension beyond rebound_stop_clearance_m, from 0')
+    rebound_stop_table_force_n: tuple = table_setting(
+        'N', 'rebound stop table: its pull there, from 0, never falling; instead of '
+        'rebound_stop_stiffness_n_per_m')
     half_spring_track_m: float = setting(
         0.7, 'm', 'half spring track a_s', f'{THESIS}, Table 2.2', **_POS
     )
@@ -207,7 +237,40 @@ class VehicleParameters:
         9.81, 'm/s^2', 'gravitational acceleration', f'{THESIS}', **_POS)
 
     def __post_init__(self):
+        for f in fields(self):
+            if f.default == ():
+                object.__setattr__(self, f.name, _numbers(f.name, getattr(self, f.name)))
         validate(self)
+
+    @property
+    def spring_table(self) -> tables.Table:
+        """Return the spring table (compression from the static length, force beyond it)."""
+        return self._table('spring_table_compression_m', 'spring_table_force_n', tables.SPRING)
+
+    @property
+    def damper_table(self) -> tables.Table:
+        """Return the damper table (compression velocity, force)."""
+        return self._table('damper_table_velocity_m_per_s', 'damper_table_force_n',
+                           tables.DAMPER)
+
+    @property
+    def bump_stop_table(self) -> tables.Table:
+        """Return the bump stop table (penetration beyond its clearance, force)."""
+        return self._table('bump_stop_table_penetration_m', 'bump_stop_table_force_n',
+                           tables.STOP)
+
+    @property
+    def rebound_stop_table(self) -> tables.Table:
+        """Return the rebound stop table (penetration beyond its clearance, pull)."""
+        return self._table('rebound_stop_table_penetration_m', 'rebound_stop_table_force_n',
+                           tables.STOP)
+
+    def _table(self, x_name, f_name, rule) -> tables.Table:
+        try:
+            return tables.check(x_name, getattr(self, x_name), f_name, getattr(self, f_name),
+                                rule)
+        except tables.TableError as exc:
+            raise ParameterError(str(exc)) from None
 
     @property
     def rod_length_m(self) -> float:
@@ -317,13 +380,15 @@ class ParameterSpec:
 
     @property
     def kind(self) -> type:
-        """Return the value's type: bool, int, float or str."""
+        """Return the value's type: bool, int, float, str or tuple (a list of numbers)."""
         return type(self.default)
 
     def allowed(self) -> str:
         """Return the range or the choices as text: '(0 .. 10]', '>= 0', 'foh, zoh', 'any'."""
         if self.choices is not None:
             return ', '.join(str(c) for c in self.choices)
+        if self.kind is tuple:
+            return 'list of numbers'
         if self.low is None and self.high is None:
             return 'any'
         if self.high is None:
@@ -336,6 +401,8 @@ class ParameterSpec:
         """Return the default as the docs show it."""
         if isinstance(self.default, float):
             return f'{self.default:g}'
+        if isinstance(self.default, tuple):
+            return '[' + ', '.join(f'{v:g}' for v in self.default) + ']'
         return str(self.default) if self.default != '' else '(empty)'
 
     def check(self, value) -> None:
@@ -350,6 +417,10 @@ class ParameterSpec:
         elif isinstance(self.default, bool):
             if not isinstance(value, bool):
                 raise ParameterError(f'{self.name} = {value!r}: expected true or false')
+        elif isinstance(self.default, tuple):
+            for v in _numbers(self.name, value):
+                _check_number(self.name, v, {'low': None, 'high': None, 'low_open': False,
+                                             'unit': self.unit})
         else:
             if isinstance(self.default, int) and not isinstance(value, int):
                 raise ParameterError(f'{self.name} = {value!r}: expected an integer')
@@ -361,6 +432,20 @@ def schema_specs(cls, prefix, read_only=False):
     """Return the specs of a parameter dataclass's fields, named `prefix.field`."""
     return [ParameterSpec.from_row(f'{prefix}.{row["name"]}', row, read_only)
             for row in schema(cls)]
+
+
+def _numbers(name, value) -> tuple:
+    """Return a list parameter as a tuple of floats (None, a ROS unset list: empty)."""
+    if value is None:
+        return ()
+    if isinstance(value, (str, bytes)) or not hasattr(value, '__iter__'):
+        raise ParameterError(f'{name} = {value!r}: expected a list of numbers')
+    values = tuple(value)
+    for v in values:
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise ParameterError(f'{name} = {list(values)!r}: expected a list of numbers, '
+                                 f'{v!r} is not one')
+    return tuple(float(v) for v in values)
 
 
 def _check_number(name, value, meta):
@@ -383,6 +468,20 @@ def validate(params):
             getattr(params, f.name))
     if isinstance(params, VehicleParameters):
         _validate_geometry(params)
+        _validate_tables(params)
+
+
+def _validate_tables(p: 'VehicleParameters'):
+    """Check each table (the properties raise ParameterError) and a stop's one definition."""
+    p.spring_table, p.damper_table
+    for kind in ('bump', 'rebound'):
+        table = getattr(p, f'{kind}_stop_table')
+        stiffness = getattr(p, f'{kind}_stop_stiffness_n_per_m')
+        if stiffness > 0.0 and table:
+            raise ParameterError(
+                f'{kind}_stop_stiffness_n_per_m = {stiffness} and {kind}_stop_table_force_n = '
+                f'{list(getattr(p, f"{kind}_stop_table_force_n"))}: give a stop a stiffness or '
+                'a table, not both')
 
 
 def _validate_geometry(p: VehicleParameters):

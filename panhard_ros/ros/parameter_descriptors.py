@@ -3,7 +3,8 @@
 import difflib
 import math
 
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange
+from rcl_interfaces.msg import ParameterDescriptor, ParameterType
 
 from ..model.parameters import ParameterError
 
@@ -18,6 +19,14 @@ def descriptor(spec) -> ParameterDescriptor:
     if spec.low_open:
         text += f'; must be > {spec.low:g}'
     d = ParameterDescriptor(name=spec.name, description=text, read_only=spec.read_only)
+    if spec.kind is tuple:
+        # A list of numbers, empty by default. rclpy types an empty default a byte array and
+        # would then refuse every list of numbers (ros2/rclpy#912), so the parameter is
+        # dynamically typed, as joint_state_publisher's source_list is; the value is checked as
+        # a list of numbers (integers taken as floats) when it is set.
+        d.type = ParameterType.PARAMETER_DOUBLE_ARRAY
+        d.dynamic_typing = True
+        d.additional_constraints = 'a list of numbers (double array; integers are taken)'
     if spec.choices is not None:
         d.additional_constraints = 'one of: ' + ', '.join(str(c) for c in spec.choices)
         if spec.kind is int:
@@ -39,7 +48,8 @@ def descriptor(spec) -> ParameterDescriptor:
 def declare(node, specs):
     """Declare every spec on `node` with its default and descriptor."""
     for spec in specs:
-        node.declare_parameter(spec.name, spec.default, descriptor(spec))
+        default = list(spec.default) if spec.kind is tuple else spec.default
+        node.declare_parameter(spec.name, default, descriptor(spec))
 
 
 def help_lines(specs):

@@ -7,6 +7,7 @@ among the messages (`model.session.LOG_TIMES`): what panhard-replay needs to re-
 as it ran. A write error stops the recording, never the simulation.
 """
 
+import array
 import math
 import time
 
@@ -92,6 +93,9 @@ class SessionRecorder:
 
     def parameters(self, node_name, clock_ns, values):
         """Record the node's parameter values (name -> value), at start and on every change."""
+        # A list parameter's value may be an array.array (rclpy takes one): YAML takes a list.
+        values = {name: list(v) if isinstance(v, (tuple, array.array)) else v
+                  for name, v in values.items()}
         self._call(lambda: self._recorder.add_metadata('panhard_ros/parameters', {
             'node': node_name, 'time_ns': str(clock_ns), 'log_times': LOG_TIMES,
             'parameters_yaml': yaml.safe_dump(values, sort_keys=True)}))

@@ -276,11 +276,18 @@ def test_replay_needs_neither_rclpy_nor_message_packages(recording, tmp_path):
     assert summary['max_deviation_as_run']['sprung_y_m'] == 0.0
 
 
-def test_replay_of_a_nonlinear_recording_counts_the_lift_offs(ros_context, tmp_path):
+TABLES = [('vehicle.spring_table_compression_m', [-0.1, 0.0, 0.05, 0.1]),
+          ('vehicle.spring_table_force_n', [-40e3, 0.0, 26e3, 70e3]),
+          ('vehicle.damper_table_velocity_m_per_s', [-1.0, 0.0, 1.0]),
+          ('vehicle.damper_table_force_n', [-45e3, 0.0, 15e3])]
+
+
+@pytest.mark.parametrize('elements', [[], TABLES], ids=['linear_elements', 'force_tables'])
+def test_replay_of_a_nonlinear_recording_counts_the_lift_offs(ros_context, tmp_path, elements):
     """model.kind nonlinear: a pothole in a turn bounces the inner wheel; replayed to 1e-9."""
     path = tmp_path / 'nonlinear.mcap'
     rig = Harness(ros_context, overrides=[('recording.path', str(path)),
-                                          ('model.kind', 'nonlinear')])
+                                          ('model.kind', 'nonlinear'), *elements])
     try:
         t0 = rig.start()
         for k in range(1, 201):

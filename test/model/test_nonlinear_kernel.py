@@ -218,3 +218,135 @@ def test_energy_is_kept_with_the_stops_struck():
     # locate these points as it does lift-offs, so a step across one loses the method's order:
     # measured 3.5e-5 of the energy put in over these 5 s (1.2e-13 without stops).
     assert np.ptp(energy) <= 1e-4 * excess
+
+
+# An air spring (progressive), with table stops: the tables of model.tables.
+AIR = {'spring_table_compression_m': [-0.1, -0.05, 0.0, 0.05, 0.1],
+       'spring_table_force_n': [-36e3, -20e3, 0.0, 28e3, 70e3],
+       'bump_stop_clearance_m': 0.03, 'bump_stop_table_penetration_m': [0.0, 0.01, 0.03],
+       'bump_stop_table_force_n': [0.0, 5e3, 60e3], 'rebound_stop_clearance_m': 0.04,
+       'rebound_stop_table_penetration_m': [0.0, 0.02],
+       'rebound_stop_table_force_n': [0.0, 20e3]}
+
+
+def bounce_inputs(amplitude_m, frequency_hz, n, a_y=0.0):
+    """Rows of a road heaving both tracks sinusoidally (and a constant a_y), 1 ms apart."""
+    t = np.arange(n) * DT
+    u = np.zeros((n, N_INPUTS))
+    w = 2 * np.pi * frequency_hz
+    u[:, 0] = u[:, 1] = amplitude_m * np.sin(w * t)
+    u[:, 2] = u[:, 3] = amplitude_m * w * np.cos(w * t)
+    u[:, 4] = a_y
+    return u
+
+
+def test_tables_of_the_linear_elements_give_the_linear_elements():
+    k, c = BUS.spring_rate_n_per_m, BUS.damping_n_s_per_m
+    tabled = NonlinearRollPlaneModel(BUS.with_values(
+        spring_table_compression_m=[-0.1, 0.1], spring_table_force_n=[-0.1 * k, 0.1 * k],
+        damper_table_velocity_m_per_s=[-1.0, 0.0, 2.0], damper_table_force_n=[-c, 0.0, 2 * c],
+        bump_stop_clearance_m=0.03, bump_stop_table_penetration_m=[0.0, 0.01],
+        bump_stop_table_force_n=[0.0, 2.0e4]))
+    plain = NonlinearRollPlaneModel(BUS.with_values(bump_stop_clearance_m=0.03,
+                                                    bump_stop_stiffness_n_per_m=2.0e6))
+    u = bounce_inputs(0.03, 3.0, 3000)
+    u[500:, 4] = 3.0
+    x0 = plain.static_state()
+    (a, a_counts), (b, b_counts) = run(plain, x0, u), run(tabled, x0, u)
+    assert a_counts['lift_offs_left'] > 0 and a_counts == pytest.approx(b_counts, abs=1e-9)
+    lengths = [plain._spring_length(x[:N_COORDINATES], 1) for x in a]
+    assert min(lengths) < plain.spring_static_length_m[1] - 0.03   # the bump stop struck
+    assert np.abs(a - b).max() <= 1e-11 * np.abs(a).max()
+
+
+def test_the_kernel_follows_the_tables():
+    vehicle = BUS.with_values(damper_table_velocity_m_per_s=[-0.5, 0.0, 0.3],
+                              damper_table_force_n=[-12e3, 0.0, 4e3], **AIR)
+    model = NonlinearRollPlaneModel(vehicle)
+    rng = np.random.default_rng(7)
+    u = np.zeros(N_INPUTS)
+    static = model.spring_static_length_m
+    for _ in range(20):
+        x = model.static_state()
+        x[:N_COORDINATES] += rng.normal(0.0, [0.01, 0.03, 0.02, 0.05, 0.04])
+        x[N_COORDINATES:2 * N_COORDINATES] = rng.normal(0.0, [0.1, 0.3, 0.2, 0.5, 0.4])
+        q, qd = x[:N_COORDINATES], x[N_COORDINATES:2 * N_COORDINATES]
+        forces = model.forces(x, u)
+        for side in range(2):
+            compression = static[side] - model._spring_length(q, side)
+            expected = model.spring_static_load_n[side] + vehicle.spring_table.value(compression)
+            bump = compression - vehicle.bump_stop_clearance_m
+            rebound = -compression - vehicle.rebound_stop_clearance_m
+            expected += vehicle.bump_stop_table.value(bump) if bump > 0 else 0.0
+            expected -= vehicle.rebound_stop_table.value(rebound) if rebound > 0 else 0.0
+            assert forces.spring[side] == pytest.approx(expected, rel=1e-12, abs=1e-6)
+            # The damper's compression velocity along its axis, from the points' Jacobians.
+            top = model.body_point(q, model._damper_top[side])
+            bottom = model.axle_point(q, model._damper_bottom[side])
+            axis = (top.position - bottom.position) / np.linalg.norm(top.position
+                                                                     - bottom.position)
+            velocity = -axis @ (top.jacobian - bottom.jacobian) @ qd
+            assert forces.damper[side] == pytest.approx(vehicle.damper_table.value(velocity),
+                                                        rel=1e-12, abs=1e-6)
+
+
+def test_the_spring_energy_is_the_integral_of_its_table():
+    model = NonlinearRollPlaneModel(BUS.with_values(**AIR))
+    u = np.zeros(N_INPUTS)
+    for length_change in (-0.09, -0.045, -0.02, 0.01, 0.035, 0.06, 0.12):
+        # Lower or raise the body on the rod, then compare -dE/dlength with the spring's force.
+        x = model.static_state()
+        x[COORDINATE_NAMES.index('rod_angle_rad')] += np.arcsin(length_change / BUS.rod_length_m)
+        length = model._spring_length(x[:N_COORDINATES], 0)
+        h = 1e-6
+        energy = model._spring_energy
+        slope = (energy(length + h, 0) - energy(length - h, 0)) / (2 * h)
+        assert -slope == pytest.approx(model.forces(x, u).spring[0], rel=1e-7)
+    assert model._spring_energy(model.spring_static_length_m[0], 0) == 0.0
+
+
+def test_energy_is_kept_with_an_air_spring_and_table_stops():
+    undamped = NonlinearRollPlaneModel(BUS.with_values(damping_n_s_per_m=0.0, **AIR))
+    x0 = undamped.static_state()
+    x0[N_COORDINATES + COORDINATE_NAMES.index('unsprung_z_m')] = 1.2
+    x0[N_COORDINATES + COORDINATE_NAMES.index('unsprung_roll_rad')] = 0.3
+    states, counts = run(undamped, x0, np.zeros((5001, N_INPUTS)))
+    compression = np.array([[undamped.spring_static_length_m[side]
+                             - undamped._spring_length(x[:N_COORDINATES], side)
+                             for side in range(2)] for x in states[::5]])
+    assert compression.max() > 0.03 + 0.01 and compression.min() < -0.04   # both stops struck
+    assert compression.max() > 0.05 and compression.min() < -0.1   # and the table's far kinks
+    assert counts['lift_offs_left'] > 0 and counts['lift_offs_right'] > 0
+    energy = np.array([undamped.energy(x) for x in states[::5]])
+    excess = energy[0] - undamped.energy(undamped.static_state())
+    # The tables' breakpoints are kinks the integrator steps across (as it does a stop's
+    # engagement): measured 6.4e-5 of the energy put in over these 5 s.
+    assert np.ptp(energy) <= 2e-4 * excess
+
+
+@pytest.mark.parametrize('bump_n, rebound_n, sign',
+                         [(20e3, 60e3, 1), (40e3, 40e3, 0), (60e3, 20e3, -1)])
+def test_a_damper_harder_in_rebound_packs_the_suspension_down(bump_n, rebound_n, sign):
+    """Under a steady heave a damper stiffer in rebound than in bump pulls the body down."""
+    model = NonlinearRollPlaneModel(BUS.with_values(
+        damper_table_velocity_m_per_s=[-1.0, 0.0, 1.0],
+        damper_table_force_n=[-rebound_n, 0.0, bump_n]))
+    states, counts = run(model, model.static_state(), bounce_inputs(0.01, 2.0, 8000))
+    assert counts['lift_offs_left'] == counts['lift_offs_right'] == 0
+    compression = np.mean([model.spring_static_length_m[0]
+                           - model._spring_length(x[:N_COORDINATES], 0) for x in states[4000:]])
+    # Measured: +4.7 mm (rebound 3x bump), -4.7 mm (bump 3x rebound), 1e-5 mm symmetric.
+    if sign == 0:
+        assert abs(compression) < 1e-4
+    else:
+        assert sign * compression > 3e-3
+
+
+def test_the_small_motion_limit_takes_the_tables_rates_at_rest():
+    from panhard_ros.model.nonlinear import small_motion_limit
+    vehicle = BUS.with_values(damper_table_velocity_m_per_s=[-1.0, 0.0, 1.0],
+                              damper_table_force_n=[-60e3, 0.0, 20e3], **AIR)
+    linear = small_motion_limit(vehicle)
+    assert linear.params.spring_rate_n_per_m == pytest.approx(480e3)
+    assert linear.params.damping_n_s_per_m == pytest.approx(40e3)
+    assert small_motion_limit(BUS).params == BUS

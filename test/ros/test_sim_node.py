@@ -554,3 +554,53 @@ def test_a_nonlinear_rollover_is_terminal_until_reset(ros_context):
                                    session.built.model.static_state()[:10], atol=1e-9)
     finally:
         h.close()
+
+
+AIR_SPRING = (('model.kind', 'nonlinear'),
+              ('vehicle.spring_table_compression_m', [-0.1, 0.0, 0.1]),
+              ('vehicle.spring_table_force_n', [-40000, 0, 60000]))   # an integer array too
+
+
+def test_force_tables_are_double_arrays_set_at_start_or_at_run_time(ros_context):
+    """A table from the overrides runs the nonlinear model; a bad one is refused, named."""
+    h = Harness(ros_context, overrides=AIR_SPRING)
+    try:
+        t0 = h.start()
+        node = h.node
+        d = node.describe_parameter('vehicle.damper_table_force_n')
+        assert d.dynamic_typing and 'damper table' in d.description
+        assert 'double array' in d.additional_constraints
+        assert node.get_parameter('vehicle.damper_table_force_n').value == []
+        params = node.session.model.params
+        assert params.spring_table_compression_m == (-0.1, 0.0, 0.1)
+        assert params.spring_table_force_n == (-40e3, 0.0, 60e3)
+        assert node.session.built.nonlinear
+        result = node.set_parameters([Parameter('vehicle.damper_table_force_n',
+                                                value=[-30e3, 0.0, 10e3])])[0]
+        assert not result.successful and 'damper_table_velocity_m_per_s = [] and ' \
+            'damper_table_force_n = [-30000.0, 0.0, 10000.0]' in result.reason
+        # The two lists of a table change together (one at a time, the first would not pair).
+        result = node.set_parameters_atomically([
+            Parameter('vehicle.damper_table_velocity_m_per_s', value=[-1.0, 0.0, 1.0]),
+            Parameter('vehicle.damper_table_force_n', value=[-30e3, 0.0, 10e3])])
+        assert result.successful, result.reason
+        assert node.session.model.params.damper_table_force_n == (-30e3, 0.0, 10e3)
+        assert (node.describe_parameter('vehicle.damper_table_force_n').type
+                == ParameterType.PARAMETER_DOUBLE_ARRAY)
+        result = node.set_parameters([Parameter('vehicle.spring_table_force_n', value='soft')])[0]
+        assert not result.successful and "spring_table_force_n = 'soft'" in result.reason
+        # Under a steady 0.2 g the vehicle settles where the offline model with the same tables
+        # rests (to its lateral ringing on undamped tyres, 1e-5 after 30 s). The table, softer
+        # in rebound than in bump, lets the inner spring extend further than the outer one
+        # compresses: the body rides up, and rolls 1.4 % further than on the linear spring.
+        h.deliver(lambda: h.lateral(t0 + 0.01, 0.2 * G), 'lateral_acceleration')
+        for k in range(1, 61):
+            h.advance(t0 + 0.5 * k)
+        model = NonlinearRollPlaneModel(node.session.model.params)
+        static = model.static_coordinates(np.array([0, 0, 0, 0, 0.2 * G]))[ROLL_S]
+        assert node.outputs()['sprung_roll_rad'] == pytest.approx(static, rel=1e-4)
+        linear_spring = NonlinearRollPlaneModel(VehicleParameters())
+        assert static == pytest.approx(1.014 * linear_spring.static_coordinates(
+            np.array([0, 0, 0, 0, 0.2 * G]))[ROLL_S], rel=1e-3)
+    finally:
+        h.close()
