@@ -1,14 +1,16 @@
 """
 Benchmark the nonlinear model's integrator offline: accuracy, energy and speed.
 
-For each vehicle, the demo's scenario (the lane change on the rough road) on the 1 ms grid the node
-steps: the fixed-step integrator (what sim_node, the replay and a RecordRunner run) against scipy's
-solve_ivp (DOP853, rtol 1e-11, restarted at every lift-off, landing and input sample), in the same
-run: the largest difference of each coordinate relative to its range, the lift-offs both find and
-the speed of both, as multiples of real time. Then the undamped bus thrown off the road for 20 s:
-the energy's spread relative to what was put in.
+For each vehicle and step (`integration.step_s`, by default the node's 1 ms), the demo's
+scenario (the lane change on the rough road) on the step's grid: the fixed-step integrator (what
+sim_node, the replay and a RecordRunner run) against scipy's solve_ivp (DOP853, rtol 1e-11,
+restarted at every lift-off, landing and input sample), in the same run: the largest difference of
+each coordinate relative to its range, the lift-offs both find and the speed of both, as multiples
+of real time (the best of --repeat runs: the host's speed moves by half from second to second).
+Then the undamped bus thrown off the road for 20 s: the energy's spread relative to what was put
+in.
 
-    .venv/bin/python bench/bench_nonlinear.py [--duration 10]
+    .venv/bin/python bench/bench_nonlinear.py [--duration 10] [--steps-ms 1,2] [--repeat 5]
 """
 
 import argparse
@@ -30,20 +32,23 @@ from panhard_ros.resources import vehicle_config
 DT = 1e-3
 
 
-def accuracy(name, duration_s):
+def accuracy(name, duration_s, dt=DT, repeat=5):
     """Compare the fixed step with the reference on the demo scenario; print the figures."""
     vehicle, _ = parameters.load(vehicle_config(name))
     model = NonlinearRollPlaneModel(vehicle)
     source = ExcitationSource(ScenarioSettings(scenario='lane_change_rough_road',
                                                duration_s=duration_s))
-    grid, u = source.model_inputs(duration_s, DT)
+    grid, u = source.model_inputs(duration_s, dt)
     x0 = model.static_state(u[0])
-    discrete = NonlinearDiscretisation(model, DT, 'foh')
+    discrete = NonlinearDiscretisation(model, dt, 'foh')
     RecordRunner(discrete).run(x0, u[:100])   # compiled (or loaded) before the clock starts
-    runner = RecordRunner(discrete)
-    start = time.perf_counter()
-    fixed = runner.run(x0, u)
-    fixed_s = time.perf_counter() - start
+    times = []
+    for _ in range(repeat):
+        runner = RecordRunner(discrete)
+        start = time.perf_counter()
+        fixed = runner.run(x0, u)
+        times.append(time.perf_counter() - start)
+    fixed_s = min(times)
 
     def inputs(t):
         return np.array([np.interp(t, grid, u[:, i]) for i in range(u.shape[1])])
@@ -59,11 +64,12 @@ def accuracy(name, duration_s):
     print(f'{name}: {duration_s:g} s of lane_change_rough_road, peak roll '
           f'{np.degrees(peak):.3f} deg, {counts["lift_offs_left"] + counts["lift_offs_right"]}'
           f' lift-offs (reference: {sum(1 for s in switches if s[2] == 0)})')
-    print(f'  fixed-step DOP853 at 1 ms: roll error {roll_error:.2e} of the peak; worst '
-          f'coordinate {worst[1]} {worst[0]:.2e} of its range')
-    print(f'  speed: fixed step {duration_s / fixed_s:.0f}x real time '
-          f'({fixed_s / len(grid) * 1e6:.2f} us/step); solve_ivp reference '
-          f'{duration_s / reference_s:.2f}x; ratio {reference_s / fixed_s:.0f}x')
+    print(f'  fixed-step DOP853 at {dt * 1e3:g} ms: roll error {roll_error:.2e} of the peak; '
+          f'worst coordinate {worst[1]} {worst[0]:.2e} of its range')
+    print(f'  speed: fixed step {duration_s / fixed_s:.0f}x real time, best of {repeat} '
+          f'(median {duration_s / np.median(times):.0f}x; {fixed_s / len(grid) * 1e6:.2f} '
+          f'us/step); solve_ivp reference {duration_s / reference_s:.2f}x; ratio '
+          f'{reference_s / fixed_s:.0f}x')
     return roll_error, duration_s / fixed_s
 
 
@@ -88,9 +94,12 @@ def energy(duration_s=20.0):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
     parser.add_argument('--duration', type=float, default=10.0, help='scenario length, s')
+    parser.add_argument('--steps-ms', default='1', help='integration steps to run, ms')
+    parser.add_argument('--repeat', type=int, default=5, help='timed runs of each, the best kept')
     args = parser.parse_args()
-    for name in ('highway_bus', 'heavy_truck'):
-        accuracy(name, args.duration)
+    for step_ms in (float(s) for s in args.steps_ms.split(',')):
+        for name in ('highway_bus', 'heavy_truck'):
+            accuracy(name, args.duration, step_ms * 1e-3, args.repeat)
     energy()
 
 

@@ -55,8 +55,12 @@ except BaseException:
 """
 
 
-# CPU targets of one core: the linear node's (issue 4), the nonlinear one's (issue 13).
+# CPU targets of one core: the linear node's (issue 4), the nonlinear one's (issue 13). They were
+# set on the host of 2026-12-15, where the bare rclpy node on the same stream cost at most 6.7 %
+# (doc/performance.md); on a slower host (the bare node alone past the target) the same targets
+# are checked as multiples of the bare node measured in the same run.
 CPU_TARGETS = {'linear': 0.10, 'nonlinear': 0.12}
+BARE_WHEN_SET = 0.067
 
 
 def cpu_seconds(pid):
@@ -238,9 +242,11 @@ def main():
             f'{rtf * 1000.0:.1f} steps/s (1 ms steps); publish rate '
             f'{r["messages"] / r["wall"]:.1f} Hz'
         )
+        ratio_target = cpu_target / BARE_WHEN_SET
         print(
-            f'  CPU: {100 * cpu:.1f} % of one core (target <= {100 * cpu_target:.0f} %; '
-            f'{cpu / bare_share:.2f} x the bare node)'
+            f'  CPU: {100 * cpu:.1f} % of one core (target <= {100 * cpu_target:.0f} %); '
+            f'{cpu / bare_share:.2f} x the bare node (target as a multiple of it, set where it '
+            f'cost {100 * BARE_WHEN_SET:.1f} %: <= {ratio_target:.2f} x)'
         )
         print(
             f'  input -> first output reflecting it: median '
@@ -250,7 +256,8 @@ def main():
         )
         print(
             f'  RTF target {"met" if abs(rtf - 1) <= 0.005 else "NOT met"}; CPU target '
-            f'{"met" if cpu <= cpu_target else "NOT met"}'
+            f'{"met" if cpu <= cpu_target else "NOT met"}; as a multiple of the bare node '
+            f'{"met" if cpu / bare_share <= ratio_target else "NOT met"}'
         )
     node.destroy_node()
     rclpy.try_shutdown()

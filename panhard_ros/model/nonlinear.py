@@ -479,6 +479,26 @@ class NonlinearRollPlaneModel:
         return NonlinearOutputs(self)
 
 
+@lru_cache(maxsize=None)
+def compile_integrator() -> None:
+    """
+    Compile (or load from numba's cache) the fixed-step integrator and the outputs, once.
+
+    Numba compiles a function, and all it calls, when it is first called with a set of argument
+    types, whatever the arguments hold: a call over no rows does it without stepping. sim_node
+    calls this while it builds the model, before it subscribes, so that its first tick does not
+    stall for the compilation while inputs arrive.
+    """
+    k = _kernel()
+    model = NonlinearRollPlaneModel(VehicleParameters())
+    x = model.static_state()
+    mode = model.modes(x, np.zeros(N_INPUTS))
+    k.advance(x, np.zeros(N_INPUTS), np.zeros((0, N_INPUTS)), 1e-3, True, mode,
+              model.parameter_vector, np.zeros(k.N_COUNTERS), k.make_work(),
+              np.zeros((0, N_STATES)))
+    model.system.output_of(x, np.zeros(N_INPUTS), mode)
+
+
 def small_motion_limit(vehicle: VehicleParameters) -> RollPlaneModel:
     """
     Return the linear model the nonlinear one reduces to in small motion, less its geometric terms.

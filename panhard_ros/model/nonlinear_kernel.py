@@ -97,9 +97,14 @@ MAX_SWITCHES_PER_STEP = 16
 ROOT_TOLERANCE_S = 1e-14
 
 # fastmath: contractions and reassociation, about a quarter faster here; the results stay
-# deterministic for a build (the replay re-runs the same code).
-_jit = numba.njit(cache=True, fastmath=True, nogil=True)
-_inline = numba.njit(cache=True, fastmath=True, nogil=True, inline='always')
+# deterministic for a build (the replay re-runs the same code). _nrt=False: these functions
+# allocate nothing, and without numba's runtime they take their arrays as plain pointers. With
+# it, every call into `evaluate` paid an atomic increment and decrement of each array's
+# reference count that numba's pruning pass leaves in branching code (numba/numba#2350):
+# measured 7-8 us a step with them and 3.2 us without (bench/bench_nonlinear.py).
+_jit = numba.njit(cache=True, fastmath=True, nogil=True, _nrt=False)
+_inline = numba.njit(cache=True, fastmath=True, nogil=True, inline='always', _nrt=False)
+_jit_allocating = numba.njit(cache=True, fastmath=True, nogil=True)
 
 # The work arrays of one integration (a namedtuple of arrays: numba reads its fields).
 Work = namedtuple('Work', 'stages x u forces acc gen trial end g u_previous by_state')
@@ -422,10 +427,12 @@ def fixed_step(x, u0, u1, dt, foh, mode, p, counters, work):
         # The earliest change of sign among the tyres whose g disagrees with their mode.
         first_side = -1
         first_time = h
-        _inputs_at(u0, u1, t / dt, foh, work.u)
-        switching(x, work.u, p, work)
-        g_start0, g_start1 = work.g[0], work.g[1]
-        if switches < MAX_SWITCHES_PER_STEP:
+        disagree = (g_end0 > 0.0) != (mode[0] == 1) or (g_end1 > 0.0) != (mode[1] == 1)
+        if disagree and switches < MAX_SWITCHES_PER_STEP:
+            # g at the step's start, needed only where a switch is to be placed.
+            _inputs_at(u0, u1, t / dt, foh, work.u)
+            switching(x, work.u, p, work)
+            g_start0, g_start1 = work.g[0], work.g[1]
             for side in range(2):
                 g_start = g_start0 if side == 0 else g_start1
                 g_end = g_end0 if side == 0 else g_end1
@@ -459,7 +466,7 @@ def fixed_step(x, u0, u1, dt, foh, mode, p, counters, work):
                     root = hi   # just past the switch: g there has the new mode's sign
                 if root < first_time or first_side < 0:
                     first_side, first_time = side, root
-        elif (g_end0 > 0.0) != (mode[0] == 1) or (g_end1 > 0.0) != (mode[1] == 1):
+        elif disagree:
             counters[UNRESOLVED] += 1.0
         if first_side < 0:
             for side in range(2):
@@ -538,7 +545,7 @@ def outputs(x, u, mode, p, acc, forces, gen, y):
     y[26], y[27] = forces[F_CONTACT], forces[F_CONTACT + 1]
 
 
-@_jit
+@_jit_allocating
 def outputs_of_rows(x, u, p, y):
     """Fill y (rows x N_OUTPUTS) for rows of states and inputs, the tyres' modes by the state."""
     acc, forces, gen = np.zeros(N_Q), np.zeros(N_FORCES), np.zeros(N_Q)

@@ -24,6 +24,7 @@ from .inputs import (
 )
 from .kinetostatics import KinetostaticModel, RollCentreTable
 from .nonlinear import (
+    compile_integrator,
     NonlinearDiscretisation,
     NonlinearRollPlaneModel,
     NonlinearStepper,
@@ -107,6 +108,7 @@ def build_model(vehicle, options, step_s, hold, max_lateral_acceleration_m_per_s
     if options.kind == 'nonlinear':
         model = NonlinearRollPlaneModel(vehicle)
         discrete = NonlinearDiscretisation(model, step_s, hold)
+        compile_integrator()
         checks = (('static state', model.static_state()),)
     else:
         model = RollPlaneModel(vehicle, options)

@@ -350,3 +350,25 @@ def test_the_small_motion_limit_takes_the_tables_rates_at_rest():
     assert linear.params.spring_rate_n_per_m == pytest.approx(480e3)
     assert linear.params.damping_n_s_per_m == pytest.approx(40e3)
     assert small_motion_limit(BUS).params == BUS
+
+
+def test_a_step_is_the_whole_dop853_tableau(model):
+    """rk_step is one step of the whole DOP853 tableau (against numpy and the Python model)."""
+    from scipy.integrate import DOP853
+    rng = np.random.default_rng(3)
+    x = model.static_state()
+    x[N_COORDINATES:2 * N_COORDINATES] = rng.normal(0.0, [0.1, 0.3, 0.2, 0.5, 0.4])
+    u0, u1 = np.array([0.01, -0.02, 0.5, -0.3, 2.0]), np.array([0.02, -0.01, 0.4, -0.2, 2.5])
+    dt, t0, h = 1e-3, 2e-4, 7e-4
+    mode = np.ones(2, dtype=np.int64)
+    work = kernel.make_work()
+    fast = np.empty(kernel.N_STATES)
+    kernel.rk_step(x, u0, u1, dt, True, t0, h, mode, model.parameter_vector, work, fast)
+    stages = np.zeros((len(DOP853.B), kernel.N_STATES))
+    for s in range(len(DOP853.B)):
+        fraction = (t0 + DOP853.C[s] * h) / dt
+        stages[s] = model.derivative(x + h * DOP853.A[s, :s] @ stages[:s],
+                                     u0 + fraction * (u1 - u0), mode)
+    slow = x + h * DOP853.B @ stages
+    np.testing.assert_allclose(fast, slow, rtol=1e-14, atol=1e-14 * np.abs(x - slow).max())
+    assert np.abs(fast - x).max() > 1e-4   # a step that moved
