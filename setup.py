@@ -31,6 +31,7 @@ setup(
         ('share/' + package_name + '/config', glob('config/*.yaml')),
         ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
         ('share/' + package_name + '/studies', glob('studies/*.yaml')),
+        ('share/' + package_name + '/views', glob('views/*')),
     ],
     # mcap writes sim_node's recordings; mcap-ros2-support decodes them in panhard-replay;
     # numba compiles the nonlinear model's integrator (model.kind nonlinear).
@@ -57,6 +58,8 @@ setup(
             'colcon-common-extensions',
             'hypothesis',
             'rosbags',
+            # The URDF parser of ROS (urdf_parser_py), to read the robot model independently.
+            'urdfdom-py',
         ],
     },
     python_requires='>=3.10',

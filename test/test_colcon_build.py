@@ -155,3 +155,22 @@ def test_installed_excitation_node_lists_its_scenarios(install):
     result = run_installed(install, 'excitation_node', '--help', timeout=60)
     assert result.returncode == 0, result.stderr
     assert all(name in result.stdout for name in SCENARIOS)
+
+
+@pytest.mark.colcon
+def test_the_views_and_view_launch_are_installed(install, tmp_path):
+    """RViz, Foxglove and PlotJuggler views in share/; view.launch.py names what they need."""
+    prefix = install / 'panhard_ros'
+    views = prefix / 'share/panhard_ros/views'
+    for name in ('panhard_ros.rviz', 'panhard_ros.foxglove.json', 'panhard_ros.plotjuggler.xml'):
+        assert (views / name).is_file(), name
+    launch = prefix / 'share/panhard_ros/launch/view.launch.py'
+    py_compile.compile(str(launch), cfile=str(tmp_path / 'view.pyc'), doraise=True)
+    calls = launch_calls(launch)
+    nodes = [{k.arg: literal(k.value) for k in call.keywords} for name, call in calls
+             if name == 'Node']
+    assert {(n['package'], n['executable']) for n in nodes} == {
+        ('panhard_ros', 'sim_node'), ('robot_state_publisher', 'robot_state_publisher'),
+        ('rviz2', 'rviz2')}
+    assert "'views', 'panhard_ros.rviz'" in launch.read_text()
+    assert 'vehicle_config' in {name for name, _ in calls} and 'urdf' in {n for n, _ in calls}

@@ -29,7 +29,7 @@ def test_parameters_doc_is_the_one_generated_from_the_specs():
 def test_topics_forces_and_reject_reasons_are_documented():
     for topic in ('road_profile', 'lateral_acceleration', 'sprung/odometry', 'unsprung/odometry',
                   'sprung/acceleration', 'roll_centre', 'forces', 'load_transfer', 'tyre_contact',
-                  'markers',
+                  'markers', 'joint_states', 'robot_description',
                   '/diagnostics', '~/reset', '~/pause'):
         assert f'`{topic}`' in README, topic
     assert ', '.join(FORCE_NAMES) in README
@@ -49,7 +49,9 @@ def test_every_config_file_and_executable_is_documented():
         assert f'`config/{path.name}`' in README, path.name
     for exe in ('sim_node', 'excitation_node', 'panhard-replay', 'panhard-demo', 'reproduce'):
         assert exe in README, exe
-    assert 'demo.launch.py' in README
+    assert 'demo.launch.py' in README and 'view.launch.py' in README
+    for view in (root / 'views').iterdir():
+        assert f'`{view.name}`' in README, view.name
 
 
 def test_every_study_metric_is_documented():

@@ -143,9 +143,13 @@ def main(argv=None):
             return 1
         settings = [f'scenario:={args.scenario}', f'duration_s:={args.duration!r}',
                     f'seed:={args.seed}', *args.settings]
+        # Each sim_node must have matched before the first sample: one that matches later
+        # loses what was sent before.
+        matched = []
         excitation = subprocess.Popen(
             [sys.executable, '-m', 'panhard_ros.ros.excitation_node', '--ros-args',
-             *[a for s in settings for a in ('-p', s)], '--log-level', 'warn'], env=env)
+             *[a for s in settings + matched for a in ('-p', s)], '--log-level', 'warn'],
+            env=env)
         print(f'excitation_node (pid {excitation.pid}): {" ".join(settings)}\n')
         print(f'{"t s":>5} {"model":>9} {"roll deg":>9} {"lat mm":>7} {"LTR":>6} '
               f'{"tyre L/R kN":>13} {"rod kN":>7}')

@@ -44,6 +44,10 @@ NODE_PARAMETERS = (
     P('wait_for_subscribers', True,
       'start the scenario once both topics have a subscriber (else at once): samples sent '
       'before DDS has matched a subscriber are lost to it', read_only=True),
+    P('min_subscribers', 1,
+      'with wait_for_subscribers, the number of subscribers each topic must have matched '
+      '(several simulations fed the same inputs: each would lose the samples sent before it '
+      'matched)', '', 1, 1000, read_only=True),
     P('match_settle_s', 0.25,
       'with wait_for_subscribers, wait this long on the node clock between the match and the '
       'first sample: a subscriber can match the publisher a few ms after the publisher matched '
@@ -53,7 +57,7 @@ PARAMETERS = (*(P.from_row(row['ros_name'], row, read_only=True) for row in sett
               *NODE_PARAMETERS)
 TICK_RATE_HZ = 100.0   # timer rate; faster sample rates are published in batches per tick
 MAX_BATCH_S = 1.0      # at most this much scenario time is published in one tick
-LOOKAHEAD_S = 0.05     # samples go out this far ahead of their stamps (sim_node accepts 0.5 s)
+LOOKAHEAD_S = 0.15     # samples go out this far ahead of their stamps (sim_node accepts 0.5 s)
 
 
 class ExcitationNode(Node):
@@ -64,6 +68,7 @@ class ExcitationNode(Node):
         declare(self, PARAMETERS)
         refuse_undeclared(self)
         self._wait_for_subscribers = self.get_parameter('wait_for_subscribers').value
+        self._min_subscribers = self.get_parameter('min_subscribers').value
         self._match_settle_s = self.get_parameter('match_settle_s').value
         self.matched_time_s = None
         self.settings = from_ros_names(
@@ -101,8 +106,8 @@ class ExcitationNode(Node):
         if self.start_time_s is None:
             if self._wait_for_subscribers:
                 if self.matched_time_s is None:
-                    if not (self._road_pub.get_subscription_count()
-                            and self._lateral_pub.get_subscription_count()):
+                    if min(self._road_pub.get_subscription_count(),
+                           self._lateral_pub.get_subscription_count()) < self._min_subscribers:
                         return
                     self.matched_time_s = now
                 if now < self.matched_time_s + self._match_settle_s:

@@ -14,6 +14,7 @@ from sensor_msgs.msg import JointState
 from visualization_msgs.msg import Marker, MarkerArray
 
 from ..model.realtime import NS_PER_S, s_to_ns
+from ..model.robot_model import JOINT_NAMES
 from ..model.roll_plane import FORCE_NAMES
 
 
@@ -58,6 +59,17 @@ TYRE_CONTACT_NAMES = ('left_in_contact', 'right_in_contact', 'left_lift_offs',
                       'right_lift_offs', 'left_landings', 'right_landings', 'left_airborne_s',
                       'right_airborne_s', 'rolled_over')
 TYRE_CONTACT_FIELDS = (('position', len(TYRE_CONTACT_NAMES)),)
+
+
+# `joint_states`: the robot model's moving joints (model.robot_model), positions in m and rad.
+JOINT_STATE_FIELDS = (('position', len(JOINT_NAMES)),)
+
+
+def joint_states_prototype() -> JointState:
+    """Return `joint_states`: names model.robot_model.JOINT_NAMES, their positions."""
+    msg = JointState()
+    msg.name = list(JOINT_NAMES)
+    return msg
 
 
 def odometry_prototype(frame_id: str, child_frame_id: str) -> Odometry:

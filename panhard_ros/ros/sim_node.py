@@ -5,11 +5,14 @@ Inputs (sensor-data QoS): `road_profile` (sensor_msgs/JointState, names left/rig
 velocity m/s or empty) and `lateral_acceleration` (geometry_msgs/AccelStamped, or sensor_msgs/Imu
 by parameter). Outputs (reliable, depth 10), stamped with the simulation time on the node clock:
 `sprung/odometry`, `unsprung/odometry`, `sprung/acceleration`, `unsprung/acceleration`,
-`roll_centre`, `forces`, `load_transfer`, `markers`, and `/diagnostics`. Services `~/reset` and
-`~/pause`. The README documents every topic, frame, unit, sign and parameter.
+`roll_centre`, `forces`, `load_transfer`, `markers`, `joint_states`, and `/diagnostics`;
+`robot_description` (std_msgs/String, transient local: the URDF of model.robot_model, again on
+every rebuild). Services `~/reset` and `~/pause`. The README documents every topic, frame, unit,
+sign and parameter.
 """
 
 import ctypes
+import importlib.util
 import math
 import sys
 import threading
@@ -26,8 +29,9 @@ from rclpy.clock import JumpThreshold
 from rclpy.duration import Duration
 from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.node import Node
-from rclpy.qos import qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu, JointState
+from std_msgs.msg import String
 from std_srvs.srv import SetBool, Trigger
 from visualization_msgs.msg import MarkerArray
 
@@ -44,6 +48,7 @@ from ..model.kinetostatics import ConvergenceError
 from ..model.parameters import ModelOptions, ParameterError, schema_specs, VehicleParameters
 from ..model.parameters import ParameterSpec as P
 from ..model.realtime import ns_to_s
+from ..model.robot_model import joint_positions, urdf
 from ..model.session import build_model, SESSION_PARAMETERS, SimulationSession
 from ..recording.writer import qos_yaml
 
@@ -136,6 +141,7 @@ class SimNode(Node):
             'load_transfer': (JointState, 'load_transfer'),
             'tyre_contact': (JointState, 'tyre_contact'),
             'markers': (MarkerArray, 'markers'),
+            'joint_states': (JointState, 'joint_states'),
             'diagnostics': (DiagnosticArray, '/diagnostics'),
         }
         self._pub = {
@@ -161,7 +167,14 @@ class SimNode(Node):
                                            messages.LOAD_TRANSFER_FIELDS),
             'tyre_contact': PackedMessage(messages.tyre_contact_prototype(),
                                           messages.TYRE_CONTACT_FIELDS),
+            'joint_states': PackedMessage(messages.joint_states_prototype(),
+                                          messages.JOINT_STATE_FIELDS),
         }
+        # The robot model, latched as robot_state_publisher expects: a late subscriber gets it.
+        self._pub['robot_description'] = self.create_publisher(
+            String, 'robot_description',
+            QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.TRANSIENT_LOCAL))
         lateral_type = (Imu if self._settings['input.lateral_acceleration_type'] == 'imu'
                         else AccelStamped)
         # Sensor-data QoS (best effort, volatile) with a queue deep enough for the samples that
@@ -176,6 +189,7 @@ class SimNode(Node):
             ('lateral_acceleration', lateral_type, 'lateral_acceleration', self._input_qos),
         ])
         self._start_recording()
+        self._publish_robot_description()
         self.create_service(Trigger, '~/reset', self._on_reset)
         self.create_service(SetBool, '~/pause', self._on_pause)
         self.add_on_set_parameters_callback(self._validate_parameters)
@@ -213,6 +227,10 @@ class SimNode(Node):
             f'({self._settings["integration.hold"]}), publishing at {publish_hz:g} Hz in frame '
             f'"{self._settings["frame_id"]}"'
         )
+        if importlib.util.find_spec('tf2_msgs') is None:
+            self.get_logger().info(
+                'TF is not published here (tf2_msgs is not importable): in a ROS installation, '
+                'robot_state_publisher on robot_description and joint_states gives it')
         self._loop = threading.Thread(target=self._run, name='sim_node_loop', daemon=True)
         self._loop.start()
 
@@ -282,8 +300,14 @@ class SimNode(Node):
             if built is not None:
                 self.session.install(built, keep_state=True)
                 self.get_logger().info(f'model rebuilt for {", ".join(names)}')
+                self._publish_robot_description()
 
     # --- model --------------------------------------------------------------------------------
+    def _publish_robot_description(self):
+        """Publish the URDF of the current vehicle (latched; again after each rebuild)."""
+        text = urdf(self.session.model.params, self._settings['frame_id'])
+        self._publish_message('robot_description', String(data=text), self._now_ns())
+
     def _prepare(self, vehicle, options):
         """Build the model for these parameters with the node's step and limits (may raise)."""
         settings = self._settings
@@ -467,6 +491,7 @@ class SimNode(Node):
             ('load_transfer', messages.load_transfer_values,
              (y['load_transfer_ratio'], self._settings['rollover.ltr_warning_threshold'],
               lift_off)),
+            ('joint_states', joint_positions, (session.model.geometry, y)),
         ]
         if session.built.nonlinear:
             values.append(('tyre_contact', messages.tyre_contact_values,
@@ -492,7 +517,10 @@ class SimNode(Node):
     def _start_recording(self):
         sensor = qos_yaml(reliable=False, depth=self._settings['input.queue_depth'])
         reliable = qos_yaml(reliable=True, depth=10)
-        topics = [(key, pub.topic_name, pub.msg_type, reliable) for key, pub in self._pub.items()]
+        latched = qos_yaml(reliable=True, depth=1, transient_local=True)
+        topics = [(key, pub.topic_name, pub.msg_type,
+                   latched if key == 'robot_description' else reliable)
+                  for key, pub in self._pub.items()]
         topics += [(sub.key, sub.topic_name, sub.msg_type, sensor) for sub in self._inputs]
         self.recording = SessionRecorder(self._settings, topics, self.get_logger())
         self._record_parameters()

@@ -7,6 +7,7 @@ import subprocess
 import sys
 
 import pytest
+from view_layouts import check_foxglove, check_plotjuggler, last_messages
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -34,6 +35,9 @@ def test_demo_runs_records_replays_and_reports(tmp_path, args, samples):
     assert 0.9 < rtf < 1.1, printed
     recordings = list((tmp_path / 'recording').glob('*.mcap'))
     assert len(recordings) == 1 and f'recording (linear): {recordings[0]}' in out
+    # The shipped Foxglove and PlotJuggler layouts: every series is in the demo's recording.
+    last = last_messages(recordings[0])
+    assert check_foxglove(last) >= 15 and check_plotjuggler(last) >= 12
     # The nonlinear vehicle beside it, on the same inputs, and the two compared.
     recordings = list((tmp_path / 'nonlinear' / 'recording').glob('*.mcap'))
     assert len(recordings) == 1 and f'recording (nonlinear): {recordings[0]}' in out

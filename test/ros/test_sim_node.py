@@ -604,3 +604,59 @@ def test_force_tables_are_double_arrays_set_at_start_or_at_run_time(ros_context)
             np.array([0, 0, 0, 0, 0.2 * G]))[ROLL_S], rel=1e-3)
     finally:
         h.close()
+
+
+def test_robot_description_and_joint_states_put_the_urdf_where_the_odometry_is(ros_context):
+    """A late subscriber gets the URDF; its kinematics at joint_states is the odometry, 1e-9."""
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from std_msgs.msg import String
+    from urdf_kinematics import Kinematics, roll_of
+    h = Harness(ros_context, overrides=NONLINEAR)
+    latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    got = {'joints': {}, 'sprung': {}, 'unsprung': {}, 'urdf': []}
+
+    def stamp(msg):
+        return msg.header.stamp.sec, msg.header.stamp.nanosec
+    try:
+        t0 = h.start()
+        h.driver.create_subscription(JointState, 'joint_states',
+                                     lambda m: got['joints'].update({stamp(m): m}), 100)
+        for prefix in ('sprung', 'unsprung'):
+            h.driver.create_subscription(
+                Odometry, f'{prefix}/odometry',
+                lambda m, prefix=prefix: got[prefix].update({stamp(m): m}), 100)
+        # Subscribed after the node published it: transient local delivers it all the same.
+        h.driver.create_subscription(String, 'robot_description',
+                                     lambda m: got['urdf'].append(m.data), latched)
+        assert h.spin_until(lambda: got['urdf'])
+        kinematics = Kinematics(got['urdf'][0])
+        h.deliver(lambda: h.lateral(t0 + 0.001, 0.7 * G), 'lateral_acceleration')
+        for k in range(1, 61):
+            h.advance(t0 + 0.05 * k)   # a tick each: each publishes once
+        assert h.spin_until(lambda: len(set(got['joints']) & set(got['sprung'])
+                                        & set(got['unsprung'])) >= 40)
+        common = sorted(set(got['joints']) & set(got['sprung']) & set(got['unsprung']))
+        largest = 0.0
+        for key in common:
+            joints = got['joints'][key]
+            positions = dict(zip(joints.name, joints.position))
+            for link, prefix in (('sprung_mass', 'sprung'), ('unsprung_mass', 'unsprung')):
+                odometry = got[prefix][key]
+                pose = kinematics.pose(link, positions)
+                p = odometry.pose.pose
+                np.testing.assert_allclose(pose[:3, 3], [p.position.x, p.position.y,
+                                                         p.position.z], atol=1e-9)
+                roll = 2 * np.arctan2(p.orientation.x, p.orientation.w)
+                assert roll_of(pose) == pytest.approx(roll, abs=1e-9)
+                assert odometry.child_frame_id == link
+                largest = max(largest, abs(roll))
+        assert largest > np.radians(5)   # a large roll
+        # A rebuild republishes the URDF with the new geometry.
+        assert h.node.set_parameters([Parameter('vehicle.half_tyre_track_m', value=0.95)])[
+            0].successful
+        assert h.spin_until(lambda: len(got['urdf']) == 2)
+        wheel = Kinematics(got['urdf'][1]).parent_joint['wheel_left'].origin.xyz
+        assert wheel == pytest.approx([0.0, 0.95, 0.0])
+    finally:
+        h.close()

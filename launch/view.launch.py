@@ -1,0 +1,56 @@
+"""
+Start sim_node with robot_state_publisher and RViz on the shipped view (a ROS installation).
+
+    ros2 launch panhard_ros view.launch.py
+    ros2 launch panhard_ros view.launch.py config:=heavy_truck.yaml rviz:=false
+
+robot_state_publisher takes the URDF as its `robot_description` parameter, made here from the
+same vehicle file sim_node loads (`panhard_ros.model.robot_model.urdf`), and turns sim_node's
+`joint_states` into TF. sim_node also publishes the URDF on `robot_description` (transient
+local), and again after a run-time rebuild; robot_state_publisher keeps the one it started with.
+RViz opens share/panhard_ros/views/panhard_ros.rviz. Drive sim_node with excitation_node or
+demo.launch.py's scenario, or from your own nodes.
+"""
+
+import os
+
+from ament_index_python.packages import get_package_share_directory
+from launch import LaunchDescription
+from launch.actions import DeclareLaunchArgument, OpaqueFunction
+from launch.conditions import IfCondition
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
+from panhard_ros.model.parameters import load
+from panhard_ros.model.robot_model import urdf
+from panhard_ros.resources import vehicle_config
+
+
+def nodes(context):
+    """Resolve the config file (or stop the launch naming it), then the three nodes."""
+    name = LaunchConfiguration('config').perform(context)
+    try:
+        config = str(vehicle_config(name))
+    except FileNotFoundError as exc:
+        raise RuntimeError(f'view.launch.py: config:={name}: {exc}') from None
+    vehicle, _ = load(config)
+    share = get_package_share_directory('panhard_ros')
+    return [
+        Node(package='panhard_ros', executable='sim_node', name='sim_node', output='screen',
+             parameters=[config]),
+        Node(package='robot_state_publisher', executable='robot_state_publisher',
+             output='screen', parameters=[{'robot_description': urdf(vehicle)}]),
+        Node(package='rviz2', executable='rviz2', output='screen',
+             arguments=['-d', os.path.join(share, 'views', 'panhard_ros.rviz')],
+             condition=IfCondition(LaunchConfiguration('rviz'))),
+    ]
+
+
+def generate_launch_description():
+    """Declare the arguments and the nodes."""
+    return LaunchDescription([
+        DeclareLaunchArgument('config', default_value='highway_bus.yaml',
+                              description='vehicle file: a name in share/panhard_ros/config, '
+                                          'or a path'),
+        DeclareLaunchArgument('rviz', default_value='true', description='start RViz'),
+        OpaqueFunction(function=nodes),
+    ])
