@@ -50,6 +50,7 @@ def test_every_config_file_and_executable_is_documented():
     for exe in ('sim_node', 'excitation_node', 'panhard-replay', 'panhard-demo', 'reproduce'):
         assert exe in README, exe
     assert 'demo.launch.py' in README and 'view.launch.py' in README
+    assert '(doc/roll_plane_view.png)' in README and (root / 'doc/roll_plane_view.png').is_file()
     for view in (root / 'views').iterdir():
         assert f'`{view.name}`' in README, view.name
 
