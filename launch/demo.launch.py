@@ -20,16 +20,13 @@ from launch.event_handlers import OnProcessExit
 from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
-from panhard_ros.resources import vehicle_config
+from panhard_ros.resources import launch_vehicle_config
 
 
 def nodes(context):
     """Resolve the config file (or stop the launch naming it), then the two nodes."""
     name = LaunchConfiguration('config').perform(context)
-    try:
-        config = str(vehicle_config(name))
-    except FileNotFoundError as exc:
-        raise RuntimeError(f'demo.launch.py: config:={name}: {exc}') from None
+    config = launch_vehicle_config(name, 'demo.launch.py')
     use_sim_time = LaunchConfiguration('use_sim_time')
     sim = Node(
         package='panhard_ros', executable='sim_node', name='sim_node', output='screen',

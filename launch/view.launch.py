@@ -22,16 +22,13 @@ from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from panhard_ros.model.parameters import load
 from panhard_ros.model.robot_model import urdf
-from panhard_ros.resources import vehicle_config
+from panhard_ros.resources import launch_vehicle_config
 
 
 def nodes(context):
     """Resolve the config file (or stop the launch naming it), then the three nodes."""
     name = LaunchConfiguration('config').perform(context)
-    try:
-        config = str(vehicle_config(name))
-    except FileNotFoundError as exc:
-        raise RuntimeError(f'view.launch.py: config:={name}: {exc}') from None
+    config = launch_vehicle_config(name, 'view.launch.py')
     vehicle, _ = load(config)
     share = get_package_share_directory('panhard_ros')
     return [

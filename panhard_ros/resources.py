@@ -51,6 +51,14 @@ def vehicle_config(name: str) -> Path:
     return config_path(name if name.endswith(('.yaml', '.yml')) else f'{name}.yaml')
 
 
+def launch_vehicle_config(name: str, launch_file: str) -> str:
+    """Resolve a launch file's `config:=` argument, or stop the launch naming the file and it."""
+    try:
+        return str(vehicle_config(name))
+    except FileNotFoundError as exc:
+        raise RuntimeError(f'{launch_file}: config:={name}: {exc}') from None
+
+
 def definition_prefixes():
     """Return the prefixes whose share/ holds message definitions: ament prefixes, sys.prefix."""
     prefixes = [Path(p) for p in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep) if p]

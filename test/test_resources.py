@@ -30,9 +30,17 @@ def test_a_study_name_that_is_not_shipped_lists_the_shipped_ones():
         resources.study_path('thesis_45')
 
 
-def test_the_launch_file_resolves_its_config_through_vehicle_config():
-    """launch_ros is not on PyPI: the launch file's config goes through the tested resolver."""
-    tree = ast.parse((ROOT / 'launch/demo.launch.py').read_text())
+@pytest.mark.parametrize('launch_file', ['demo.launch.py', 'view.launch.py'])
+def test_the_launch_files_resolve_their_config_through_the_tested_resolver(launch_file):
+    """launch_ros is not on PyPI: a launch file's config goes through launch_vehicle_config."""
+    tree = ast.parse((ROOT / 'launch' / launch_file).read_text())
     called = {getattr(n.func, 'id', '') for n in ast.walk(tree) if isinstance(n, ast.Call)}
-    assert 'vehicle_config' in called and 'OpaqueFunction' in called
+    assert 'launch_vehicle_config' in called and 'OpaqueFunction' in called
     assert 'FindPackageShare' not in called   # a missing file would only warn
+
+
+def test_a_launch_config_that_is_not_shipped_stops_the_launch_naming_the_file_and_the_name():
+    with pytest.raises(RuntimeError, match=r'view.launch.py: config:=hevy_truck: .*did you mean'):
+        resources.launch_vehicle_config('hevy_truck', 'view.launch.py')
+    assert resources.launch_vehicle_config('heavy_truck', 'view.launch.py').endswith(
+        'heavy_truck.yaml')

@@ -6,6 +6,7 @@ is the input elevation under each tyre. The node turns the drawing into a Marker
 can draw it as it is. Road frame, m.
 """
 
+import functools
 import math
 
 BODY_HEIGHT_M = 1.8    # the drawn body box: from 0.9 m below to 0.9 m above its centre
@@ -21,6 +22,19 @@ def rolled_rectangle(centre_y, centre_z, roll, half_width, below, above):
     return [(centre_y + c * dy - s * dz, centre_z + s * dy + c * dz) for dy, dz in corners]
 
 
+def point_on(geometry, y, body, point):
+    """
+    Return where a point fixed to a body is, at the named outputs `y`, in the road frame (m).
+
+    `body` is 'sprung' or 'unsprung'; `point` is (y, z) at rest, as in the model's `geometry`.
+    """
+    rest = geometry.sprung_cg if body == 'sprung' else geometry.unsprung_cg
+    roll = y[f'{body}_roll_rad']
+    dy, dz = point[0] - rest[0], point[1] - rest[1]
+    c, s = math.cos(roll), math.sin(roll)
+    return (y[f'{body}_y_m'] + c * dy - s * dz, y[f'{body}_z_m'] + s * dy + c * dz)
+
+
 def roll_plane_drawing(model, y, u):
     """
     Return {'body', 'axle', 'springs' (two lines), 'rod', 'road', 'roll_centre'} at a state.
@@ -30,13 +44,7 @@ def roll_plane_drawing(model, y, u):
     """
     p, g = model.params, model.geometry
 
-    def on(body, point):
-        rest = g.sprung_cg if body == 'sprung' else g.unsprung_cg
-        roll = y[f'{body}_roll_rad']
-        dy, dz = point[0] - rest[0], point[1] - rest[1]
-        c, s = math.cos(roll), math.sin(roll)
-        return (y[f'{body}_y_m'] + c * dy - s * dz, y[f'{body}_z_m'] + s * dy + c * dz)
-
+    on = functools.partial(point_on, g, y)
     base = g.sprung_cg[1] - p.sprung_cg_above_base_m   # the spring tops on the body
     half = 0.5 * BODY_HEIGHT_M
     body = rolled_rectangle(*on('sprung', (g.sprung_cg[0], base + half)), y['sprung_roll_rad'],

@@ -14,7 +14,7 @@ Odometry messages name the same frames. Geometry in m, rad, masses in kg.
 import math
 from xml.sax.saxutils import quoteattr
 
-from .drawing import BODY_HEIGHT_M, BODY_OVERHANG_M
+from .drawing import BODY_HEIGHT_M, BODY_OVERHANG_M, point_on
 from .roll_plane import geometry
 
 SPRUNG_LINK = 'sprung_mass'
@@ -141,15 +141,8 @@ def joint_positions(g, y) -> tuple:
     positions (m) and rolls (rad) in the road frame; the rod's is the direction of E -> S less
     the axle's roll.
     """
-
-    def on(prefix, point):
-        rest = g.sprung_cg if prefix == 'sprung' else g.unsprung_cg
-        roll = y[f'{prefix}_roll_rad']
-        dy, dz = point[0] - rest[0], point[1] - rest[1]
-        c, s = math.cos(roll), math.sin(roll)
-        return y[f'{prefix}_y_m'] + c * dy - s * dz, y[f'{prefix}_z_m'] + s * dy + c * dz
-
-    e, s = on('unsprung', g.rod_axle_joint), on('sprung', g.rod_body_joint)
+    e = point_on(g, y, 'unsprung', g.rod_axle_joint)
+    s = point_on(g, y, 'sprung', g.rod_body_joint)
     rod = math.atan2(s[1] - e[1], s[0] - e[0]) - y['unsprung_roll_rad']
     rod = math.remainder(rod, 2 * math.pi)
     return (y['sprung_y_m'], y['sprung_z_m'], y['sprung_roll_rad'], y['unsprung_y_m'],
