@@ -544,11 +544,12 @@ class NonlinearOutputs:
         """Return an output's position in `output_names`."""
         return self.output_names.index(name)
 
-    def output_of(self, x, u, mode) -> np.ndarray:
-        """Return the outputs of one state and input with the tyres in `mode`."""
+    def output_of(self, x, u, mode=None) -> np.ndarray:
+        """Return the outputs of one state and input with the tyres in `mode` (None: by x)."""
         k = _kernel()
         y = np.empty(k.N_OUTPUTS)
-        k.outputs(np.asarray(x, float), np.asarray(u, float), np.asarray(mode, np.int64),
+        mode = np.full(2, k.BY_STATE) if mode is None else np.asarray(mode, np.int64)
+        k.outputs(np.asarray(x, float), np.asarray(u, float), mode,
                   self.model.parameter_vector, np.zeros(N_COORDINATES), np.zeros(k.N_FORCES),
                   np.zeros(N_COORDINATES), y)
         return y
@@ -642,6 +643,15 @@ class NonlinearStepper:
         if self.keep_states:
             self.events.append(('rows', rows, states))
         return self.x
+
+    def advance_sampled(self, inputs, rows):
+        """Advance as `advance` does; return (x, u) after each of `rows` (indices of `inputs`)."""
+        inputs = np.array(inputs, dtype=float).reshape(-1, N_INPUTS)
+        states = np.empty((len(inputs), N_STATES))
+        self.run_rows(inputs, states)
+        if self.keep_states:
+            self.events.append(('rows', inputs, states))
+        return [(states[row], inputs[row]) for row in rows]
 
     def run_rows(self, rows, states):
         """

@@ -247,6 +247,11 @@ class ClockedSimulation:
         self.steps_total = 0
         self.steps_skipped = 0
         self.overruns = 0
+        # A sampled output (the IMU): `on_sample(time_ns, state)` for every step whose index from
+        # the grid's origin is a multiple of `sample_every` (0: none), with the stepper's state
+        # after it (`advance_sampled`: [x, u] of a linear stepper, (x, u) of a nonlinear one).
+        self.sample_every = 0
+        self.on_sample = None
 
     @property
     def time_ns(self) -> int:
@@ -308,7 +313,16 @@ class ClockedSimulation:
         first = self._steps_since_origin + 1
         origin, dt = self._origin_ns, self.dt_ns   # step times as time_s gives them
         times = [ns_to_s(origin + k * dt) for k in range(first, first + taken)]
-        self.stepper.advance(self._input_rows(times))
+        rows = self._input_rows(times)
+        every = self.sample_every
+        sampled = (range(-(-first // every) * every, first + taken, every)
+                   if every and self.on_sample is not None else ())
+        if sampled:
+            states = self.stepper.advance_sampled(rows, [k - first for k in sampled])
+            for k, state in zip(sampled, states):
+                self.on_sample(origin + k * dt, state)
+        else:
+            self.stepper.advance(rows)
         # The counts first, the time last: whoever sees the new time (another thread, a test
         # waiting for it) sees the steps that took it there.
         self.steps_total += taken

@@ -33,8 +33,8 @@ def _v(*values) -> str:
     return ' '.join(f'{v:.12g}' for v in values)
 
 
-def _origin(y=0.0, z=0.0, roll=0.0) -> str:
-    return f'<origin xyz={quoteattr(_v(0.0, y, z))} rpy={quoteattr(_v(roll, 0.0, 0.0))}/>'
+def _origin(y=0.0, z=0.0, roll=0.0, x=0.0) -> str:
+    return f'<origin xyz={quoteattr(_v(x, y, z))} rpy={quoteattr(_v(roll, 0.0, 0.0))}/>'
 
 
 def _visual(shape: str, y=0.0, z=0.0, roll=0.0, colour='grey') -> str:
@@ -53,7 +53,7 @@ def _link(name, visuals=(), mass_kg=None, roll_inertia_kg_m2=None) -> str:
     return f'<link name={quoteattr(name)}>{inertial}{"".join(visuals)}</link>'
 
 
-def _joint(name, kind, parent, child, y=0.0, z=0.0, axis=None) -> str:
+def _joint(name, kind, parent, child, y=0.0, z=0.0, axis=None, x=0.0) -> str:
     limits = ''
     if kind == 'prismatic':
         limits = f'<limit lower="{-TRAVEL_M:g}" upper="{TRAVEL_M:g}" effort="0" velocity="100"/>'
@@ -62,7 +62,7 @@ def _joint(name, kind, parent, child, y=0.0, z=0.0, axis=None) -> str:
                   'velocity="100"/>')
     axis_tag = f'<axis xyz={quoteattr(_v(*axis))}/>' if axis else ''
     return (f'<joint name={quoteattr(name)} type="{kind}"><parent link={quoteattr(parent)}/>'
-            f'<child link={quoteattr(child)}/>{_origin(y, z)}{axis_tag}{limits}</joint>')
+            f'<child link={quoteattr(child)}/>{_origin(y, z, x=x)}{axis_tag}{limits}</joint>')
 
 
 def _planar_chain(root, prefix, link) -> list:
@@ -76,8 +76,13 @@ def _planar_chain(root, prefix, link) -> list:
     ]
 
 
-def urdf(params, root_frame='road') -> str:
-    """Return the URDF (XML text) of a vehicle's roll plane, rooted at `root_frame`."""
+def urdf(params, root_frame='road', imu=None) -> str:
+    """
+    Return the URDF (XML text) of a vehicle's roll plane, rooted at `root_frame`.
+
+    `imu` (model.imu.ImuSettings, optional) adds its frame, fixed to the sprung mass at its
+    mounting point.
+    """
     g = geometry(params)
     cg_s, cg_u = g.sprung_cg, g.unsprung_cg
 
@@ -128,6 +133,12 @@ def urdf(params, root_frame='road') -> str:
             _link(f'spring_{side}_bottom', [_visual(dot, colour='joint')]),
             _joint(f'spring_{side}_bottom_fixed', 'fixed', UNSPRUNG_LINK,
                    f'spring_{side}_bottom', y_spring - cg_u[0], r0 - cg_u[1]),
+        ]
+    if imu is not None:
+        parts += [
+            _link(imu.frame_id, [_visual('<box size="0.08 0.08 0.04"/>', colour='joint')]),
+            _joint(f'{imu.frame_id}_fixed', 'fixed', SPRUNG_LINK, imu.frame_id, imu.mount_y_m,
+                   imu.mount_z_m, x=imu.mount_x_m),
         ]
     parts.append('</robot>')
     return '\n'.join(parts) + '\n'

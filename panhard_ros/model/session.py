@@ -14,6 +14,7 @@ from typing import NamedTuple, Optional
 
 import numpy as np
 
+from .imu import SPRUNG_KINEMATICS, StrapdownImu
 from .inputs import (
     ACCEPTED,
     batch_from_messages,
@@ -90,6 +91,12 @@ class BuiltModel(NamedTuple):
             return NonlinearStepper(self.discrete, x0, keep_states=keep_states)
         return linear_class(self.discrete, x0)
 
+    def output_of_state(self, state) -> np.ndarray:
+        """Return the outputs of a stepper's sampled state (`advance_sampled`)."""
+        if self.nonlinear:
+            return self.system.output_of(*state)   # the tyres' contact as the state has it
+        return self.system.output_of(state)
+
     def record_runner(self):
         """Return a whole-record runner (`run(x0, u)`): a ModalFilter, or a RecordRunner."""
         return RecordRunner(self.discrete) if self.nonlinear else ModalFilter(self.discrete)
@@ -146,6 +153,8 @@ class SimulationSession:
         self.start_time_s = None
         self.sim: Optional[ClockedSimulation] = None
         self._max_substeps = int(max_substeps)
+        self.imu: Optional[StrapdownImu] = None
+        self.imu_samples = []   # (stamp ns, angular rate, specific force) since last taken
         self.install(built, keep_state=False, now_s=time_s)
 
     # --- the model ------------------------------------------------------------------------------
@@ -168,6 +177,8 @@ class SimulationSession:
     def install(self, built: BuiltModel, keep_state: bool, now_s: float = 0.0):
         """Step with `built` from now on; the state is kept where the state vector is the same."""
         self.built = built
+        names = built.names
+        self._kinematics = [names.index(name) for name in SPRUNG_KINEMATICS]
         old = self.sim
         if (keep_state and old is not None and old.stepper.x.shape[0] == built.model.n_states
                 and built.nonlinear == isinstance(old.stepper, NonlinearStepper)):
@@ -180,10 +191,39 @@ class SimulationSession:
             stepper.counters[:] = old.stepper.counters   # the events run on
         sim = ClockedSimulation(stepper, now_s, self._max_substeps)
         self.sim = sim
+        self._sample_imu()
         if old is not None:
             sim.road, sim.lateral = old.road, old.lateral
             sim.time_s = old.time_s
             self.reset()
+
+    # --- the IMU ------------------------------------------------------------------------------
+    def set_imu(self, imu: Optional[StrapdownImu]):
+        """
+        Read `imu` (None: none) every `imu.settings.period_steps` steps from now on.
+
+        Raise ParameterError (naming imu.rate_hz) unless its period is a whole number of steps.
+        """
+        if imu is not None:
+            imu.settings.period_steps(self.sim.dt_s)
+        self.imu = imu
+        self._sample_imu()
+
+    def _sample_imu(self):
+        imu = self.imu
+        every = imu.settings.period_steps(self.sim.dt_s) if imu is not None else 0
+        self.sim.sample_every = every
+        self.sim.on_sample = self._read_imu if every else None
+
+    def _read_imu(self, time_ns: int, state):
+        kinematics = self.built.output_of_state(state)[self._kinematics]
+        rate, force = self.imu.read(kinematics, self.model.params.gravity_m_per_s2)
+        self.imu_samples.append((time_ns, rate, force))
+
+    def take_imu_samples(self) -> list:
+        """Return the IMU's (stamp ns, angular rate, specific force) since the last call."""
+        samples, self.imu_samples = self.imu_samples, []
+        return samples
 
     # --- inputs ---------------------------------------------------------------------------------
     def offer_batch(self, batch: SampleBatch, now_s) -> CheckedBatch:

@@ -108,6 +108,27 @@ class Stepper:
             self._z[nx:head] = vector[-N_INPUTS:]
         return self._z[:nx]
 
+    def advance_sampled(self, inputs, rows):
+        """
+        Advance as `advance` does; return [x, u] after each of `rows` (indices into `inputs`).
+
+        The samples come from a second stepper that starts where this one does and steps in runs
+        ending at each sampled row, so the trajectory is the same bits whether or not it is
+        sampled (the runs of `advance` round differently from shorter ones).
+        """
+        scratch = Stepper.__new__(Stepper)
+        scratch.discrete, scratch._matrix, scratch._lifted = (self.discrete, self._matrix,
+                                                              self._lifted)
+        scratch._nx, scratch._z = self._nx, self._z.copy()
+        scratch._out, scratch._vector = np.empty_like(self._out), self._vector
+        samples, done = [], 0
+        for row in rows:
+            scratch.advance(inputs[done:row + 1])
+            done = row + 1
+            samples.append(scratch.state_and_input.copy())
+        self.advance(inputs)
+        return samples
+
     def _lifted_matrix(self, n):
         cached = self._lifted.get(n)
         if cached is None:

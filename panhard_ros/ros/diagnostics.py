@@ -56,6 +56,7 @@ class SimulationDiagnostics:
             ('model_kind', 'nonlinear' if session.built.nonlinear else 'linear'),
             ('model_dof', 5 if session.built.nonlinear else session.model.options.dof),
             ('recording', recording.summary()),
+            ('imu.samples', session.imu.samples if session.imu is not None else 0),
         ]
         stale, problems = [], []
         for topic in TOPICS:

@@ -10,7 +10,7 @@ import math
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from geometry_msgs.msg import AccelStamped, Point, PointStamped
 from nav_msgs.msg import Odometry
-from sensor_msgs.msg import JointState
+from sensor_msgs.msg import Imu, JointState
 from visualization_msgs.msg import Marker, MarkerArray
 
 from ..model.realtime import NS_PER_S, s_to_ns
@@ -59,6 +59,26 @@ TYRE_CONTACT_NAMES = ('left_in_contact', 'right_in_contact', 'left_lift_offs',
                       'right_lift_offs', 'left_landings', 'right_landings', 'left_airborne_s',
                       'right_airborne_s', 'rolled_over')
 TYRE_CONTACT_FIELDS = (('position', len(TYRE_CONTACT_NAMES)),)
+
+
+# `imu`: a strapdown IMU's readings (model.imu), body axes: angular rate (rad/s), specific force
+# (m/s^2); no orientation estimate (REP 145: orientation_covariance[0] = -1).
+IMU_FIELDS = (
+    'angular_velocity.x', 'angular_velocity.y', 'angular_velocity.z',
+    'linear_acceleration.x', 'linear_acceleration.y', 'linear_acceleration.z',
+)
+
+
+def imu_prototype(frame_id: str, rate_variance: float, force_variance: float) -> Imu:
+    """Return `imu` in `frame_id`: diagonal covariances of its errors, no orientation."""
+    msg = Imu()
+    msg.header.frame_id = frame_id
+    msg.orientation.w = 1.0
+    msg.orientation_covariance[0] = -1.0
+    for i in (0, 4, 8):
+        msg.angular_velocity_covariance[i] = rate_variance
+        msg.linear_acceleration_covariance[i] = force_variance
+    return msg
 
 
 # `joint_states`: the robot model's moving joints (model.robot_model), positions in m and rad.

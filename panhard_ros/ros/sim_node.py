@@ -5,7 +5,8 @@ Inputs (sensor-data QoS): `road_profile` (sensor_msgs/JointState, names left/rig
 velocity m/s or empty) and `lateral_acceleration` (geometry_msgs/AccelStamped, or sensor_msgs/Imu
 by parameter). Outputs (reliable, depth 10), stamped with the simulation time on the node clock:
 `sprung/odometry`, `unsprung/odometry`, `sprung/acceleration`, `unsprung/acceleration`,
-`roll_centre`, `forces`, `load_transfer`, `markers`, `joint_states`, and `/diagnostics`;
+`roll_centre`, `forces`, `load_transfer`, `markers`, `joint_states`, `imu` (sensor_msgs/Imu: a
+strapdown IMU on the sprung mass, model.imu) and `/diagnostics`;
 `robot_description` (std_msgs/String, transient local: the URDF of model.robot_model, again on
 every rebuild). Services `~/reset` and `~/pause`. The README documents every topic, frame, unit,
 sign and parameter.
@@ -43,6 +44,7 @@ from .packed import PackedMessage, serialize
 from .parameter_descriptors import declare, help_lines, refuse_undeclared
 from .session_recorder import SessionRecorder
 from ..model.drawing import roll_plane_drawing
+from ..model.imu import IMU_PARAMETERS, ImuSettings, StrapdownImu
 from ..model.inputs import batch_from_messages, INPUT_PARAMETERS, InputLimits
 from ..model.kinetostatics import ConvergenceError
 from ..model.parameters import ModelOptions, ParameterError, schema_specs, VehicleParameters
@@ -85,6 +87,7 @@ NODE_PARAMETERS = (
     P('recording.compression', 'zstd', 'chunk compression', choices=('zstd', 'lz4', 'none'),
       read_only=True),
     SESSION_PARAMETERS[3],
+    *IMU_PARAMETERS,
 )
 PARAMETERS = (*schema_specs(VehicleParameters, 'vehicle'), *schema_specs(ModelOptions, 'model'),
               *NODE_PARAMETERS)
@@ -126,6 +129,9 @@ class SimNode(Node):
         self.session = SimulationSession(
             self._prepare(vehicle, options), self._input_limits(),
             self._settings['integration.max_substeps_per_tick'], self._now_s())
+        self._imu = ImuSettings.from_parameters(self._settings)
+        if self._imu.rate_hz > 0.0:
+            self.session.set_imu(StrapdownImu(self._imu))
         self._outputs = self.session.outputs()
 
         reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -142,11 +148,16 @@ class SimNode(Node):
             'tyre_contact': (JointState, 'tyre_contact'),
             'markers': (MarkerArray, 'markers'),
             'joint_states': (JointState, 'joint_states'),
+            'imu': (Imu, 'imu'),
             'diagnostics': (DiagnosticArray, '/diagnostics'),
         }
+        # The IMU's samples of a tick go out together: its queue holds two ticks' worth.
+        per_tick = math.ceil(self._imu.rate_hz / self._settings['publish_rate_hz'])
+        qos = {'imu': QoSProfile(depth=max(10, 2 * per_tick),
+                                 reliability=ReliabilityPolicy.RELIABLE)}
         self._pub = {
             key: self.create_publisher(
-                kind, topic, reliable,
+                kind, topic, qos.get(key, reliable),
                 event_callbacks=PublisherEventCallbacks(use_default_callbacks=False))
             for key, (kind, topic) in outputs.items()
         }
@@ -169,6 +180,9 @@ class SimNode(Node):
                                           messages.TYRE_CONTACT_FIELDS),
             'joint_states': PackedMessage(messages.joint_states_prototype(),
                                           messages.JOINT_STATE_FIELDS),
+            'imu': PackedMessage(messages.imu_prototype(self._imu.frame_id,
+                                                        *self._imu.covariances()),
+                                 messages.IMU_FIELDS),
         }
         # The robot model, latched as robot_state_publisher expects: a late subscriber gets it.
         self._pub['robot_description'] = self.create_publisher(
@@ -305,7 +319,8 @@ class SimNode(Node):
     # --- model --------------------------------------------------------------------------------
     def _publish_robot_description(self):
         """Publish the URDF of the current vehicle (latched; again after each rebuild)."""
-        text = urdf(self.session.model.params, self._settings['frame_id'])
+        text = urdf(self.session.model.params, self._settings['frame_id'],
+                    self._imu if self._imu.rate_hz > 0.0 else None)
         self._publish_message('robot_description', String(data=text), self._now_ns())
 
     def _prepare(self, vehicle, options):
@@ -505,6 +520,13 @@ class SimNode(Node):
                 data = self._packed[key].pack(stamp_ns, value_of(*args))
                 pub[key].publish(data)
                 self.recording.published(key, data, now_ns)
+        imu_samples = session.take_imu_samples()
+        if imu_samples and (recording or self._subscribed['imu']):
+            packed = self._packed['imu']
+            for sample_ns, rate, force in imu_samples:
+                data = packed.pack(sample_ns, (*rate.tolist(), *force.tolist()))
+                pub['imu'].publish(data)
+                self.recording.published('imu', data, now_ns)
         self._tick_count += 1
         if (self._markers_every and self._tick_count % self._markers_every == 0
                 and (recording or self._subscribed['markers'])):
@@ -518,8 +540,9 @@ class SimNode(Node):
         sensor = qos_yaml(reliable=False, depth=self._settings['input.queue_depth'])
         reliable = qos_yaml(reliable=True, depth=10)
         latched = qos_yaml(reliable=True, depth=1, transient_local=True)
-        topics = [(key, pub.topic_name, pub.msg_type,
-                   latched if key == 'robot_description' else reliable)
+        imu = qos_yaml(reliable=True, depth=self._pub['imu'].qos_profile.depth)
+        special = {'robot_description': latched, 'imu': imu}
+        topics = [(key, pub.topic_name, pub.msg_type, special.get(key, reliable))
                   for key, pub in self._pub.items()]
         topics += [(sub.key, sub.topic_name, sub.msg_type, sensor) for sub in self._inputs]
         self.recording = SessionRecorder(self._settings, topics, self.get_logger())
@@ -571,7 +594,8 @@ def help_text() -> str:
         'under use_sim_time) from road_profile (sensor_msgs/JointState) and lateral_acceleration',
         '(geometry_msgs/AccelStamped or sensor_msgs/Imu); publishes sprung/ and unsprung/',
         'odometry and acceleration, roll_centre, forces, load_transfer, tyre_contact (nonlinear',
-        'model), markers and /diagnostics;',
+        'model), markers, joint_states, imu (sensor_msgs/Imu), robot_description and',
+        '/diagnostics;',
         'services ~/reset and ~/pause. Shipped vehicles: share/panhard_ros/config/*.yaml.',
         'Exit codes: 0 on SIGINT/SIGTERM, 2 on bad parameters, 1 if the simulation fails.',
         '',

@@ -31,6 +31,8 @@ def start(*ros_args):
     ('integration.hold:=cubic', "integration.hold = 'cubic'"),
     ('model.dof:=7', 'model.dof'),
     ('vehicle.spring_rate_n_per_m:=480000', 'vehicle.spring_rate_n_per_m'),
+    ('imu.rate_hz:=300.0', 'imu.rate_hz = 300: its period must be a whole number'),
+    ('imu.accelerometer_noise_m_per_s2:=-0.1', 'imu.accelerometer_noise_m_per_s2'),
 ])
 def test_invalid_parameter_at_start_exits_non_zero_naming_it(override, fragment):
     proc = start('--params-file', str(CONFIG), '-p', override)

@@ -660,3 +660,80 @@ def test_robot_description_and_joint_states_put_the_urdf_where_the_odometry_is(r
         assert wheel == pytest.approx([0.0, 0.95, 0.0])
     finally:
         h.close()
+
+
+def test_noise_free_imu_is_the_kinematics_of_the_published_odometry(ros_context):
+    """
+    The IMU at 200 Hz on a lever arm: every sample arrives, on the step grid.
+
+    Where a sample shares its stamp with the odometry, its specific force and rate are the
+    published odometry's and acceleration's kinematics at the mounting point, to 1e-9.
+    """
+    from geometry_msgs.msg import AccelStamped
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from scipy.spatial.transform import Rotation
+    from sensor_msgs.msg import Imu
+    from std_msgs.msg import String
+    from urdf_kinematics import Kinematics
+    mount = (1.2, -0.4, 0.8)
+    h = Harness(ros_context, overrides=[*NONLINEAR, ('imu.rate_hz', 200.0),
+                                        ('imu.mount_x_m', mount[0]), ('imu.mount_y_m', mount[1]),
+                                        ('imu.mount_z_m', mount[2])])
+    got = {'imu': {}, 'odometry': {}, 'acceleration': {}, 'urdf': []}
+
+    def stamp(msg):
+        return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+    try:
+        t0 = h.start()
+        for key, kind, topic in (('imu', Imu, 'imu'), ('odometry', Odometry, 'sprung/odometry'),
+                                 ('acceleration', AccelStamped, 'sprung/acceleration')):
+            h.driver.create_subscription(
+                kind, topic, lambda m, key=key: got[key].update({stamp(m): m}), 1000)
+        h.driver.create_subscription(
+            String, 'robot_description', lambda m: got['urdf'].append(m.data),
+            QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.TRANSIENT_LOCAL))
+        assert h.spin_until(lambda: got['urdf'] and all(
+            h.node._pub[key].get_subscription_count() for key in ('imu', 'sprung_odom',
+                                                                  'sprung_accel')))
+        h.deliver(lambda: h.lateral(t0 + 0.001, 0.5 * G), 'lateral_acceleration')
+        h.deliver(lambda: h.road(t0 + 0.3, 0.03, -0.02), 'road_profile')
+        for k in range(1, 41):
+            h.advance(t0 + 0.05 * k)
+        end_ns = h.node.session.sim.time_ns
+        assert h.spin_until(lambda: got['imu'] and max(got['imu']) == end_ns
+                            and end_ns in got['odometry'] and end_ns in got['acceleration'])
+        stamps = sorted(got['imu'])
+        # Every sample from the first published on, 5 ms apart, on the node's step grid.
+        assert len(stamps) >= 300 and np.all(np.diff(stamps) == 5_000_000)
+        common = sorted(set(stamps) & set(got['odometry']) & set(got['acceleration']))
+        assert len(common) >= 30
+        gravity = VehicleParameters().gravity_m_per_s2
+        lever = np.array(mount)
+        largest = 0.0
+        for key in common:
+            imu, odometry, acc = got['imu'][key], got['odometry'][key], got['acceleration'][key]
+            q = odometry.pose.pose.orientation
+            body = Rotation.from_quat([q.x, q.y, q.z, q.w])
+            rate = odometry.twist.twist.angular.x   # body axes; about x = the road's x
+            alpha = acc.accel.angular.x
+            r = body.apply(lever)   # the lever in road axes
+            omega = np.array([rate, 0.0, 0.0])
+            point = (np.array([acc.accel.linear.x, acc.accel.linear.y, acc.accel.linear.z])
+                     + np.cross([alpha, 0.0, 0.0], r) + np.cross(omega, np.cross(omega, r)))
+            expected = body.inv().apply(point + [0.0, 0.0, gravity])
+            a = imu.linear_acceleration
+            np.testing.assert_allclose([a.x, a.y, a.z], expected, atol=1e-9)
+            w = imu.angular_velocity
+            np.testing.assert_allclose([w.x, w.y, w.z], [rate, 0.0, 0.0], atol=1e-9)
+            largest = max(largest, abs(rate))
+        assert largest > 0.05   # rolling, not at rest
+        sample = got['imu'][common[0]]
+        assert sample.header.frame_id == 'imu_link'
+        assert sample.orientation_covariance[0] == -1.0   # no orientation estimate (REP 145)
+        # The URDF places imu_link on the sprung mass at the mounting point.
+        kinematics = Kinematics(got['urdf'][-1])
+        assert kinematics.parent_joint['imu_link'].parent == 'sprung_mass'
+        assert kinematics.parent_joint['imu_link'].origin.xyz == pytest.approx(list(mount))
+    finally:
+        h.close()

@@ -1,0 +1,172 @@
+"""
+A strapdown IMU on the sprung mass: what its accelerometers and gyroscopes read.
+
+The sensor's axes are the sprung mass's body axes (the `sprung_mass` frame: x forward, y left,
+z up when the body is level), and it sits at a mounting point given in those axes from the
+sprung cg. The accelerometers read specific force: the mounting point's inertial acceleration
+less gravity, so a level vehicle at rest reads +g on z (REP 145). The model's inertial
+accelerations include the vehicle's own lateral acceleration (the cornering a_y), so a steady
+turn is felt as a real IMU feels it. The roll-plane model has no forward speed, yaw or pitch:
+the gyroscopes read the roll rate about x and nothing about y or z.
+
+Optional errors, as a simulator's IMU usually has them (Gazebo's): white noise of a standard
+deviation per sample (a datasheet's noise density N gives N sqrt(rate) per sample) and a
+turn-on bias per axis, drawn once. Both come from `imu.seed`: the n-th sample's noise is a
+function of the seed and n alone, so the same run gives the same readings, whatever the host.
+"""
+
+from typing import NamedTuple
+
+import numpy as np
+
+from .parameters import ParameterError
+from .parameters import ParameterSpec as P
+
+IMU_PARAMETERS = (
+    P('imu.rate_hz', 100.0,
+      'rate of the simulated IMU on `imu` (0: off); its period must be a whole number of '
+      'integration steps', 'Hz', 0.0, 10000.0, read_only=True),
+    P('imu.frame_id', 'imu_link', "the IMU's frame, fixed to the sprung mass at the mounting "
+      'point (robot_description has it)', read_only=True),
+    P('imu.mount_x_m', 0.0, 'mounting point ahead of the sprung cg, body axes (no effect in the '
+      'roll plane)', 'm', -20.0, 20.0, read_only=True),
+    P('imu.mount_y_m', 0.0, 'mounting point left of the sprung cg, body axes', 'm', -20.0, 20.0,
+      read_only=True),
+    P('imu.mount_z_m', 0.0, 'mounting point above the sprung cg, body axes', 'm', -20.0, 20.0,
+      read_only=True),
+    P('imu.accelerometer_noise_m_per_s2', 0.0,
+      'standard deviation of the white noise on each accelerometer sample, each axis', 'm/s^2',
+      0.0, 100.0, read_only=True),
+    P('imu.gyroscope_noise_rad_per_s', 0.0,
+      'standard deviation of the white noise on each gyroscope sample, each axis', 'rad/s',
+      0.0, 10.0, read_only=True),
+    P('imu.accelerometer_bias_m_per_s2', 0.0,
+      "standard deviation of each accelerometer axis's turn-on bias (drawn once)", 'm/s^2',
+      0.0, 100.0, read_only=True),
+    P('imu.gyroscope_bias_rad_per_s', 0.0,
+      "standard deviation of each gyroscope axis's turn-on bias (drawn once)", 'rad/s',
+      0.0, 10.0, read_only=True),
+    P('imu.seed', 0, 'seed of the noise and the biases', low=0, high=2 ** 31 - 1,
+      read_only=True),
+)
+_SPECS = {spec.name: spec for spec in IMU_PARAMETERS}
+
+# The outputs a reading is made of (model.roll_plane's names), in the order `reading` takes them.
+SPRUNG_KINEMATICS = ('sprung_roll_rad', 'sprung_vroll_rate_rad_per_s', 'sprung_ay_m_per_s2',
+                     'sprung_az_m_per_s2', 'sprung_aroll_rad_per_s2')
+NOISE_BLOCK = 1024   # samples drawn per generator: the n-th sample's noise depends on seed and n
+
+
+class ImuSettings(NamedTuple):
+    """The IMU's parameters (IMU_PARAMETERS without the `imu.` prefix)."""
+
+    rate_hz: float
+    frame_id: str
+    mount_x_m: float
+    mount_y_m: float
+    mount_z_m: float
+    accelerometer_noise_m_per_s2: float
+    gyroscope_noise_rad_per_s: float
+    accelerometer_bias_m_per_s2: float
+    gyroscope_bias_rad_per_s: float
+    seed: int
+
+    @classmethod
+    def from_parameters(cls, values) -> 'ImuSettings':
+        """Take the settings from node parameters (name -> value), defaults where absent; check."""
+        fields = {}
+        for spec in IMU_PARAMETERS:
+            value = values.get(spec.name, spec.default)
+            spec.check(value)
+            fields[spec.name.split('.', 1)[1]] = spec.kind(value)
+        return cls(**fields)
+
+    @property
+    def mount_m(self) -> np.ndarray:
+        """Return the mounting point from the sprung cg in body axes, m."""
+        return np.array([self.mount_x_m, self.mount_y_m, self.mount_z_m])
+
+    def period_steps(self, step_s: float) -> int:
+        """
+        Return the IMU's period in integration steps (0: off).
+
+        ParameterError naming imu.rate_hz unless the period is a whole number of steps.
+        """
+        if self.rate_hz == 0.0:
+            return 0
+        steps = 1.0 / (self.rate_hz * step_s)
+        whole = round(steps)
+        if whole < 1 or abs(steps - whole) > 1e-6 * steps:
+            raise ParameterError(
+                f'imu.rate_hz = {self.rate_hz:g}: its period must be a whole number of '
+                f'integration.step_s = {step_s:g} s steps (e.g. {1.0 / step_s:g} Hz, '
+                f'{0.5 / step_s:g} Hz, {0.1 / step_s:g} Hz)')
+        return whole
+
+    def covariances(self):
+        """Return the diagonal variances of (angular rate, specific force): noise and bias."""
+        return (self.gyroscope_noise_rad_per_s ** 2 + self.gyroscope_bias_rad_per_s ** 2,
+                self.accelerometer_noise_m_per_s2 ** 2 + self.accelerometer_bias_m_per_s2 ** 2)
+
+
+def strapdown_reading(kinematics, mount_m, gravity_m_per_s2):
+    """
+    Return (angular rate, specific force) in body axes of an IMU at `mount_m` on the sprung mass.
+
+    `kinematics` are SPRUNG_KINEMATICS: the roll, its rate and acceleration, and the cg's
+    inertial acceleration in road axes (y, z). The point's acceleration is the cg's plus
+    alpha x r + omega x (omega x r), with omega and alpha along x and r the lever in road axes;
+    the specific force is that less gravity, turned into body axes.
+    """
+    roll, rate, ay, az, aroll = kinematics
+    c, s = np.cos(roll), np.sin(roll)
+    ry = c * mount_m[1] - s * mount_m[2]
+    rz = s * mount_m[1] + c * mount_m[2]
+    fy = ay - aroll * rz - rate * rate * ry
+    fz = az + aroll * ry - rate * rate * rz + gravity_m_per_s2
+    zero = np.zeros_like(roll)
+    angular_rate = np.array([rate, zero, zero])
+    specific_force = np.array([zero, c * fy + s * fz, -s * fy + c * fz])
+    return angular_rate, specific_force
+
+
+class StrapdownImu:
+    """The IMU of `settings`: its biases, and readings with their errors, sample by sample."""
+
+    def __init__(self, settings: ImuSettings):
+        self.settings = settings
+        bias = np.random.default_rng(np.random.SeedSequence(settings.seed, spawn_key=(0,)))
+        draws = bias.standard_normal(6)
+        self.gyroscope_bias_rad_per_s = draws[:3] * settings.gyroscope_bias_rad_per_s
+        self.accelerometer_bias_m_per_s2 = draws[3:] * settings.accelerometer_bias_m_per_s2
+        self._noisy = (settings.gyroscope_noise_rad_per_s > 0.0
+                       or settings.accelerometer_noise_m_per_s2 > 0.0)
+        self._block = (-1, None)
+        self.samples = 0   # readings taken: the next one's index
+
+    def noise(self, index: int) -> np.ndarray:
+        """Return the unit normal draws (6) of sample `index`: a function of the seed and index."""
+        block, rows = self._block
+        if block != index // NOISE_BLOCK:
+            block = index // NOISE_BLOCK
+            rng = np.random.default_rng(np.random.SeedSequence(self.settings.seed,
+                                                               spawn_key=(1, block)))
+            rows = rng.standard_normal((NOISE_BLOCK, 6))
+            self._block = (block, rows)
+        return rows[index % NOISE_BLOCK]
+
+    def read(self, kinematics, gravity_m_per_s2: float):
+        """
+        Return the next sample's (angular rate, specific force), body axes, errors included.
+
+        `kinematics` are SPRUNG_KINEMATICS now; the sample index advances by one.
+        """
+        rate, force = strapdown_reading(kinematics, self.settings.mount_m, gravity_m_per_s2)
+        rate = rate + self.gyroscope_bias_rad_per_s
+        force = force + self.accelerometer_bias_m_per_s2
+        if self._noisy:
+            draws = self.noise(self.samples)
+            rate = rate + draws[:3] * self.settings.gyroscope_noise_rad_per_s
+            force = force + draws[3:] * self.settings.accelerometer_noise_m_per_s2
+        self.samples += 1
+        return rate, force
