@@ -14,7 +14,7 @@ import numpy as np
 
 from ..model.nonlinear import NonlinearRollPlaneModel, run_record, small_motion_limit
 from ..model.parameters import VehicleParameters
-from ..model.roll_plane import load_transfer_ratio
+from ..model.roll_plane import full_inputs, load_transfer_ratio
 from ..model.simulate import simulate
 
 SIGNALS = ('sprung_roll_rad', 'tyre_left', 'tyre_right')
@@ -52,6 +52,7 @@ def simulate_both(vehicle: VehicleParameters, grid, u, dt_s: float) -> Dict[str,
     SIGNALS over the grid, its Figures and (nonlinear) the integrator's event counts.
     """
     out = {}
+    u = full_inputs(u)
     linear = small_motion_limit(vehicle)
     y = linear.system.output(simulate(linear, u, dt_s), u, outputs=SIGNALS)
     out['linear'] = {name: y[:, i] for i, name in enumerate(SIGNALS)}

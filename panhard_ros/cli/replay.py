@@ -29,8 +29,12 @@ import yaml
 from ..analysis.frequency_response import transfer_matrix
 from ..analysis.ride import SignalFigures, StreamingWelch, WeightedSignal
 from ..model import parameters
+from ..model.actuators import Actuation, ActuatorSettings
 from ..model.inputs import (
+    ACTUATOR_OF_TOPIC,
     batch_from_messages,
+    command_batch,
+    COMMAND_FIELDS,
     InputLimits,
     lateral_batch,
     LATERAL_FIELDS,
@@ -41,7 +45,7 @@ from ..model.inputs import (
 )
 from ..model.nonlinear import small_motion_limit
 from ..model.realtime import inputs_on_grid, NS_PER_S, ns_to_s, s_to_ns, SampleHistory
-from ..model.roll_plane import load_transfer_ratio, N_INPUTS
+from ..model.roll_plane import load_transfer_ratio, N_EXCITATION_INPUTS, N_INPUTS
 from ..model.session import build_model, LOG_TIMES, setting, SimulationSession
 from ..model.simulate import ModalFilter, TeeStepper
 from ..recording.cdr import decode_block
@@ -166,9 +170,10 @@ class AsRun:
     step by step for `report`.
     """
 
-    def __init__(self, built, limits, max_substeps, step_s, hold, report):
+    def __init__(self, built, limits, max_substeps, step_s, hold, report, actuators):
         self.session = SimulationSession(built, limits, max_substeps,
-                                         stepper_class=TeeStepper, keep_states=True)
+                                         stepper_class=TeeStepper, keep_states=True,
+                                         actuators=actuators)
         self.step_s, self.hold, self.report = step_s, hold, report
         self.deviation = Deviation()
         self.tick_mismatches = 0
@@ -204,7 +209,7 @@ class AsRun:
             vehicle, options = vehicle_from_recorded(params)
             limits = InputLimits.from_parameters(params)
             built = build_model(vehicle, options, self.step_s, self.hold,
-                                limits.max_lateral_acceleration_m_per_s2)
+                                limits.max_lateral_acceleration_m_per_s2, session.actuators)
             self.run(final=True)   # what came before, with the model it ran on
             session.limits = limits
             session.max_substeps = setting(params, 'integration.max_substeps_per_tick')
@@ -270,11 +275,14 @@ class AsStamped:
     (its first state's stamp plus k steps, in integer ns).
     """
 
-    def __init__(self, model, modal, dt, report):
+    def __init__(self, model, modal, dt, report, actuators):
         self.model, self.modal, self.dt, self.report = model, modal, dt, report
         self.dt_ns = int(round(dt * NS_PER_S))
         self.samples = {'road_profile': SampleHistory(len(RoadSample._fields)),
                         'lateral_acceleration': SampleHistory(1)}
+        # The actuators follow their commands along the grid, each step from its start.
+        self.actuation = (Actuation(actuators, dt, capacity=None) if actuators.enabled
+                          else None)
         self.deviation = Deviation()
         self.t0_ns = None
         self.k = 0
@@ -284,9 +292,14 @@ class AsStamped:
     def add(self, checked):
         """Take the samples a session accepted (of a CheckedBatch)."""
         ok = checked.accepted
-        if ok.any():
-            self.samples[checked.batch.topic].extend(checked.time_s[ok],
-                                                     checked.batch.track_rows(ok))
+        if not ok.any():
+            return
+        topic = checked.batch.topic
+        if topic in ACTUATOR_OF_TOPIC:
+            self.actuation.commands[ACTUATOR_OF_TOPIC[topic]].extend(
+                checked.time_s[ok], checked.batch.track_rows(ok))
+        else:
+            self.samples[topic].extend(checked.time_s[ok], checked.batch.track_rows(ok))
 
     def add_recorded(self, stamps_ns, states):
         """Note recorded states to compare with (stamps, int ns); the first fixes the grid."""
@@ -320,6 +333,10 @@ class AsStamped:
         grid = ns_to_s(self.t0_ns + self.dt_ns * np.arange(k0, k_end + 1, dtype=np.int64))
         road, lateral = self.samples['road_profile'], self.samples['lateral_acceleration']
         u = inputs_on_grid(grid, road.times_s, road.values, lateral.times_s, lateral.values)
+        if self.actuation is not None:
+            u[0, N_EXCITATION_INPUTS:] = self.actuation.applied
+            for j in range(1, len(grid)):
+                u[j, N_EXCITATION_INPUTS:] = self.actuation.step(grid[j - 1])
         if self.x is None:
             self.x = self.model.static_state(u[0])
         x = self.modal.run(self.x, u)
@@ -433,7 +450,9 @@ def _replay(args, out):
     limits = InputLimits.from_parameters(recorded)
     dt = args.step or setting(recorded, 'integration.step_s')
     hold = setting(recorded, 'integration.hold')
-    built = build_model(vehicle, options, dt, hold, limits.max_lateral_acceleration_m_per_s2)
+    actuators = ActuatorSettings.from_parameters(recorded)
+    built = build_model(vehicle, options, dt, hold, limits.max_lateral_acceleration_m_per_s2,
+                        actuators)
     # As run needs the node's clock readings (recordings that log them) and its step.
     first_record = (report.metadata.get('panhard_ros/parameters') or [{}])[0]
     as_run_possible = (first_record.get('log_times') == LOG_TIMES and not args.params
@@ -442,15 +461,19 @@ def _replay(args, out):
     out_report = Report(out, dt, vehicle, built.table,
                         setting(recorded, 'rollover.ltr_warning_threshold'))
     as_run = (AsRun(built, limits, setting(recorded, 'integration.max_substeps_per_tick'), dt,
-                    hold, out_report if mode == 'as_run' else _NoReport)
+                    hold, out_report if mode == 'as_run' else _NoReport, actuators)
               if as_run_possible else None)
     # The session that accepts the samples: the as-run one, or one of its own.
-    session = as_run.session if as_run is not None else SimulationSession(built, limits)
+    session = (as_run.session if as_run is not None
+               else SimulationSession(built, limits, actuators=actuators))
     as_stamped = AsStamped(built.model, built.record_runner(), dt,
-                           out_report if mode == 'as_stamped' else _NoReport)
+                           out_report if mode == 'as_stamped' else _NoReport, actuators)
     roles = {args.road_topic: 'road_profile', args.lateral_topic: 'lateral_acceleration',
              args.odometry_topic: 'odometry'}
-    reading = _Blocks(roles, DecoderFactory())
+    roles.update({f'/{topic}': topic for topic in session.command_topics})
+    kinds = {topic: actuators.command_kind(actuator)
+             for topic, actuator in session.command_topics.items()}
+    reading = _Blocks(roles, DecoderFactory(), kinds)
     parameter_records = 0
     progress_next = 0.1
     for item in _chain(head, records):
@@ -518,8 +541,8 @@ class _Blocks:
     odometry as Ticks.
     """
 
-    def __init__(self, roles, factory):
-        self.roles, self.factory = roles, factory
+    def __init__(self, roles, factory, command_kinds):
+        self.roles, self.factory, self.command_kinds = roles, factory, command_kinds
         self.schemas, self.channels = {}, {}
         self.topics = {}
         self.topics_seen = set()
@@ -553,7 +576,8 @@ class _Blocks:
             for type_name, generic, channel in channels:
                 mine = np.flatnonzero(block.channel[rows] == channel)
                 decoded = decode_block(block, rows[mine], type_name, generic)
-                parts.extend(_parts(role, type_name, decoded, rows))
+                parts.extend(_parts(role, type_name, decoded, rows,
+                                    self.command_kinds.get(role)))
             if role == 'odometry':
                 order = np.argsort(np.concatenate([p[0] for p in parts]), kind='stable')
                 stamp_ns = np.concatenate([p[1] for p in parts])[order]
@@ -578,14 +602,22 @@ def _recorded_states(y, z, qx, qw):
     return np.column_stack([y, z, 2 * np.arctan2(qx, qw)])
 
 
-def _parts(role, type_name, decoded, rows):
-    """Pieces of a role's batch: (positions among `rows`, SampleBatch or stamps and states)."""
+def _parts(role, type_name, decoded, rows, command_kind=None):
+    """
+    Pieces of a role's batch: (positions among `rows`, SampleBatch or stamps and states).
+
+    An actuator's command topic gives commands of `command_kind`.
+    """
     parts = []
     for group in decoded.groups:
         where = np.searchsorted(rows, group.rows)
         if role == 'road_profile':
             batch = road_batch(group.sec, group.nanosec, group.template.name,
                                group.runs['position'], group.runs['velocity'])
+        elif role in ACTUATOR_OF_TOPIC:
+            field = COMMAND_FIELDS[command_kind][0]
+            batch = command_batch(role, command_kind, group.sec, group.nanosec,
+                                  group.template.name, group.runs[field])
         elif role == 'lateral_acceleration' and type_name in LATERAL_FIELDS:
             batch = lateral_batch(group.sec, group.nanosec,
                                   group.field(LATERAL_FIELDS[type_name]), type_name)
@@ -602,7 +634,7 @@ def _parts(role, type_name, decoded, rows):
             fields = np.array([[_pose_field(m, name) for name in ODOMETRY_FIELDS] for m in msgs])
             parts.append((where, stamp_ns, _recorded_states(*fields.T)))
         else:
-            parts.append((where, batch_from_messages(role, msgs, type_name)))
+            parts.append((where, batch_from_messages(role, msgs, type_name, command_kind)))
     return parts
 
 

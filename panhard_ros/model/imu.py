@@ -19,7 +19,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .parameters import ParameterError
+from .parameters import checked_values, ParameterError
 from .parameters import ParameterSpec as P
 
 IMU_PARAMETERS = (
@@ -74,12 +74,7 @@ class ImuSettings(NamedTuple):
     @classmethod
     def from_parameters(cls, values) -> 'ImuSettings':
         """Take the settings from node parameters (name -> value), defaults where absent; check."""
-        fields = {}
-        for spec in IMU_PARAMETERS:
-            value = values.get(spec.name, spec.default)
-            spec.check(value)
-            fields[spec.name.split('.', 1)[1]] = spec.kind(value)
-        return cls(**fields)
+        return cls(**checked_values(IMU_PARAMETERS, values))
 
     @property
     def mount_m(self) -> np.ndarray:

@@ -15,6 +15,7 @@ from typing import Dict, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
+from .actuators import ACTUATOR_PARAMETERS, COMMAND_LIMITS, COMMAND_TOPICS
 from .parameters import ParameterSpec as P
 from .parameters import STANDARD_GRAVITY_M_PER_S2
 from .realtime import NS_PER_S
@@ -49,6 +50,8 @@ INPUT_PARAMETERS = (
 
 
 _DEFAULTS = {spec.name.split('.', 1)[1]: spec.default for spec in INPUT_PARAMETERS}
+_COMMAND_LIMIT_SPECS = [spec for spec in ACTUATOR_PARAMETERS
+                        if spec.name in COMMAND_LIMITS.values()]
 
 
 @dataclass(frozen=True)
@@ -59,6 +62,9 @@ class InputLimits:
     max_road_elevation_m: float = _DEFAULTS['max_road_elevation_m']
     max_road_rate_m_per_s: float = _DEFAULTS['max_road_rate_m_per_s']
     max_lateral_acceleration_m_per_s2: float = _DEFAULTS['max_lateral_acceleration_m_per_s2']
+    # The actuators' command limits: (parameter, bound) pairs, as a session's actuators have
+    # them (model.actuators.ActuatorSettings.command_limits).
+    commands: tuple = tuple((spec.name, spec.default) for spec in _COMMAND_LIMIT_SPECS)
 
     @classmethod
     def from_parameters(cls, values) -> 'InputLimits':
@@ -66,24 +72,35 @@ class InputLimits:
         return cls(**{spec.name.split('.', 1)[1]: float(values.get(spec.name, spec.default))
                       for spec in INPUT_PARAMETERS})
 
+    def bound(self, parameter: str) -> float:
+        """Return the limit that `parameter` (input.* or an actuator's command limit) sets."""
+        if parameter.startswith('input.'):
+            return getattr(self, parameter[len('input.'):])
+        return dict(self.commands)[parameter]
+
 
 class Column(NamedTuple):
     """One value of a sample: its field in messages, its unit and the limit on its size."""
 
     field: str
     unit: str
-    limit: str   # the InputLimits field (and, prefixed with `input.`, the parameter)
+    limit: str   # the parameter that bounds it (InputLimits.bound)
 
 
 # The values of a sample of each topic, in the order they are checked. Road: elevation (m, up)
 # and its rate (m/s) under each tyre; a road sample without rates has zeros there and
 # `has_rate` False (the track's slope stands in). Lateral acceleration: a_y (m/s^2, + left).
 ROAD_COLUMNS = (
-    Column('road_profile.position[left]', 'm', 'max_road_elevation_m'),
-    Column('road_profile.position[right]', 'm', 'max_road_elevation_m'),
-    Column('road_profile.velocity[left]', 'm/s', 'max_road_rate_m_per_s'),
-    Column('road_profile.velocity[right]', 'm/s', 'max_road_rate_m_per_s'),
+    Column('road_profile.position[left]', 'm', 'input.max_road_elevation_m'),
+    Column('road_profile.position[right]', 'm', 'input.max_road_elevation_m'),
+    Column('road_profile.velocity[left]', 'm/s', 'input.max_road_rate_m_per_s'),
+    Column('road_profile.velocity[right]', 'm/s', 'input.max_road_rate_m_per_s'),
 )
+# An actuator's command (model.actuators), a JointState named after it: the field its value is
+# in and the unit, by what the command gives.
+COMMAND_FIELDS = {'force': ('effort', 'N'), 'length': ('position', 'm'),
+                  'moment': ('effort', 'N m')}
+ACTUATOR_OF_TOPIC = {topic: actuator for actuator, topic in COMMAND_TOPICS.items()}
 
 # Where a lateral_acceleration message of each accepted type holds a_y (m/s^2, + to the left).
 LATERAL_FIELDS = {
@@ -95,7 +112,14 @@ LATERAL_FIELDS = {
 def lateral_columns(type_name: str) -> Tuple[Column]:
     """Return the one column of a lateral_acceleration sample of `type_name`."""
     return (Column(f'lateral_acceleration.{LATERAL_FIELDS[type_name]}', 'm/s^2',
-                   'max_lateral_acceleration_m_per_s2'),)
+                   'input.max_lateral_acceleration_m_per_s2'),)
+
+
+def command_column(actuator: str, kind: str) -> Column:
+    """Return the one column of `actuator`'s command that gives `kind` (COMMAND_FIELDS)."""
+    field, unit = COMMAND_FIELDS[kind]
+    return Column(f'{COMMAND_TOPICS[actuator]}.{field}[{actuator}]', unit,
+                  COMMAND_LIMITS[(actuator, kind)])
 
 
 def lateral_value(msg, type_name: str) -> float:
@@ -248,10 +272,60 @@ def lateral_batch_from_messages(msgs, type_name: str) -> SampleBatch:
     return lateral_batch(sec, nanosec, [lateral_value(m, type_name) for m in msgs], type_name)
 
 
-def batch_from_messages(topic: str, msgs, type_name: Optional[str] = None) -> SampleBatch:
-    """Return a batch of `topic` (road_profile, or lateral_acceleration of `type_name`)."""
+def _command_fault(topic: str, names, count: int, field: str, kind: str) -> Optional[str]:
+    """Return what is wrong with a command message's form (names, values), or None."""
+    actuator = ACTUATOR_OF_TOPIC[topic]
+    if list(names) != [actuator]:
+        return f'{topic}.name = {list(names)!r}: expected ["{actuator}"]'
+    if count != 1:
+        return f'{topic}.{field} has {count} values: expected 1 ({kind})'
+    return None
+
+
+def command_batch(topic: str, kind: str, sec, nanosec, names, values) -> SampleBatch:
+    """Commands of one layout: `names` for all, `values` (n, k) the kind's field (a replay)."""
+    sec, nanosec = _ints(sec), _ints(nanosec)
+    values = np.asarray(values, float).reshape(len(sec), -1)
+    fault = _command_fault(topic, names, values.shape[1], COMMAND_FIELDS[kind][0], kind)
+    column = values[:, :1] if fault is None else np.full((len(sec), 1), math.nan)
+    faults = {} if fault is None else dict.fromkeys(range(len(sec)), fault)
+    return SampleBatch(topic, (command_column(ACTUATOR_OF_TOPIC[topic], kind),), sec, nanosec,
+                       column, np.zeros(len(sec), bool), faults)
+
+
+def command_batch_from_messages(topic: str, msgs, kind: str) -> SampleBatch:
+    """
+    Commands of the actuator of `topic` from JointState messages: its `kind` (COMMAND_FIELDS).
+
+    A message must name exactly the actuator and give one value in the kind's field (malformed
+    otherwise).
+    """
+    field = COMMAND_FIELDS[kind][0]
+    values, faults = [], {}
+    for i, msg in enumerate(msgs):
+        given = getattr(msg, field)
+        fault = _command_fault(topic, msg.name, len(given), field, kind)
+        if fault is not None:
+            faults[i] = fault
+        values.append(math.nan if fault is not None else given[0])
+    sec, nanosec = _stamps(msgs)
+    return SampleBatch(topic, (command_column(ACTUATOR_OF_TOPIC[topic], kind),), sec, nanosec,
+                       np.array(values, float).reshape(len(values), 1),
+                       np.zeros(len(values), bool), faults)
+
+
+def batch_from_messages(topic: str, msgs, type_name: Optional[str] = None,
+                        command_kind: Optional[str] = None) -> SampleBatch:
+    """
+    Return a batch of `topic`'s messages.
+
+    Road_profile, lateral_acceleration of `type_name`, or an actuator's command topic giving
+    `command_kind` (force, length or moment).
+    """
     if topic == 'road_profile':
         return road_batch_from_messages(msgs)
+    if topic in ACTUATOR_OF_TOPIC:
+        return command_batch_from_messages(topic, msgs, command_kind)
     return lateral_batch_from_messages(msgs, type_name)
 
 
@@ -317,9 +391,9 @@ class CheckedBatch(NamedTuple):
             v = float(batch.values[i, self.column[i]])
             if reason == 'non_finite':
                 return InputRejected(reason, f'{column.field} = {v!r}')
-            limit = getattr(self.limits, column.limit)
+            limit = self.limits.bound(column.limit)
             return InputRejected(reason, f'{column.field} = {v!r} {column.unit}: |value| > '
-                                         f'input.{column.limit} = {limit}')
+                                         f'{column.limit} = {limit}')
         if reason == 'stale':
             return InputRejected(reason, f'{topic} stamp {t:.6f} s is {now - t:.3f} s old: > '
                                          f'input.max_age_s = {max_age}')
@@ -333,7 +407,7 @@ class CheckedBatch(NamedTuple):
 @lru_cache(maxsize=64)
 def _bounds(columns, limits) -> np.ndarray:
     """Return the limit on |value| of each column."""
-    return np.array([getattr(limits, column.limit) for column in columns])
+    return np.array([limits.bound(column.limit) for column in columns])
 
 
 def check_batch(batch: SampleBatch, now_s, latest_s: Optional[float],

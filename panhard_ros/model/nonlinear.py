@@ -36,6 +36,7 @@ import numpy as np
 from .kinetostatics import KinetostaticModel
 from .parameters import ModelOptions, VehicleParameters
 from .roll_plane import (
+    full_inputs,
     geometry,
     N_INPUTS,
     ROAD_LEFT,
@@ -234,8 +235,9 @@ class NonlinearRollPlaneModel:
         q, qd, anchors = self._state(x)
         x = np.concatenate([q, qd, anchors])
         mode = np.full(2, kernel.BY_STATE) if mode is None else np.asarray(mode, np.int64)
-        acc, forces, gen = np.zeros(N_COORDINATES), np.zeros(kernel.N_FORCES), np.zeros(5)
-        kernel.evaluate(x, np.asarray(u, float), mode, self.parameter_vector,
+        acc, forces, gen = (np.zeros(N_COORDINATES), np.zeros(kernel.N_FORCES),
+                            np.zeros(N_COORDINATES))
+        kernel.evaluate(x, full_inputs(u), mode, self.parameter_vector,
                         float(sprung_force_n[0]), float(sprung_force_n[1]), acc, forces, gen)
         return acc, forces, gen
 
@@ -392,7 +394,7 @@ class NonlinearRollPlaneModel:
         """
         from scipy.optimize import root
 
-        u = np.zeros(N_INPUTS) if u is None else np.asarray(u, float)
+        u = np.zeros(N_INPUTS) if u is None else full_inputs(u)
         q0 = self.nominal_coordinates.copy() if guess is None else np.array(guess, float)
         free = [ROD_ANGLE, ROLL_S] if held is not None else list(range(N_COORDINATES))
         if held is not None:
@@ -549,7 +551,7 @@ class NonlinearOutputs:
         k = _kernel()
         y = np.empty(k.N_OUTPUTS)
         mode = np.full(2, k.BY_STATE) if mode is None else np.asarray(mode, np.int64)
-        k.outputs(np.asarray(x, float), np.asarray(u, float), mode,
+        k.outputs(np.asarray(x, float), full_inputs(u), mode,
                   self.model.parameter_vector, np.zeros(N_COORDINATES), np.zeros(k.N_FORCES),
                   np.zeros(N_COORDINATES), y)
         return y
@@ -557,7 +559,7 @@ class NonlinearOutputs:
     def output(self, x, u, outputs=None) -> np.ndarray:
         """Return the outputs (all, or the named ones in that order) of rows of x and u."""
         k = _kernel()
-        x, u = np.atleast_2d(np.asarray(x, float)), np.atleast_2d(np.asarray(u, float))
+        x, u = np.atleast_2d(np.asarray(x, float)), np.atleast_2d(full_inputs(u))
         y = np.empty((len(x), k.N_OUTPUTS))
         k.outputs_of_rows(x, u, self.model.parameter_vector, y)
         if outputs is not None:
@@ -617,7 +619,7 @@ class NonlinearStepper:
     def reset(self, x0, u0=None):
         """Set the state (its tyre modes from it) and the input at its time."""
         self.x = np.array(np.concatenate(self.model._state(x0)), dtype=float)
-        self.u = np.zeros(N_INPUTS) if u0 is None else np.array(u0, dtype=float)
+        self.u = np.zeros(N_INPUTS) if u0 is None else full_inputs(u0).copy()
         self.mode = self.model.modes(self.x, self.u)
         self.rolled_over = False
         if self.keep_states:
@@ -625,7 +627,7 @@ class NonlinearStepper:
 
     def jump_to_input(self, u):
         """Keep the state and the tyres' modes, take u as its time's (skipped steps)."""
-        self.u = np.array(u, dtype=float)
+        self.u = full_inputs(u).copy()
         if self.keep_states:
             self.events.append(('reset', self.x.copy(), self.u.copy()))
 
@@ -635,7 +637,7 @@ class NonlinearStepper:
 
     def advance(self, inputs):
         """Take one step per row of `inputs` (the input at each step's end); return the state."""
-        rows = np.array(inputs, dtype=float).reshape(-1, N_INPUTS)
+        rows = full_inputs(inputs).reshape(-1, N_INPUTS)
         if not len(rows):
             return self.x
         states = np.empty((len(rows), N_STATES)) if self.keep_states else self._none
@@ -646,7 +648,7 @@ class NonlinearStepper:
 
     def advance_sampled(self, inputs, rows):
         """Advance as `advance` does; return (x, u) after each of `rows` (indices of `inputs`)."""
-        inputs = np.array(inputs, dtype=float).reshape(-1, N_INPUTS)
+        inputs = full_inputs(inputs).reshape(-1, N_INPUTS)
         states = np.empty((len(inputs), N_STATES))
         self.run_rows(inputs, states)
         if self.keep_states:
@@ -691,7 +693,7 @@ class RecordRunner:
 
     def run(self, x0, u):
         """Return the states at each row of u from x0."""
-        u = np.asarray(u, dtype=float)
+        u = full_inputs(u)
         stepper = self._stepper
         if self._last is None or not np.array_equal(x0, self._last):
             stepper.reset(x0, u[0])

@@ -63,9 +63,11 @@ TABLE_HEADERS = {'spring': SPRING_TABLE, 'damper': DAMPER_TABLE, 'bump_stop': BU
 Y_U, Z_U, ROLL_U, ROD_ANGLE, ROLL_S = range(5)
 N_Q = 5
 N_STATES = 12
-# Inputs (as model.roll_plane orders them).
-ROAD_LEFT, ROAD_RIGHT, RATE_LEFT, RATE_RIGHT, LATERAL_ACCELERATION = range(5)
-N_INPUTS = 5
+# Inputs (as model.roll_plane orders them). The rod's force is carried by the rigid rod: it does
+# no work here.
+(ROAD_LEFT, ROAD_RIGHT, RATE_LEFT, RATE_RIGHT, LATERAL_ACCELERATION, ROD_FORCE, ROD_EXTENSION,
+ ROD_EXTENSION_RATE, ROD_EXTENSION_ACCELERATION, ANTI_ROLL_MOMENT) = range(10)
+N_INPUTS = 10
 
 # The `forces` vector every evaluation fills.
 FORCE_FIELDS = (
@@ -156,9 +158,9 @@ def _solve_mass(b_y, b_z, b_roll_u, b_rod, b_roll_s, ru_y, ru_z, al_y, al_z, rs_
 
 
 @_inline
-def _levers(x, p):
+def _levers(x, u, p):
     """
-    Return the rotations and levers of a pose.
+    Return the rotations and levers of a pose under inputs u (the rod's extension).
 
     (cos, sin) of the axle's and the body's roll, E from the axle cg, the rod E -> S and its
     rod-angle column, the sprung cg from S. Each lever turned by +90 deg is its rotation's
@@ -168,7 +170,7 @@ def _levers(x, p):
     cu, su = math.cos(thu), math.sin(thu)
     ca, sa = math.cos(al), math.sin(al)
     cs, ss = math.cos(ths), math.sin(ths)
-    sign, length = p[SIGN], p[L]
+    sign, length = p[SIGN], p[L] + u[ROD_EXTENSION]
     ely, elz = cu * p[EY] - su * p[EZ], su * p[EY] + cu * p[EZ]
     rod_y, rod_z = -sign * length * ca, length * sa
     ral_y, ral_z = sign * length * sa, length * ca
@@ -253,9 +255,17 @@ def evaluate(x, u, mode, p, extra_y, extra_z, acc, forces, gen):
     """
     yu, zu = x[0], x[1]
     wu, wal, ws = x[7], x[8], x[9]
-    cu, su, cs, ss, ely, elz, rod_y, rod_z, ral_y, ral_z, gly, glz = _levers(x, p)
+    cu, su, cs, ss, ely, elz, rod_y, rod_z, ral_y, ral_z, gly, glz = _levers(x, u, p)
     eru_y, eru_z = -elz, ely
     s_y, s_z = yu + ely + rod_y, zu + elz + rod_z
+    # The rod's extension e moves S along the rod: S' gains e' n, S'' gains e'' n + 2 e' al' n_al
+    # (n the rod's unit vector, n_al its rod-angle derivative): the body's prescribed motion.
+    length = p[L] + u[ROD_EXTENSION]
+    ext_rate, ext_acc = u[ROD_EXTENSION_RATE], u[ROD_EXTENSION_ACCELERATION]
+    n_y, n_z = rod_y / length, rod_z / length
+    drive_vy, drive_vz = ext_rate * n_y, ext_rate * n_z
+    drive_ay = ext_acc * n_y + 2.0 * ext_rate * wal * ral_y / length
+    drive_az = ext_acc * n_z + 2.0 * ext_rate * wal * ral_z / length
     # Q accumulates in scalars (no stores on its dependency chains).
     q_y = q_z = q_roll_u = q_rod = q_roll_s = 0.0
     body_fy = body_fz = 0.0
@@ -281,8 +291,8 @@ def evaluate(x, u, mode, p, extra_y, extra_z, acc, forces, gen):
             f = _spring_force(distance, side, p)
             forces[F_SPRING + side] = f
         else:
-            rate = (ay * (ru_y * wu + ral_y * wal + rs_y * ws)
-                    + az * (ru_z * wu + ral_z * wal + rs_z * ws))
+            rate = (ay * (ru_y * wu + ral_y * wal + rs_y * ws + drive_vy)
+                    + az * (ru_z * wu + ral_z * wal + rs_z * ws + drive_vz))
             if p[DAMPER_TABLE + 1] > 0.0:
                 f = _table(p, DAMPER_TABLE, -rate)   # the table's velocity: + in compression
             else:
@@ -326,11 +336,16 @@ def evaluate(x, u, mode, p, extra_y, extra_z, acc, forces, gen):
     q_roll_u += eru_y * fy + eru_z * fz
     q_rod += ral_y * fy + ral_z * fz
     q_roll_s += rs_y * fy + rs_z * fz
+    # The anti-roll moment: on the body, its reaction on the axle.
+    moment = u[ANTI_ROLL_MOMENT]
+    q_roll_s += moment
+    q_roll_u -= moment
     gen[Y_U], gen[Z_U], gen[ROLL_U], gen[ROD_ANGLE], gen[ROLL_S] = (q_y, q_z, q_roll_u, q_rod,
                                                                     q_roll_s)
-    # The sprung cg's acceleration quadratic in the velocities: -(w^2 lever) per rotation.
-    qy = -(wu * wu * ely + wal * wal * rod_y + ws * ws * gly)
-    qz = -(wu * wu * elz + wal * wal * rod_z + ws * ws * glz)
+    # The sprung cg's acceleration quadratic in the velocities: -(w^2 lever) per rotation, and
+    # the extension's drive.
+    qy = drive_ay - (wu * wu * ely + wal * wal * rod_y + ws * ws * gly)
+    qz = drive_az - (wu * wu * elz + wal * wal * rod_z + ws * ws * glz)
     # M q'' = Q - m_s J^T quadratic.
     _solve_mass(q_y - ms * qy, q_z - ms * qz, q_roll_u - ms * (eru_y * qy + eru_z * qz),
                 q_rod - ms * (ral_y * qy + ral_z * qz), q_roll_s - ms * (rs_y * qy + rs_z * qz),
@@ -518,16 +533,20 @@ def outputs(x, u, mode, p, acc, forces, gen, y):
     """
     evaluate(x, u, mode, p, 0.0, 0.0, acc, forces, gen)
     yu, zu, vyu, vzu, wu, wal, ws = x[0], x[1], x[5], x[6], x[7], x[8], x[9]
-    _, _, _, _, ely, elz, rod_y, rod_z, ral_y, ral_z, gly, glz = _levers(x, p)
+    _, _, _, _, ely, elz, rod_y, rod_z, ral_y, ral_z, gly, glz = _levers(x, u, p)
     eru_y, eru_z, rs_y, rs_z = -elz, ely, -glz, gly
     a_y = u[LATERAL_ACCELERATION]
-    # The sprung cg: J q' and J q'' + the velocity-quadratic part.
-    vy = vyu + eru_y * wu + ral_y * wal + rs_y * ws
-    vz = vzu + eru_z * wu + ral_z * wal + rs_z * ws
+    length = p[L] + u[ROD_EXTENSION]
+    ext_rate, ext_acc = u[ROD_EXTENSION_RATE], u[ROD_EXTENSION_ACCELERATION]
+    # The sprung cg: J q' and J q'' + the velocity-quadratic part, and the extension's drive.
+    vy = vyu + eru_y * wu + ral_y * wal + rs_y * ws + ext_rate * rod_y / length
+    vz = vzu + eru_z * wu + ral_z * wal + rs_z * ws + ext_rate * rod_z / length
     ay = (acc[Y_U] + eru_y * acc[ROLL_U] + ral_y * acc[ROD_ANGLE] + rs_y * acc[ROLL_S]
-          - (wu * wu * ely + wal * wal * rod_y + ws * ws * gly))
+          - (wu * wu * ely + wal * wal * rod_y + ws * ws * gly)
+          + (ext_acc * rod_y + 2.0 * ext_rate * wal * ral_y) / length)
     az = (acc[Z_U] + eru_z * acc[ROLL_U] + ral_z * acc[ROD_ANGLE] + rs_z * acc[ROLL_S]
-          - (wu * wu * elz + wal * wal * rod_z + ws * ws * glz))
+          - (wu * wu * elz + wal * wal * rod_z + ws * ws * glz)
+          + (ext_acc * rod_z + 2.0 * ext_rate * wal * ral_z) / length)
     values = (yu + ely + rod_y + gly, zu + elz + rod_z + glz, x[4], vy, vz, ws, ay + a_y, az,
               acc[ROLL_S], yu, zu, x[2], vyu, vzu, wu, acc[Y_U] + a_y, acc[Z_U], acc[ROLL_U])
     for i in range(18):
@@ -541,7 +560,7 @@ def outputs(x, u, mode, p, acc, forces, gen, y):
     ms = p[MS]
     rod_fy = ms * ay - forces[F_BODY_Y] + ms * a_y
     rod_fz = ms * az - forces[F_BODY_Z] + ms * p[G]
-    y[25] = -(rod_fy * rod_y + rod_fz * rod_z) / p[L]
+    y[25] = -(rod_fy * rod_y + rod_fz * rod_z) / length
     y[26], y[27] = forces[F_CONTACT], forces[F_CONTACT + 1]
 
 
@@ -555,7 +574,7 @@ def outputs_of_rows(x, u, p, y):
 
 
 @_jit
-def rolled_over(x, mode, p):
+def rolled_over(x, u, mode, p):
     """
     Return whether the vehicle has rolled over: a tyre off the road, the cg beyond the other.
 
@@ -565,7 +584,7 @@ def rolled_over(x, mode, p):
     if mode[0] == mode[1]:
         return False
     yu = x[0]
-    cu, su, _, _, ely, _, rod_y, _, _, _, gly, _ = _levers(x, p)
+    cu, su, _, _, ely, _, rod_y, _, _, _, gly, _ = _levers(x, u, p)
     cg_y = yu + ely + rod_y + gly
     total_y = (p[MS] * cg_y + p[MU] * yu) / (p[MS] + p[MU])
     loaded = 1 if mode[0] == 0 else 0
@@ -592,6 +611,6 @@ def advance(x, u_start, rows, dt, foh, mode, p, counters, work, states):
                 states[n, i] = x[i]
         for i in range(N_INPUTS):
             u0[i] = rows[n, i]
-        if rolled_over(x, mode, p):
+        if rolled_over(x, rows[n], mode, p):
             return n + 1
     return rows.shape[0]

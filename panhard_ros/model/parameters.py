@@ -434,6 +434,21 @@ def schema_specs(cls, prefix, read_only=False):
             for row in schema(cls)]
 
 
+def checked_values(specs, values) -> dict:
+    """
+    Return the values of `specs` from node parameters `values` (name -> value), checked.
+
+    Each is the given value or the spec's default, of the spec's type, keyed by its name
+    without the section prefix (`imu.rate_hz` -> `rate_hz`); ParameterError names a bad one.
+    """
+    checked = {}
+    for spec in specs:
+        value = values.get(spec.name, spec.default)
+        spec.check(value)
+        checked[spec.name.split('.', 1)[1]] = spec.kind(value)
+    return checked
+
+
 def _numbers(name, value) -> tuple:
     """Return a list parameter as a tuple of floats (None, a ROS unset list: empty)."""
     if value is None:

@@ -23,6 +23,7 @@ import numpy as np
 
 from .roll_plane import (
     LATERAL_ACCELERATION,
+    N_EXCITATION_INPUTS,
     N_INPUTS,
     RATE_LEFT,
     RATE_RIGHT,
@@ -33,6 +34,7 @@ from .simulate import Stepper
 
 
 NS_PER_S = 1_000_000_000
+PASSIVE = (0.0,) * (N_INPUTS - N_EXCITATION_INPUTS)   # the actuators' inputs when there are none
 
 
 def ns_to_s(ns):
@@ -117,7 +119,7 @@ class SampleHistory:
 
 class SampleTrack:
     """
-    Time-ordered samples of a vector input; keeps the last `capacity` samples.
+    Time-ordered samples of a vector input; keeps the last `capacity` samples (None: all).
 
     Values are kept and interpolated as tuples of floats: the node evaluates a track at every
     step, and for a handful of numbers plain float arithmetic is several times faster than numpy
@@ -153,8 +155,9 @@ class SampleTrack:
         if not len(times_s):
             return
         replaces = _replaces_latest(self.last_time, times_s[0])
-        rows = [tuple(row) for row in values[-self._times.maxlen:].tolist()]
-        times = times_s[-self._times.maxlen:].tolist()
+        kept = slice(-self._times.maxlen, None) if self._times.maxlen else slice(None)
+        rows = [tuple(row) for row in values[kept].tolist()]
+        times = times_s[kept].tolist()
         if replaces and times[0] == self._times[-1]:
             self._values[-1] = rows.pop(0)
             times.pop(0)
@@ -165,6 +168,16 @@ class SampleTrack:
         """Forget all samples."""
         self._times.clear()
         self._values.clear()
+
+    def held(self, time_s: float):
+        """Return (stamp, value) of the latest sample at or before `time_s`, or None."""
+        times = self._times
+        if not times or time_s < times[0]:
+            return None
+        if time_s >= times[-1]:
+            return times[-1], self._values[-1]
+        i = bisect_right(times, time_s) - 1
+        return times[i], self._values[i]
 
     def value(self, time_s: float):
         """(value, slope) tuples: the piecewise-linear interpolant and its slope at `time_s`."""
@@ -235,15 +248,22 @@ def inputs_on_grid(grid, road_times, road_values, lateral_times, lateral_values)
 
 
 class ClockedSimulation:
-    """A Stepper driven by a clock and two sample tracks (road and lateral acceleration)."""
+    """
+    A Stepper driven by a clock and sample tracks: road, lateral acceleration, the actuators.
 
-    def __init__(self, stepper: Stepper, start_time_s: float, max_substeps: int = 200):
+    `actuation` (model.actuators.Actuation, or None: a passive vehicle) keeps the actuators'
+    command tracks and lags; each step takes its applied values.
+    """
+
+    def __init__(self, stepper: Stepper, start_time_s: float, max_substeps: int = 200,
+                 actuation=None):
         self.stepper = stepper
         self.time_s = float(start_time_s)   # the grid's origin; steps land on origin + k dt
         self.max_substeps = int(max_substeps)
         # Road: [left, right, left_rate, right_rate, has_rate]; lateral acceleration: [a_y].
         self.road = SampleTrack(5)
         self.lateral = SampleTrack(1)
+        self.actuation = actuation
         self.steps_total = 0
         self.steps_skipped = 0
         self.overruns = 0
@@ -280,21 +300,34 @@ class ClockedSimulation:
         return self.stepper.discrete.dt_s
 
     def inputs_at(self, time_s: float) -> np.ndarray:
-        """Model input vector at a time, from the tracks."""
-        return np.array(self._input_rows((time_s,))[0])
+        """Model input vector at a time, from the tracks, the actuators as they are now."""
+        actuation = self.actuation
+        now = PASSIVE if actuation is None else actuation.applied
+        return np.array(self._input_rows((time_s,))[0][:N_EXCITATION_INPUTS] + now)
 
-    def _input_rows(self, times_s):
-        """Model input rows at ascending times, from the tracks (FOH rates: the road's slope)."""
+    def _input_rows(self, times_s, starts_s=None):
+        """
+        Model input rows at ascending times, from the tracks (FOH rates: the road's slope).
+
+        With `starts_s` the times are the ends of consecutive steps starting at those times (on
+        the grid, as stamps are) and the actuators take those steps; otherwise their columns
+        are zero.
+        """
+        actuation = self.actuation
+        if starts_s is not None and actuation is not None:
+            applied = [actuation.step(start_s) for start_s in starts_s]
+        else:
+            applied = [PASSIVE] * len(times_s)
         rows = []
-        for (road, slope), (lateral, _) in zip(self.road.along(times_s),
-                                               self.lateral.along(times_s)):
+        for (road, slope), (lateral, _), actuators in zip(
+                self.road.along(times_s), self.lateral.along(times_s), applied):
             # The road's has_rate column (model.inputs.RoadSample) is 1.0 exactly only where the
             # samples on both sides gave rates (1 + 0 t); elsewhere their rates would be blended
             # with the zeros of a sample that had none, so the track's slope stands in.
             rates = road[2:4] if road[4] == 1.0 else slope[:2]
             # In the order ROAD_LEFT, ROAD_RIGHT, RATE_LEFT, RATE_RIGHT, LATERAL_ACCELERATION
-            # (0-4; the tests compare these rows with inputs_on_grid).
-            rows.append((road[0], road[1], rates[0], rates[1], lateral[0]))
+            # (0-4; the tests compare these rows with inputs_on_grid), then the actuators'.
+            rows.append((road[0], road[1], rates[0], rates[1], lateral[0]) + actuators)
         return rows
 
     def advance_to(self, now_s: float) -> int:
@@ -308,12 +341,15 @@ class ClockedSimulation:
             # Late: skip the excess and jump, rather than fall ever further behind the clock.
             self.overruns += 1
             self.steps_skipped += due - taken
+            if self.actuation is not None:   # the actuators go on through the skipped steps
+                for k in range(self._steps_since_origin, self._steps_since_origin + due - taken):
+                    self.actuation.step(ns_to_s(self._origin_ns + k * self.dt_ns))
             self._steps_since_origin += due - taken
             self.stepper.jump_to_input(self.inputs_at(self.time_s))
         first = self._steps_since_origin + 1
         origin, dt = self._origin_ns, self.dt_ns   # step times as time_s gives them
-        times = [ns_to_s(origin + k * dt) for k in range(first, first + taken)]
-        rows = self._input_rows(times)
+        times = [ns_to_s(origin + k * dt) for k in range(first - 1, first + taken)]
+        rows = self._input_rows(times[1:], times[:-1])
         every = self.sample_every
         sampled = (range(-(-first // every) * every, first + taken, every)
                    if every and self.on_sample is not None else ())

@@ -14,8 +14,13 @@ position: the sprung mass at its reference point P (on the centreline at the rod
 the nominal roll centre), the axle and the rod at their cgs.
 
 Inputs u = [road_left_m, road_right_m, road_rate_left_m_per_s, road_rate_right_m_per_s,
-lateral_acceleration_m_per_s2]; the lateral acceleration is that of the vehicle (positive to the
-left, a left turn) and acts as a d'Alembert force -m a_y on every mass.
+lateral_acceleration_m_per_s2, then the actuators']; the lateral acceleration is that of the
+vehicle (positive to the left, a left turn) and acts as a d'Alembert force -m a_y on every mass.
+The actuators (model.actuators): a force along the Panhard rod between S and E (+ in tension,
+pulling S towards E; with a rigid rod it is carried by the rod and does no work), the rod's
+extension (its length beyond the passive rod's, with its rate and acceleration: the 5-DOF model's
+constraint becomes (d_S - d_E) . n = extension, the 9-DOF model's rod ends move apart along it)
+and an anti-roll moment (+ about x on the body, its reaction on the axle).
 """
 
 from dataclasses import dataclass
@@ -33,9 +38,37 @@ INPUT_NAMES = (
     'road_rate_left_m_per_s',
     'road_rate_right_m_per_s',
     'lateral_acceleration_m_per_s2',
+    # The actuators' applied values (model.actuators): zero is the passive vehicle.
+    'panhard_rod_force_n',
+    'panhard_rod_extension_m',
+    'panhard_rod_extension_rate_m_per_s',
+    'panhard_rod_extension_acceleration_m_per_s2',
+    'anti_roll_moment_n_m',
 )
 N_INPUTS = len(INPUT_NAMES)
-ROAD_LEFT, ROAD_RIGHT, RATE_LEFT, RATE_RIGHT, LATERAL_ACCELERATION = range(N_INPUTS)
+(ROAD_LEFT, ROAD_RIGHT, RATE_LEFT, RATE_RIGHT, LATERAL_ACCELERATION, ROD_FORCE, ROD_EXTENSION,
+ ROD_EXTENSION_RATE, ROD_EXTENSION_ACCELERATION, ANTI_ROLL_MOMENT) = range(N_INPUTS)
+# The road and the lateral acceleration come first: what an excitation gives.
+N_EXCITATION_INPUTS = LATERAL_ACCELERATION + 1
+
+
+def full_inputs(u) -> np.ndarray:
+    """
+    Return inputs with all N_INPUTS columns: rows of excitation only get zero actuation.
+
+    `u` is one input vector or rows of them, N_INPUTS or N_EXCITATION_INPUTS wide (the road
+    and the lateral acceleration, as the excitations give them: the passive vehicle).
+    """
+    u = np.asarray(u, dtype=float)
+    if u.shape[-1] == N_INPUTS:
+        return u
+    if u.shape[-1] != N_EXCITATION_INPUTS:
+        raise ValueError(f'inputs have {u.shape[-1]} columns: expected {N_INPUTS} '
+                         f'({", ".join(INPUT_NAMES)}) or the first {N_EXCITATION_INPUTS}')
+    full = np.zeros(u.shape[:-1] + (N_INPUTS,))
+    full[..., :N_EXCITATION_INPUTS] = u
+    return full
+
 
 FORCE_NAMES = (
     'spring_left',
@@ -232,6 +265,8 @@ class RollPlaneModel:
             for joint, j_body in (('axle', j_e), ('body', j_s)):
                 pt = g.rod_axle_joint if joint == 'axle' else g.rod_body_joint
                 j_rod = _point(nf, ROD, pt[0] - rod_c[0], pt[1] - rod_c[1])
+                # An extension moves the rod's ends apart along it, half each way.
+                half = 0.5 if joint == 'body' else -0.5
                 for axis, name in ((0, 'y'), (1, 'z')):
                     # Bushing deflection: rod end relative to the body point (force on the body is
                     # +k d).
@@ -239,20 +274,28 @@ class RollPlaneModel:
                         p.bushing_stiffness_n_per_m,
                         p.bushing_damping_n_s_per_m,
                         j_rod[axis] - j_body[axis],
-                        zero_u,
-                        zero_u,
+                        half * n_vec[axis] * unit(ROD_EXTENSION),
+                        half * n_vec[axis] * unit(ROD_EXTENSION_RATE),
                     )
             keep = list(range(nf))
             transform = np.eye(nf)
+            extension = np.zeros(nf)
         else:
-            # Rigid rod: (d_S - d_E) . n = 0 eliminates the sprung lateral coordinate.
+            # Rigid rod: (d_S - d_E) . n = extension eliminates the sprung lateral coordinate:
+            # q_full = T q + t extension.
             constraint = n_vec @ (j_s - j_e)
             keep = [SPRUNG + 1, SPRUNG + 2, UNSPRUNG, UNSPRUNG + 1, UNSPRUNG + 2]
             transform = np.zeros((nf, len(keep)))
             for col, i in enumerate(keep):
                 transform[i, col] = 1.0
             transform[SPRUNG, :] = -constraint[keep] / constraint[SPRUNG]
+            extension = np.zeros(nf)
+            extension[SPRUNG] = 1.0 / constraint[SPRUNG]
             self._constraint = constraint
+        # How the rod's extension moves the full coordinates (zero where the rod has bushings).
+        self.extension_map = extension
+        extension_u = np.outer(extension, unit(ROD_EXTENSION))
+        extension_rate_u = np.outer(extension, unit(ROD_EXTENSION_RATE))
 
         stiffness = np.zeros((nf, nf))
         damping = np.zeros((nf, nf))
@@ -271,6 +314,15 @@ class RollPlaneModel:
             )
         b_full = b_road.copy()
         b_full[:, LATERAL_ACCELERATION] += b_ay
+        # The actuators. The rod's force T (+ tension): -T n on the body at S, +T n on the axle
+        # at E, so Q = -T (J_S - J_E)^T n. The moment: +M on the body's roll, -M on the axle's.
+        b_full[:, ROD_FORCE] = -(n_vec @ (j_s - j_e))
+        b_full[SPRUNG + 2, ANTI_ROLL_MOMENT] += 1.0
+        b_full[UNSPRUNG + 2, ANTI_ROLL_MOMENT] -= 1.0
+        # The rigid rod's extension as a prescribed motion: -(K t e + C t e' + M t e'').
+        b_full[:, ROD_EXTENSION] -= stiffness @ extension
+        b_full[:, ROD_EXTENSION_RATE] -= damping @ extension
+        b_full[:, ROD_EXTENSION_ACCELERATION] -= mass @ extension
 
         t = transform
         self._full = {
@@ -288,10 +340,14 @@ class RollPlaneModel:
         self.input_matrix = t.T @ b_full
         self.static_force = t.T @ f0
         self.elements = {
-            name: Element(el.stiffness, el.damping, el.q_row @ t, el.u_row, el.u_rate_row)
+            name: Element(el.stiffness, el.damping, el.q_row @ t,
+                          el.u_row + el.q_row @ extension_u,
+                          el.u_rate_row + el.q_row @ extension_rate_u)
             for name, el in elements.items()
         }
         self.cg_maps = {name: j @ t for name, (j, _) in maps.items()}
+        # Each cg's (lateral, vertical, roll) moved by a unit extension of a rigid rod.
+        self.cg_extension = {name: j @ extension for name, (j, _) in maps.items()}
         self.masses_kg = {name: m[0] for name, (_, m) in maps.items()}
         self.roll_inertias_kg_m2 = {name: m[2] for name, (_, m) in maps.items()}
 
@@ -325,7 +381,7 @@ class RollPlaneModel:
 
     def static_coordinates(self, u=None) -> np.ndarray:
         """Solve K q = B u + f0 for the static deflection q under constant inputs u."""
-        u = np.zeros(N_INPUTS) if u is None else np.asarray(u, dtype=float)
+        u = np.zeros(N_INPUTS) if u is None else full_inputs(u)
         return np.linalg.solve(self.stiffness, self.input_matrix @ u + self.static_force)
 
     def static_state(self, u=None) -> np.ndarray:
@@ -367,17 +423,20 @@ class RollPlaneModel:
             )
 
         rest = {'sprung': g.sprung_cg, 'unsprung': g.unsprung_cg}
+        unit = np.eye(N_INPUTS)
         for body in ('sprung', 'unsprung'):
-            j = self.cg_maps[body]
+            j, moved = self.cg_maps[body], self.cg_extension[body]
             for k, axis in enumerate(('y_m', 'z_m', 'roll_rad')):
                 e = rest[body][k] if k < 2 else 0.0
-                add(f'{body}_{axis}', np.concatenate([j[k], np.zeros(n)]), e=e)
+                add(f'{body}_{axis}', np.concatenate([j[k], np.zeros(n)]),
+                    moved[k] * unit[ROD_EXTENSION], e=e)
             for k, axis in enumerate(('y_m_per_s', 'z_m_per_s', 'roll_rate_rad_per_s')):
-                add(f'{body}_v{axis}', np.concatenate([np.zeros(n), j[k]]))
+                add(f'{body}_v{axis}', np.concatenate([np.zeros(n), j[k]]),
+                    moved[k] * unit[ROD_EXTENSION_RATE])
             for k, axis in enumerate(('y_m_per_s2', 'z_m_per_s2', 'roll_rad_per_s2')):
-                d = j[k] @ acc_u
+                d = j[k] @ acc_u + moved[k] * unit[ROD_EXTENSION_ACCELERATION]
                 if k == 0:
-                    d = d + np.eye(N_INPUTS)[LATERAL_ACCELERATION]
+                    d = d + unit[LATERAL_ACCELERATION]
                 add(f'{body}_a{axis}', j[k] @ acc_x, d, j[k] @ acc_0)
 
         weight_s = p.sprung_mass_kg * p.gravity_m_per_s2
@@ -408,14 +467,16 @@ class RollPlaneModel:
         if self.options.dof == 9:
             # Force of the body-end bushing on the body, projected on E->S; tension pulls S toward
             # E.
-            c = np.zeros(2 * n)
+            # (The passive rod's: an actuator's force along it acts beside it.)
+            c, d = np.zeros(2 * n), np.zeros(N_INPUTS)
             for axis, name in enumerate(('y', 'z')):
                 el = self.elements[f'bushing_body_{name}']
                 c -= nvec[axis] * (
                     el.stiffness * np.concatenate([el.q_row, np.zeros(n)])
                     + el.damping * np.concatenate([np.zeros(n), el.q_row])
                 )
-            return c, np.zeros(N_INPUTS), 0.0
+                d -= nvec[axis] * (el.stiffness * el.u_row + el.damping * el.u_rate_row)
+            return c, d, 0.0
         # Rigid rod: the constraint multiplier from the sprung lateral equation of the
         # unconstrained set.
         f, t = self._full, self.full_map

@@ -9,11 +9,13 @@ included.
 """
 
 from collections import Counter
+import dataclasses
 import math
 from typing import NamedTuple, Optional
 
 import numpy as np
 
+from .actuators import Actuation, ActuatorSettings, COMMAND_TOPICS, passive
 from .imu import SPRUNG_KINEMATICS, StrapdownImu
 from .inputs import (
     ACCEPTED,
@@ -31,12 +33,17 @@ from .nonlinear import (
     NonlinearStepper,
     RecordRunner,
 )
+from .parameters import ModelOptions
 from .parameters import ParameterSpec as P
 from .realtime import ClockedSimulation
-from .roll_plane import load_transfer_ratio, RollPlaneModel
+from .roll_plane import ANTI_ROLL_MOMENT, load_transfer_ratio, ROD_EXTENSION, ROD_FORCE
+from .roll_plane import RollPlaneModel
 from .simulate import discrete_model, ModalFilter, Stepper
 
 TOPICS = ('road_profile', 'lateral_acceleration')
+# The actuators' applied values among the outputs (`outputs`), from the inputs now.
+APPLIED_OUTPUTS = (('panhard_rod_force_n', ROD_FORCE), ('panhard_rod_extension_m', ROD_EXTENSION),
+                   ('anti_roll_moment_n_m', ANTI_ROLL_MOMENT))
 # The session's settings as the node declares them; the replay reads recorded ones by these.
 SESSION_PARAMETERS = (
     P('integration.step_s', 0.001, 'fixed integration step', 's', 1e-4, 0.02, read_only=True),
@@ -85,6 +92,11 @@ class BuiltModel(NamedTuple):
         """Return whether this is the nonlinear model."""
         return isinstance(self.model, NonlinearRollPlaneModel)
 
+    @property
+    def options(self) -> ModelOptions:
+        """Return the ModelOptions built (for the nonlinear model: kind nonlinear, 5-DOF)."""
+        return ModelOptions(kind='nonlinear') if self.nonlinear else self.model.options
+
     def stepper(self, x0, linear_class=Stepper, keep_states=False):
         """Return a stepper for this model from x0 (`linear_class` for a linear one)."""
         if self.nonlinear:
@@ -102,14 +114,17 @@ class BuiltModel(NamedTuple):
         return RecordRunner(self.discrete) if self.nonlinear else ModalFilter(self.discrete)
 
 
-def build_model(vehicle, options, step_s, hold, max_lateral_acceleration_m_per_s2):
+def build_model(vehicle, options, step_s, hold, max_lateral_acceleration_m_per_s2,
+                actuators: ActuatorSettings = None):
     """
     Build a model (`options.kind`), its stepping and its roll-centre table; raise if any fails.
 
     The linear model's step matrix, output map and static state must be finite, the nonlinear
     model's static state too, or the model is refused: a parameter change is validated by
-    building all of it.
+    building all of it. `actuators` must suit the model (ActuatorSettings.check_model).
     """
+    if actuators is not None:
+        actuators.check_model(options)
     max_force = vehicle.sprung_mass_kg * max_lateral_acceleration_m_per_s2
     table = RollCentreTable(KinetostaticModel(vehicle), max_force, nodes_per_side=40)
     if options.kind == 'nonlinear':
@@ -139,14 +154,19 @@ class SimulationSession:
     """
 
     def __init__(self, built: BuiltModel, limits: InputLimits, max_substeps: int = 200,
-                 time_s: float = 0.0, stepper_class=Stepper, keep_states=False):
+                 time_s: float = 0.0, stepper_class=Stepper, keep_states=False,
+                 actuators: ActuatorSettings = None):
+        self.actuators = passive() if actuators is None else actuators
         self.limits = limits
+        # The input topics: the excitation's, then the enabled actuators' commands.
+        self.topics = TOPICS + tuple(COMMAND_TOPICS[name] for name in self.actuators.enabled)
+        self.command_topics = {COMMAND_TOPICS[name]: name for name in self.actuators.enabled}
         # The replay's: a linear model's stepper class, a nonlinear stepper keeping its states.
         self.stepper_class = stepper_class
         self.keep_states = keep_states
         self.accepted = Counter()
         self.late = Counter()
-        self.rejected = {topic: Counter() for topic in TOPICS}
+        self.rejected = {topic: Counter() for topic in self.topics}
         self.started = False
         self.paused = False
         self.reset_note = ''   # why the last reset could not use the static equilibrium
@@ -156,6 +176,15 @@ class SimulationSession:
         self.imu: Optional[StrapdownImu] = None
         self.imu_samples = []   # (stamp ns, angular rate, specific force) since last taken
         self.install(built, keep_state=False, now_s=time_s)
+
+    @property
+    def limits(self) -> InputLimits:
+        """Return what inputs may be (the commands' bounds: the session's actuators')."""
+        return self._limits
+
+    @limits.setter
+    def limits(self, limits: InputLimits):
+        self._limits = dataclasses.replace(limits, commands=self.actuators.command_limits())
 
     # --- the model ------------------------------------------------------------------------------
     @property
@@ -175,7 +204,12 @@ class SimulationSession:
             self.sim.max_substeps = self._max_substeps
 
     def install(self, built: BuiltModel, keep_state: bool, now_s: float = 0.0):
-        """Step with `built` from now on; the state is kept where the state vector is the same."""
+        """
+        Step with `built` from now on; the state is kept where the state vector is the same.
+
+        ParameterError if the model cannot take the session's actuators (nothing is changed).
+        """
+        self.actuators.check_model(built.options)
         self.built = built
         names = built.names
         self._kinematics = [names.index(name) for name in SPRUNG_KINEMATICS]
@@ -189,7 +223,13 @@ class SimulationSession:
         if isinstance(stepper, NonlinearStepper) and isinstance(getattr(old, 'stepper', None),
                                                                 NonlinearStepper):
             stepper.counters[:] = old.stepper.counters   # the events run on
-        sim = ClockedSimulation(stepper, now_s, self._max_substeps)
+        if old is not None:
+            actuation = old.actuation
+        elif self.actuators.enabled:
+            actuation = Actuation(self.actuators, built.discrete.dt_s)
+        else:
+            actuation = None
+        sim = ClockedSimulation(stepper, now_s, self._max_substeps, actuation)
         self.sim = sim
         self._sample_imu()
         if old is not None:
@@ -266,23 +306,34 @@ class SimulationSession:
         self._track(topic).extend(times, batch.track_rows(ok))
         # Late: the sample changes an input the simulation has already used. A sample shapes
         # the inputs from the previous sample's stamp on (interpolated towards it), the first
-        # one from its own stamp; a replay "as stamped" departs from the live run from here.
+        # one from its own stamp, a command (held) from its own stamp; a replay "as stamped"
+        # departs from the live run from here.
         if self.started:
             previous = checked.latest_s[ok]
+            if topic in self.command_topics:
+                previous = times
             previous = np.where(previous > -np.inf, previous, times)
             late = int(np.count_nonzero(self.sim.time_s >= previous))
             if late:
                 self.late[topic] += late
 
+    def batch(self, topic: str, msgs, type_name: Optional[str] = None) -> SampleBatch:
+        """Return the batch of messages of `topic` (lateral: of `type_name`) as this reads it."""
+        actuator = self.command_topics.get(topic)
+        kind = self.actuators.command_kind(actuator) if actuator is not None else None
+        return batch_from_messages(topic, msgs, type_name, kind)
+
     def offer(self, topic: str, msg, type_name: Optional[str], now_s: float):
         """Offer one message of `topic` (lateral: of `type_name`); its InputRejected, or None."""
-        return self.offer_batch(batch_from_messages(topic, [msg], type_name), now_s).rejection(0)
+        return self.offer_batch(self.batch(topic, [msg], type_name), now_s).rejection(0)
 
     def last_sample_s(self, topic: str):
         """Return the stamp of the latest accepted sample of `topic`, or None."""
         return self._track(topic).last_time
 
     def _track(self, topic: str):
+        if topic in self.command_topics:
+            return self.sim.actuation.commands[self.command_topics[topic]]
         return self.sim.road if topic == 'road_profile' else self.sim.lateral
 
     # --- stepping -------------------------------------------------------------------------------
@@ -358,4 +409,7 @@ class SimulationSession:
         y['roll_centre_y_m'] = y['unsprung_y_m'] + c * rc_y - s * rc_z
         y['roll_centre_z_m'] = y['unsprung_z_m'] + s * rc_y + c * rc_z
         y['roll_centre_table_clipped'] = clipped
+        u = self.sim.stepper.u
+        for name, column in APPLIED_OUTPUTS:
+            y[name] = float(u[column])
         return y

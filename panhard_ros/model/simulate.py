@@ -12,7 +12,7 @@ import numpy as np
 from scipy.signal import lfilter
 
 from .discretize import DiscreteModel
-from .roll_plane import N_INPUTS, RollPlaneModel
+from .roll_plane import full_inputs, N_INPUTS, RollPlaneModel
 
 
 def discrete_model(model: RollPlaneModel, dt_s: float, hold: str = 'foh') -> DiscreteModel:
@@ -52,7 +52,7 @@ class Stepper:
         """Set the state and the input at its time."""
         self._nx = self.discrete.ad.shape[0]
         self._z[: self._nx] = x0
-        self._z[self._nx:self._nx + N_INPUTS] = 0.0 if u0 is None else u0
+        self._z[self._nx:self._nx + N_INPUTS] = 0.0 if u0 is None else full_inputs(u0)
 
     def jump_to_input(self, u):
         """Keep the state, take the input u as its time's (a jump over skipped steps)."""
@@ -73,7 +73,7 @@ class Stepper:
     def step(self, u_next):
         """Advance one step to the time of input `u_next`; returns the new state (a view)."""
         nx = self._nx
-        self._z[nx + N_INPUTS:] = u_next
+        self._z[nx + N_INPUTS:] = full_inputs(u_next)
         np.dot(self._matrix, self._z, out=self._out)
         self._out += self.discrete.constant
         self._z[:nx] = self._out
@@ -215,7 +215,7 @@ class ModalFilter:
 
         To continue a run, pass its last state and last input row as the first of the next chunk.
         """
-        u = np.asarray(u, dtype=float)
+        u = full_inputs(u)
         if u.ndim != 2 or u.shape[1] != N_INPUTS:
             raise ValueError(f'u has shape {u.shape}: expected (samples, {N_INPUTS})')
         n = u.shape[0]
@@ -254,7 +254,7 @@ def _interleave_rows(v):
 
 def simulate(model: RollPlaneModel, u, dt_s, x0=None, hold='foh'):
     """Simulate a record of inputs sampled every dt_s from x0 (default: rest at u[0])."""
-    u = np.asarray(u, dtype=float)
+    u = full_inputs(u)
     x0 = model.static_state(u[0]) if x0 is None else x0
     return ModalFilter(discrete_model(model, dt_s, hold)).run(x0, u)
 
@@ -262,5 +262,5 @@ def simulate(model: RollPlaneModel, u, dt_s, x0=None, hold='foh'):
 def outputs(model: RollPlaneModel, x, u):
     """Evaluate the named outputs, a dict of arrays, for states x and inputs u."""
     system = model.system
-    y = system.output(x, u)
+    y = system.output(x, full_inputs(u))
     return {name: y[..., i] for i, name in enumerate(system.output_names)}

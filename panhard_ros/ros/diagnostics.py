@@ -13,7 +13,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 
 from . import messages
 from ..model.inputs import REJECT_REASONS
-from ..model.session import TOPICS
+from ..model.session import APPLIED_OUTPUTS
 
 
 class SimulationDiagnostics:
@@ -59,7 +59,7 @@ class SimulationDiagnostics:
             ('imu.samples', session.imu.samples if session.imu is not None else 0),
         ]
         stale, problems = [], []
-        for topic in TOPICS:
+        for topic in session.topics:
             entry = inputs[topic]
             last = session.last_sample_s(topic)
             age = now_s - last if last is not None else math.inf
@@ -78,7 +78,8 @@ class SimulationDiagnostics:
             if wrong:
                 problems.append(f'{topic}: publisher of another type ({"; ".join(wrong)}), '
                                 f'expected {entry.type_name}')
-            if last is not None and age > settings['input.max_age_s']:
+            if (last is not None and age > settings['input.max_age_s']
+                    and topic not in session.command_topics):
                 stale.append(topic)
             for reason in REJECT_REASONS:
                 values.append((f'{topic}.rejected.{reason}', session.rejected[topic][reason]))
@@ -93,6 +94,18 @@ class SimulationDiagnostics:
         ]
         # The nonlinear model's tyre events: lift-offs, landings, time off the road.
         values += list(session.contact_counts().items())
+        # The actuators: applied values, time-outs to the safe value.
+        actuation = sim.actuation
+        for name in session.actuators.enabled:
+            holding = actuation.timed_out(name)
+            values += [(f'actuator.{name}.timeouts', actuation.timeouts[name]),
+                       (f'actuator.{name}.holding_safe_value', holding)]
+            if holding:
+                problems.append(f'actuator {name}: no command in effect for over '
+                                f'actuator.command_timeout_s = '
+                                f'{session.actuators.command_timeout_s:g} s, holding zero')
+        if actuation is not None:
+            values += [(name, outputs[name]) for name, _ in APPLIED_OUTPUTS]
         if new_rejections:
             problems.append(f'{new_rejections} input samples rejected')
         if overruns:

@@ -13,9 +13,11 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu, JointState
 from visualization_msgs.msg import Marker, MarkerArray
 
+from ..model.actuators import ACTUATORS
 from ..model.realtime import NS_PER_S, s_to_ns
 from ..model.robot_model import JOINT_NAMES
-from ..model.roll_plane import FORCE_NAMES
+from ..model.roll_plane import ANTI_ROLL_MOMENT, FORCE_NAMES, ROD_EXTENSION, ROD_EXTENSION_RATE
+from ..model.roll_plane import ROD_FORCE
 
 
 def type_name(msg_type) -> str:
@@ -79,6 +81,26 @@ def imu_prototype(frame_id: str, rate_variance: float, force_variance: float) ->
         msg.angular_velocity_covariance[i] = rate_variance
         msg.linear_acceleration_covariance[i] = force_variance
     return msg
+
+
+# `actuators`: the actuators' applied values (model.actuators), named ACTUATORS: position the
+# rod's extension (m; 0 for the moment), velocity its rate (m/s), effort the rod's force (N) and
+# the anti-roll moment (N m).
+ACTUATOR_FIELDS = (('position', len(ACTUATORS)), ('velocity', len(ACTUATORS)),
+                   ('effort', len(ACTUATORS)))
+
+
+def actuators_prototype() -> JointState:
+    """Return `actuators`: names model.actuators.ACTUATORS, their applied values."""
+    msg = JointState()
+    msg.name = list(ACTUATORS)
+    return msg
+
+
+def actuators_values(u):
+    """ACTUATOR_FIELDS from the model inputs now (the applied values, model.roll_plane)."""
+    return (float(u[ROD_EXTENSION]), 0.0, float(u[ROD_EXTENSION_RATE]), 0.0,
+            float(u[ROD_FORCE]), float(u[ANTI_ROLL_MOMENT]))
 
 
 # `joint_states`: the robot model's moving joints (model.robot_model), positions in m and rad.

@@ -3,10 +3,13 @@ sim_node: the roll-plane model integrated in real time (or on /clock) from subsc
 
 Inputs (sensor-data QoS): `road_profile` (sensor_msgs/JointState, names left/right, position m,
 velocity m/s or empty) and `lateral_acceleration` (geometry_msgs/AccelStamped, or sensor_msgs/Imu
-by parameter). Outputs (reliable, depth 10), stamped with the simulation time on the node clock:
+by parameter); with actuators on (model.actuators), `panhard_rod_command` and `anti_roll_command`
+(sensor_msgs/JointState, reliable). Outputs (reliable, depth 10), stamped with the simulation
+time on the node clock:
 `sprung/odometry`, `unsprung/odometry`, `sprung/acceleration`, `unsprung/acceleration`,
 `roll_centre`, `forces`, `load_transfer`, `markers`, `joint_states`, `imu` (sensor_msgs/Imu: a
-strapdown IMU on the sprung mass, model.imu) and `/diagnostics`;
+strapdown IMU on the sprung mass, model.imu), `actuators` (the applied values) and
+`/diagnostics`;
 `robot_description` (std_msgs/String, transient local: the URDF of model.robot_model, again on
 every rebuild). Services `~/reset` and `~/pause`. The README documents every topic, frame, unit,
 sign and parameter.
@@ -43,9 +46,10 @@ from .node_main import run_node, vehicle_source
 from .packed import PackedMessage, serialize
 from .parameter_descriptors import declare, help_lines, refuse_undeclared
 from .session_recorder import SessionRecorder
+from ..model.actuators import ACTUATOR_PARAMETERS, ActuatorSettings, COMMAND_TOPICS
 from ..model.drawing import roll_plane_drawing
 from ..model.imu import IMU_PARAMETERS, ImuSettings, StrapdownImu
-from ..model.inputs import batch_from_messages, INPUT_PARAMETERS, InputLimits
+from ..model.inputs import INPUT_PARAMETERS, InputLimits
 from ..model.kinetostatics import ConvergenceError
 from ..model.parameters import ModelOptions, ParameterError, schema_specs, VehicleParameters
 from ..model.parameters import ParameterSpec as P
@@ -88,6 +92,7 @@ NODE_PARAMETERS = (
       read_only=True),
     SESSION_PARAMETERS[3],
     *IMU_PARAMETERS,
+    *ACTUATOR_PARAMETERS,
 )
 PARAMETERS = (*schema_specs(VehicleParameters, 'vehicle'), *schema_specs(ModelOptions, 'model'),
               *NODE_PARAMETERS)
@@ -121,6 +126,7 @@ class SimNode(Node):
         declare(self, PARAMETERS)
         refuse_undeclared(self)
         self._load_settings()
+        self._actuators = ActuatorSettings.from_parameters(self._settings)
         vehicle, options = self._vehicle_from_parameters()
         self._warned = {}
         self._lock = threading.RLock()
@@ -128,7 +134,8 @@ class SimNode(Node):
         self._pending = None   # a rebuild validated and built, waiting to be installed
         self.session = SimulationSession(
             self._prepare(vehicle, options), self._input_limits(),
-            self._settings['integration.max_substeps_per_tick'], self._now_s())
+            self._settings['integration.max_substeps_per_tick'], self._now_s(),
+            actuators=self._actuators)
         self._imu = ImuSettings.from_parameters(self._settings)
         if self._imu.rate_hz > 0.0:
             self.session.set_imu(StrapdownImu(self._imu))
@@ -151,6 +158,8 @@ class SimNode(Node):
             'imu': (Imu, 'imu'),
             'diagnostics': (DiagnosticArray, '/diagnostics'),
         }
+        if self._actuators.enabled:
+            outputs['actuators'] = (JointState, 'actuators')
         # The IMU's samples of a tick go out together: its queue holds two ticks' worth.
         per_tick = math.ceil(self._imu.rate_hz / self._settings['publish_rate_hz'])
         qos = {'imu': QoSProfile(depth=max(10, 2 * per_tick),
@@ -183,6 +192,7 @@ class SimNode(Node):
             'imu': PackedMessage(messages.imu_prototype(self._imu.frame_id,
                                                         *self._imu.covariances()),
                                  messages.IMU_FIELDS),
+            'actuators': PackedMessage(messages.actuators_prototype(), messages.ACTUATOR_FIELDS),
         }
         # The robot model, latched as robot_state_publisher expects: a late subscriber gets it.
         self._pub['robot_description'] = self.create_publisher(
@@ -198,9 +208,16 @@ class SimNode(Node):
             depth=self._settings['input.queue_depth'],
             reliability=qos_profile_sensor_data.reliability,
             durability=qos_profile_sensor_data.durability)
+        # Actuator commands: reliable (a controller's commands are not to be dropped; a
+        # best-effort publisher does not match), as deep as the inputs.
+        self._command_qos = QoSProfile(depth=self._settings['input.queue_depth'],
+                                       reliability=ReliabilityPolicy.RELIABLE)
+        commands = [(COMMAND_TOPICS[name], JointState, COMMAND_TOPICS[name], self._command_qos)
+                    for name in self._actuators.enabled]
         self._inputs = DirectInputs(self, [
             ('road_profile', JointState, 'road_profile', self._input_qos),
             ('lateral_acceleration', lateral_type, 'lateral_acceleration', self._input_qos),
+            *commands,
         ])
         self._start_recording()
         self._publish_robot_description()
@@ -328,7 +345,7 @@ class SimNode(Node):
         settings = self._settings
         return build_model(vehicle, options, settings['integration.step_s'],
                            settings['integration.hold'],
-                           settings['input.max_lateral_acceleration_m_per_s2'])
+                           settings['input.max_lateral_acceleration_m_per_s2'], self._actuators)
 
     def _input_limits(self):
         return InputLimits.from_parameters(self._settings)
@@ -371,7 +388,7 @@ class SimNode(Node):
                 # them to its own session at the same reading, in the same order.
                 for msg, data in items:
                     self.recording.received(entry.key, msg, data, now_ns)
-                batch = batch_from_messages(entry.key, [msg for msg, _ in items], entry.type_name)
+                batch = self.session.batch(entry.key, [msg for msg, _ in items], entry.type_name)
                 checked = self.session.offer_batch(batch, now_ns * 1e-9)
                 if not checked.accepted.all():
                     self._reject(entry.key, checked)
@@ -511,6 +528,8 @@ class SimNode(Node):
         if session.built.nonlinear:
             values.append(('tyre_contact', messages.tyre_contact_values,
                            (y, session.contact_counts())))
+        if session.sim.actuation is not None:
+            values.append(('actuators', messages.actuators_values, (session.sim.stepper.u,)))
         recording = self.recording.active
         pub = self._pub
         if self._tick_count % self._count_subscribers_every == 0:
@@ -544,7 +563,10 @@ class SimNode(Node):
         special = {'robot_description': latched, 'imu': imu}
         topics = [(key, pub.topic_name, pub.msg_type, special.get(key, reliable))
                   for key, pub in self._pub.items()]
-        topics += [(sub.key, sub.topic_name, sub.msg_type, sensor) for sub in self._inputs]
+        command = qos_yaml(reliable=True, depth=self._settings['input.queue_depth'])
+        topics += [(sub.key, sub.topic_name, sub.msg_type,
+                    command if sub.key in self.session.command_topics else sensor)
+                   for sub in self._inputs]
         self.recording = SessionRecorder(self._settings, topics, self.get_logger())
         self._record_parameters()
 
@@ -594,8 +616,9 @@ def help_text() -> str:
         'under use_sim_time) from road_profile (sensor_msgs/JointState) and lateral_acceleration',
         '(geometry_msgs/AccelStamped or sensor_msgs/Imu); publishes sprung/ and unsprung/',
         'odometry and acceleration, roll_centre, forces, load_transfer, tyre_contact (nonlinear',
-        'model), markers, joint_states, imu (sensor_msgs/Imu), robot_description and',
-        '/diagnostics;',
+        'model), markers, joint_states, imu (sensor_msgs/Imu), actuators, robot_description',
+        'and /diagnostics; with actuator.* on, takes panhard_rod_command and anti_roll_command',
+        '(sensor_msgs/JointState);',
         'services ~/reset and ~/pause. Shipped vehicles: share/panhard_ros/config/*.yaml.',
         'Exit codes: 0 on SIGINT/SIGTERM, 2 on bad parameters, 1 if the simulation fails.',
         '',

@@ -310,3 +310,48 @@ def test_replay_of_a_nonlinear_recording_counts_the_lift_offs(ros_context, tmp_p
     assert summary['tyre_contact_events'] == live
     assert summary['time_with_tyre_lift_off_s'] == pytest.approx(live['airborne_left_s'],
                                                                  abs=0.0011)
+
+
+@pytest.mark.parametrize('model,rod', [(('model.kind', 'nonlinear'), 'length'),
+                                       (('model.dof', 9), 'force')],
+                         ids=['nonlinear_length', 'dof9_force'])
+def test_replay_of_an_actuated_recording_applies_the_recorded_commands(ros_context, tmp_path,
+                                                                       model, rod):
+    """Commands recorded with the inputs: replayed as run and as stamped to 1e-9."""
+    path = tmp_path / 'actuated.mcap'
+    rig = Harness(ros_context, overrides=[
+        ('recording.path', str(path)), model, ('actuator.panhard_rod_mode', rod),
+        ('actuator.anti_roll_enabled', True)])
+    value = {'length': {'position': 0.02}, 'force': {'effort': 8000.0}}[rod]
+    try:
+        t0 = rig.start()
+        for k in range(1, 151):
+            t = t0 + 0.01 * k
+            s = t - t0
+            rig.deliver(lambda: rig.lateral(t, 0.3 * G * np.sin(2 * np.pi * 0.5 * s)),
+                        'lateral_acceleration')
+            rig.deliver(lambda: rig.road(t, 0.0, 0.0), 'road_profile')
+            rig.deliver(lambda: rig.command(t - 0.01, 'anti_roll',
+                                            effort=-8000.0 * np.sin(2 * np.pi * 0.5 * s)),
+                        'anti_roll_command')
+            if k % 50 < 25:   # a square wave on the rod
+                rig.deliver(lambda: rig.command(t - 0.01, 'panhard_rod', **value),
+                            'panhard_rod_command')
+            else:
+                rig.deliver(lambda: rig.command(t - 0.01, 'panhard_rod',
+                                                **dict.fromkeys(value, 0.0)),
+                            'panhard_rod_command')
+            rig.advance(t)
+        live = rig.node.outputs()
+    finally:
+        rig.close()
+    assert abs(live['anti_roll_moment_n_m']) > 1000.0
+    out = tmp_path / 'report'
+    assert replay.main([str(path), '--out', str(out)]) == 0
+    summary = json.loads((out / 'summary.json').read_text())
+    assert summary['replayed'] == 'as_run'
+    as_run = summary['max_deviation_as_run']
+    assert as_run['sprung_y_m'] == 0.0 and as_run['sprung_z_m'] == 0.0   # to the bit
+    for deviation in (summary['max_deviation_as_run'], summary['max_deviation_as_stamped']):
+        assert max(deviation[k] for k in ('sprung_y_m', 'sprung_z_m', 'sprung_roll_rad')) < 1e-9
+    assert summary['simulated_duration_s'] == pytest.approx(1.5, abs=0.05)

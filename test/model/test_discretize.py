@@ -3,7 +3,7 @@
 import numpy as np
 from panhard_ros.model.discretize import discretize
 from panhard_ros.model.parameters import VehicleParameters
-from panhard_ros.model.roll_plane import RollPlaneModel
+from panhard_ros.model.roll_plane import full_inputs, RollPlaneModel
 from panhard_ros.model.simulate import Stepper
 import pytest
 from scipy.integrate import solve_ivp
@@ -17,8 +17,9 @@ def run(discrete, u, x0):
 
 
 def inputs(t):
-    return np.column_stack([0.01 * np.sin(7 * t), 0.01 * np.cos(3 * t), 0.07 * np.cos(7 * t),
-                            -0.03 * np.sin(3 * t), 2.5 * np.sin(4 * t)])
+    return full_inputs(np.column_stack([0.01 * np.sin(7 * t), 0.01 * np.cos(3 * t),
+                                        0.07 * np.cos(7 * t), -0.03 * np.sin(3 * t),
+                                        2.5 * np.sin(4 * t)]))
 
 
 @pytest.mark.parametrize('hold', ['foh', 'zoh'])
@@ -45,7 +46,7 @@ def test_hold_matches_ode_with_the_same_input_interpolation(hold):
 def test_static_state_is_a_fixed_point():
     d = discretize(MODEL.a, MODEL.b, MODEL.b0, 1e-3)
     x0 = MODEL.static_state([0.01, -0.02, 0, 0, 1.0])
-    u = np.array([0.01, -0.02, 0, 0, 1.0])
+    u = full_inputs([0.01, -0.02, 0, 0, 1.0])
     x1 = d.ad @ x0 + d.b_current @ u + d.b_next @ u + d.constant
     np.testing.assert_allclose(x1, x0, atol=1e-14, rtol=1e-10)
 

@@ -1,7 +1,6 @@
 """model.imu: the strapdown IMU's kinematics, its errors from a seed, its sampling in a session."""
 
 import math
-from types import SimpleNamespace
 
 import numpy as np
 from panhard_ros.model.imu import IMU_PARAMETERS, ImuSettings, NOISE_BLOCK, StrapdownImu
@@ -10,6 +9,7 @@ from panhard_ros.model.parameters import ModelOptions, ParameterError, VehiclePa
 from panhard_ros.model.session import build_model, SimulationSession
 import pytest
 from scipy.spatial.transform import Rotation
+from session_driving import accel, road, run_to
 
 STEP_S = 0.001
 G = VehicleParameters().gravity_m_per_s2
@@ -19,21 +19,6 @@ def settings(**changes):
     values = {spec.name: spec.default for spec in IMU_PARAMETERS}
     values.update({f'imu.{k}': v for k, v in changes.items()})
     return ImuSettings.from_parameters(values)
-
-
-def stamp(t):
-    sec = int(t)
-    return SimpleNamespace(sec=sec, nanosec=int(round((t - sec) * 1e9)))
-
-
-def road(t, left, right):
-    return SimpleNamespace(header=SimpleNamespace(stamp=stamp(t)), name=['left', 'right'],
-                           position=[left, right], velocity=[])
-
-
-def accel(t, a_y):
-    return SimpleNamespace(header=SimpleNamespace(stamp=stamp(t)),
-                           accel=SimpleNamespace(linear=SimpleNamespace(y=a_y)))
 
 
 @pytest.fixture(scope='module', params=['linear', 'nonlinear'])
@@ -47,14 +32,6 @@ def session_with(built, imu_settings, start_s=10.0):
     session.set_imu(StrapdownImu(imu_settings))
     session.tick(start_s)
     return session
-
-
-def run_to(session, end_s):
-    """Tick by 0.1 s (within max_substeps) up to `end_s`."""
-    t = session.sim.time_s
-    while t < end_s - 1e-9:
-        t = min(t + 0.1, end_s)
-        session.tick(t)
 
 
 def drive(session, start_s, duration_s):

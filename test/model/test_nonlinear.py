@@ -14,7 +14,7 @@ from panhard_ros.model.nonlinear import (
     Z_U,
 )
 from panhard_ros.model.parameters import ModelOptions, VehicleParameters
-from panhard_ros.model.roll_plane import N_INPUTS, RollPlaneModel
+from panhard_ros.model.roll_plane import N_INPUTS, ROD_EXTENSION, RollPlaneModel
 import pytest
 
 BUS = VehicleParameters()
@@ -123,7 +123,13 @@ def test_small_motion_limit_is_the_linear_model(model):
     assert np.abs(damping - linear.damping).max() < 1e-6 * np.abs(linear.damping).max()
     assert np.abs(stiffness - linear.stiffness - geometric).max() < 1e-6 * scale
     inputs = t_inv.T @ (mass @ b[n:2 * n])
-    assert np.abs(inputs - linear.input_matrix).max() < 1e-6 * np.abs(linear.input_matrix).max()
+    # Every input but the rod's extension: the linear models have no stiffness against it (a
+    # rigid shift of the body), the nonlinear model has its weight's and the tilted springs'
+    # preload (test_a_held_extension_...).
+    others = [i for i in range(N_INPUTS) if i != ROD_EXTENSION]
+    assert (np.abs(inputs[:, others] - linear.input_matrix[:, others]).max()
+            < 1e-6 * np.abs(linear.input_matrix).max())
+    np.testing.assert_array_equal(linear.input_matrix[:, ROD_EXTENSION], 0.0)
     # The geometric terms are small beside the roll stiffness, but far above 1e-6.
     assert 1e-3 < abs(geometric[4, 4]) / linear.stiffness[4, 4] < 2e-2
     tilt = model.geometric_roll_stiffness()['spring_preload_tilt']

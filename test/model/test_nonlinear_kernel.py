@@ -149,7 +149,7 @@ def test_small_motion_follows_the_linearisation_with_a_quadratic_remainder(model
 def test_rolled_over_is_past_the_outer_contact_with_a_wheel_up(model):
     p = model.parameter_vector
     x = model.static_state()
-    assert not kernel.rolled_over(x, np.array([1, 1]), p)
+    assert not kernel.rolled_over(x, np.zeros(N_INPUTS), np.array([1, 1]), p)
     # Tip the whole vehicle over its right contact (a positive roll lifts the left side) until
     # its cg is past it: about atan(b / h) = 0.75 rad for the bus.
     right = np.array([-BUS.half_tyre_track_m, 0.0])
@@ -161,8 +161,8 @@ def test_rolled_over_is_past_the_outer_contact_with_a_wheel_up(model):
         tipped[2] += angle
         tipped[3] -= BUS.axle_end_sign * angle   # the rod turns with the vehicle
         tipped[4] += angle
-        assert kernel.rolled_over(tipped, np.array([0, 1]), p) == over
-        assert not kernel.rolled_over(tipped, np.array([1, 1]), p)
+        assert kernel.rolled_over(tipped, np.zeros(N_INPUTS), np.array([0, 1]), p) == over
+        assert not kernel.rolled_over(tipped, np.zeros(N_INPUTS), np.array([1, 1]), p)
 
 
 @pytest.mark.parametrize('name', ['highway_bus', 'heavy_truck'])
@@ -358,7 +358,9 @@ def test_a_step_is_the_whole_dop853_tableau(model):
     rng = np.random.default_rng(3)
     x = model.static_state()
     x[N_COORDINATES:2 * N_COORDINATES] = rng.normal(0.0, [0.1, 0.3, 0.2, 0.5, 0.4])
-    u0, u1 = np.array([0.01, -0.02, 0.5, -0.3, 2.0]), np.array([0.02, -0.01, 0.4, -0.2, 2.5])
+    # The actuators' columns too: a rod extension moving, an anti-roll moment.
+    u0 = np.array([0.01, -0.02, 0.5, -0.3, 2.0, 0.0, 0.01, 0.05, 0.3, 500.0])
+    u1 = np.array([0.02, -0.01, 0.4, -0.2, 2.5, 0.0, 0.011, 0.06, 0.2, 800.0])
     dt, t0, h = 1e-3, 2e-4, 7e-4
     mode = np.ones(2, dtype=np.int64)
     work = kernel.make_work()

@@ -2,7 +2,7 @@
 
 import numpy as np
 from panhard_ros.model.parameters import ModelOptions, VehicleParameters
-from panhard_ros.model.roll_plane import RollPlaneModel
+from panhard_ros.model.roll_plane import full_inputs, N_INPUTS, RollPlaneModel
 from panhard_ros.model.simulate import discrete_model, ModalFilter, outputs, simulate, Stepper
 import pytest
 
@@ -27,7 +27,8 @@ def test_advance_equals_step_loop(dof, hold):
     model = RollPlaneModel(VehicleParameters(), ModelOptions(dof=dof))
     d = discrete_model(model, 1e-3, hold)
     rng = np.random.default_rng(1)
-    u = np.cumsum(rng.normal(size=(400, 5)) * [1e-4, 1e-4, 1e-3, 1e-3, 0.05], axis=0)
+    u = full_inputs(np.cumsum(rng.normal(size=(400, 5)) * [1e-4, 1e-4, 1e-3, 1e-3, 0.05],
+                              axis=0))
     x0 = model.static_state(u[0])
     single, lifted, rows = (Stepper(d, x0, u[0]) for _ in range(3))
     k = 1
@@ -41,7 +42,7 @@ def test_advance_equals_step_loop(dof, hold):
         for stepper in (lifted, rows):
             np.testing.assert_allclose(stepper.x, single.x, rtol=0, atol=1e-12 * scale)
             np.testing.assert_array_equal(stepper.u, single.u)
-        np.testing.assert_array_equal(rows.state_and_input[-5:], single.u)
+        np.testing.assert_array_equal(rows.state_and_input[-N_INPUTS:], single.u)
 
 
 def test_cache_blocks_join_without_a_seam():
@@ -81,5 +82,5 @@ def test_outputs_of_a_rest_state_are_the_rest_positions():
 
 def test_bad_input_shape_is_refused():
     model = RollPlaneModel(VehicleParameters())
-    with pytest.raises(ValueError, match=r'expected \(samples, 5\)'):
+    with pytest.raises(ValueError, match=r'inputs have 4 columns: expected 10'):
         ModalFilter(discrete_model(model, 1e-3)).run(model.static_state(), np.zeros((10, 4)))

@@ -2,7 +2,7 @@
 
 import numpy as np
 from panhard_ros.model.parameters import ModelOptions, VehicleParameters
-from panhard_ros.model.roll_plane import INPUT_NAMES, RollPlaneModel
+from panhard_ros.model.roll_plane import full_inputs, INPUT_NAMES, RollPlaneModel
 from panhard_ros.model.simulate import discrete_model
 from panhard_ros.model.system import LinearSystem
 import pytest
@@ -15,7 +15,7 @@ def test_the_model_system_is_labelled_and_evaluates_its_outputs(dof):
     assert system.n_states == model.n_states == 2 * len(model.coordinate_names)
     assert system.state_names[:len(model.coordinate_names)] == model.coordinate_names
     assert system.input_names == INPUT_NAMES
-    u = np.array([0.01, -0.004, 0.1, -0.05, 2.0])
+    u = full_inputs([0.01, -0.004, 0.1, -0.05, 2.0])
     x = model.static_state(u)
     y = system.output(x, u)
     assert y.shape == (len(system.output_names),)

@@ -32,6 +32,10 @@ class Harness:
         self.imu = imu
         self.ay_pub = self.driver.create_publisher(Imu if imu else AccelStamped,
                                                    'lateral_acceleration', qos_profile_sensor_data)
+        # The enabled actuators' command publishers (reliable, as sim_node subscribes).
+        self.command_pubs = {
+            topic: self.driver.create_publisher(JointState, topic, 100)
+            for topic in self.node.session.command_topics}
         self.executor = SingleThreadedExecutor(context=context)
         self.executor.add_node(self.node)
         self.executor.add_node(self.driver)
@@ -58,7 +62,9 @@ class Harness:
         """Wait until sim_node sees the driver's publishers and the driver's /clock reaches it."""
         ok = self.spin_until(lambda: self.road_pub.get_subscription_count() > 0
                              and self.ay_pub.get_subscription_count() > 0
-                             and self.clock_pub.get_subscription_count() > 0)
+                             and self.clock_pub.get_subscription_count() > 0
+                             and all(p.get_subscription_count() > 0
+                                     for p in self.command_pubs.values()))
         assert ok, 'sim_node did not discover the driver'
 
     def set_clock(self, t):
@@ -101,11 +107,21 @@ class Harness:
         messages.s_to_stamp(t, msg.header.stamp)
         self.ay_pub.publish(msg)
 
+    def command(self, t, actuator, effort=None, position=None, name=None):
+        """Publish an actuator's command stamped t (JointState: effort or position)."""
+        msg = JointState()
+        messages.s_to_stamp(t, msg.header.stamp)
+        msg.name = [name or actuator]
+        msg.effort = [] if effort is None else [float(effort)]
+        msg.position = [] if position is None else [float(position)]
+        topic = {'panhard_rod': 'panhard_rod_command', 'anti_roll': 'anti_roll_command'}[actuator]
+        self.command_pubs[topic].publish(msg)
+
     def counts(self):
         """Count accepted plus rejected samples per topic, to wait for delivery."""
         n = self.node
         return {t: n.session.accepted[t] + sum(n.session.rejected[t].values())
-                for t in ('road_profile', 'lateral_acceleration')}
+                for t in n.session.topics}
 
     def deliver(self, send, topic):
         """Call send() and wait until sim_node has taken (or rejected) one more sample on topic."""

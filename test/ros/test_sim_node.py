@@ -737,3 +737,69 @@ def test_noise_free_imu_is_the_kinematics_of_the_published_odometry(ros_context)
         assert kinematics.parent_joint['imu_link'].origin.xyz == pytest.approx(list(mount))
     finally:
         h.close()
+
+
+ACTUATED = (('actuator.anti_roll_enabled', True), ('actuator.anti_roll_time_constant_s', 0.01),
+            ('actuator.anti_roll_moment_limit_n_m', 20000.0),
+            ('actuator.panhard_rod_mode', 'length'))
+
+
+def test_actuator_commands_are_applied_published_refused_and_timed_out(ros_context):
+    """
+    Apply, publish, refuse and time out the actuators' commands.
+
+    Commands go through the lag into the model and onto `actuators`; bad ones are counted by
+    reason on /diagnostics; without commands the actuators go to zero, counted and reported.
+    """
+    h = Harness(ros_context, overrides=ACTUATED)
+    applied, diagnostics = [], []
+    try:
+        t0 = h.start()
+        h.driver.create_subscription(JointState, 'actuators', applied.append, 100)
+        h.driver.create_subscription(DiagnosticArray, '/diagnostics', diagnostics.append, 10)
+        assert h.spin_until(lambda: h.node._pub['actuators'].get_subscription_count() > 0)
+        for k in range(1, 21):
+            t = t0 + 0.01 * k
+            h.deliver(lambda: h.command(t - 0.01, 'anti_roll', effort=15000.0),
+                      'anti_roll_command')
+            h.deliver(lambda: h.command(t - 0.01, 'panhard_rod', position=0.01),
+                      'panhard_rod_command')
+            h.advance(t)
+        y = h.node.outputs()
+        assert y['anti_roll_moment_n_m'] == pytest.approx(15000.0, rel=1e-6)   # 20 lags
+        assert y['panhard_rod_extension_m'] == pytest.approx(0.01, rel=1e-3)
+        assert y['sprung_roll_rad'] > 0.0   # + about x on the body
+        assert h.spin_until(lambda: applied and applied[-1].effort[1] == y['anti_roll_moment_n_m'])
+        last = applied[-1]
+        assert list(last.name) == ['panhard_rod', 'anti_roll']
+        assert last.position[0] == y['panhard_rod_extension_m'] and last.effort[0] == 0.0
+        # Refused: NaN, beyond the limit, another name; the last good command stays in effect.
+        now = h.now
+        h.deliver(lambda: h.command(now, 'anti_roll', effort=float('nan')), 'anti_roll_command')
+        h.deliver(lambda: h.command(now, 'anti_roll', effort=25000.0), 'anti_roll_command')
+        h.deliver(lambda: h.command(now, 'anti_roll', effort=1.0, name='bar'),
+                  'anti_roll_command')
+        rejected = h.node.session.rejected['anti_roll_command']
+        assert dict(rejected) == {'non_finite': 1, 'out_of_range': 1, 'malformed': 1}
+        # No command for longer than the time-out: zero, counted once, WARN on /diagnostics.
+        for k in range(1, 31):
+            h.advance(now + 0.01 * k)
+        y = h.node.outputs()
+        assert abs(y['anti_roll_moment_n_m']) < 1e-3   # the lag's decay to zero
+        assert h.node.session.sim.actuation.timeouts == {'panhard_rod': 1, 'anti_roll': 1}
+        h.node._publish_diagnostics()
+
+        def reported():
+            for arr in diagnostics:
+                for status in arr.status:
+                    values = {kv.key: kv.value for kv in status.values}
+                    if (values.get('actuator.anti_roll.timeouts') == '1'
+                            and values.get('anti_roll_command.rejected.out_of_range') == '1'):
+                        return status
+            return None
+        assert h.spin_until(lambda: reported() is not None)
+        status = reported()
+        assert status.level == DiagnosticStatus.WARN
+        assert 'actuator anti_roll: no command in effect' in status.message
+    finally:
+        h.close()
