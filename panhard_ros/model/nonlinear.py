@@ -646,6 +646,10 @@ class NonlinearStepper:
             self.events.append(('rows', rows, states))
         return self.x
 
+    def sample(self):
+        """Return the current (x, u) as `advance_sampled` gives a sample."""
+        return self.x.copy(), self.u.copy()
+
     def advance_sampled(self, inputs, rows):
         """Advance as `advance` does; return (x, u) after each of `rows` (indices of `inputs`)."""
         inputs = full_inputs(inputs).reshape(-1, N_INPUTS)

@@ -347,6 +347,8 @@ class SimulationSession:
             self.reset()
             self.started = True
             self.start_time_s = now_s
+            if sim.on_sample is not None:   # the IMU reads the first state too
+                sim.on_sample(sim.time_ns, sim.stepper.sample())
         if self.paused:
             sim.time_s = now_s - (now_s - sim.time_s) % sim.dt_s
         else:

@@ -108,6 +108,10 @@ class Stepper:
             self._z[nx:head] = vector[-N_INPUTS:]
         return self._z[:nx]
 
+    def sample(self):
+        """Return the current [x, u] as `advance_sampled` gives a sample."""
+        return self.state_and_input.copy()
+
     def advance_sampled(self, inputs, rows):
         """
         Advance as `advance` does; return [x, u] after each of `rows` (indices into `inputs`).

@@ -26,15 +26,17 @@ class SimulationDiagnostics:
         self.overruns = 0
         self.rejected = 0
         self.queue_full = {}
+        self.lockstep_timeouts = 0
 
     def report(self, node, session, inputs, settings, recording, now_s, outputs, lift_offs,
-               failure):
+               failure, lockstep=None):
         """
         Build the DiagnosticArray of `node` at clock `now_s`; note the counters.
 
         `inputs` are the node's DirectInputs, `settings` its parameters, `recording` its
         SessionRecorder; `outputs` the session's last outputs, `lift_offs` the ticks published
-        with a tyre off the road, `failure` the stepping thread's error or None.
+        with a tyre off the road, `failure` the stepping thread's error or None, `lockstep` its
+        model.lockstep.LockstepGate (None: real time).
         """
         sim = session.sim
         wall = time.monotonic()
@@ -106,6 +108,15 @@ class SimulationDiagnostics:
                                 f'{session.actuators.command_timeout_s:g} s, holding zero')
         if actuation is not None:
             values += [(name, outputs[name]) for name, _ in APPLIED_OUTPUTS]
+        if lockstep is not None:
+            values.append(('lockstep.periods', lockstep.periods))
+            values += [(f'lockstep.timeouts.{topic}', count)
+                       for topic, count in lockstep.timeouts.items()]
+            timeouts = sum(lockstep.timeouts.values())
+            if timeouts > self.lockstep_timeouts:
+                problems.append(f'lockstep: {timeouts - self.lockstep_timeouts} periods went on '
+                                f'without their inputs (lockstep.timeout_s)')
+            self.lockstep_timeouts = timeouts
         if new_rejections:
             problems.append(f'{new_rejections} input samples rejected')
         if overruns:

@@ -48,6 +48,11 @@ NODE_PARAMETERS = (
       'with wait_for_subscribers, the number of subscribers each topic must have matched '
       '(several simulations fed the same inputs: each would lose the samples sent before it '
       'matched)', '', 1, 1000, read_only=True),
+    P('start_time_s', 0.0,
+      'with > 0: sample 0 is stamped at this node-clock time and the samples go out from '
+      'LOOKAHEAD_S before it, whatever the subscribers (a sim_node in lockstep with '
+      'lockstep.inputs_start_s the same waits for them); 0: start as wait_for_subscribers says',
+      's', 0.0, 1e9, read_only=True),
     P('match_settle_s', 0.25,
       'with wait_for_subscribers, wait this long on the node clock between the match and the '
       'first sample: a subscriber can match the publisher a few ms after the publisher matched '
@@ -70,6 +75,7 @@ class ExcitationNode(Node):
         self._wait_for_subscribers = self.get_parameter('wait_for_subscribers').value
         self._min_subscribers = self.get_parameter('min_subscribers').value
         self._match_settle_s = self.get_parameter('match_settle_s').value
+        self._fixed_start_s = self.get_parameter('start_time_s').value
         self.matched_time_s = None
         self.settings = from_ros_names(
             {row['ros_name']: self.get_parameter(row['ros_name']).value
@@ -103,6 +109,10 @@ class ExcitationNode(Node):
         now = self.get_clock().now().nanoseconds * 1e-9
         if now <= 0.0:
             return   # sim time not yet received
+        if self.start_time_s is None and self._fixed_start_s > 0.0:
+            if now < self._fixed_start_s - LOOKAHEAD_S:
+                return
+            self.start_time_s = self._fixed_start_s
         if self.start_time_s is None:
             if self._wait_for_subscribers:
                 if self.matched_time_s is None:

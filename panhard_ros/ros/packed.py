@@ -12,12 +12,15 @@ bytes are the message rclpy would serialise (the tests read them back with rclpy
 
 `serialize` is rclpy's `serialize_message` cut to the message's content: for a message with an
 empty sequence of 8-byte elements (a JointState with effort only) rclpy's buffer has 8 bytes
-of uninitialised memory after the content, which strict CDR readers (rosbags) refuse.
+of uninitialised memory after the content, which strict CDR readers (rosbags) refuse. It also
+zeroes the alignment padding between fields, which rclpy's serialiser leaves as it finds it in
+memory: the same message then always has the same bytes (a lockstep run repeats exactly).
 """
 
 from functools import reduce
 import struct
 
+import numpy as np
 from rclpy._rclpy_pybind11 import RMWError
 from rclpy.serialization import deserialize_message, serialize_message
 
@@ -30,13 +33,73 @@ _STAMP = struct.Struct('<iI')
 _DOUBLE = struct.Struct('<d')
 
 
+# CDR sizes (and alignments) of the primitive types, as rosidl names them.
+_PRIMITIVE_SIZES = {'boolean': 1, 'octet': 1, 'byte': 1, 'char': 1, 'uint8': 1, 'int8': 1,
+                    'uint16': 2, 'int16': 2, 'uint32': 4, 'int32': 4, 'float': 4, 'uint64': 8,
+                    'int64': 8, 'double': 8}
+_ENCAPSULATION = 4   # the CDR header; alignment counts from its end
+
+
+def _content_mask(msg, length: int) -> bytearray:
+    """
+    Return a mask of `msg`'s serialised bytes that carry data (1) rather than padding (0).
+
+    Walks the message's fields in CDR order: primitives aligned to their size, strings and
+    sequences as a 4-byte length and their elements, fixed arrays element by element.
+    """
+    mask = bytearray(length)
+    mask[:_ENCAPSULATION] = b'\x01' * _ENCAPSULATION
+    position = _ENCAPSULATION
+
+    def take(size, count=1):
+        nonlocal position
+        position = _ENCAPSULATION + -(-(position - _ENCAPSULATION) // size) * size
+        end = min(position + size * count, length)
+        mask[position:end] = b'\x01' * (end - position)
+        position += size * count
+
+    def walk(value, kind):
+        nonlocal position
+        base = kind.split('<=')[0]
+        if base in _PRIMITIVE_SIZES:
+            take(_PRIMITIVE_SIZES[base])
+        elif base == 'string':
+            take(4)
+            size = len(value.encode()) + 1
+            mask[position:position + size] = b'\x01' * size
+            position += size
+        elif kind.startswith('sequence<') or kind.endswith(']'):
+            inner = (kind[len('sequence<'):-1].split(',')[0] if kind.startswith('sequence<')
+                     else kind[:kind.index('[')])
+            if kind.startswith('sequence<'):
+                take(4)
+            if inner in _PRIMITIVE_SIZES:
+                if len(value):
+                    take(_PRIMITIVE_SIZES[inner], len(value))
+            else:
+                for item in value:
+                    walk(item, inner)
+        else:
+            for name, field_kind in type(value).get_fields_and_field_types().items():
+                walk(getattr(value, name), field_kind)
+
+    walk(msg, type(msg).__name__)
+    return mask
+
+
 def serialize(msg) -> bytes:
     """
-    Serialise `msg` as rclpy does, without bytes past its content.
+    Serialise `msg` as rclpy does, without bytes past its content and with its padding zeroed.
 
     The content's end is the shortest prefix that deserialises (Fast CDR refuses a buffer that
     ends inside a field): one decode where nothing follows the content, else a bisection.
     """
+    data = np.frombuffer(_serialize_content(msg), np.uint8)
+    return (data * np.frombuffer(_content_mask(msg, len(data)), np.uint8)).tobytes()
+
+
+def _serialize_content(msg) -> bytes:
+    """Return rclpy's serialisation of `msg` cut to its content (see `serialize`)."""
     data = serialize_message(msg)
     kind = type(msg)
 

@@ -34,6 +34,7 @@ from rclpy.duration import Duration
 from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import String
 from std_srvs.srv import SetBool, Trigger
@@ -49,11 +50,12 @@ from .session_recorder import SessionRecorder
 from ..model.actuators import ACTUATOR_PARAMETERS, ActuatorSettings, COMMAND_TOPICS
 from ..model.drawing import roll_plane_drawing
 from ..model.imu import IMU_PARAMETERS, ImuSettings, StrapdownImu
-from ..model.inputs import INPUT_PARAMETERS, InputLimits
+from ..model.inputs import INPUT_PARAMETERS, InputLimits, stamp_to_s
 from ..model.kinetostatics import ConvergenceError
+from ..model.lockstep import LOCKSTEP_PARAMETERS, LockstepGate, period_steps
 from ..model.parameters import ModelOptions, ParameterError, schema_specs, VehicleParameters
 from ..model.parameters import ParameterSpec as P
-from ..model.realtime import ns_to_s
+from ..model.realtime import ns_to_s, s_to_ns
 from ..model.robot_model import joint_positions, urdf
 from ..model.session import build_model, SESSION_PARAMETERS, SimulationSession
 from ..recording.writer import qos_yaml
@@ -93,6 +95,7 @@ NODE_PARAMETERS = (
     SESSION_PARAMETERS[3],
     *IMU_PARAMETERS,
     *ACTUATOR_PARAMETERS,
+    *LOCKSTEP_PARAMETERS,
 )
 PARAMETERS = (*schema_specs(VehicleParameters, 'vehicle'), *schema_specs(ModelOptions, 'model'),
               *NODE_PARAMETERS)
@@ -123,9 +126,19 @@ class SimNode(Node):
         """Start the node; `vehicle_source` names where its parameters came from (a file)."""
         super().__init__('sim_node', **kwargs)
         self.failure = None   # the stepping thread's unexpected error, if it stopped on one
+        self.finished = False   # lockstep: lockstep.end_time_s reached
         declare(self, PARAMETERS)
         refuse_undeclared(self)
         self._load_settings()
+        self._lockstep_ns = None   # lockstep: the simulation time, the node's clock
+        if self._settings['lockstep.enabled']:
+            if self.get_parameter('use_sim_time').value:
+                raise ParameterError('lockstep.enabled = True drives /clock itself: '
+                                     'use_sim_time must be false')
+            period_steps(self._settings['lockstep.period_s'],
+                         self._settings['integration.step_s'],
+                         self._settings['integration.max_substeps_per_tick'])
+            self._lockstep_ns = s_to_ns(self._settings['lockstep.start_time_s'])
         self._actuators = ActuatorSettings.from_parameters(self._settings)
         vehicle, options = self._vehicle_from_parameters()
         self._warned = {}
@@ -219,6 +232,13 @@ class SimNode(Node):
             ('lateral_acceleration', lateral_type, 'lateral_acceleration', self._input_qos),
             *commands,
         ])
+        self._gate = None
+        if self._lockstep_ns is not None:
+            self._gate = LockstepGate(self.session.command_topics,
+                                      self._settings['lockstep.period_s'],
+                                      self._settings['lockstep.inputs_start_s'])
+            self._clock_pub = self.create_publisher(
+                Clock, '/clock', QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
         self._start_recording()
         self._publish_robot_description()
         self.create_service(Trigger, '~/reset', self._on_reset)
@@ -351,7 +371,9 @@ class SimNode(Node):
         return InputLimits.from_parameters(self._settings)
 
     def _now_ns(self):
-        """Return the node clock, ns: /clock under use_sim_time, else the system clock."""
+        """Return the node clock, ns: lockstep's, /clock under use_sim_time, else the system's."""
+        if self._lockstep_ns is not None:
+            return self._lockstep_ns
         clock = self.get_clock()
         if clock.ros_time_is_active:
             return clock.now().nanoseconds
@@ -375,10 +397,32 @@ class SimNode(Node):
                     f'rejected {topic} sample ({checked.rejection(i)}); counted on /diagnostics')
 
     def _take_inputs(self):
-        """Take, record and offer every input message waiting to the session (stepping thread)."""
+        """
+        Take, record and offer every input message waiting to the session (stepping thread).
+
+        In lockstep they are held by the gate until their period (`_release_inputs`).
+        """
         taken = {}
         for entry, msg, data in self._inputs.take():
             taken.setdefault(entry, []).append((msg, data))
+        if self._gate is not None:
+            for entry, items in taken.items():
+                self._gate.hold(entry.key, [stamp_to_s(msg.header.stamp) for msg, _ in items],
+                                [(entry, msg, data) for msg, data in items])
+            return
+        self._offer(taken)
+
+    def _release_inputs(self, start_s):
+        """Offer what the lockstep period from `start_s` needs, in the order of the topics."""
+        released = self._gate.release(start_s)
+        taken = {}
+        for topic in self.session.topics:
+            for entry, msg, data in released.get(topic, ()):
+                taken.setdefault(entry, []).append((msg, data))
+        self._offer(taken)
+
+    def _offer(self, taken):
+        """Record and offer {input: [(message, bytes)]} to the session now."""
         if not taken:
             return
         with self._lock:
@@ -421,39 +465,119 @@ class SimNode(Node):
 
     def _run(self):
         """Take inputs and tick at publish_rate_hz on the node clock until stopped."""
-        clock = self.get_clock()
-        next_tick = None
-        tighten_timer_slack()
+        if self._gate is not None:
+            return self._guarded(self._run_lockstep)
+        return self._guarded(self._run_real_time)
+
+    def _guarded(self, loop):
+        """Run the stepping loop; report an unexpected error instead of dying silently."""
         try:
-            while not self._stop.is_set():
-                self._take_inputs()
-                now_ns = self._now_ns()
-                now = now_ns * 1e-9
-                # (1 us of slack: a /clock stepped at exactly the publish period must tick on
-                # every step, whatever the rounding of the accumulated tick times.)
-                if now > 0.0 and (next_tick is None or now >= next_tick - 1e-6):
-                    with self._lock:
-                        self._on_tick(now_ns)
-                    next_tick = (now if next_tick is None else next_tick) + self._period_s
-                    if next_tick <= now:
-                        # Late: realign to the clock instead of bursting ticks to catch up.
-                        next_tick = now + self._period_s
-                if clock.ros_time_is_active:
-                    # Driven by /clock (its jump callback wakes the wait): take each input as it
-                    # comes, as a simulator may interleave inputs and clock in any way.
-                    self._inputs.wait(0.05)
-                else:
-                    # Real time: sleep to the next tick and take the inputs in a batch then; a
-                    # wake per message would cost more than the simulation. (A plain sleep, at
-                    # most 50 ms, costs half of an Event.wait per wake; destroy_node waits it out.)
-                    remaining = next_tick - self._now_s() if next_tick is not None else 0.01
-                    time.sleep(min(max(remaining, 0.0), 0.05))
+            loop()
         except RCLError as exc:
             if self.context.ok() and not self._stop.is_set():
                 self._fail(exc)
             # Else the context was shut down under the wait: the node is stopping.
         except Exception as exc:   # noqa: B902 - the stepping thread must never die silently
             self._fail(exc)
+
+    def _run_lockstep(self):
+        """
+        Step one control period at a time, each once the gate opens (model.lockstep).
+
+        First, holding the clock at lockstep.start_time_s: wait until every awaited topic has a
+        publisher, and lockstep.settle_s more. Each period's outputs (the last tick's) and then
+        /clock go out before its inputs are waited for.
+        """
+        gate, settings = self._gate, self._settings
+        period_ns = s_to_ns(settings['lockstep.period_s'])
+        end_ns = s_to_ns(settings['lockstep.end_time_s'])
+        settle_until, warned = None, time.monotonic()
+        while not self._stop.is_set():
+            self._publish_clock()
+            self._take_inputs()
+            absent = [topic for topic in gate.topics
+                      if not self.count_publishers(self.resolve_topic_name(topic))]
+            if not absent and settle_until is None:
+                settle_until = time.monotonic() + settings['lockstep.settle_s']
+            if settle_until is not None and time.monotonic() >= settle_until:
+                break
+            if absent and time.monotonic() - warned > 5.0:
+                warned = time.monotonic()
+                self.get_logger().info(f'lockstep: waiting for publishers on '
+                                       f'{", ".join(absent)} before the first period')
+            time.sleep(0.05)
+        warned = -math.inf
+        with self._lock:
+            self._on_tick(self._lockstep_ns)
+        while not self._stop.is_set():
+            self._publish_clock()
+            start_s = self._lockstep_ns * 1e-9
+            deadline = time.monotonic() + settings['lockstep.timeout_s']
+            while not self._stop.is_set():
+                self._take_inputs()
+                missing = gate.missing(start_s)
+                if not missing:
+                    break
+                if time.monotonic() >= deadline:
+                    gate.timed_out(missing)
+                    if time.monotonic() - warned > 5.0:
+                        warned = time.monotonic()
+                        self.get_logger().warning(
+                            f'lockstep: the period from t = {start_s:.6f} s went on without '
+                            f'{", ".join(missing)} after lockstep.timeout_s = '
+                            f'{settings["lockstep.timeout_s"]:g} s (counted on /diagnostics)')
+                    break
+                self._inputs.wait(0.01)
+            if self._stop.is_set():
+                break
+            self._release_inputs(start_s)
+            with self._lock:
+                self._lockstep_ns += period_ns
+                gate.periods += 1
+                self._on_tick(self._lockstep_ns)
+                if end_ns and self._lockstep_ns >= end_ns:
+                    self._publish_clock()
+                    self.recording.close()
+                    self.get_logger().info(
+                        f'lockstep: lockstep.end_time_s = {settings["lockstep.end_time_s"]:g} s '
+                        f'reached after {gate.periods} periods; stopping')
+                    self.finished = True
+                    return
+
+    def _publish_clock(self):
+        """Publish /clock at the lockstep time."""
+        msg = Clock()
+        msg.clock.sec, msg.clock.nanosec = divmod(self._lockstep_ns, 1_000_000_000)
+        self._clock_pub.publish(msg)
+
+    def _run_real_time(self):
+        """Take inputs and tick at publish_rate_hz on the node clock until stopped."""
+        clock = self.get_clock()
+        next_tick = None
+        tighten_timer_slack()
+        while not self._stop.is_set():
+            self._take_inputs()
+            now_ns = self._now_ns()
+            now = now_ns * 1e-9
+            # (1 us of slack: a /clock stepped at exactly the publish period must tick on
+            # every step, whatever the rounding of the accumulated tick times.)
+            if now > 0.0 and (next_tick is None or now >= next_tick - 1e-6):
+                with self._lock:
+                    self._on_tick(now_ns)
+                next_tick = (now if next_tick is None else next_tick) + self._period_s
+                if next_tick <= now:
+                    # Late: realign to the clock instead of bursting ticks to catch up.
+                    next_tick = now + self._period_s
+            if clock.ros_time_is_active:
+                # Driven by /clock (its jump callback wakes the wait): take each input as it
+                # comes, as a simulator may interleave inputs and clock in any way.
+                self._inputs.wait(0.05)
+            else:
+                # Real time: sleep to the next tick and take the inputs in a batch then; a
+                # wake per message would cost more than the simulation. (A plain sleep, at
+                # most 50 ms, costs half of an Event.wait per wake; destroy_node waits it out.)
+                remaining = next_tick - self._now_s() if next_tick is not None else 0.01
+                time.sleep(min(max(remaining, 0.0), 0.05))
 
     def _fail(self, exc):
         """Stop on an unexpected error in the stepping thread: ERROR on /diagnostics, exit 1."""
@@ -595,7 +719,7 @@ class SimNode(Node):
         now_ns = self._now_ns()
         report = self._diagnostics.report(
             self, self.session, self._inputs, self._settings, self.recording, now_ns * 1e-9,
-            self._outputs, self._lift_offs, self.failure)
+            self._outputs, self._lift_offs, self.failure, self._gate)
         self._publish_message('diagnostics', report, now_ns)
 
 
@@ -631,8 +755,8 @@ def main(args=None):
     """Run `ros2 run panhard_ros sim_node`: 0 on a signal, 2 on bad parameters, 1 on a failure."""
     source = vehicle_source(sys.argv if args is None else args)
     return run_node('sim_node', lambda: SimNode(vehicle_source=source), args,
-                    errors=(ValueError, ConvergenceError), failure=lambda node: node.failure,
-                    help_text=help_text)
+                    errors=(ValueError, ConvergenceError), done=lambda node: node.finished,
+                    failure=lambda node: node.failure, help_text=help_text)
 
 
 if __name__ == '__main__':

@@ -50,7 +50,7 @@ def test_at_rest_it_reads_gravity_up_and_no_rate_wherever_it_is_mounted(built):
     session = session_with(built, settings(mount_x_m=1.5, mount_y_m=-0.7, mount_z_m=0.9))
     run_to(session, 10.5)
     samples = session.take_imu_samples()
-    assert len(samples) == 50   # 100 Hz for 0.5 s
+    assert len(samples) == 51   # 100 Hz for 0.5 s, and the first state
     for _, rate, force in samples:
         np.testing.assert_allclose(rate, 0.0, atol=1e-12)
         np.testing.assert_allclose(force, [0.0, 0.0, G], atol=1e-9)
@@ -61,7 +61,7 @@ def test_samples_fall_on_the_step_grid_every_period(built):
     session = session_with(built, settings(rate_hz=250.0))
     session.tick(10.1)
     stamps = [stamp_ns for stamp_ns, _, _ in session.take_imu_samples()]
-    assert stamps == [10_000_000_000 + k * 4_000_000 for k in range(1, 26)]
+    assert stamps == [10_000_000_000 + k * 4_000_000 for k in range(0, 26)]
     session.tick(10.2)   # on across ticks whose readings are not on the IMU's grid
     stamps = [stamp_ns for stamp_ns, _, _ in session.take_imu_samples()]
     assert stamps == [10_000_000_000 + k * 4_000_000 for k in range(26, 51)]
@@ -83,7 +83,7 @@ def test_in_a_steady_turn_it_feels_the_turn_and_gravity_as_one_vector(built):
                   10.0)
     session.tick(10.0)   # starts at the static equilibrium under the turn's a_y
     session.tick(10.01)
-    (_, rate, force), = session.take_imu_samples()
+    _, rate, force = session.take_imu_samples()[-1]
     roll = session.outputs()['sprung_roll_rad']
     assert roll > 0.01   # leaning out of a left turn: the left side up
     np.testing.assert_allclose(rate, 0.0, atol=1e-9)
@@ -104,6 +104,7 @@ def test_its_readings_are_the_second_derivative_of_where_it_is(built):
     session = session_with(built, settings(rate_hz=1000.0, mount_x_m=mount[0],
                                            mount_y_m=mount[1], mount_z_m=mount[2]))
     drive(session, 10.0, 2.0)
+    session.take_imu_samples()   # the first state's
     points, rolls, lateral, readings = [], [], [], []
     for k in range(1, 2001):
         t = 10.0 + k * STEP_S
@@ -170,7 +171,7 @@ def test_a_session_keeps_its_imu_through_a_rebuild():
     session.install(heavier, keep_state=False)
     session.tick(10.1)
     stamps = [stamp_ns for stamp_ns, _, _ in session.take_imu_samples()]
-    assert stamps == [10_000_000_000 + k * 10_000_000 for k in range(1, 11)]
+    assert stamps == [10_000_000_000 + k * 10_000_000 for k in range(0, 11)]
 
 
 def test_sampling_the_imu_leaves_the_trajectory_to_the_bit(built):
@@ -181,6 +182,6 @@ def test_sampling_the_imu_leaves_the_trajectory_to_the_bit(built):
         drive(session, 10.0, 1.0)
         run_to(session, 11.0)
         finals.append(np.array(session.sim.stepper.x))
-        assert len(session.take_imu_samples()) == int(rate_hz)
+        assert len(session.take_imu_samples()) == (int(rate_hz) + 1 if rate_hz else 0)
     np.testing.assert_array_equal(finals[0], finals[1])
     np.testing.assert_array_equal(finals[0], finals[2])

@@ -153,3 +153,17 @@ def test_start_up_line_names_the_vehicle_file_and_the_model():
             proc.kill()
     line = next((line for line in (out + err).splitlines() if 'vehicle from' in line), err)
     assert f'vehicle from {CONFIG}' in line and '9-DOF' in line, (out, err, proc.returncode)
+
+
+@pytest.mark.parametrize('overrides,fragment', [
+    (('lockstep.period_s:=0.0105',), 'lockstep.period_s = 0.0105: must be a whole number'),
+    (('use_sim_time:=true',), 'use_sim_time must be false'),
+])
+def test_a_lockstep_that_cannot_run_exits_2_naming_it(overrides, fragment):
+    args = ['--params-file', str(CONFIG), '-p', 'lockstep.enabled:=true']
+    for override in overrides:
+        args += ['-p', override]
+    proc = start(*args)
+    out, err = proc.communicate(timeout=30)
+    assert proc.returncode == 2, (out, err)
+    assert fragment in err

@@ -72,11 +72,11 @@ def test_serialize_cuts_what_rclpy_leaves_past_the_content():
     """A JointState with effort only: rclpy's buffer has 8 bytes more, which rosbags refuses."""
     msg = JointState(name=['a', 'b'], effort=[1.0, -2.0])
     raw, cut = serialize_message(msg), serialize(msg)
-    assert len(raw) - len(cut) == 8 and raw.startswith(cut[:len(cut) - 4])
+    assert len(raw) - len(cut) == 8
     assert deserialize_message(cut, JointState) == msg
     assert list(TYPESTORE.deserialize_cdr(cut, 'sensor_msgs/msg/JointState').effort) == [1, -2]
     full = JointState(name=['a'], position=[1.0], velocity=[2.0], effort=[3.0])
-    assert serialize(full) == serialize_message(full)
+    assert len(serialize(full)) == len(serialize_message(full))
 
 
 def test_unpacked_fields_keep_the_prototype():
@@ -99,3 +99,30 @@ def test_a_field_that_is_not_float64_is_refused():
     """A sentinel that cannot be found (not a float64 field) is an error, not a wrong offset."""
     with pytest.raises((ValueError, AssertionError, TypeError)):
         PackedMessage(messages.forces_prototype(), ('header.frame_id',))
+
+
+def test_serialised_messages_have_their_padding_zeroed_as_an_independent_encoder_writes_it():
+    """
+    Zero the CDR alignment padding, which rclpy leaves as it finds it in memory.
+
+    The bytes are then rosbags' own encoding of the same message (which pads with zeros):
+    the same message always gives the same bytes, and a lockstep run repeats exactly.
+    """
+    from diagnostic_msgs.msg import DiagnosticArray
+    drawing = {'body': [(0.0, 1.0), (1.0, 2.0), (2.0, 3.0)], 'axle': [(0.0, 0.0)] * 4,
+               'springs': [[(0.0, 0.0), (1.0, 1.0)]] * 2, 'rod': [(0.0, 0.0), (1.0, 1.0)],
+               'road': [(0.0, 0.0)] * 4, 'roll_centre': (0.1, 0.5)}
+    diagnostics = DiagnosticArray()
+    diagnostics.status = [messages.diagnostic_status('/sim_node: simulation', '/sim_node', 1,
+                                                     'running', [('a', 1.5), ('bb', 'x')])]
+    for msg in (messages.roll_plane_markers('road', 1.5, drawing), diagnostics,
+                messages.imu_prototype('imu_link', 0.1, 0.2),
+                messages.odometry_prototype('road', 'sprung_mass'),
+                JointState(name=['left', 'right'], position=[0.1, 0.2])):
+        name = messages.type_name(type(msg))
+        # Dirty the heap the serialiser will take its buffer from.
+        for _ in range(20):
+            serialize_message(JointState(name=['x' * 97], position=[float('nan')] * 31))
+        data = serialize(msg)
+        reencoded = TYPESTORE.serialize_cdr(TYPESTORE.deserialize_cdr(data, name), name)
+        assert data == bytes(reencoded), name

@@ -1,0 +1,130 @@
+"""Lockstep: sim_node drives /clock a period at a time; a loop across processes repeats exactly."""
+
+import os
+from pathlib import Path
+import subprocess
+import sys
+
+from harness import Harness
+from mcap.reader import make_reader
+import numpy as np
+from panhard_ros.model.inputs import stamp_to_ns
+import pytest
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import Imu, JointState
+
+pytestmark = pytest.mark.ros
+ROOT = Path(__file__).resolve().parents[2]
+CONFIG = ROOT / 'config' / 'highway_bus.yaml'
+LOCKSTEP = (('use_sim_time', False), ('lockstep.enabled', True), ('lockstep.settle_s', 0.5),
+            ('actuator.anti_roll_enabled', True))
+
+
+class LockstepRig(Harness):
+    """sim_node in lockstep (its own clock), and a driver that answers its IMU with commands."""
+
+    def __init__(self, context, overrides=()):
+        super().__init__(context, overrides=[*LOCKSTEP, *overrides])
+        self.clock, self.imu, self.answer = [], [], True
+        self.driver.create_subscription(Clock, '/clock', self.clock.append, 100)
+        self.driver.create_subscription(Imu, 'imu', self.on_imu, 100)
+
+    def on_imu(self, msg):
+        """Answer a sample with its command (while answering)."""
+        self.imu.append(msg)
+        if self.answer:
+            command = JointState()
+            command.header.stamp = msg.header.stamp
+            command.name = ['anti_roll']
+            command.effort = [-30000.0 * msg.angular_velocity.x]
+            self.command_pubs['anti_roll_command'].publish(command)
+
+
+def test_lockstep_steps_a_period_per_command_and_counts_the_periods_without_one(ros_context):
+    rig = LockstepRig(ros_context, overrides=[('lockstep.timeout_s', 0.05)])
+    node = rig.node
+    try:
+        assert rig.spin_until(lambda: node._gate.periods >= 50, timeout_s=30.0)
+        stamps = [stamp_to_ns(m.header.stamp) for m in rig.imu]
+        # One IMU sample a period (imu.rate_hz 100 = 1 / lockstep.period_s), from the first
+        # state at lockstep.start_time_s, and a /clock per period.
+        assert stamps[:5] == [1_000_000_000 + k * 10_000_000 for k in range(5)]
+        assert np.all(np.diff(stamps) == 10_000_000)
+        assert sum(node._gate.timeouts.values()) == 0
+        clock = sorted({m.clock.sec * 10**9 + m.clock.nanosec for m in rig.clock})
+        assert clock[0] == 1_000_000_000 and np.all(np.diff(clock) == 10_000_000)
+        # The controller stops: each period waits lockstep.timeout_s, goes on, and is counted.
+        rig.answer = False
+        periods = node._gate.periods
+        assert rig.spin_until(lambda: node._gate.periods >= periods + 12, timeout_s=10.0)
+        assert node._gate.timeouts['anti_roll_command'] >= 11
+        assert node.session.sim.actuation.timed_out('anti_roll')   # and holds zero
+    finally:
+        rig.close()
+
+
+def _start(*command):
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    return subprocess.Popen([sys.executable, *command], env=env, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, text=True)
+
+
+def _closed_loop(path):
+    """Run sim_node (lockstep, recording), excitation_node and the controller; stop at 3 s."""
+    sim = _start('-m', 'panhard_ros.ros.sim_node', '--ros-args', '--params-file', str(CONFIG),
+                 '-p', 'lockstep.enabled:=true', '-p', 'lockstep.end_time_s:=3.0',
+                 '-p', 'lockstep.inputs_start_s:=1.2', '-p', 'actuator.anti_roll_enabled:=true',
+                 '-p', 'model.kind:=nonlinear', '-p', 'imu.accelerometer_noise_m_per_s2:=0.05',
+                 '-p', f'recording.path:={path}')
+    others = [
+        _start('-m', 'panhard_ros.ros.excitation_node', '--ros-args', '-p', 'use_sim_time:=true',
+               '-p', 'start_time_s:=1.2', '-p', 'duration_s:=10.0'),
+        _start(str(ROOT / 'test' / 'ros' / 'roll_rate_controller.py')),
+    ]
+    try:
+        _, err = sim.communicate(timeout=120)
+        assert sim.returncode == 0, err
+    finally:
+        for process in others:
+            process.terminate()
+            try:
+                process.communicate(timeout=10)
+            except subprocess.TimeoutExpired:
+                process.kill()
+                process.communicate()
+    return err
+
+
+def _messages(path):
+    """Return {topic: [(log time, bytes), ...]} of a recording, in file order."""
+    topics = {}
+    with open(path, 'rb') as f:
+        for _, channel, message in make_reader(f).iter_messages(log_time_order=False):
+            topics.setdefault(channel.topic, []).append((message.log_time, message.data))
+    return topics
+
+
+def test_a_lockstep_closed_loop_across_processes_gives_the_same_recording_three_times(tmp_path):
+    """
+    Run the same closed loop three times: every message of every topic, the same bytes.
+
+    /diagnostics is the exception: it reports wall-clock figures (the real-time factor).
+    """
+    runs = []
+    for i in range(3):
+        path = tmp_path / f'run{i}.mcap'
+        log = _closed_loop(path)
+        assert 'reached after 200 periods' in log, log
+        runs.append(_messages(path))
+    first = runs[0]
+    commands = first['/anti_roll_command']
+    assert len(commands) == 200   # one per period (the answer to the last state comes late)
+    assert len(first['/imu']) == 201
+    assert len(first['/road_profile']) > 300 and len(first['/actuators']) == 201
+    for run in runs[1:]:
+        assert set(run) == set(first)
+        for topic in first:
+            if topic == '/diagnostics':
+                continue
+            assert [data for _, data in run[topic]] == [data for _, data in first[topic]], topic
+            assert sorted(t for t, _ in run[topic]) == sorted(t for t, _ in first[topic]), topic
