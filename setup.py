@@ -79,6 +79,8 @@ setup(
             'panhard-demo = panhard_ros.cli.demo:main',
             'study = panhard_ros.cli.study:main',
             'panhard-study = panhard_ros.cli.study:main',
+            'panhard-closed-loop = panhard_ros.cli.closed_loop:main',
+            'controller_node = panhard_ros.ros.controller_node:main',
         ],
     },
 )

@@ -12,12 +12,13 @@ import time
 
 from nav_msgs.msg import Odometry
 from panhard_ros.excitation.scenarios import SCENARIOS
-from panhard_ros.ros import excitation_node, sim_node
+from panhard_ros.ros import controller_node, excitation_node, sim_node
 import pytest
 import rclpy
 
 ROOT = Path(__file__).resolve().parents[1]
-EXECUTABLES = ('sim_node', 'excitation_node', 'reproduce', 'replay', 'study', 'panhard-demo')
+EXECUTABLES = ('sim_node', 'excitation_node', 'controller_node', 'reproduce', 'replay', 'study',
+               'panhard-demo', 'panhard-closed-loop')
 
 
 def colcon():
@@ -151,6 +152,30 @@ def test_launch_file_is_installed_and_names_what_the_install_has(install, tmp_pa
 
 
 @pytest.mark.colcon
+def test_the_closed_loop_launch_is_installed_and_names_what_the_nodes_declare(install, tmp_path):
+    """closed_loop.launch.py: sim_node in lockstep, excitation_node and controller_node."""
+    prefix = install / 'panhard_ros'
+    launch = prefix / 'share/panhard_ros/launch/closed_loop.launch.py'
+    py_compile.compile(str(launch), cfile=str(tmp_path / 'closed_loop.pyc'), doraise=True)
+    declared = {
+        'sim_node': {spec.name for spec in sim_node.PARAMETERS},
+        'excitation_node': {spec.name for spec in excitation_node.PARAMETERS},
+        'controller_node': {spec.name for spec in controller_node.PARAMETERS},
+    }
+    nodes = [kw for name, call in launch_calls(launch) if name == 'Node'
+             for kw in [{k.arg: k.value for k in call.keywords}]]
+    assert {literal(n['executable']) for n in nodes} == set(declared)
+    for n in nodes:
+        exe = literal(n['executable'])
+        assert os.access(prefix / 'lib/panhard_ros' / exe, os.X_OK), exe
+        for item in n['parameters'].elts:
+            if isinstance(item, ast.Dict):
+                keys = {literal(k) for k in item.keys} - {'use_sim_time'}
+                assert keys <= declared[exe], keys - declared[exe]
+    assert "'lockstep.enabled': True" in launch.read_text()
+
+
+@pytest.mark.colcon
 def test_installed_excitation_node_lists_its_scenarios(install):
     result = run_installed(install, 'excitation_node', '--help', timeout=60)
     assert result.returncode == 0, result.stderr
@@ -173,4 +198,5 @@ def test_the_views_and_view_launch_are_installed(install, tmp_path):
         ('panhard_ros', 'sim_node'), ('robot_state_publisher', 'robot_state_publisher'),
         ('rviz2', 'rviz2')}
     assert "'views', 'panhard_ros.rviz'" in launch.read_text()
-    assert 'vehicle_config' in {name for name, _ in calls} and 'urdf' in {n for n, _ in calls}
+    called = {name for name, _ in calls}
+    assert 'launch_vehicle_config' in called and 'urdf' in called

@@ -47,9 +47,11 @@ def test_every_config_file_and_executable_is_documented():
     root = Path(__file__).resolve().parents[1]
     for path in (root / 'config').glob('*.yaml'):
         assert f'`config/{path.name}`' in README, path.name
-    for exe in ('sim_node', 'excitation_node', 'panhard-replay', 'panhard-demo', 'reproduce'):
+    for exe in ('sim_node', 'excitation_node', 'controller_node', 'panhard-replay',
+                'panhard-demo', 'panhard-closed-loop', 'reproduce'):
         assert exe in README, exe
-    assert 'demo.launch.py' in README and 'view.launch.py' in README
+    for launch in (root / 'launch').glob('*.launch.py'):
+        assert launch.name in README, launch.name
     assert '(doc/roll_plane_view.png)' in README and (root / 'doc/roll_plane_view.png').is_file()
     for view in (root / 'views').iterdir():
         assert f'`{view.name}`' in README, view.name

@@ -30,7 +30,8 @@ def test_a_study_name_that_is_not_shipped_lists_the_shipped_ones():
         resources.study_path('thesis_45')
 
 
-@pytest.mark.parametrize('launch_file', ['demo.launch.py', 'view.launch.py'])
+@pytest.mark.parametrize('launch_file', ['demo.launch.py', 'view.launch.py',
+                                         'closed_loop.launch.py'])
 def test_the_launch_files_resolve_their_config_through_the_tested_resolver(launch_file):
     """launch_ros is not on PyPI: a launch file's config goes through launch_vehicle_config."""
     tree = ast.parse((ROOT / 'launch' / launch_file).read_text())

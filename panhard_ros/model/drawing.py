@@ -45,17 +45,42 @@ def roll_plane_drawing(model, y, u):
     p, g = model.params, model.geometry
 
     on = functools.partial(point_on, g, y)
-    base = g.sprung_cg[1] - p.sprung_cg_above_base_m   # the spring tops on the body
+    base = spring_ends(model, 1.0)[1][1]   # the spring tops on the body
     half = 0.5 * BODY_HEIGHT_M
     body = rolled_rectangle(*on('sprung', (g.sprung_cg[0], base + half)), y['sprung_roll_rad'],
                             p.half_tyre_track_m + BODY_OVERHANG_M, half, half)
     r0, b = p.unsprung_cg_height_m, p.half_tyre_track_m
     axle = [on('unsprung', (-b, 0.0)), on('unsprung', (-b, r0)), on('unsprung', (b, r0)),
             on('unsprung', (b, 0.0))]
-    springs = [[on('unsprung', (sign * p.half_spring_track_m, r0)),
-                on('sprung', (sign * p.half_spring_track_m, base))] for sign in (1.0, -1.0)]
+    springs = [[on('unsprung', bottom), on('sprung', top)]
+               for bottom, top in (spring_ends(model, sign) for sign in (1.0, -1.0))]
     rod = [on('unsprung', g.rod_axle_joint), on('sprung', g.rod_body_joint)]
     w = b + ROAD_MARGIN_M
     road = [(-w, u[1]), (-b, u[1]), (b, u[0]), (w, u[0])]
     return {'body': body, 'axle': axle, 'springs': springs, 'rod': rod, 'road': road,
             'roll_centre': (y['roll_centre_y_m'], y['roll_centre_z_m'])}
+
+
+def spring_ends(model, sign: float):
+    """Return a spring's (bottom on the axle, top on the body) at rest; sign +1 left, -1 right."""
+    p, g = model.params, model.geometry
+    base = g.sprung_cg[1] - p.sprung_cg_above_base_m   # the spring tops on the body
+    y = sign * p.half_spring_track_m
+    return (y, p.unsprung_cg_height_m), (y, base)
+
+
+def spring_compressions(model, y):
+    """
+    Return (left, right) spring compressions from rest at the named outputs `y`, m.
+
+    What a suspension's height sensors read: the rest length less the distance between the
+    spring's ends, placed with the bodies.
+    """
+    g = model.geometry
+    compressions = []
+    for sign in (1.0, -1.0):
+        bottom, top = spring_ends(model, sign)
+        rest = top[1] - bottom[1]
+        a, b = point_on(g, y, 'unsprung', bottom), point_on(g, y, 'sprung', top)
+        compressions.append(rest - math.hypot(b[0] - a[0], b[1] - a[1]))
+    return tuple(compressions)

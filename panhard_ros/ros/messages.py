@@ -103,6 +103,19 @@ def actuators_values(u):
             float(u[ROD_FORCE]), float(u[ANTI_ROLL_MOMENT]))
 
 
+# `suspension`: what ride-height sensors read, named left and right: each spring's compression
+# from rest (m, + compressed), in position.
+SUSPENSION_NAMES = ('left', 'right')
+SUSPENSION_FIELDS = (('position', len(SUSPENSION_NAMES)),)
+
+
+def suspension_prototype() -> JointState:
+    """Return `suspension`: names SUSPENSION_NAMES, spring compressions from rest (m)."""
+    msg = JointState()
+    msg.name = list(SUSPENSION_NAMES)
+    return msg
+
+
 # `joint_states`: the robot model's moving joints (model.robot_model), positions in m and rad.
 JOINT_STATE_FIELDS = (('position', len(JOINT_NAMES)),)
 

@@ -8,7 +8,7 @@ the document cannot drift from the code; test_readme checks the file against thi
 from pathlib import Path
 import sys
 
-from . import excitation_node, sim_node
+from . import controller_node, excitation_node, sim_node
 
 HEADER = """# Parameters
 
@@ -62,6 +62,13 @@ def document() -> str:
         'own.',
         '',
         table(excitation_node.PARAMETERS),
+        '',
+        '## controller_node',
+        '',
+        "Its own settings; it also takes sim_node's vehicle, model and actuator parameters (the "
+        'same params file),\nto design the controller for that vehicle and actuator.',
+        '',
+        table(controller_node.CONTROL_PARAMETERS),
         '',
     ])
 

@@ -48,7 +48,7 @@ from .packed import PackedMessage, serialize
 from .parameter_descriptors import declare, help_lines, refuse_undeclared
 from .session_recorder import SessionRecorder
 from ..model.actuators import ACTUATOR_PARAMETERS, ActuatorSettings, COMMAND_TOPICS
-from ..model.drawing import roll_plane_drawing
+from ..model.drawing import roll_plane_drawing, spring_compressions
 from ..model.imu import IMU_PARAMETERS, ImuSettings, StrapdownImu
 from ..model.inputs import INPUT_PARAMETERS, InputLimits, stamp_to_s
 from ..model.kinetostatics import ConvergenceError
@@ -169,6 +169,7 @@ class SimNode(Node):
             'markers': (MarkerArray, 'markers'),
             'joint_states': (JointState, 'joint_states'),
             'imu': (Imu, 'imu'),
+            'suspension': (JointState, 'suspension'),
             'diagnostics': (DiagnosticArray, '/diagnostics'),
         }
         if self._actuators.enabled:
@@ -206,6 +207,8 @@ class SimNode(Node):
                                                         *self._imu.covariances()),
                                  messages.IMU_FIELDS),
             'actuators': PackedMessage(messages.actuators_prototype(), messages.ACTUATOR_FIELDS),
+            'suspension': PackedMessage(messages.suspension_prototype(),
+                                        messages.SUSPENSION_FIELDS),
         }
         # The robot model, latched as robot_state_publisher expects: a late subscriber gets it.
         self._pub['robot_description'] = self.create_publisher(
@@ -648,6 +651,7 @@ class SimNode(Node):
              (y['load_transfer_ratio'], self._settings['rollover.ltr_warning_threshold'],
               lift_off)),
             ('joint_states', joint_positions, (session.model.geometry, y)),
+            ('suspension', spring_compressions, (session.model, y)),
         ]
         if session.built.nonlinear:
             values.append(('tyre_contact', messages.tyre_contact_values,

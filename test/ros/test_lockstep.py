@@ -79,7 +79,9 @@ def _closed_loop(path):
     others = [
         _start('-m', 'panhard_ros.ros.excitation_node', '--ros-args', '-p', 'use_sim_time:=true',
                '-p', 'start_time_s:=1.2', '-p', 'duration_s:=10.0'),
-        _start(str(ROOT / 'test' / 'ros' / 'roll_rate_controller.py')),
+        _start('-m', 'panhard_ros.ros.controller_node', '--ros-args', '--params-file',
+               str(CONFIG), '-p', 'actuator.anti_roll_enabled:=true', '-p',
+               'use_sim_time:=true'),
     ]
     try:
         _, err = sim.communicate(timeout=120)
@@ -128,3 +130,28 @@ def test_a_lockstep_closed_loop_across_processes_gives_the_same_recording_three_
                 continue
             assert [data for _, data in run[topic]] == [data for _, data in first[topic]], topic
             assert sorted(t for t, _ in run[topic]) == sorted(t for t, _ in first[topic]), topic
+
+
+def test_the_example_controller_closes_the_loop_in_lockstep(ros_context):
+    """controller_node answers every period; in a steady turn the body rolls far less."""
+    from panhard_ros.ros.controller_node import ControllerNode
+    from rclpy.parameter import Parameter
+    rig = LockstepRig(ros_context)
+    controller = ControllerNode(context=ros_context, parameter_overrides=[
+        Parameter('actuator.anti_roll_enabled', value=True)])
+    rig.answer = False   # the controller answers instead of the rig
+    rig.executor.add_node(controller)
+    node = rig.node
+    try:
+        passive_roll = node.session.model.static_coordinates([0, 0, 0, 0, 3.0])[1]
+        rig.lateral(0.0, 3.0)   # stamped 0: now, from the start on
+        assert rig.spin_until(lambda: node._gate.periods >= 300, timeout_s=60.0)
+        assert sum(node._gate.timeouts.values()) == 0
+        assert controller.answered >= 300
+        y = node.outputs()
+        assert y['sprung_roll_rad'] > 0.0   # leaning out of the turn, but
+        assert y['sprung_roll_rad'] < 0.4 * passive_roll
+        assert y['anti_roll_moment_n_m'] < -1000.0   # the moment leans it back
+    finally:
+        controller.destroy_node()
+        rig.close()
