@@ -54,7 +54,8 @@ TIME_METRICS = (
     'sim_sprung_roll_rms_deg', 'sim_sprung_roll_peak_deg', 'sim_sprung_ay_rms_m_per_s2',
     'sim_sprung_az_rms_m_per_s2', 'sim_peak_abs_ltr', 'sim_time_above_ltr_0_8_s',
     'sim_iso2631_wk_rms_m_per_s2', 'sim_iso2631_wd_rms_m_per_s2',
-    'sim_iso2631_wk_vdv_m_per_s1_75', 'sim_time_wheel_off_s', 'sim_lift_offs')
+    'sim_iso2631_wk_vdv_m_per_s1_75', 'sim_time_wheel_off_s', 'sim_lift_offs',
+    'sim_anti_roll_peak_moment_kn_m', 'sim_anti_roll_mean_power_kw')
 # The vehicle's static rollover thresholds (analysis.rollover, on the nonlinear model).
 STATIC_METRICS = ('rollover_first_lift_g', 'rollover_tilt_lift_deg')
 METRICS = FREQUENCY_METRICS + TIME_METRICS + STATIC_METRICS
@@ -87,6 +88,8 @@ METRIC_LABELS = {
     'sim_time_wheel_off_s': ('time with a wheel off the road (linear: a tyre force below zero)',
                              's'),
     'sim_lift_offs': ('wheel lift-offs, both tyres', '-'),
+    'sim_anti_roll_peak_moment_kn_m': ('peak anti-roll moment, example controller', 'kN m'),
+    'sim_anti_roll_mean_power_kw': ('mean anti-roll actuator power', 'kW'),
     'rollover_first_lift_g': ('static lateral acceleration of first wheel lift', 'g'),
     'rollover_tilt_lift_deg': ('tilt-table angle of first wheel lift', 'deg'),
 }
@@ -193,9 +196,14 @@ def parse_study(data: Dict[str, Any], base_dir: Path = Path('.')) -> Study:
         group, _, name = key.partition('.')
         if group == 'vehicle' and name not in vehicle_names:
             raise StudyError(f'vary.{key}: no vehicle parameter {name!r}')
-        if group not in ('vehicle', 'scenario'):
-            raise StudyError(f'vary.{key}: vary vehicle.<name> or scenario.<setting>')
+        if group not in ('vehicle', 'scenario', 'control'):
+            raise StudyError(f'vary.{key}: vary vehicle.<name>, scenario.<setting> or '
+                             'control.active')
         vary[key] = _values(key, spec)
+        if group == 'control' and (name != 'active' or not all(
+                isinstance(v, bool) for v in vary[key])):
+            raise StudyError(f'vary.{key} = {spec!r}: the control to vary is control.active, '
+                             'with true and/or false')
     seeds = data.get('seeds', [0])
     if isinstance(seeds, dict) and set(seeds) == {'count'}:
         seeds = list(range(int(seeds['count'])))
@@ -321,8 +329,10 @@ def run_case(case: Dict[str, Any]) -> Dict[str, Any]:
         source = ExcitationSource(settings)   # one road record for both kinds of metric
         row.update(_frequency_metrics(linear, source, case['metrics']))
         if _needs_time_domain(case['metrics']):
+            active = bool(case['changes'].get('control.active', False))
             model = linear if options.kind == 'linear' else NonlinearRollPlaneModel(vehicle)
-            row.update(_time_metrics(model, source, case['duration_s'], case['metrics']))
+            row.update(_time_metrics(model, source, case['duration_s'], case['metrics'],
+                                     (vehicle, options) if active else None))
         row.update(_static_metrics(vehicle, case['metrics']))
         row['status'] = 'ok'
         row['error'] = ''
@@ -380,19 +390,34 @@ def _frequency_metrics(model, source, metrics) -> Dict[str, float]:
     return out
 
 
-def _time_metrics(model, source, duration_s, metrics) -> Dict[str, float]:
+def _time_metrics(model, source, duration_s, metrics, controlled=None) -> Dict[str, float]:
+    """
+    Return the time-domain metrics of a simulation of `source`.
+
+    `controlled` = (vehicle, options) puts the example anti-roll controller in the loop
+    (control.closed_loop); without it the vehicle is passive.
+    """
     total_s = SETTLE_S + duration_s
-    grid, u = source.model_inputs(total_s, STEP_S)
-    if isinstance(model, NonlinearRollPlaneModel):
-        x = run_record(model, u, STEP_S)[0]
-    else:
-        x = simulate(model, u, STEP_S)
-    keep = grid >= SETTLE_S
     # Only the outputs the metrics use: the full output map is eight times the work and memory.
     wanted = ('sprung_roll_rad', 'sprung_ay_m_per_s2', 'sprung_az_m_per_s2', 'tyre_left',
-              'tyre_right')
-    values_y = model.system.output(x[keep], u[keep], wanted)
-    y = {name: values_y[:, i] for i, name in enumerate(wanted)}
+              'tyre_right', 'sprung_vroll_rate_rad_per_s', 'unsprung_vroll_rate_rad_per_s')
+    if controlled is not None:
+        from ..control.closed_loop import simulate as closed_loop
+        result = closed_loop(controlled[0], source, total_s, True, controlled[1], STEP_S)
+        grid = result.grid_s
+        keep = grid >= SETTLE_S
+        y = {name: result.column(name)[keep] for name in wanted}
+        moment = result.moment_n_m[keep]
+    else:
+        grid, u = source.model_inputs(total_s, STEP_S)
+        if isinstance(model, NonlinearRollPlaneModel):
+            x = run_record(model, u, STEP_S)[0]
+        else:
+            x = simulate(model, u, STEP_S)
+        keep = grid >= SETTLE_S
+        values_y = model.system.output(x[keep], u[keep], wanted)
+        y = {name: values_y[:, i] for i, name in enumerate(wanted)}
+        moment = np.zeros(np.count_nonzero(keep))
     fs = 1.0 / STEP_S
     roll = np.degrees(y['sprung_roll_rad'])
     ltr = load_transfer_ratio(y['tyre_left'], y['tyre_right'])
@@ -403,6 +428,10 @@ def _time_metrics(model, source, duration_s, metrics) -> Dict[str, float]:
         'sim_sprung_az_rms_m_per_s2': float(np.sqrt(np.mean(y['sprung_az_m_per_s2'] ** 2))),
         'sim_peak_abs_ltr': float(np.max(np.abs(ltr))),
         'sim_time_above_ltr_0_8_s': float(np.count_nonzero(np.abs(ltr) > 0.8) * STEP_S),
+        'sim_anti_roll_peak_moment_kn_m': float(np.max(np.abs(moment), initial=0.0) / 1e3),
+        'sim_anti_roll_mean_power_kw': float(np.mean(np.abs(
+            moment * (y['sprung_vroll_rate_rad_per_s'] - y['unsprung_vroll_rate_rad_per_s'])))
+            / 1e3),
     }
     wheels = figures(grid[keep], y['sprung_roll_rad'], y['tyre_left'], y['tyre_right'])
     values['sim_time_wheel_off_s'] = wheels.time_wheel_off_s
@@ -437,6 +466,8 @@ def nominal_values(study: Study) -> Dict[str, Any]:
         group, name = key.split('.', 1)
         if group == 'vehicle':
             out[key] = getattr(vehicle, name)
+        elif group == 'control':
+            out[key] = False   # the passive vehicle
         else:
             field_name = next(f for f in settings.__dataclass_fields__
                               if f == name.replace('.', '_', 1) or f == name)

@@ -45,20 +45,31 @@ def measure(model, y) -> np.ndarray:
     return np.array([rate[0], force[1], force[2] - g, left, right])
 
 
-def run(vehicle, scenario: str, duration_s: float, active: bool, kind: str = 'nonlinear',
-        step_s: float = 0.001, period_s: float = 0.01, seed: int = 0,
-        actuators: ActuatorSettings = None):
+class Run(NamedTuple):
+    """A run's step grid (s, from the first step), outputs (rows of `names`), moments (N m)."""
+
+    grid_s: np.ndarray
+    outputs: np.ndarray
+    names: tuple
+    moment_n_m: np.ndarray
+
+    def column(self, name: str) -> np.ndarray:
+        """Return one output over the run."""
+        return self.outputs[:, self.names.index(name)]
+
+
+def simulate(vehicle, source: ExcitationSource, duration_s: float, active: bool,
+             options: ModelOptions = ModelOptions(kind='nonlinear'), step_s: float = 0.001,
+             period_s: float = 0.01, actuators: ActuatorSettings = None) -> Run:
     """
-    Run a scenario passive (`active` False) or with the example controller; return Figures.
+    Run `source`'s inputs passive (`active` False) or with the example controller in the loop.
 
     `actuators` are the anti-roll actuator's settings (default: its parameters' defaults).
     """
     actuators = actuators or ActuatorSettings.from_parameters({'actuator.anti_roll_enabled':
                                                                True})
-    built = build_model(vehicle, ModelOptions(kind=kind), step_s, 'foh', 19.6, actuators)
+    built = build_model(vehicle, options, step_s, 'foh', 19.6, actuators)
     model = built.model
-    source = ExcitationSource(ScenarioSettings(scenario=scenario, duration_s=duration_s,
-                                               seed=seed))
     grid, u = source.model_inputs(duration_s, step_s)
     per_period = int(round(period_s / step_s))
     stepper = built.stepper(model.static_state(u[0]))
@@ -81,7 +92,18 @@ def run(vehicle, scenario: str, duration_s: float, active: bool, kind: str = 'no
             rows_y.append(built.output_of_state(state))
         moments.extend(rows[:, ANTI_ROLL_MOMENT])
         y = dict(zip(names, rows_y[-1].tolist()))
-    return figures(np.array(rows_y), names, np.array(moments), 1.0 / step_s)
+    return Run(grid[1:], np.array(rows_y), tuple(names), np.array(moments))
+
+
+def run(vehicle, scenario: str, duration_s: float, active: bool, kind: str = 'nonlinear',
+        step_s: float = 0.001, period_s: float = 0.01, seed: int = 0,
+        actuators: ActuatorSettings = None) -> Figures:
+    """Run a named scenario passive or active (see `simulate`); return its Figures."""
+    source = ExcitationSource(ScenarioSettings(scenario=scenario, duration_s=duration_s,
+                                               seed=seed))
+    result = simulate(vehicle, source, duration_s, active, ModelOptions(kind=kind), step_s,
+                      period_s, actuators)
+    return figures(result.outputs, result.names, result.moment_n_m, 1.0 / step_s)
 
 
 def figures(y, names, moment, fs_hz) -> Figures:

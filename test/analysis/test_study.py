@@ -52,7 +52,7 @@ def test_grid_design_and_frequency_only_metrics_need_one_seed():
     ({'design': 'random'}, "design = 'random'"),
     ({'vary': {'vehicle.spring_rate': [1.0]}}, "no vehicle parameter 'spring_rate'"),
     ({'vary': {'vehicle.sprung_mass_kg': {'range': [1, 2]}}}, 'expected [start, stop, count'),
-    ({'vary': {'model.dof': [9]}}, 'vary vehicle.<name> or scenario.<setting>'),
+    ({'vary': {'model.dof': [9]}}, 'vary vehicle.<name>, scenario.<setting> or control.active'),
     ({'vary': {'scenario.road.colour': ['grey']}}, 'unknown scenario setting(s) road.colour'),
     ({'metrics': ['comfort']}, 'metrics: unknown comfort'),
     ({'seeds': [-1]}, 'seeds = [-1]'),
@@ -142,3 +142,23 @@ def test_a_nonlinear_study_counts_lift_offs_and_gives_the_rollover_thresholds():
         assert row['rollover_tilt_lift_deg'] == pytest.approx(37.35, abs=0.01)
     # The frequency domain of a nonlinear study is its small-motion limit, with overturning.
     assert nonlinear['sprung_roll_frequency_hz'] < linear['sprung_roll_frequency_hz']
+
+
+def test_a_study_compares_the_passive_and_the_controlled_vehicle():
+    """Vary control.active: the controller in the loop rolls less and says what it cost."""
+    from panhard_ros.analysis.study import cases, parse_study, run_case
+    study = parse_study({
+        'vehicle': 'highway_bus', 'model': {'kind': 'nonlinear'}, 'design': 'grid',
+        'vary': {'control.active': [False, True]},
+        'scenario': {'scenario': 'lane_change'}, 'duration_s': 4.0,
+        'metrics': ['sim_sprung_roll_peak_deg', 'sim_anti_roll_peak_moment_kn_m',
+                    'sim_anti_roll_mean_power_kw']})
+    rows = {row.get('control.active', False): row for row in map(run_case, cases(study))}
+    passive, active = rows[False], rows[True]
+    assert passive['status'] == active['status'] == 'ok', (passive, active)
+    assert active['sim_sprung_roll_peak_deg'] < 0.5 * passive['sim_sprung_roll_peak_deg']
+    assert passive['sim_anti_roll_peak_moment_kn_m'] == 0.0
+    assert 0.0 < active['sim_anti_roll_peak_moment_kn_m'] <= 60.0
+    assert active['sim_anti_roll_mean_power_kw'] > 0.0
+    with pytest.raises(StudyError, match='control.active'):
+        parse_study({'vary': {'control.gain': [1.0]}})
