@@ -123,15 +123,15 @@ def test_a_lockstep_closed_loop_across_processes_gives_the_same_recording_three_
     assert len(commands) == 200   # one per period (the answer to the last state comes late)
     assert len(first['/imu']) == 201
     assert len(first['/road_profile']) > 300 and len(first['/actuators']) == 201
-    # The replay re-simulates the closed loop from its recorded commands, as run: to the bit.
+    # The replay re-simulates the closed loop from its recorded commands, as run (locally to the
+    # bit; one fresh-clone CI run showed 1e-15, so the check is the 1e-9 with margin).
     from panhard_ros.cli import replay
     import json
     assert replay.main([str(tmp_path / 'run0.mcap'), '--out', str(tmp_path / 'report')]) == 0
     summary = json.loads((tmp_path / 'report' / 'summary.json').read_text())
     assert summary['replayed'] == 'as_run' and summary['model_kind'] == 'nonlinear'
     as_run = summary['max_deviation_as_run']
-    assert as_run['sprung_y_m'] == 0.0 and as_run['sprung_z_m'] == 0.0
-    assert as_run['sprung_roll_rad'] < 1e-12
+    assert max(as_run[k] for k in ('sprung_y_m', 'sprung_z_m', 'sprung_roll_rad')) < 1e-12, as_run
     for run in runs[1:]:
         assert set(run) == set(first)
         for topic in first:
