@@ -21,6 +21,7 @@ import numpy as np
 
 from .parameters import checked_values, ParameterError
 from .parameters import ParameterSpec as P
+from .realtime import whole_steps
 
 IMU_PARAMETERS = (
     P('imu.rate_hz', 100.0,
@@ -89,9 +90,8 @@ class ImuSettings(NamedTuple):
         """
         if self.rate_hz == 0.0:
             return 0
-        steps = 1.0 / (self.rate_hz * step_s)
-        whole = round(steps)
-        if whole < 1 or abs(steps - whole) > 1e-6 * steps:
+        whole = whole_steps(1.0 / self.rate_hz, step_s)
+        if not whole:
             raise ParameterError(
                 f'imu.rate_hz = {self.rate_hz:g}: its period must be a whole number of '
                 f'integration.step_s = {step_s:g} s steps (e.g. {1.0 / step_s:g} Hz, '

@@ -20,6 +20,7 @@ import math
 
 from .parameters import ParameterError
 from .parameters import ParameterSpec as P
+from .realtime import whole_steps
 
 LOCKSTEP_PARAMETERS = (
     P('lockstep.enabled', False,
@@ -53,9 +54,8 @@ def period_steps(period_s: float, step_s: float, max_substeps: int) -> int:
 
     ParameterError unless it is a whole number of steps, at most the steps a tick may take.
     """
-    steps = period_s / step_s
-    whole = round(steps)
-    if whole < 1 or abs(steps - whole) > 1e-6 * steps:
+    whole = whole_steps(period_s, step_s)
+    if not whole:
         raise ParameterError(f'lockstep.period_s = {period_s:g}: must be a whole number of '
                              f'integration.step_s = {step_s:g} s steps')
     if whole > max_substeps:

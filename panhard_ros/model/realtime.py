@@ -47,6 +47,13 @@ def ns_to_s(ns):
     return ns // NS_PER_S + (ns % NS_PER_S) * 1e-9
 
 
+def whole_steps(period_s: float, step_s: float) -> int:
+    """Return `period_s` in steps of `step_s`, or 0 unless it is a whole number of them (>= 1)."""
+    steps = period_s / step_s
+    whole = round(steps)
+    return whole if whole >= 1 and abs(steps - whole) <= 1e-6 * steps else 0
+
+
 def s_to_ns(time_s: float) -> int:
     """Integer nanoseconds of a time in seconds (`ns_to_s` gives the same float back)."""
     sec = math.floor(time_s)
