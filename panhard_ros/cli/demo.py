@@ -145,7 +145,7 @@ def main(argv=None):
                     f'seed:={args.seed}', *args.settings]
         # Each sim_node must have matched before the first sample: one that matches later
         # loses what was sent before.
-        matched = []
+        matched = [f'min_subscribers:={len(sims)}']
         excitation = subprocess.Popen(
             [sys.executable, '-m', 'panhard_ros.ros.excitation_node', '--ros-args',
              *[a for s in settings + matched for a in ('-p', s)], '--log-level', 'warn'],

@@ -281,7 +281,7 @@ class AsStamped:
         self.samples = {'road_profile': SampleHistory(len(RoadSample._fields)),
                         'lateral_acceleration': SampleHistory(1)}
         # The actuators follow their commands along the grid, each step from its start.
-        self.actuation = (Actuation(actuators, dt, capacity=None) if actuators.enabled
+        self.actuation = (Actuation(actuators, dt) if actuators.enabled
                           else None)
         self.deviation = Deviation()
         self.t0_ns = None

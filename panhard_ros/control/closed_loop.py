@@ -73,7 +73,7 @@ def simulate(vehicle, source: ExcitationSource, duration_s: float, active: bool,
     grid, u = source.model_inputs(duration_s, step_s)
     per_period = int(round(period_s / step_s))
     stepper = built.stepper(model.static_state(u[0]))
-    actuation = Actuation(actuators, step_s, capacity=None)
+    actuation = Actuation(actuators, step_s)
     controller = (RollController(vehicle, period_s, actuators.anti_roll_time_constant_s,
                                  actuators.anti_roll_moment_limit_n_m) if active else None)
     names = built.names

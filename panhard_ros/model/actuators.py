@@ -177,12 +177,11 @@ class Actuation:
     latest such row. `timeouts` counts, per actuator, each time it went to its safe value.
     """
 
-    def __init__(self, settings: ActuatorSettings, step_s: float, capacity=256):
+    def __init__(self, settings: ActuatorSettings, step_s: float):
         self.settings = settings
         self.step_s = float(step_s)
         self.lags = settings.lags(step_s)
-        # The commands' tracks keep the last `capacity` (None: all, for a whole record).
-        self.commands = {name: SampleTrack(1, capacity) for name in ACTUATORS}
+        self.commands = {name: SampleTrack(1) for name in ACTUATORS}
         self.timeouts = dict.fromkeys(ACTUATORS, 0)
         self._timed_out = dict.fromkeys(ACTUATORS, False)
         self._force_mode = settings.panhard_rod_mode == 'force'

@@ -110,9 +110,9 @@ class SampleHistory:
 
     def extend(self, times_s, values) -> None:
         """Append samples in time order (see `SampleTrack.extend`)."""
-        times_s, values = last_at_each_time(times_s, values, self.width)
         if not len(times_s):
             return
+        times_s, values = last_at_each_time(times_s, values, self.width)
         if _replaces_latest(self.last_time, times_s[0]):
             self.times_s, self.values = self.times_s[:-1], self.values[:-1]
         self.times_s = np.concatenate([self.times_s, times_s])
@@ -126,17 +126,20 @@ class SampleHistory:
 
 class SampleTrack:
     """
-    Time-ordered samples of a vector input; keeps the last `capacity` samples (None: all).
+    Time-ordered samples of a vector input.
+
+    Every sample is kept until `forget_before` drops those no later evaluation can reach: a
+    stream sent ahead of its stamps (as far as the input checks accept) loses none.
 
     Values are kept and interpolated as tuples of floats: the node evaluates a track at every
     step, and for a handful of numbers plain float arithmetic is several times faster than numpy
     (and rounds the same, so it agrees with `track_on_grid`).
     """
 
-    def __init__(self, width: int, capacity: int = 256):
+    def __init__(self, width: int):
         self.width = width
-        self._times = deque(maxlen=capacity)
-        self._values = deque(maxlen=capacity)
+        self._times = deque()
+        self._values = deque()
         self._rest = (0.0,) * width
 
     def __len__(self):
@@ -156,15 +159,14 @@ class SampleTrack:
         Append samples in time order (one row of `values` each).
 
         A later one at the same time replaces the earlier. Their times must not precede the
-        latest one (the caller rejects those); only the last `capacity` are kept.
+        latest one (the caller rejects those).
         """
-        times_s, values = last_at_each_time(times_s, values, self.width)
         if not len(times_s):
             return
+        times_s, values = last_at_each_time(times_s, values, self.width)
         replaces = _replaces_latest(self.last_time, times_s[0])
-        kept = slice(-self._times.maxlen, None) if self._times.maxlen else slice(None)
-        rows = [tuple(row) for row in values[kept].tolist()]
-        times = times_s[kept].tolist()
+        rows = [tuple(row) for row in values.tolist()]
+        times = times_s.tolist()
         if replaces and times[0] == self._times[-1]:
             self._values[-1] = rows.pop(0)
             times.pop(0)
@@ -175,6 +177,19 @@ class SampleTrack:
         """Forget all samples."""
         self._times.clear()
         self._values.clear()
+
+    def forget_before(self, time_s: float) -> None:
+        """
+        Drop the samples that shape no time at or after `time_s`.
+
+        The latest sample at or before `time_s` stays (it starts the segment there, or is held
+        from there on), so `along`, `value` and `held` answer the same for every time from
+        `time_s` on.
+        """
+        times, values = self._times, self._values
+        while len(times) > 1 and times[1] <= time_s:
+            times.popleft()
+            values.popleft()
 
     def held(self, time_s: float):
         """Return (stamp, value) of the latest sample at or before `time_s`, or None."""
@@ -370,4 +385,14 @@ class ClockedSimulation:
         # waiting for it) sees the steps that took it there.
         self.steps_total += taken
         self._steps_since_origin += taken
+        self.forget_used()
         return taken
+
+    def forget_used(self) -> None:
+        """Drop the input samples behind the simulation time (it only moves on)."""
+        time_s = self.time_s
+        self.road.forget_before(time_s)
+        self.lateral.forget_before(time_s)
+        if self.actuation is not None:
+            for track in self.actuation.commands.values():
+                track.forget_before(time_s)

@@ -351,6 +351,7 @@ class SimulationSession:
                 sim.on_sample(sim.time_ns, sim.stepper.sample())
         if self.paused:
             sim.time_s = now_s - (now_s - sim.time_s) % sim.dt_s
+            sim.forget_used()
         else:
             sim.advance_to(now_s)
         return True

@@ -62,7 +62,7 @@ PARAMETERS = (*(P.from_row(row['ros_name'], row, read_only=True) for row in sett
               *NODE_PARAMETERS)
 TICK_RATE_HZ = 100.0   # timer rate; faster sample rates are published in batches per tick
 MAX_BATCH_S = 1.0      # at most this much scenario time is published in one tick
-LOOKAHEAD_S = 0.15     # samples go out this far ahead of their stamps (sim_node accepts 0.5 s)
+LOOKAHEAD_S = 0.3      # samples go out this far ahead of their stamps (sim_node accepts 0.5 s)
 
 
 class ExcitationNode(Node):

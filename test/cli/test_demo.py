@@ -3,6 +3,7 @@
 import json
 import os
 from pathlib import Path
+import re
 import subprocess
 import sys
 
@@ -27,8 +28,9 @@ def test_demo_runs_records_replays_and_reports(tmp_path, args, samples):
     printed = out + result.stderr   # shown in full when an assertion fails
     assert result.returncode == 0, printed
     assert 'sim_node linear exit code 0' in out and 'rejected inputs: none' in out, printed
-    assert f'road_profile.accepted {samples},' in out, printed
-    assert f'lateral_acceleration.accepted {samples}' in out, printed
+    # Both simulations (the excitation waits for both to match) take every sample.
+    assert out.count(f'road_profile.accepted {samples},') == 2, printed
+    assert out.count(f'lateral_acceleration.accepted {samples},') == 2, printed
     assert 'road_profile.queue_full 0,' in out, printed
     assert 'lateral_acceleration.queue_full 0\n' in out, printed
     rtf = float(out.split('real_time_factor ')[1].split(',')[0])
@@ -49,11 +51,10 @@ def test_demo_runs_records_replays_and_reports(tmp_path, args, samples):
     assert '| smallest tyre force (kN) |' in out and (tmp_path / 'comparison.png').is_file()
     summary = json.loads((tmp_path / 'report' / 'summary.json').read_text())
     assert summary['rejected_inputs'] == {} or not any(summary['rejected_inputs'].values())
-    # Samples go out 50 ms ahead of their stamps: the node has nearly all of them before it
-    # needs them. Replayed as run, the live states come back whatever came late.
-    late = sum(int(out.split(f'{topic}.late ')[1].split(',')[0].split()[0])
-               for topic in ('road_profile', 'lateral_acceleration'))
-    assert late <= 0.02 * samples, printed
+    # Samples go out LOOKAHEAD_S ahead of their stamps: each node has nearly all of them before
+    # it needs them. Replayed as run, the live states come back whatever came late.
+    for late in re.findall(r'road_profile\.late (\d+), lateral_acceleration\.late (\d+)', out):
+        assert sum(map(int, late)) <= 0.02 * samples, printed
     assert summary['replayed'] == 'as_run' and summary['tick_mismatches_as_run'] == 0, summary
     deviation = summary['max_deviation_from_recorded']
     assert deviation['states_compared'] > 100, deviation

@@ -115,7 +115,7 @@ def test_its_readings_are_the_second_derivative_of_where_it_is(built):
         points.append((y['sprung_y_m'] + c * mount[1] - s * mount[2],
                        y['sprung_z_m'] + s * mount[1] + c * mount[2]))
         rolls.append(roll)
-        lateral.append(session.sim.inputs_at(t)[4])
+        lateral.append(session.sim.inputs_at(session.sim.time_s)[4])
         readings.extend(session.take_imu_samples())
     assert len(readings) == 2000
     if built.nonlinear:

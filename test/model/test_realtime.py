@@ -87,21 +87,66 @@ def test_advance_equals_stepping_each_step_with_its_inputs():
     rng = np.random.default_rng(5)
     for t in 10.0 + np.cumsum(rng.uniform(0.002, 0.02, 200)):
         values = rng.normal(size=5) * [0.01, 0.01, 0.1, 0.1, 0.0]
-        sim.road.add(t, values)
-        sim.lateral.add(t, rng.normal(size=1))
+        lateral = rng.normal(size=1)
+        for each in (sim, reference):   # the reference's tracks, never advanced, keep them all
+            each.road.add(t, values)
+            each.lateral.add(t, lateral)
     steps = 0
     x = reference.stepper
     for now in 10.0 + np.cumsum(rng.uniform(0.0, 0.05, 60)):
         taken = sim.advance_to(now)
         for _ in range(taken):
             steps += 1
-            x.step(sim.inputs_at(ns_to_s(10 * 10**9 + steps * 10**6)))
+            x.step(reference.inputs_at(ns_to_s(10 * 10**9 + steps * 10**6)))
         # On the grid in integer ns, not a sum of steps.
         assert sim.time_ns == 10 * 10**9 + steps * 10**6
         assert sim.time_s == ns_to_s(sim.time_ns)
         np.testing.assert_allclose(sim.stepper.x, x.x, rtol=0,
                                    atol=1e-12 * np.max(np.abs(x.x)))
         np.testing.assert_array_equal(sim.stepper.u, x.u)
+
+
+def test_track_forgets_only_what_no_later_time_uses():
+    track, whole = SampleTrack(1), SampleTrack(1)
+    for t, v in ((1.0, 2.0), (2.0, 4.0), (3.0, 1.0), (4.0, 0.0)):
+        track.add(t, [v])
+        whole.add(t, [v])
+    track.forget_before(2.5)
+    assert len(track) == 3          # the sample at 2.0 starts the segment 2.5 lies in
+    times = [2.5, 2.75, 3.0, 3.5, 4.0, 9.0]
+    assert track.along(times) == whole.along(times)
+    assert track.held(2.5) == whole.held(2.5) == (2.0, (4.0,))
+    track.forget_before(9.0)
+    assert len(track) == 1 and track.value(9.0) == whole.value(9.0)
+
+
+def test_a_stream_sent_far_ahead_loses_no_sample():
+    """
+    Samples at 1 kHz sent 2 s ahead of the clock: the run is the one on the whole record.
+
+    The tracks drop a sample only once the simulation has passed it, so what the input
+    checks accept (input.max_age_s ahead) is all kept, and no more than that.
+    """
+    _, sim = make(max_substeps=10**6)
+    _, reference = make()
+    rng = np.random.default_rng(8)
+    times = 10.0 + np.arange(4000) * 1e-3
+    road = rng.normal(size=(4000, 5)) * [0.01, 0.01, 0.0, 0.0, 0.0]
+    lateral = rng.normal(size=(4000, 1))
+    reference.road.extend(times, road)
+    reference.lateral.extend(times, lateral)
+    grid = [ns_to_s(10 * 10**9 + k * 10**6) for k in range(1, 2001)]
+    expected = np.array(reference._input_rows(grid))
+    sent, rows = 0, []
+    for k, now in enumerate(grid):
+        ahead = np.searchsorted(times, now + 2.0, side='right')
+        sim.road.extend(times[sent:ahead], road[sent:ahead])
+        sim.lateral.extend(times[sent:ahead], lateral[sent:ahead])
+        sent = ahead
+        assert sim.advance_to(now) == 1
+        rows.append(sim._input_rows([now])[0])
+        assert len(sim.road) <= 2002 and len(sim.lateral) <= 2002
+    np.testing.assert_array_equal(rows, expected)
 
 
 def test_track_rejects_a_sample_of_the_wrong_width():

@@ -122,7 +122,7 @@ def test_sim_node_takes_every_sample_of_the_excitation_node(ros_context):
                                  and sim.count_publishers('/clock') > 0)
         t0 = 20.0
         tyre = []
-        for k in range(100):
+        for k in range(150):
             t = t0 + 0.01 * k
             driver.tick(node, t, also=lambda: sim.session.sim.time_s >= t - 0.0011)
             tyre.append(sim.outputs()['tyre_left'])
@@ -131,7 +131,8 @@ def test_sim_node_takes_every_sample_of_the_excitation_node(ros_context):
         assert sum(sim.session.rejected['road_profile'].values()) == 0
         assert node.published == node.source.count_until(
             t - node.start_time_s + LOOKAHEAD_S) > 800
-        # The axle saw the 12 ms pothole at 0.5 s: the tyres unloaded as the wheels dropped in.
+        # The axle saw the 12 ms pothole 0.5 s into the scenario (stamped from LOOKAHEAD_S
+        # after the first tick): the tyres unloaded as the wheels dropped in.
         static = tyre[10]
         assert min(tyre) < 0.7 * static and tyre[-1] == pytest.approx(static, rel=0.2)
     finally:
