@@ -4,8 +4,8 @@ The linear and the nonlinear vehicle on the same inputs: where they part.
 `simulate_both` runs both models offline over a scenario's inputs; `figures` reduces one run's
 time series (roll, tyre forces) to what the comparison tables show: peak roll, peak |LTR|, the
 smallest tyre force (the linear model's goes negative where a wheel would lift), the time with a
-wheel off the road and the number of lift-offs. The demo computes the same figures from the two
-sim_nodes' recordings.
+wheel off the road and the number of lift-offs (`lift_offs`). The demo shows the same figures
+from the replays of the two sim_nodes' recordings.
 """
 
 from typing import Dict, NamedTuple
@@ -35,13 +35,24 @@ def figures(time_s, roll_rad, tyre_left_n, tyre_right_n) -> Figures:
     time_s = np.asarray(time_s, float)
     left, right = np.asarray(tyre_left_n, float), np.asarray(tyre_right_n, float)
     dt = float(np.median(np.diff(time_s))) if len(time_s) > 1 else 0.0
-    off = (left <= 0.0) | (right <= 0.0)
-    starts = sum(int(np.count_nonzero(np.diff(side.astype(np.int8)) == 1)) + int(side[0])
-                 for side in (left <= 0.0, right <= 0.0))
+    off = np.column_stack([left <= 0.0, right <= 0.0])
     return Figures(float(np.degrees(np.abs(roll_rad).max())),
                    float(np.abs(load_transfer_ratio(left, right)).max()),
                    float(min(left.min(), right.min()) / 1e3),
-                   float(np.count_nonzero(off) * dt), starts)
+                   float(np.count_nonzero(off.any(axis=1)) * dt), lift_offs(off))
+
+
+def lift_offs(off, off_before=None) -> int:
+    """
+    Count the starts of a stretch off the road in `off` (steps x tyres, True: force <= 0).
+
+    `off_before` is each tyre's state at the step before the first (None: on the road), so that
+    a record taken in blocks counts as the whole would.
+    """
+    off = np.asarray(off, bool)
+    before = np.zeros((1, off.shape[1]), bool) if off_before is None else np.reshape(
+        np.asarray(off_before, bool), (1, off.shape[1]))
+    return int(np.count_nonzero(np.diff(np.vstack([before, off]).astype(np.int8), axis=0) == 1))
 
 
 def simulate_both(vehicle: VehicleParameters, grid, u, dt_s: float) -> Dict[str, dict]:

@@ -14,6 +14,7 @@ built-in highway bus.
 """
 
 import argparse
+import json
 import math
 import os
 from pathlib import Path
@@ -224,15 +225,33 @@ def main(argv=None):
               f'{folders[kind] / "report"}/ (summary.json, timeseries.csv, psd.csv, '
               'timeseries.png, psd.png)')
     if len(results) == 2:
-        _compare(results, args.out)
+        _compare(results, {kind: folders[kind] / 'report' for kind in results}, args.out)
     return 0
 
 
-def _compare(recordings, out):
-    """Print the two runs' figures side by side and plot them (OUT/comparison.png)."""
-    from ..analysis.compare import figures, table
+def _compare(recordings, reports, out):
+    """
+    Print the two runs' figures side by side and plot them (OUT/comparison.png).
+
+    The figures are the replays' (every step re-simulated as run, from the first input sample;
+    the nonlinear lift-offs its integrator's count); the plot is of the recordings (100 Hz).
+    """
+    from ..analysis.compare import Figures, table
     from .compare import plot
 
+    def reported(summary):
+        # The nonlinear integrator locates every lift-off, also a bounce shorter than a step.
+        events = summary['tyre_contact_events']
+        lift_offs = (summary['tyre_lift_offs'] if events is None
+                     else events['lift_offs_left'] + events['lift_offs_right'])
+        return Figures(summary['sprung_roll_peak_deg'], summary['peak_abs_load_transfer_ratio'],
+                       summary['min_tyre_force_n'] / 1e3, summary['time_with_tyre_lift_off_s'],
+                       lift_offs)
+    summaries = {kind: json.loads((reports[kind] / 'summary.json').read_text())
+                 for kind in reports}
+    print('\nthe two vehicles on the same inputs (their replays, every step from the first '
+          'input sample):\n')
+    print(table(*(reported(summaries[kind]) for kind in ('linear', 'nonlinear'))))
     runs = {kind: recorded_signals(path, NAMESPACES[kind]) for kind, path in recordings.items()}
     # Over the same span of simulation time, from the first stamp both have.
     start = max(run['time_s'][0] for run in runs.values())
@@ -241,9 +260,6 @@ def _compare(recordings, out):
         for key in run:
             run[key] = run[key][keep]
         run['time_s'] = run['time_s'] - start
-    print('\nthe two vehicles on the same inputs (from their recordings, 100 Hz):\n')
-    print(table(*(figures(runs[k]['time_s'], runs[k]['sprung_roll_rad'], runs[k]['tyre_left'],
-                          runs[k]['tyre_right']) for k in ('linear', 'nonlinear'))))
     plot(None, runs, out / 'comparison.png', 'linear and nonlinear on the same inputs')
     print(f'\ncomparison: {out / "comparison.png"}')
 

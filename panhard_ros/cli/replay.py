@@ -26,6 +26,7 @@ from mcap.records import Channel, Metadata, Schema
 import numpy as np
 import yaml
 
+from ..analysis.compare import lift_offs
 from ..analysis.frequency_response import transfer_matrix
 from ..analysis.ride import SignalFigures, StreamingWelch, WeightedSignal
 from ..model import parameters
@@ -87,6 +88,9 @@ class Report:
         self.welch = StreamingWelch(N_INPUTS + len(PSD_SIGNALS), fs,
                                     segment=int(round(8.0 * fs)))
         self.ltr_peak = self.ltr_above_s = self.lift_off_s = 0.0
+        self.min_tyre_force_n = math.inf
+        self.lift_offs = 0
+        self._off = np.zeros(2, bool)   # each side off the road at the last step
         self.rc_min, self.rc_max = np.full(2, np.inf), np.full(2, -np.inf)
         self.origin_s = None
         self.steps = 0
@@ -113,7 +117,11 @@ class Report:
         self.ltr_peak = max(self.ltr_peak, float(np.abs(ltr).max()))
         self.ltr_above_s += float(np.count_nonzero(np.abs(ltr) > self.threshold)) * self.dt
         # Off the road: the linear model's force below zero, the nonlinear model's zero.
-        self.lift_off_s += float(np.count_nonzero((left <= 0) | (right <= 0))) * self.dt
+        off = np.column_stack([left <= 0, right <= 0])
+        self.lift_off_s += float(np.count_nonzero(off.any(axis=1))) * self.dt
+        self.lift_offs += lift_offs(off, self._off)
+        self._off = off[-1]
+        self.min_tyre_force_n = min(self.min_tyre_force_n, float(left.min()), float(right.min()))
         rc = self.table.centres(-self.vehicle.sprung_mass_kg * y[:, index['sprung_ay_m_per_s2']])
         self.rc_min = np.minimum(self.rc_min, rc.min(axis=0))
         self.rc_max = np.maximum(self.rc_max, rc.max(axis=0))
@@ -754,6 +762,8 @@ def _finish(args, out, report, recorded, options, dt, mode, session, out_report,
         'time_above_ltr_threshold_s': out_report.ltr_above_s,
         'ltr_threshold': out_report.threshold,
         'time_with_tyre_lift_off_s': out_report.lift_off_s,
+        'tyre_lift_offs': out_report.lift_offs,
+        'min_tyre_force_n': out_report.min_tyre_force_n if out_report.steps else None,
         # The nonlinear model's lift-offs, landings and time off the road, per tyre.
         'tyre_contact_events': (
             (session.contact_counts() if mode == 'as_run' else as_stamped.modal.counts())

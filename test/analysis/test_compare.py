@@ -1,7 +1,7 @@
 """analysis.compare: a run's figures, and both models on the same inputs."""
 
 import numpy as np
-from panhard_ros.analysis.compare import figures, simulate_both, table
+from panhard_ros.analysis.compare import figures, lift_offs, simulate_both, table
 from panhard_ros.model.parameters import VehicleParameters
 import pytest
 
@@ -15,6 +15,20 @@ def test_figures_count_each_stretch_off_the_road_once():
     assert f.min_tyre_force_kn == pytest.approx(-2e-3) and f.peak_abs_ltr == 1.0
     assert f.peak_roll_deg == pytest.approx(2.0)
     assert '| lift-offs | 2 | 2 |' in table(f, f)
+
+
+def test_lift_offs_counted_in_blocks_are_the_whole_records():
+    rng = np.random.default_rng(3)
+    off = rng.random((500, 2)) < 0.3
+    whole = lift_offs(off)
+    assert whole == sum(int(np.count_nonzero(np.diff(np.r_[0, side.astype(int)]) == 1))
+                        for side in off.T)
+    cuts = [0, 1, 2, 77, 78, 300, 499, 500]
+    blocks = sum(lift_offs(off[a:b], None if a == 0 else off[a - 1])
+                 for a, b in zip(cuts[:-1], cuts[1:]))
+    assert blocks == whole
+    assert lift_offs(np.ones((3, 2), bool)) == 2               # off from the first step
+    assert lift_offs(np.ones((3, 2), bool), [True, False]) == 1
 
 
 def test_both_models_agree_in_small_motion_and_part_where_a_wheel_lifts():

@@ -48,6 +48,13 @@ def test_demo_runs_records_replays_and_reports(tmp_path, args, samples):
     assert max(nonlinear['max_deviation_as_run'][key] for key in (
         'sprung_y_m', 'sprung_z_m', 'sprung_roll_rad')) <= 1e-9, nonlinear
     assert 'sim_node nonlinear exit code 0' in out, printed
+    # The table's nonlinear lift-offs are the node's own count; counted at the steps' ends, a
+    # bounce within a step is missed, and nothing else is counted.
+    events = nonlinear['tyre_contact_events']
+    located = events['lift_offs_left'] + events['lift_offs_right']
+    assert nonlinear['tyre_lift_offs'] <= located
+    lift_offs = [int(n) for n in re.search(r'\| lift-offs \| (\d+) \| (\d+) \|', out).groups()]
+    assert lift_offs[1] == located, printed
     assert '| smallest tyre force (kN) |' in out and (tmp_path / 'comparison.png').is_file()
     summary = json.loads((tmp_path / 'report' / 'summary.json').read_text())
     assert summary['rejected_inputs'] == {} or not any(summary['rejected_inputs'].values())

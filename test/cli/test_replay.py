@@ -310,6 +310,9 @@ def test_replay_of_a_nonlinear_recording_counts_the_lift_offs(ros_context, tmp_p
     assert summary['tyre_contact_events'] == live
     assert summary['time_with_tyre_lift_off_s'] == pytest.approx(live['airborne_left_s'],
                                                                  abs=0.0011)
+    # Counted at every step of the report (from the first input sample): the same lift-offs.
+    assert summary['tyre_lift_offs'] == live['lift_offs_left'] + live['lift_offs_right']
+    assert summary['min_tyre_force_n'] == 0.0
 
 
 @pytest.mark.parametrize('model,rod', [(('model.kind', 'nonlinear'), 'length'),
