@@ -19,7 +19,7 @@ from launch.event_handlers import OnProcessExit
 from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
-from panhard_ros.resources import launch_vehicle_config
+from panhard_ros.resources import launch_vehicle_config, SCENARIO_LAUNCH_ARGUMENTS
 
 START_S = 1.0            # lockstep.start_time_s: the first state
 EXCITATION_START_S = 1.5  # the excitation's first sample, and lockstep.inputs_start_s
@@ -55,15 +55,7 @@ def nodes(context):
 def generate_launch_description():
     """Declare the arguments; the nodes follow once `config` is resolved."""
     return LaunchDescription([
-        DeclareLaunchArgument('config', default_value='highway_bus.yaml',
-                              description='vehicle file: a name in share/panhard_ros/config, '
-                                          'or a path'),
-        DeclareLaunchArgument('scenario', default_value='lane_change_rough_road',
-                              description='excitation scenario (excitation_node --help)'),
-        DeclareLaunchArgument('duration_s', default_value='30.0',
-                              description='scenario length, s'),
-        DeclareLaunchArgument('seed', default_value='0', description='random road seed'),
-        DeclareLaunchArgument('recording_path', default_value='',
-                              description='MCAP file or folder to record to (empty: off)'),
+        *(DeclareLaunchArgument(name, default_value=default, description=description)
+          for name, default, description in SCENARIO_LAUNCH_ARGUMENTS),
         OpaqueFunction(function=nodes),
     ])

@@ -20,7 +20,7 @@ from launch.event_handlers import OnProcessExit
 from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
-from panhard_ros.resources import launch_vehicle_config
+from panhard_ros.resources import launch_vehicle_config, SCENARIO_LAUNCH_ARGUMENTS
 
 
 def nodes(context):
@@ -48,17 +48,10 @@ def nodes(context):
 def generate_launch_description():
     """Declare the arguments; the nodes follow once `config` is resolved."""
     arguments = [
-        DeclareLaunchArgument('config', default_value='highway_bus.yaml',
-                              description='vehicle parameters file in share/panhard_ros/config '
-                                          '(or a path)'),
-        DeclareLaunchArgument('scenario', default_value='lane_change_rough_road',
-                              description='excitation scenario (excitation_node --help)'),
-        DeclareLaunchArgument('duration_s', default_value='30.0',
-                              description='scenario length, s (0.0: until stopped)'),
-        DeclareLaunchArgument('seed', default_value='0', description='random road seed'),
-        DeclareLaunchArgument('recording_path', default_value='',
-                              description='MCAP file or folder to record to (empty: off)'),
-        DeclareLaunchArgument('use_sim_time', default_value='false',
-                              description='run both nodes on /clock'),
-    ]
+        DeclareLaunchArgument(name, default_value=default,
+                              description=description + (' (0.0: until stopped)'
+                                                         if name == 'duration_s' else ''))
+        for name, default, description in SCENARIO_LAUNCH_ARGUMENTS]
+    arguments.append(DeclareLaunchArgument('use_sim_time', default_value='false',
+                                           description='run both nodes on /clock'))
     return LaunchDescription([*arguments, OpaqueFunction(function=nodes)])

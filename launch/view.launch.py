@@ -22,7 +22,7 @@ from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from panhard_ros.model.parameters import load
 from panhard_ros.model.robot_model import urdf
-from panhard_ros.resources import launch_vehicle_config
+from panhard_ros.resources import launch_vehicle_config, VEHICLE_LAUNCH_ARGUMENT
 
 
 def nodes(context):
@@ -45,9 +45,9 @@ def nodes(context):
 def generate_launch_description():
     """Declare the arguments and the nodes."""
     return LaunchDescription([
-        DeclareLaunchArgument('config', default_value='highway_bus.yaml',
-                              description='vehicle file: a name in share/panhard_ros/config, '
-                                          'or a path'),
+        DeclareLaunchArgument(VEHICLE_LAUNCH_ARGUMENT[0],
+                              default_value=VEHICLE_LAUNCH_ARGUMENT[1],
+                              description=VEHICLE_LAUNCH_ARGUMENT[2]),
         DeclareLaunchArgument('rviz', default_value='true', description='start RViz'),
         OpaqueFunction(function=nodes),
     ])

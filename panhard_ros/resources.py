@@ -51,6 +51,21 @@ def vehicle_config(name: str) -> Path:
     return config_path(name if name.endswith(('.yaml', '.yml')) else f'{name}.yaml')
 
 
+# The launch files' shared arguments, (name, default, description): the vehicle (all three),
+# and with it the scenario's (demo.launch.py, closed_loop.launch.py). Floating-point defaults
+# have a decimal point: rclpy takes no integer for a float parameter.
+VEHICLE_LAUNCH_ARGUMENT = (
+    'config', 'highway_bus.yaml',
+    'vehicle parameters file: a name in share/panhard_ros/config (.yaml optional), or a path')
+SCENARIO_LAUNCH_ARGUMENTS = (
+    VEHICLE_LAUNCH_ARGUMENT,
+    ('scenario', 'lane_change_rough_road', 'excitation scenario (excitation_node --help)'),
+    ('duration_s', '30.0', 'scenario length, s'),
+    ('seed', '0', 'random road seed'),
+    ('recording_path', '', 'MCAP file or folder to record to (empty: off)'),
+)
+
+
 def launch_vehicle_config(name: str, launch_file: str) -> str:
     """Resolve a launch file's `config:=` argument, or stop the launch naming the file and it."""
     try:

@@ -12,6 +12,7 @@ import time
 
 from nav_msgs.msg import Odometry
 from panhard_ros.excitation.scenarios import SCENARIOS
+from panhard_ros.resources import SCENARIO_LAUNCH_ARGUMENTS
 from panhard_ros.ros import controller_node, excitation_node, sim_node
 import pytest
 import rclpy
@@ -143,12 +144,17 @@ def test_launch_file_is_installed_and_names_what_the_install_has(install, tmp_pa
             if isinstance(item, ast.Dict):
                 keys = {literal(k) for k in item.keys}
                 assert keys <= declared[exe], keys - declared[exe]
-    arguments = {literal(call.args[0]): {k.arg: literal(k.value) for k in call.keywords}
-                 for name, call in calls if name == 'DeclareLaunchArgument'}
-    assert (prefix / 'share/panhard_ros/config' / arguments['config']['default_value']).is_file()
-    assert arguments['scenario']['default_value'] in SCENARIOS
-    float(arguments['duration_s']['default_value'])
-    assert '.' in arguments['duration_s']['default_value']   # a float parameter
+    # The arguments it shares with closed_loop.launch.py (panhard_ros.resources), and its own.
+    assert 'SCENARIO_LAUNCH_ARGUMENTS' in {getattr(n, 'id', '') for n in ast.walk(
+        ast.parse(launch.read_text()))}
+    own = {literal(call.args[0]) for name, call in calls
+           if name == 'DeclareLaunchArgument' and call.args}
+    assert 'use_sim_time' in own
+    arguments = {name: default for name, default, _ in SCENARIO_LAUNCH_ARGUMENTS}
+    assert (prefix / 'share/panhard_ros/config' / arguments['config']).is_file()
+    assert arguments['scenario'] in SCENARIOS
+    float(arguments['duration_s'])
+    assert '.' in arguments['duration_s']   # a float parameter
 
 
 @pytest.mark.colcon

@@ -2,8 +2,9 @@
 The example controller in the loop, offline: passive against active on the same inputs.
 
 The vehicle (the nonlinear model by default) is stepped period by period as sim_node does in
-lockstep: at each period's start the controller reads the sensors (an IMU at the sprung cg and
-the suspension deflections, exact: the estimate has to come from them), its command is held
+lockstep: at each period's start the controller reads the sensors (an IMU on the body, at the
+sprung cg unless placed elsewhere, and the suspension deflections, exact: the estimate has to
+come from them), its command is held
 over the period through the anti-roll actuator's lag, rate and limit (model.actuators). The
 passive vehicle runs the same inputs with the actuator off. ROS-free and deterministic.
 """
@@ -36,11 +37,15 @@ class Figures(NamedTuple):
     mean_power_kw: float
 
 
-def measure(model, y) -> np.ndarray:
-    """Return the controller's MEASUREMENTS from the named outputs `y`: what its sensors read."""
+def measure(model, y, imu_mount_m=(0.0, 0.0, 0.0)) -> np.ndarray:
+    """
+    Return the controller's MEASUREMENTS from the named outputs `y`: what its sensors read.
+
+    The IMU is at `imu_mount_m` from the sprung cg (body axes).
+    """
     kinematics = [y[name] for name in SPRUNG_KINEMATICS]
     g = model.params.gravity_m_per_s2
-    rate, force = strapdown_reading(kinematics, np.zeros(3), g)
+    rate, force = strapdown_reading(kinematics, np.asarray(imu_mount_m, float), g)
     left, right = spring_compressions(model, y)
     return np.array([rate[0], force[1], force[2] - g, left, right])
 
@@ -60,12 +65,16 @@ class Run(NamedTuple):
 
 def simulate(vehicle, source: ExcitationSource, duration_s: float, active: bool,
              options: ModelOptions = ModelOptions(kind='nonlinear'), step_s: float = 0.001,
-             period_s: float = 0.01, actuators: ActuatorSettings = None) -> Run:
+             period_s: float = 0.01, actuators: ActuatorSettings = None,
+             imu_mount_m=(0.0, 0.0, 0.0), designed_for_mount_m=None) -> Run:
     """
     Run `source`'s inputs passive (`active` False) or with the example controller in the loop.
 
-    `actuators` are the anti-roll actuator's settings (default: its parameters' defaults).
+    `actuators` are the anti-roll actuator's settings (default: its parameters' defaults). The
+    IMU is at `imu_mount_m` from the sprung cg; the controller is designed for
+    `designed_for_mount_m` (None: where the IMU is).
     """
+    designed = imu_mount_m if designed_for_mount_m is None else designed_for_mount_m
     actuators = actuators or ActuatorSettings.from_parameters({'actuator.anti_roll_enabled':
                                                                True})
     built = build_model(vehicle, options, step_s, 'foh', 19.6, actuators)
@@ -75,13 +84,14 @@ def simulate(vehicle, source: ExcitationSource, duration_s: float, active: bool,
     stepper = built.stepper(model.static_state(u[0]))
     actuation = Actuation(actuators, step_s)
     controller = (RollController(vehicle, period_s, actuators.anti_roll_time_constant_s,
-                                 actuators.anti_roll_moment_limit_n_m) if active else None)
+                                 actuators.anti_roll_moment_limit_n_m, imu_mount_m=designed)
+                  if active else None)
     names = built.names
     rows_y, moments = [], []
     y = dict(zip(names, built.output_of_state(stepper.sample()).tolist()))
     for start in range(0, len(grid) - 1, per_period):
         if controller is not None:
-            moment = controller.command(measure(model, y))
+            moment = controller.command(measure(model, y, imu_mount_m))
             actuation.commands['anti_roll'].add(grid[start], [moment])
         stop = min(start + per_period, len(grid) - 1)
         rows = u[start + 1:stop + 1].copy()
@@ -97,12 +107,13 @@ def simulate(vehicle, source: ExcitationSource, duration_s: float, active: bool,
 
 def run(vehicle, scenario: str, duration_s: float, active: bool, kind: str = 'nonlinear',
         step_s: float = 0.001, period_s: float = 0.01, seed: int = 0,
-        actuators: ActuatorSettings = None) -> Figures:
+        actuators: ActuatorSettings = None, imu_mount_m=(0.0, 0.0, 0.0),
+        designed_for_mount_m=None) -> Figures:
     """Run a named scenario passive or active (see `simulate`); return its Figures."""
     source = ExcitationSource(ScenarioSettings(scenario=scenario, duration_s=duration_s,
                                                seed=seed))
     result = simulate(vehicle, source, duration_s, active, ModelOptions(kind=kind), step_s,
-                      period_s, actuators)
+                      period_s, actuators, imu_mount_m, designed_for_mount_m)
     return figures(result.outputs, result.names, result.moment_n_m, 1.0 / step_s)
 
 

@@ -5,10 +5,10 @@ The design plant is the linear 5-DOF model with the overturning moment (the nonl
 small-motion limit) and the anti-roll actuator's first-order lag, its command held over each
 control period (the actuator holds each command). The LQR weights follow Bryson's rule: the
 sprung roll, the sprung mass's lateral acceleration and the moment, each over the largest value
-accepted for it. The controller reads only what a vehicle's sensors give: an IMU at the sprung
-cg (roll rate, lateral and vertical specific force) and the two suspension deflections; a
-steady-state Kalman filter estimates the state, and the vehicle's lateral acceleration as a
-random walk, from them. All in SI units, deviations from the vehicle at rest.
+accepted for it. The controller reads only what a vehicle's sensors give: an IMU on the body
+(roll rate, lateral and vertical specific force, at its mounting point) and the two suspension
+deflections; a steady-state Kalman filter estimates the state, and the vehicle's lateral
+acceleration as a random walk, from them. All in SI units, deviations from the vehicle at rest.
 """
 
 from typing import NamedTuple
@@ -61,9 +61,12 @@ class RollController:
     """
 
     def __init__(self, vehicle, period_s: float, time_constant_s: float, limit_n_m: float,
-                 weights: Weights = Weights(), noise: Noise = Noise()):
+                 weights: Weights = Weights(), noise: Noise = Noise(),
+                 imu_mount_m=(0.0, 0.0, 0.0)):
         model = RollPlaneModel(vehicle, ModelOptions(dof=5, overturning_moment=True))
         self.model, self.period_s, self.limit_n_m = model, float(period_s), float(limit_n_m)
+        # The IMU's mounting point from the sprung cg, body axes (imu.mount_x_m, _y_m, _z_m).
+        self.imu_mount_m = np.array(imu_mount_m, float)
         system = model.system
         n = model.n_states
         tau = max(float(time_constant_s), 1e-4)
@@ -86,12 +89,17 @@ class RollController:
         roll, ay, az = (row('sprung_roll_rad'), row('sprung_ay_m_per_s2'),
                         row('sprung_az_m_per_s2'))
         rate = row('sprung_vroll_rate_rad_per_s')
+        roll_acceleration = row('sprung_aroll_rad_per_s2')
         compressions = []
         for side in ('left', 'right'):
             element = model.elements[f'spring_{side}']
             compressions.append(np.concatenate([element.q_row, np.zeros(n // 2 + 2)]))
-        # The IMU in body axes, small angles: f_y = a_y,cg + g roll, f_z - g = a_z,cg.
-        self.c = np.vstack([rate, ay + g * roll, az, *compressions])
+        # The IMU in body axes, small angles, at the lever (y_m, z_m) from the cg (alpha x r; the
+        # lever along x adds nothing to a roll): f_y = a_y,cg - z_m alpha + g roll,
+        # f_z - g = a_z,cg + y_m alpha (model.imu.strapdown_reading, linearised).
+        _, mount_y, mount_z = self.imu_mount_m
+        self.c = np.vstack([rate, ay - mount_z * roll_acceleration + g * roll,
+                            az + mount_y * roll_acceleration, *compressions])
         # LQR on [x, applied moment] (a_y cannot be steered).
         ap, bp = self.a_d[:n + 1, :n + 1], self.b_d[:n + 1]
         cost = np.vstack([roll[:n + 1] / weights.sprung_roll_rad,

@@ -1,13 +1,15 @@
 """
 controller_node: the example anti-roll controller (panhard_ros.control.roll_lqr) as a ROS node.
 
-It reads what a vehicle's own sensors give, sim_node's `imu` (sensor_msgs/Imu, at the sprung
-cg: imu.mount_* zero) and `suspension` (sensor_msgs/JointState, the spring compressions), and
+It reads what a vehicle's own sensors give, sim_node's `imu` (sensor_msgs/Imu, at the mounting
+point imu.mount_*, as sim_node has it) and `suspension` (sensor_msgs/JointState, the spring
+compressions), and
 answers each pair stamped alike with an `anti_roll_command` (sensor_msgs/JointState,
 name anti_roll, effort N m) stamped the same: in lockstep, the command for the period that
 starts there. The design (LQR on the linear model with the actuator's lag, a Kalman filter on
-the sensors) is made at start from the vehicle parameters (the same params file as sim_node's)
-and the anti-roll actuator's settings (actuator.*, as sim_node has them).
+the sensors) is made at start from the vehicle parameters (the same params file as sim_node's),
+the anti-roll actuator's settings (actuator.*) and the IMU's mounting point (imu.mount_*), as
+sim_node has them.
 """
 
 import sys
@@ -21,6 +23,7 @@ from .node_main import run_node
 from .parameter_descriptors import declare, help_lines, refuse_undeclared
 from ..control.roll_lqr import RollController, Weights
 from ..model.actuators import ACTUATOR_PARAMETERS, ActuatorSettings
+from ..model.imu import IMU_PARAMETERS, ImuSettings
 from ..model.inputs import stamp_to_ns
 from ..model.parameters import ModelOptions, schema_specs, VehicleParameters
 from ..model.parameters import ParameterSpec as P
@@ -41,7 +44,7 @@ CONTROL_PARAMETERS = (
 )
 PARAMETERS = (*schema_specs(VehicleParameters, 'vehicle', read_only=True),
               *schema_specs(ModelOptions, 'model', read_only=True), *ACTUATOR_PARAMETERS,
-              *CONTROL_PARAMETERS)
+              *IMU_PARAMETERS, *CONTROL_PARAMETERS)
 
 
 class ControllerNode(Node):
@@ -56,12 +59,14 @@ class ControllerNode(Node):
         vehicle = VehicleParameters(**{k: p.value for k, p in
                                        self.get_parameters_by_prefix('vehicle').items()})
         actuators = ActuatorSettings.from_parameters(values)
+        imu = ImuSettings.from_parameters(values)
         weights = Weights(np.radians(values['control.max_roll_deg']),
                           values['control.max_lateral_acceleration_m_per_s2'],
                           values['control.max_moment_n_m'])
         self.controller = RollController(vehicle, values['control.period_s'],
                                          actuators.anti_roll_time_constant_s,
-                                         actuators.anti_roll_moment_limit_n_m, weights)
+                                         actuators.anti_roll_moment_limit_n_m, weights,
+                                         imu_mount_m=imu.mount_m)
         self.answered = 0
         self._imu, self._suspension = {}, {}
         reliable = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
@@ -71,7 +76,8 @@ class ControllerNode(Node):
         self.get_logger().info(
             f'anti-roll LQR for a {vehicle.sprung_mass_kg:g} kg body, period '
             f'{values["control.period_s"] * 1e3:g} ms, moment within '
-            f'{actuators.anti_roll_moment_limit_n_m:g} N m')
+            f'{actuators.anti_roll_moment_limit_n_m:g} N m, IMU at '
+            f'({", ".join(f"{v:g}" for v in imu.mount_m)}) m from the sprung cg')
 
     def _on_imu(self, msg):
         self._imu[stamp_to_ns(msg.header.stamp)] = msg

@@ -65,8 +65,9 @@ def document() -> str:
         '',
         '## controller_node',
         '',
-        "Its own settings; it also takes sim_node's vehicle, model and actuator parameters (the "
-        'same params file),\nto design the controller for that vehicle and actuator.',
+        "Its own settings; it also takes sim_node's vehicle, model, actuator and IMU parameters "
+        '(the same params file),\nto design the controller for that vehicle, actuator and IMU '
+        'mount.',
         '',
         table(controller_node.CONTROL_PARAMETERS),
         '',
