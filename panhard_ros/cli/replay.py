@@ -31,6 +31,7 @@ from ..analysis.frequency_response import transfer_matrix
 from ..analysis.ride import SignalFigures, StreamingWelch, WeightedSignal
 from ..model import parameters
 from ..model.actuators import Actuation, ActuatorSettings
+from ..model.imu import ImuSettings, StrapdownImu
 from ..model.inputs import (
     ACTUATOR_OF_TOPIC,
     batch_from_messages,
@@ -166,6 +167,47 @@ class Deviation:
         return out
 
 
+class ImuDeviation:
+    """
+    The re-made IMU samples against the recorded `imu` messages, matched by stamp.
+
+    Each side's samples come in stamp order; one older than the other side's newest that found
+    no match never will, and is counted as unmatched.
+    """
+
+    def __init__(self):
+        self.pending = ({}, {})   # re-made, recorded: stamp ns -> (rate x, force y, force z)
+        self.unmatched = [0, 0]
+        self.compared = 0
+        self.rate_rad_per_s = self.force_m_per_s2 = 0.0
+
+    def add(self, side, stamps_ns, readings):
+        """Take samples of one side (0: re-made, 1: recorded): stamps (ns), rows of 3."""
+        mine, other = self.pending[side], self.pending[1 - side]
+        for stamp, reading in zip(stamps_ns, readings):
+            match = other.pop(stamp, None)
+            if match is None:
+                mine[stamp] = reading
+                continue
+            self.compared += 1
+            self.rate_rad_per_s = max(self.rate_rad_per_s, abs(reading[0] - match[0]))
+            self.force_m_per_s2 = max(self.force_m_per_s2, abs(reading[1] - match[1]),
+                                      abs(reading[2] - match[2]))
+        if len(stamps_ns):
+            newest = stamps_ns[-1]
+            for stamp in [t for t in other if t < newest]:
+                del other[stamp]
+                self.unmatched[1 - side] += 1
+
+    def summary(self):
+        """Return the largest differences and the counts."""
+        return {'angular_velocity_rad_per_s': self.rate_rad_per_s,
+                'specific_force_m_per_s2': self.force_m_per_s2,
+                'samples_compared': self.compared,
+                'remade_unmatched': self.unmatched[0] + len(self.pending[0]),
+                'recorded_unmatched': self.unmatched[1] + len(self.pending[1])}
+
+
 class AsRun:
     """
     The recording re-run through the node's own session, in the recorded order and clock.
@@ -175,13 +217,19 @@ class AsRun:
     time); resets, pauses and parameter changes are applied where the recording has them. The
     samples the node knew, the steps it took, its overruns and skipped steps are reproduced, and
     so is its state, to the bit. The session's stepper notes its inputs; a modal filter runs them
-    step by step for `report`.
+    step by step for `report`. With the recorded IMU on, its samples are re-made (`imu`, against
+    the recorded ones once `imu_recorded` is set).
     """
 
-    def __init__(self, built, limits, max_substeps, step_s, hold, report, actuators):
+    def __init__(self, built, limits, max_substeps, step_s, hold, report, actuators,
+                 imu_settings):
         self.session = SimulationSession(built, limits, max_substeps,
                                          stepper_class=TeeStepper, keep_states=True,
                                          actuators=actuators)
+        self.imu = ImuDeviation()
+        self.imu_recorded = False
+        if imu_settings.rate_hz > 0.0:
+            self.session.set_imu(StrapdownImu(imu_settings))
         self.step_s, self.hold, self.report = step_s, hold, report
         self.deviation = Deviation()
         self.tick_mismatches = 0
@@ -198,6 +246,10 @@ class AsRun:
         session.tick(now_s)
         if session.sim.time_ns != stamp_ns:
             self.tick_mismatches += 1
+        samples = session.take_imu_samples()
+        if samples and self.imu_recorded:
+            self.imu.add(0, [t for t, _, _ in samples],
+                         [(rate[0], force[1], force[2]) for _, rate, force in samples])
         self.deviation.add(recorded, session.output_vector(), session.built.names)
         self._take_stepper_notes()
 
@@ -426,6 +478,9 @@ def _arguments():
     ap.add_argument('--road-topic', default='/road_profile')
     ap.add_argument('--lateral-topic', default='/lateral_acceleration')
     ap.add_argument('--odometry-topic', default='/sprung/odometry')
+    ap.add_argument('--imu-topic',
+                    help='the recorded IMU, re-made as run and compared (default: the '
+                         'namespace of --odometry-topic + /imu)')
     ap.add_argument('--step', type=_positive,
                     help='integration step, s (default: recorded, or 1 ms)')
     ap.add_argument('--window', type=_positive, default=20.0,
@@ -434,6 +489,14 @@ def _arguments():
                     help='re-simulate each sample at its stamp (an ideal run) instead of as the '
                          'node ran it; both deviations are reported either way')
     return ap
+
+
+def imu_topic(args) -> str:
+    """Return the recorded IMU's topic: --imu-topic, or beside the odometry's namespace."""
+    if args.imu_topic:
+        return args.imu_topic
+    namespace, sprung, _ = args.odometry_topic.rpartition('/sprung/')
+    return f'{namespace if sprung else ""}/imu'
 
 
 def _replay(args, out):
@@ -469,7 +532,8 @@ def _replay(args, out):
     out_report = Report(out, dt, vehicle, built.table,
                         setting(recorded, 'rollover.ltr_warning_threshold'))
     as_run = (AsRun(built, limits, setting(recorded, 'integration.max_substeps_per_tick'), dt,
-                    hold, out_report if mode == 'as_run' else _NoReport, actuators)
+                    hold, out_report if mode == 'as_run' else _NoReport, actuators,
+                    ImuSettings.from_parameters(recorded))
               if as_run_possible else None)
     # The session that accepts the samples: the as-run one, or one of its own.
     session = (as_run.session if as_run is not None
@@ -477,7 +541,7 @@ def _replay(args, out):
     as_stamped = AsStamped(built.model, built.record_runner(), dt,
                            out_report if mode == 'as_stamped' else _NoReport, actuators)
     roles = {args.road_topic: 'road_profile', args.lateral_topic: 'lateral_acceleration',
-             args.odometry_topic: 'odometry'}
+             args.odometry_topic: 'odometry', imu_topic(args): 'imu'}
     roles.update({f'/{topic}': topic for topic in session.command_topics})
     kinds = {topic: actuators.command_kind(actuator)
              for topic, actuator in session.command_topics.items()}
@@ -494,6 +558,8 @@ def _replay(args, out):
         if not isinstance(item, MessageBlock):
             reading.add_record(item)
             continue
+        if as_run is not None:
+            as_run.imu_recorded = as_run.imu_recorded or reading.has_role('imu')
         _replay_block(session, as_run, as_stamped, out_report, *reading.decode(item))
         if as_stamped.t0_ns is not None and (as_stamped.latest_s - ns_to_s(as_stamped.t0_ns)
                                              - as_stamped.k * dt) > args.window:
@@ -567,12 +633,21 @@ class _Blocks:
                 self.channels[record.id] = (role, schema.name,
                                             self.factory.decoder_for('cdr', schema))
 
+    def has_role(self, role) -> bool:
+        """Return whether a channel of the recording so far plays `role`."""
+        return any(r == role for r, _, _ in self.channels.values())
+
     def decode(self, block):
-        """Return ({topic: (rows, log_ns, SampleBatch)}, Ticks) of a MessageBlock."""
+        """
+        Return ({topic: (rows, log_ns, SampleBatch)}, Ticks, IMU) of a MessageBlock.
+
+        IMU: the recorded `imu` samples' stamps (ns) and (rate x, specific force y, z) rows.
+        """
         ids = np.unique(block.channel)
         self.topics_seen.update(self.topics.get(int(c), '?') for c in ids)
         inputs, ticks = {}, Ticks(np.empty(0, np.int64), np.empty(0, np.int64),
                                   np.empty(0, np.int64), np.empty((0, 3)))
+        imu = (np.empty(0, np.int64), np.empty((0, 3)))
         by_role = {}
         for channel in ids:
             if int(channel) in self.channels:
@@ -586,14 +661,17 @@ class _Blocks:
                 decoded = decode_block(block, rows[mine], type_name, generic)
                 parts.extend(_parts(role, type_name, decoded, rows,
                                     self.command_kinds.get(role)))
-            if role == 'odometry':
+            if role in ('odometry', 'imu'):
                 order = np.argsort(np.concatenate([p[0] for p in parts]), kind='stable')
                 stamp_ns = np.concatenate([p[1] for p in parts])[order]
                 states = np.concatenate([p[2] for p in parts])[order]
-                ticks = Ticks(rows, block.log_time_ns[rows], stamp_ns, states)
+                if role == 'imu':
+                    imu = (stamp_ns, states)
+                else:
+                    ticks = Ticks(rows, block.log_time_ns[rows], stamp_ns, states)
             else:
                 inputs[role] = (rows, block.log_time_ns[rows], SampleBatch.merge(parts))
-        return inputs, ticks
+        return inputs, ticks, imu
 
 
 # The fields of the recorded sprung odometry the replay compares with (of pose.pose).
@@ -637,7 +715,12 @@ def _parts(role, type_name, decoded, rows, command_kind=None):
     if decoded.singles:
         where = np.searchsorted(rows, [row for row, _ in decoded.singles])
         msgs = [msg for _, msg in decoded.singles]
-        if role == 'odometry':
+        if role == 'imu':
+            stamp_ns = np.array([stamp_to_ns(m.header.stamp) for m in msgs], np.int64)
+            readings = np.array([[m.angular_velocity.x, m.linear_acceleration.y,
+                                  m.linear_acceleration.z] for m in msgs]).reshape(-1, 3)
+            parts.append((where, stamp_ns, readings))
+        elif role == 'odometry':
             stamp_ns = np.array([stamp_to_ns(m.header.stamp) for m in msgs], np.int64)
             fields = np.array([[_pose_field(m, name) for name in ODOMETRY_FIELDS] for m in msgs])
             parts.append((where, stamp_ns, _recorded_states(*fields.T)))
@@ -658,7 +741,7 @@ def _first_accepted(checked_by_topic):
     return first
 
 
-def _replay_block(session, as_run, as_stamped, out_report, inputs, ticks):
+def _replay_block(session, as_run, as_stamped, out_report, inputs, ticks, imu):
     """
     Replay one block of a recording.
 
@@ -690,6 +773,7 @@ def _replay_block(session, as_run, as_stamped, out_report, inputs, ticks):
         if j < len(ticks.rows):
             as_run.tick(int(ticks.log_ns[j]) * 1e-9, int(ticks.stamp_ns[j]),
                         tuple(ticks.states[j].tolist()))
+    as_run.imu.add(1, imu[0].tolist(), imu[1].tolist())
 
 
 class _NoReport:
@@ -757,6 +841,9 @@ def _finish(args, out, report, recorded, options, dt, mode, session, out_report,
         'max_deviation_as_stamped': as_stamped.deviation.summary(),
         'max_deviation_as_run': as_run.deviation.summary() if as_run is not None else None,
         'tick_mismatches_as_run': as_run.tick_mismatches if as_run is not None else None,
+        # The IMU samples re-made as run against the recorded `imu` (None: not recorded).
+        'imu_deviation_as_run': (as_run.imu.summary() if as_run is not None
+                                 and as_run.imu_recorded else None),
         'events_as_run': dict(as_run.applied) if as_run is not None else None,
         'peak_abs_load_transfer_ratio': out_report.ltr_peak,
         'time_above_ltr_threshold_s': out_report.ltr_above_s,
@@ -839,6 +926,14 @@ def _print_summary(args, summary, out):
         ('largest deviation from recorded, as run', deviation(summary['max_deviation_as_run'])),
         ('largest deviation, as stamped (ideal)',
          deviation(summary['max_deviation_as_stamped'])),
+        *([] if summary['imu_deviation_as_run'] is None else [
+            ('imu re-made as run, largest deviation',
+             f'rate {imu["angular_velocity_rad_per_s"]:.3g} rad/s, specific force '
+             f'{imu["specific_force_m_per_s2"]:.3g} m/s^2 ({imu["samples_compared"]} samples'
+             + (f'; unmatched: {imu["remade_unmatched"]} re-made, '
+                f'{imu["recorded_unmatched"]} recorded)'
+                if imu['remade_unmatched'] or imu['recorded_unmatched'] else ')'))
+            for imu in [summary['imu_deviation_as_run']]]),
     ]
     width = max(len(r[0]) for r in rows)
     for name, value in rows:

@@ -48,6 +48,10 @@ def test_demo_runs_records_replays_and_reports(tmp_path, args, samples):
     assert max(nonlinear['max_deviation_as_run'][key] for key in (
         'sprung_y_m', 'sprung_z_m', 'sprung_roll_rad')) <= 1e-9, nonlinear
     assert 'sim_node nonlinear exit code 0' in out, printed
+    # Its IMU (under /nonlinear, beside its odometry) re-made as run, sample for sample.
+    imu = nonlinear['imu_deviation_as_run']
+    assert imu['samples_compared'] > 100 and imu['recorded_unmatched'] == 0, imu
+    assert imu['angular_velocity_rad_per_s'] == 0.0 and imu['specific_force_m_per_s2'] == 0.0
     # The table's nonlinear lift-offs are the node's own count; counted at the steps' ends, a
     # bounce within a step is missed, and nothing else is counted.
     events = nonlinear['tyre_contact_events']

@@ -15,8 +15,9 @@ pytestmark = pytest.mark.ros
 G = 9.80665
 
 
-def record(context, path, namespace='', seconds=6.0, start_s=100.0):
-    rig = Harness(context, overrides=[('recording.path', str(path))], namespace=namespace)
+def record(context, path, namespace='', seconds=6.0, start_s=100.0, overrides=()):
+    rig = Harness(context, overrides=[('recording.path', str(path)), *overrides],
+                  namespace=namespace)
     try:
         t0 = rig.start(start_s)
         for k in range(1, int(seconds / 0.02) + 1):
@@ -60,6 +61,37 @@ def test_replay_reproduces_the_recording(recording, tmp_path, capsys):
     for name in ('timeseries.csv', 'psd.csv', 'timeseries.png', 'psd.png'):
         assert (tmp_path / name).is_file(), name
     assert 'largest deviation from recorded' in capsys.readouterr().out
+
+
+def test_replay_remakes_the_recorded_imu_samples_to_the_bit(ros_context, tmp_path, capsys):
+    """A noisy, biased IMU off the cg, in a namespace: every recorded sample re-made as run."""
+    path = tmp_path / 'imu.mcap'
+    record(ros_context, path, namespace='bus', seconds=2.0, overrides=[
+        ('imu.rate_hz', 200.0), ('imu.mount_y_m', 0.5), ('imu.mount_z_m', 0.8),
+        ('imu.accelerometer_noise_m_per_s2', 0.05), ('imu.gyroscope_bias_rad_per_s', 0.01),
+        ('imu.seed', 11)])
+    out = tmp_path / 'out'
+    assert replay.main([str(path), '--out', str(out), '--road-topic', '/bus/road_profile',
+                        '--lateral-topic', '/bus/lateral_acceleration',
+                        '--odometry-topic', '/bus/sprung/odometry']) == 0
+    imu = json.loads((out / 'summary.json').read_text())['imu_deviation_as_run']
+    assert imu['samples_compared'] == pytest.approx(2.0 * 200, abs=2), imu
+    assert imu['angular_velocity_rad_per_s'] == 0.0 and imu['specific_force_m_per_s2'] == 0.0
+    assert imu['remade_unmatched'] == 0 and imu['recorded_unmatched'] == 0, imu
+    assert 'imu re-made as run, largest deviation' in capsys.readouterr().out
+
+
+def test_imu_samples_are_matched_by_stamp_and_the_strays_counted():
+    check = replay.ImuDeviation()
+    check.add(0, [10, 20, 30], [(0.1, 1.0, 9.8), (0.2, 1.1, 9.7), (0.3, 1.2, 9.6)])
+    check.add(1, [20, 30, 40], [(0.2, 1.1, 9.7), (0.35, 1.2, 9.4), (0.4, 1.3, 9.5)])
+    check.add(0, [50], [(0.5, 1.4, 9.4)])
+    summary = check.summary()
+    assert summary['samples_compared'] == 2
+    assert summary['angular_velocity_rad_per_s'] == pytest.approx(0.05)
+    assert summary['specific_force_m_per_s2'] == pytest.approx(0.2)
+    # 10 was never recorded (older than the recorded 40); 40 was never re-made; 50 waits.
+    assert summary['remade_unmatched'] == 2 and summary['recorded_unmatched'] == 1
 
 
 def test_replay_reproduces_a_recording_at_wall_clock_times(ros_context, tmp_path):
