@@ -39,6 +39,7 @@ FRAME_PARAMETERS = (
     P('acceleration_frame_id', 'base_link', 'header.frame_id of lateral_acceleration',
       read_only=True),
 )
+LOOKAHEAD_S = 0.3      # samples go out this far ahead of their stamps (sim_node accepts 0.5 s)
 NODE_PARAMETERS = (
     *FRAME_PARAMETERS,
     P('wait_for_subscribers', True,
@@ -50,7 +51,7 @@ NODE_PARAMETERS = (
       'matched)', '', 1, 1000, read_only=True),
     P('start_time_s', 0.0,
       'with > 0: sample 0 is stamped at this node-clock time and the samples go out from '
-      'LOOKAHEAD_S before it, whatever the subscribers (a sim_node in lockstep with '
+      f'{LOOKAHEAD_S:g} s before it, whatever the subscribers (a sim_node in lockstep with '
       'lockstep.inputs_start_s the same waits for them); 0: start as wait_for_subscribers says',
       's', 0.0, 1e9, read_only=True),
     P('match_settle_s', 0.25,
@@ -62,7 +63,6 @@ PARAMETERS = (*(P.from_row(row['ros_name'], row, read_only=True) for row in sett
               *NODE_PARAMETERS)
 TICK_RATE_HZ = 100.0   # timer rate; faster sample rates are published in batches per tick
 MAX_BATCH_S = 1.0      # at most this much scenario time is published in one tick
-LOOKAHEAD_S = 0.3      # samples go out this far ahead of their stamps (sim_node accepts 0.5 s)
 
 
 class ExcitationNode(Node):
