@@ -31,7 +31,7 @@ from ..analysis.frequency_response import transfer_matrix
 from ..analysis.ride import SignalFigures, StreamingWelch, WeightedSignal
 from ..model import parameters
 from ..model.actuators import Actuation, ActuatorSettings
-from ..model.imu import ImuSettings, StrapdownImu
+from ..model.imu import ImuSettings, message_reading, roll_plane_reading, StrapdownImu
 from ..model.inputs import (
     ACTUATOR_OF_TOPIC,
     batch_from_messages,
@@ -249,7 +249,7 @@ class AsRun:
         samples = session.take_imu_samples()
         if samples and self.imu_recorded:
             self.imu.add(0, [t for t, _, _ in samples],
-                         [(rate[0], force[1], force[2]) for _, rate, force in samples])
+                         [roll_plane_reading(rate, force) for _, rate, force in samples])
         self.deviation.add(recorded, session.output_vector(), session.built.names)
         self._take_stepper_notes()
 
@@ -717,8 +717,7 @@ def _parts(role, type_name, decoded, rows, command_kind=None):
         msgs = [msg for _, msg in decoded.singles]
         if role == 'imu':
             stamp_ns = np.array([stamp_to_ns(m.header.stamp) for m in msgs], np.int64)
-            readings = np.array([[m.angular_velocity.x, m.linear_acceleration.y,
-                                  m.linear_acceleration.z] for m in msgs]).reshape(-1, 3)
+            readings = np.array([message_reading(m) for m in msgs]).reshape(-1, 3)
             parts.append((where, stamp_ns, readings))
         elif role == 'odometry':
             stamp_ns = np.array([stamp_to_ns(m.header.stamp) for m in msgs], np.int64)

@@ -19,7 +19,7 @@ from ..analysis.ride import WeightedSignal
 from ..excitation.scenarios import ExcitationSource, ScenarioSettings
 from ..model.actuators import Actuation, ActuatorSettings
 from ..model.drawing import spring_compressions
-from ..model.imu import SPRUNG_KINEMATICS, strapdown_reading
+from ..model.imu import roll_plane_reading, SPRUNG_KINEMATICS, strapdown_reading
 from ..model.parameters import ModelOptions
 from ..model.roll_plane import ANTI_ROLL_MOMENT, load_transfer_ratio, N_EXCITATION_INPUTS
 from ..model.session import build_model
@@ -45,9 +45,10 @@ def measure(model, y, imu_mount_m=(0.0, 0.0, 0.0)) -> np.ndarray:
     """
     kinematics = [y[name] for name in SPRUNG_KINEMATICS]
     g = model.params.gravity_m_per_s2
-    rate, force = strapdown_reading(kinematics, np.asarray(imu_mount_m, float), g)
+    rate, force_y, force_z = roll_plane_reading(
+        *strapdown_reading(kinematics, np.asarray(imu_mount_m, float), g))
     left, right = spring_compressions(model, y)
-    return np.array([rate[0], force[1], force[2] - g, left, right])
+    return np.array([rate, force_y, force_z - g, left, right])
 
 
 class Run(NamedTuple):

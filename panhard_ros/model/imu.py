@@ -125,6 +125,22 @@ def strapdown_reading(kinematics, mount_m, gravity_m_per_s2):
     return angular_rate, specific_force
 
 
+def roll_plane_reading(angular_rate, specific_force) -> tuple:
+    """
+    Return what a reading says of the roll plane: (roll rate, specific force y, z), body axes.
+
+    The other axes carry nothing in a roll-plane model (no yaw or pitch, no longitudinal
+    motion).
+    """
+    return angular_rate[0], specific_force[1], specific_force[2]
+
+
+def message_reading(msg) -> tuple:
+    """Return a sensor_msgs/Imu message's `roll_plane_reading` (any object of its fields)."""
+    rate, force = msg.angular_velocity, msg.linear_acceleration
+    return roll_plane_reading((rate.x, rate.y, rate.z), (force.x, force.y, force.z))
+
+
 class StrapdownImu:
     """The IMU of `settings`: its biases, and readings with their errors, sample by sample."""
 

@@ -21,6 +21,7 @@ import math
 from .parameters import ParameterError
 from .parameters import ParameterSpec as P
 from .realtime import whole_steps
+from .session import TOPICS as EXCITATION_TOPICS
 
 LOCKSTEP_PARAMETERS = (
     P('lockstep.enabled', False,
@@ -45,7 +46,8 @@ LOCKSTEP_PARAMETERS = (
       'wall time between the awaited topics having publishers and the first period, for DDS to '
       'match both ways', 's', 0.0, 60.0, read_only=True),
 )
-EXCITATION_TOPICS = ('road_profile', 'lateral_acceleration')
+# Stamps and period starts are the same ns; as floats they may differ by this much.
+TOLERANCE_S = 1e-9
 
 
 def period_steps(period_s: float, step_s: float, max_substeps: int) -> int:
@@ -99,24 +101,23 @@ class LockstepGate:
         up to and including the first stamped at or after the end (the gate has seen it come);
         another topic's, while stamped before the end. A zero stamp ("now") is the start.
         """
-        tolerance = 1e-9
         end_s = start_s + self.period_s
-        awaited = self.inputs_start_s > 0 and end_s > self.inputs_start_s + tolerance
+        awaited = self._awaits_excitation(end_s)
         released = {}
         for topic, held in self._held.items():
             count = 0
             for stamp_s, _ in held:
                 stamp_s = start_s if stamp_s == 0.0 else stamp_s
                 if topic in self.command_topics:
-                    if stamp_s > start_s + tolerance:
+                    if stamp_s > start_s + TOLERANCE_S:
                         break
                     count += 1
                 elif awaited and topic in EXCITATION_TOPICS:
                     count += 1
-                    if stamp_s >= end_s - tolerance:
+                    if stamp_s >= end_s - TOLERANCE_S:
                         break
                 else:
-                    if stamp_s >= end_s - tolerance:
+                    if stamp_s >= end_s - TOLERANCE_S:
                         break
                     count += 1
             if count:
@@ -126,14 +127,17 @@ class LockstepGate:
 
     def missing(self, start_s: float) -> list:
         """Return the topics the period from `start_s` still waits for ([]: it may go)."""
-        tolerance = 1e-9   # stamps and period starts are the same ns, as floats
         end_s = start_s + self.period_s
         waiting = [topic for topic in self.command_topics
-                   if self.latest_s[topic] < start_s - tolerance]
-        if self.inputs_start_s > 0 and end_s > self.inputs_start_s + tolerance:
+                   if self.latest_s[topic] < start_s - TOLERANCE_S]
+        if self._awaits_excitation(end_s):
             waiting += [topic for topic in EXCITATION_TOPICS
-                        if self.latest_s[topic] < end_s - tolerance]
+                        if self.latest_s[topic] < end_s - TOLERANCE_S]
         return waiting
+
+    def _awaits_excitation(self, end_s: float) -> bool:
+        """Return whether a period ending at `end_s` waits for the excitation's samples."""
+        return self.inputs_start_s > 0 and end_s > self.inputs_start_s + TOLERANCE_S
 
     def timed_out(self, topics) -> None:
         """Count a period that went on without `topics`."""

@@ -23,7 +23,7 @@ from .node_main import run_node
 from .parameter_descriptors import declare, help_lines, refuse_undeclared
 from ..control.roll_lqr import RollController, Weights
 from ..model.actuators import ACTUATOR_PARAMETERS, ActuatorSettings
-from ..model.imu import IMU_PARAMETERS, ImuSettings
+from ..model.imu import IMU_PARAMETERS, ImuSettings, message_reading
 from ..model.inputs import stamp_to_ns
 from ..model.parameters import ModelOptions, schema_specs, VehicleParameters
 from ..model.parameters import ParameterSpec as P
@@ -93,8 +93,8 @@ class ControllerNode(Node):
             imu, suspension = self._imu.pop(stamp_ns), self._suspension.pop(stamp_ns)
             compression = dict(zip(suspension.name, suspension.position))
             g = self.controller.model.params.gravity_m_per_s2
-            measurement = (imu.angular_velocity.x, imu.linear_acceleration.y,
-                           imu.linear_acceleration.z - g, compression['left'],
+            rate, force_y, force_z = message_reading(imu)
+            measurement = (rate, force_y, force_z - g, compression['left'],
                            compression['right'])
             command = JointState()
             command.header.stamp = imu.header.stamp

@@ -28,7 +28,12 @@ def type_name(msg_type) -> str:
 
 def s_to_stamp(time_s: float, stamp) -> None:
     """Write seconds into a builtin_interfaces/Time (in place), to the nanosecond."""
-    stamp.sec, stamp.nanosec = divmod(s_to_ns(time_s), NS_PER_S)
+    ns_to_stamp(s_to_ns(time_s), stamp)
+
+
+def ns_to_stamp(time_ns: int, stamp) -> None:
+    """Write integer nanoseconds into a builtin_interfaces/Time (in place)."""
+    stamp.sec, stamp.nanosec = divmod(time_ns, NS_PER_S)
 
 
 def quaternion_about_x(angle_rad: float):

@@ -550,7 +550,7 @@ class SimNode(Node):
     def _publish_clock(self):
         """Publish /clock at the lockstep time."""
         msg = Clock()
-        msg.clock.sec, msg.clock.nanosec = divmod(self._lockstep_ns, 1_000_000_000)
+        messages.ns_to_stamp(self._lockstep_ns, msg.clock)
         self._clock_pub.publish(msg)
 
     def _run_real_time(self):
