@@ -98,15 +98,18 @@ RK_C = np.ascontiguousarray(DOP853.C, dtype=float)
 MAX_SWITCHES_PER_STEP = 16
 ROOT_TOLERANCE_S = 1e-14
 
-# fastmath: contractions and reassociation, about a quarter faster here; the results stay
-# deterministic for a build (the replay re-runs the same code). _nrt=False: these functions
-# allocate nothing, and without numba's runtime they take their arrays as plain pointers. With
-# it, every call into `evaluate` paid an atomic increment and decrement of each array's
-# reference count that numba's pruning pass leaves in branching code (numba/numba#2350):
-# measured 7-8 us a step with them and 3.2 us without (bench/bench_nonlinear.py).
-_jit = numba.njit(cache=True, fastmath=True, nogil=True, _nrt=False)
-_inline = numba.njit(cache=True, fastmath=True, nogil=True, inline='always', _nrt=False)
-_jit_allocating = numba.njit(cache=True, fastmath=True, nogil=True)
+# LLVM's fast-math flags, all but reassociation. With `reassoc` beside the others (fastmath=True)
+# the code numba compiles in a process and the code it loads from its cache are generated apart,
+# and give different bits: 8 s of a rough-road lane change part from row 696 on. Without it a
+# fresh compile and the cache agree to the bit (test_nonlinear_kernel). What each flag buys:
+# bench/bench_kernel_flags.py, doc/performance.md. _nrt=False: these functions allocate nothing,
+# and without numba's runtime they take their arrays as plain pointers. With it, every call into
+# `evaluate` paid an atomic increment and decrement of each array's reference count that numba's
+# pruning pass leaves in branching code (numba/numba#2350): 7-8 us a step against 3.2 us.
+FASTMATH = frozenset({'nnan', 'ninf', 'nsz', 'arcp', 'contract', 'afn'})
+_jit = numba.njit(cache=True, fastmath=set(FASTMATH), nogil=True, _nrt=False)
+_inline = numba.njit(cache=True, fastmath=set(FASTMATH), nogil=True, inline='always', _nrt=False)
+_jit_allocating = numba.njit(cache=True, fastmath=set(FASTMATH), nogil=True)
 
 # The work arrays of one integration (a namedtuple of arrays: numba reads its fields).
 Work = namedtuple('Work', 'stages x u forces acc gen trial end g u_previous by_state')

@@ -1,5 +1,10 @@
 """model.nonlinear_kernel: the compiled equations and the fixed-step integrator the node runs."""
 
+import os
+from pathlib import Path
+import subprocess
+import sys
+
 import numpy as np
 from panhard_ros.excitation.scenarios import ExcitationSource, ScenarioSettings
 from panhard_ros.model import nonlinear_kernel as kernel
@@ -374,3 +379,28 @@ def test_a_step_is_the_whole_dop853_tableau(model):
     slow = x + h * DOP853.B @ stages
     np.testing.assert_allclose(fast, slow, rtol=1e-14, atol=1e-14 * np.abs(x - slow).max())
     assert np.abs(fast - x).max() > 1e-4   # a step that moved
+
+
+# Run in a fresh process: the rough-road lane change through the node's integrator, its bits.
+FRESH_PROCESS_RUN = """
+import hashlib
+from panhard_ros.excitation.scenarios import ExcitationSource, from_ros_names
+from panhard_ros.model.nonlinear import NonlinearRollPlaneModel, run_record
+from panhard_ros.model.parameters import VehicleParameters
+source = ExcitationSource(from_ros_names({'scenario': 'lane_change_rough_road', 'seed': 3}))
+_, u = source.model_inputs(2.0, 1e-3)
+states, counts = run_record(NonlinearRollPlaneModel(VehicleParameters()), u, 1e-3)
+print(hashlib.sha1(states.tobytes()).hexdigest(), sorted(counts.items()))
+"""
+
+
+def test_a_fresh_compile_and_its_cache_give_the_same_bits(tmp_path):
+    # Two fresh processes on one empty numba cache: the first compiles the kernel and writes the
+    # cache, the second loads it. fastmath's reassociation made them part at row 696 of this run.
+    root = Path(__file__).resolve().parents[2]
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / 'cache'),
+               PYTHONPATH=os.pathsep.join([str(root), os.environ.get('PYTHONPATH', '')]))
+    runs = [subprocess.run([sys.executable, '-c', FRESH_PROCESS_RUN], env=env, check=True,
+                           capture_output=True, text=True).stdout for _ in range(2)]
+    assert any((tmp_path / 'cache').rglob('*.nbi')), 'the first run wrote no cache'
+    assert runs[0] == runs[1]

@@ -63,19 +63,27 @@ def test_lockstep_steps_a_period_per_command_and_counts_the_periods_without_one(
         rig.close()
 
 
-def _start(*command):
+def _start(*command, numba_cache=None):
     env = dict(os.environ, PYTHONPATH=str(ROOT))
+    if numba_cache is not None:
+        env['NUMBA_CACHE_DIR'] = str(numba_cache)
     return subprocess.Popen([sys.executable, *command], env=env, stdout=subprocess.DEVNULL,
                             stderr=subprocess.PIPE, text=True)
 
 
-def _closed_loop(path):
+# The IMU off the cg with noise (the lever arms and the noise's draws in the loop).
+IMU_OFF_CG = ('imu.accelerometer_noise_m_per_s2:=0.05', 'imu.mount_y_m:=0.4',
+              'imu.mount_z_m:=0.8')
+
+
+def _closed_loop(path, numba_cache):
     """Run sim_node (lockstep, recording), excitation_node and the controller; stop at 3 s."""
+    imu = [arg for setting in IMU_OFF_CG for arg in ('-p', setting)]
     sim = _start('-m', 'panhard_ros.ros.sim_node', '--ros-args', '--params-file', str(CONFIG),
                  '-p', 'lockstep.enabled:=true', '-p', 'lockstep.end_time_s:=3.0',
                  '-p', 'lockstep.inputs_start_s:=1.2', '-p', 'actuator.anti_roll_enabled:=true',
-                 '-p', 'model.kind:=nonlinear', '-p', 'imu.accelerometer_noise_m_per_s2:=0.05',
-                 '-p', f'recording.path:={path}')
+                 '-p', 'model.kind:=nonlinear', *imu, '-p', f'recording.path:={path}',
+                 numba_cache=numba_cache)
     others = [
         _start('-m', 'panhard_ros.ros.excitation_node', '--ros-args', '-p', 'use_sim_time:=true',
                '-p', 'start_time_s:=1.2', '-p', 'duration_s:=10.0'),
@@ -110,12 +118,13 @@ def test_a_lockstep_closed_loop_across_processes_gives_the_same_recording_three_
     """
     Run the same closed loop three times: every message of every topic, the same bytes.
 
+    The first run starts on an empty numba cache (it compiles the kernel, the others load it).
     /diagnostics is the exception: it reports wall-clock figures (the real-time factor).
     """
     runs = []
     for i in range(3):
         path = tmp_path / f'run{i}.mcap'
-        log = _closed_loop(path)
+        log = _closed_loop(path, tmp_path / 'numba_cache')
         assert 'reached after 200 periods' in log, log
         runs.append(_messages(path))
     first = runs[0]
@@ -123,15 +132,17 @@ def test_a_lockstep_closed_loop_across_processes_gives_the_same_recording_three_
     assert len(commands) == 200   # one per period (the answer to the last state comes late)
     assert len(first['/imu']) == 201
     assert len(first['/road_profile']) > 300 and len(first['/actuators']) == 201
-    # The replay re-simulates the closed loop from its recorded commands, as run (locally to the
-    # bit; one fresh-clone CI run showed 1e-15, so the check is the issue's 1e-9 with margin).
+    # The replay re-simulates the closed loop from its recorded commands, as run: the same bits
+    # in this process, which compiled or loaded the kernel on its own; the roll is compared
+    # through the recorded quaternion, whose conversion rounds within a few ulp of 0.03 rad.
     from panhard_ros.cli import replay
     import json
     assert replay.main([str(tmp_path / 'run0.mcap'), '--out', str(tmp_path / 'report')]) == 0
     summary = json.loads((tmp_path / 'report' / 'summary.json').read_text())
     assert summary['replayed'] == 'as_run' and summary['model_kind'] == 'nonlinear'
     as_run = summary['max_deviation_as_run']
-    assert max(as_run[k] for k in ('sprung_y_m', 'sprung_z_m', 'sprung_roll_rad')) < 1e-12, as_run
+    assert as_run['sprung_y_m'] == 0.0 and as_run['sprung_z_m'] == 0.0, as_run
+    assert as_run['sprung_roll_rad'] < 2e-17, as_run
     for run in runs[1:]:
         assert set(run) == set(first)
         for topic in first:
