@@ -8,22 +8,41 @@ platform's cross-slope ramped up: gravity g cos(phi) into the platform and g sin
 gives the tilt at which a wheel first lifts. A rigid vehicle lifts and tips at the same point, the
 rigid-body bound: a_y / g = tan(phi) = (half track) / (height of the whole vehicle's cg); tyre and
 suspension compliance let the cg move outward and lower both.
+
+Each figure is the solution of one square system, solved by Newton's method on residuals scaled
+by the vehicle's weight, with the tyres' modes imposed, so that it stays conditioned however stiff
+the vehicle (a thousand times stiffer tyres only make the Jacobian's entries larger):
+- first lift: the equilibrium with both tyres on the road and the inner one's load zero, the
+  lateral acceleration (or the tilt) an unknown beside the coordinates;
+- tip-over: the one-wheel branch (inner tyre off the road) followed by the axle's roll, its
+  largest lateral acceleration.
+A system that Newton's method does not solve raises ArithmeticError saying so: a failed solve is
+never taken for a threshold.
 """
 
 import math
-from typing import NamedTuple
+from typing import Callable, NamedTuple
 
 import numpy as np
-from scipy.optimize import root
 
 from ..model.nonlinear import N_COORDINATES, NonlinearRollPlaneModel, ROLL_U
 from ..model.parameters import VehicleParameters
 from ..model.roll_plane import LATERAL_ACCELERATION, N_INPUTS
 
-
-# Equilibria are solved to this residual, relative to the sprung weight (a stiff, near-rigid
-# vehicle's solution is not better conditioned than that).
+# A solution's residual, relative to the vehicle's weight (forces) and its weight times a metre
+# (moments). Round-off alone leaves about k_max * eps * |q| / W: 2e-9 for tyres a million times
+# stiffer than the bus's.
 TOLERANCE = 1e-8
+# Central differences of the scaled residual: this step, times max(1, |z|).
+JACOBIAN_STEP = 1e-7
+MAX_NEWTON_STEPS = 60
+# Tyre modes imposed: both on the road (the inner one's load may go negative), the inner (left)
+# one off it.
+BOTH_ON = (1, 1)
+INNER_OFF = (0, 1)
+# The one-wheel branch is followed in steps of the axle's roll, then its maximum refined.
+BRANCH_ROLL_STEP_RAD = 2e-3
+BRANCH_MAX_STEPS = 2000
 
 
 class RolloverThresholds(NamedTuple):
@@ -51,108 +70,187 @@ def _inputs(a_y):
     return u
 
 
-def _continued(model, a_y, steps=40):
-    """Return the state at rest under a_y, reached from rest in `steps` steps of a_y."""
-    q = None
-    for value in np.linspace(0.0, a_y, steps + 1)[1:]:
-        q = model.static_coordinates(_inputs(value), guess=q, tolerance=TOLERANCE)
-    return q
+def _state(q):
+    return np.concatenate([q, np.zeros(N_COORDINATES)])
 
 
-def _inner_load(model, a_y, guess=None):
-    """Return the left tyre's load (N) at rest under a_y, and the state."""
-    q = model.static_coordinates(_inputs(a_y), guess=guess, tolerance=TOLERANCE)
-    x = np.concatenate([q, np.zeros(N_COORDINATES)])
-    return float(model.forces(x, _inputs(a_y)).tyre_vertical[0]), q
+def _weight(model) -> float:
+    p = model.params
+    return (p.sprung_mass_kg + p.unsprung_mass_kg) * p.gravity_m_per_s2
 
 
-def _last_with_load(load, start, step, limit, what):
+def newton(residual: Callable, z0, what: str) -> np.ndarray:
     """
-    Return the point where the inner wheel's load reaches zero, above `start`.
+    Solve residual(z) = 0 by Newton's method; return z, or raise ArithmeticError naming `what`.
 
-    `load(x, guess)` gives (load, state) at x, solved from `guess` (the state at the highest
-    point below with both wheels loaded: continuation). Stepping up by `step` brackets the
-    point, bisection takes it to round-off. Past it there is no equilibrium with both wheels on
-    the road (the solver fails): that counts as no load.
+    The residual is scaled to O(1) (TOLERANCE is its bound), z to O(1) per unit of its entries.
+    The Jacobian is by central differences; a backtracking line search keeps the residual falling;
+    the iteration stops once the residual is within a thousandth of TOLERANCE or a step no longer
+    changes z beyond its round-off.
     """
-    state = {}
-
-    def loaded(x):
-        try:
-            value, q = load(x, state.get('q'))
-        except ArithmeticError:
-            return False
-        if value > 0.0:
-            state['q'] = q
-        return value > 0.0
-    low = start
-    while loaded(low + step):
-        low += step
-        if low > limit:
-            raise ArithmeticError(f'no wheel lifts below {what}')
-    high = low + step
-    for _ in range(200):
-        middle = 0.5 * (low + high)
-        if middle in (low, high):
+    z = np.array(z0, float)
+    r = residual(z)
+    norm = float(np.max(np.abs(r)))
+    for _ in range(MAX_NEWTON_STEPS):
+        if norm <= 1e-3 * TOLERANCE:
             break
-        low, high = (middle, high) if loaded(middle) else (low, middle)
-    return low
+        jacobian = np.empty((len(r), len(z)))
+        for i in range(len(z)):
+            h = JACOBIAN_STEP * max(1.0, abs(z[i]))
+            step = np.zeros(len(z))
+            step[i] = h
+            jacobian[:, i] = (residual(z + step) - residual(z - step)) / (2.0 * h)
+        try:
+            step = np.linalg.solve(jacobian, -r)
+        except np.linalg.LinAlgError as exc:
+            raise ArithmeticError(f'{what}: singular Jacobian at residual {norm:.2e}') from exc
+        scale = 1.0
+        while True:
+            trial = z + scale * step
+            r_trial = residual(trial)
+            norm_trial = float(np.max(np.abs(r_trial)))
+            if norm_trial < norm or scale < 1e-6:
+                break
+            scale *= 0.5
+        if norm_trial >= norm:
+            break   # no progress left: at round-off, or stuck (the check below says which)
+        moved = np.max(np.abs(trial - z) / (1.0 + np.abs(z)))
+        z, r, norm = trial, r_trial, norm_trial
+        if moved <= 8 * np.finfo(float).eps:
+            break
+    if not norm <= TOLERANCE:
+        raise ArithmeticError(f"{what}: Newton's method left a residual of {norm:.2e} of the "
+                              f'weight (tolerance {TOLERANCE:g})')
+    return z
+
+
+def _forces(model, q, a_y, mode):
+    """Return the scaled residual of equilibrium: Q / W (N / N, N m / N m)."""
+    return model.generalised_forces(_state(q), _inputs(a_y), mode=mode) / _weight(model)
+
+
+def equilibrium(model: NonlinearRollPlaneModel, a_y: float, mode=BOTH_ON, guess=None):
+    """Return q at rest under a_y with the tyres' modes imposed (ArithmeticError if none found)."""
+    q0 = model.nominal_coordinates if guess is None else guess
+    return newton(lambda q: _forces(model, q, a_y, mode), q0,
+                  f'equilibrium at a_y = {a_y:.6g} m/s^2')
+
+
+def _lift(at: Callable, start: float, probe: float, what: str):
+    """
+    Return (s, q): the point of a load path where the inner tyre's load is zero.
+
+    `at(s)` gives (model, a_y) at the path's parameter s (a_y / g, or the tilt in rad). The loads
+    at s = start and start + probe give, extrapolated to zero, the guess; then the coordinates and
+    s are solved together, both tyres on the road.
+    """
+    points = []
+    guess = None
+    for s in (start, start + probe):
+        model, a_y = at(s)
+        guess = equilibrium(model, a_y, guess=guess)
+        points.append((s, guess, model.tyre_loads(_state(guess), _inputs(a_y), BOTH_ON)[0]))
+    (s0, q0, f0), (s1, q1, f1) = points
+    if not f1 < f0:
+        raise ArithmeticError(f'{what}: the inner load does not fall along the path '
+                              f'({f0:.6g} N, then {f1:.6g} N)')
+    fraction = f0 / (f0 - f1)
+    z0 = np.concatenate([q0 + fraction * (q1 - q0), [s0 + fraction * (s1 - s0)]])
+
+    def residual(z):
+        model, a_y = at(z[-1])
+        x, u = _state(z[:-1]), _inputs(a_y)
+        weight = _weight(model)
+        return np.concatenate([model.generalised_forces(x, u, mode=BOTH_ON) / weight,
+                               model.tyre_loads(x, u, BOTH_ON)[:1] / weight])
+
+    z = newton(residual, z0, what)
+    return float(z[-1]), z[:-1]
+
+
+def first_lift_state(model: NonlinearRollPlaneModel):
+    """Return (a_y, q): the lateral acceleration (m/s^2) of first lift and the state there."""
+    g = model.params.gravity_m_per_s2
+    s, q = _lift(lambda s: (model, s * g), 0.0, 0.05, 'first wheel lift')
+    return s * g, q
 
 
 def first_lift(model: NonlinearRollPlaneModel) -> float:
     """Return the a_y (m/s^2, > 0) at which the left wheel's load first reaches zero."""
-    g = model.params.gravity_m_per_s2
-    return _last_with_load(lambda a_y, guess: _inner_load(model, a_y, guess), 0.0, 0.01 * g,
-                           2.0 * g, '2 g')
+    return first_lift_state(model)[0]
 
 
-def tip_over(model: NonlinearRollPlaneModel, lift_m_per_s2: float) -> float:
+def tip_over(model: NonlinearRollPlaneModel) -> float:
     """
-    Return the largest a_y (m/s^2) with an equilibrium, on the one-wheel branch past `lift`.
+    Return the largest a_y (m/s^2) with an equilibrium: the one-wheel branch's maximum.
 
-    The branch is followed by the axle's roll (which grows monotonically once a wheel is up):
-    for each roll the remaining coordinates and a_y are solved, and a_y's maximum is taken.
+    The branch starts at first lift and is followed by the axle's roll, which grows
+    monotonically once the wheel is up: at each roll the other coordinates and a_y are solved
+    with the inner tyre off the road; the largest a_y is bracketed by the steps and refined by a
+    golden-section search. A rigid vehicle's branch falls from its start: it tips where it lifts.
     """
     g = model.params.gravity_m_per_s2
-    _, q = _inner_load(model, lift_m_per_s2, _continued(model, lift_m_per_s2))
-    scale = model.params.sprung_mass_kg * g
+    lift, q = first_lift_state(model)
     free = [i for i in range(N_COORDINATES) if i != ROLL_U]
-    best, roll, step = lift_m_per_s2, q[ROLL_U], 2e-3
-    z = np.concatenate([q[free], [lift_m_per_s2]])
-    for _ in range(2000):
-        roll += step   # a left turn lifts the axle's left end (positive roll)
+    solved = {}
 
-        def residual(v, roll=roll):
+    def on_branch(roll, guess):
+        """Solve the branch at an axle roll: (a_y / g, the free coordinates and a_y / g)."""
+        def residual(z):
             qq = np.empty(N_COORDINATES)
-            qq[free], qq[ROLL_U] = v[:-1], roll
-            x = np.concatenate([qq, np.zeros(N_COORDINATES)])
-            return model.generalised_forces(x, _inputs(v[-1])) / scale
+            qq[free], qq[ROLL_U] = z[:-1], roll
+            return _forces(model, qq, z[-1] * g, INNER_OFF)
+        z = newton(residual, guess, f'one-wheel equilibrium at axle roll {roll:.6g} rad')
+        solved[roll] = z
+        return z
 
-        solution = root(residual, z, method='hybr')
-        if np.max(np.abs(residual(solution.x))) > TOLERANCE:
+    start = q[ROLL_U]
+    rolls, values = [start], [lift / g]
+    z = np.concatenate([q[free], [lift / g]])
+    solved[start] = z
+    for _ in range(BRANCH_MAX_STEPS):
+        z = on_branch(rolls[-1] + BRANCH_ROLL_STEP_RAD, z)
+        rolls.append(rolls[-1] + BRANCH_ROLL_STEP_RAD)
+        values.append(z[-1])
+        if values[-1] < values[-2]:
             break
-        z = solution.x
-        if z[-1] < best:
-            return best
-        best = z[-1]
-    return best
+    else:
+        raise ArithmeticError(f'tip-over: a_y still rising {BRANCH_MAX_STEPS} roll steps past '
+                              'first lift')
+    best = int(np.argmax(values))
+    low, high = rolls[max(best - 1, 0)], rolls[best + 1]
+
+    def value(roll):
+        nearest = min(solved, key=lambda r: abs(r - roll))
+        return on_branch(roll, solved[nearest])[-1]
+
+    ratio = (math.sqrt(5.0) - 1.0) / 2.0
+    a, b = high - ratio * (high - low), low + ratio * (high - low)
+    fa, fb = value(a), value(b)
+    while high - low > 1e-9:
+        if fa > fb:
+            high, b, fb = b, a, fa
+            a = high - ratio * (high - low)
+            fa = value(a)
+        else:
+            low, a, fa = a, b, fb
+            b = low + ratio * (high - low)
+            fb = value(b)
+    return max(max(values), fa, fb) * g
 
 
 def tilt_lift(params: VehicleParameters) -> float:
     """Return the tilt-table angle (rad) at which the upper wheel's load reaches zero."""
+    model = NonlinearRollPlaneModel(params)
     g = params.gravity_m_per_s2
-
-    def load(phi, guess):
-        tilted = NonlinearRollPlaneModel(params.with_values(gravity_m_per_s2=g * math.cos(phi)))
-        return _inner_load(tilted, g * math.sin(phi), guess)
-
-    return _last_with_load(load, 0.0, math.radians(1.0), math.radians(80.0), '80 deg of tilt')
+    tilt, _ = _lift(lambda phi: (model.on_tilt_table(phi), g * math.sin(phi)), 0.0,
+                    math.radians(3.0), 'tilt-table lift')
+    return tilt
 
 
 def thresholds(params: VehicleParameters) -> RolloverThresholds:
     """Return a vehicle's static rollover figures, a RolloverThresholds."""
     model = NonlinearRollPlaneModel(params)
-    lift = first_lift(model)
     bound = rigid_bound(params)
-    return RolloverThresholds(lift, tip_over(model, lift), tilt_lift(params),
+    return RolloverThresholds(first_lift(model), tip_over(model), tilt_lift(params),
                               params.gravity_m_per_s2 * bound, math.atan(bound))

@@ -28,7 +28,9 @@ M from the masses' cg Jacobians and gamma the velocity-quadratic part of the spr
 acceleration.
 """
 
+import copy
 from functools import lru_cache
+import math
 from typing import NamedTuple, Optional
 
 import numpy as np
@@ -256,9 +258,32 @@ class NonlinearRollPlaneModel:
         anchors = x[ANCHORS] if len(x) == N_STATES else self.rest_anchors_m
         return x[:N_COORDINATES], x[N_COORDINATES:2 * N_COORDINATES], anchors
 
-    def generalised_forces(self, x, u, sprung_force_n=(0.0, 0.0)) -> np.ndarray:
-        """Return Q(q, q', u) less the velocity-quadratic term, with an extra force at the cg."""
-        return self._evaluate(x, u, sprung_force_n=sprung_force_n)[2]
+    def generalised_forces(self, x, u, sprung_force_n=(0.0, 0.0), mode=None) -> np.ndarray:
+        """
+        Return Q(q, q', u) less the velocity-quadratic term, with an extra force at the cg.
+
+        `mode`: each tyre on the road (1) or off it (0), imposed; None: by the state.
+        """
+        return self._evaluate(x, u, mode, sprung_force_n)[2]
+
+    def tyre_loads(self, x, u, mode=None) -> np.ndarray:
+        """Return the tyres' vertical forces (N, left, right), modes by the state or imposed."""
+        k = _kernel()
+        return self._evaluate(x, u, mode)[1][k.F_TYRE_VERTICAL:k.F_TYRE_VERTICAL + 2].copy()
+
+    def on_tilt_table(self, tilt_rad: float) -> 'NonlinearRollPlaneModel':
+        """
+        Return this vehicle on a platform tilted by tilt_rad (+: its left side up).
+
+        Gravity's component into the platform, g cos(tilt), loads the masses; its component along
+        it, g sin(tilt), is the lateral acceleration input the caller gives. The springs' and
+        tyres' free lengths stay the vehicle's own: on the tilted platform it rises on them.
+        """
+        tilted = copy.copy(self)
+        tilted._g = self._g * math.cos(tilt_rad)
+        tilted.parameter_vector = self.parameter_vector.copy()
+        tilted.parameter_vector[_kernel().G] = tilted._g
+        return tilted
 
     # --- dynamics -------------------------------------------------------------------------------
     def accelerations(self, x, u, mode=None) -> np.ndarray:
