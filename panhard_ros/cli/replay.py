@@ -475,12 +475,14 @@ def _arguments():
     ap.add_argument('file', type=Path, help='MCAP recording')
     ap.add_argument('--params', type=Path, help='parameters YAML (default: those recorded)')
     ap.add_argument('--out', type=Path, help='output folder (default: <file stem>_replay)')
-    ap.add_argument('--road-topic', default='/road_profile')
-    ap.add_argument('--lateral-topic', default='/lateral_acceleration')
-    ap.add_argument('--odometry-topic', default='/sprung/odometry')
-    ap.add_argument('--imu-topic',
-                    help='the recorded IMU, re-made as run and compared (default: the '
-                         'namespace of --odometry-topic + /imu)')
+    recorded = ' (default: as the recording names it, else %s)'
+    ap.add_argument('--road-topic', help='the road profile' + recorded % '/road_profile')
+    ap.add_argument('--lateral-topic',
+                    help='the lateral acceleration' + recorded % '/lateral_acceleration')
+    ap.add_argument('--odometry-topic', help='the sprung odometry, compared with'
+                    + recorded % "/sprung/odometry in the recording node's namespace")
+    ap.add_argument('--imu-topic', help='the recorded IMU, re-made as run and compared'
+                    + recorded % 'beside --odometry-topic')
     ap.add_argument('--step', type=_positive,
                     help='integration step, s (default: recorded, or 1 ms)')
     ap.add_argument('--window', type=_positive, default=20.0,
@@ -491,12 +493,29 @@ def _arguments():
     return ap
 
 
-def imu_topic(args) -> str:
-    """Return the recorded IMU's topic: --imu-topic, or beside the odometry's namespace."""
-    if args.imu_topic:
-        return args.imu_topic
-    namespace, sprung, _ = args.odometry_topic.rpartition('/sprung/')
-    return f'{namespace if sprung else ""}/imu'
+def recorded_topics(first_record) -> dict:
+    """
+    Return the recording node's topics (sim_node's key -> resolved name) from its first record.
+
+    A recording that lists them gives them as the node resolved them (namespace and remaps); an
+    older one gives its node's name: its outputs are taken in that namespace, its inputs at the
+    root.
+    """
+    if 'topics_yaml' in first_record:
+        return yaml.safe_load(first_record['topics_yaml'])
+    namespace = first_record.get('node', '').rpartition('/')[0]
+    return {'sprung_odom': f'{namespace}/sprung/odometry', 'imu': f'{namespace}/imu'}
+
+
+def resolve_topics(args, topics):
+    """Fill the topic options not given from the recording's `topics` (see recorded_topics)."""
+    args.road_topic = args.road_topic or topics.get('road_profile', '/road_profile')
+    args.lateral_topic = args.lateral_topic or topics.get('lateral_acceleration',
+                                                          '/lateral_acceleration')
+    args.odometry_topic = args.odometry_topic or topics.get('sprung_odom', '/sprung/odometry')
+    if not args.imu_topic:
+        namespace, sprung, _ = args.odometry_topic.rpartition('/sprung/')
+        args.imu_topic = topics.get('imu', f'{namespace if sprung else ""}/imu')
 
 
 def _replay(args, out):
@@ -526,6 +545,8 @@ def _replay(args, out):
                         actuators)
     # As run needs the node's clock readings (recordings that log them) and its step.
     first_record = (report.metadata.get('panhard_ros/parameters') or [{}])[0]
+    topics = recorded_topics(first_record)
+    resolve_topics(args, topics)
     as_run_possible = (first_record.get('log_times') == LOG_TIMES and not args.params
                        and args.step is None)
     mode = 'as_stamped' if args.as_stamped or not as_run_possible else 'as_run'
@@ -541,8 +562,8 @@ def _replay(args, out):
     as_stamped = AsStamped(built.model, built.record_runner(), dt,
                            out_report if mode == 'as_stamped' else _NoReport, actuators)
     roles = {args.road_topic: 'road_profile', args.lateral_topic: 'lateral_acceleration',
-             args.odometry_topic: 'odometry', imu_topic(args): 'imu'}
-    roles.update({f'/{topic}': topic for topic in session.command_topics})
+             args.odometry_topic: 'odometry', args.imu_topic: 'imu'}
+    roles.update({topics.get(topic, f'/{topic}'): topic for topic in session.command_topics})
     kinds = {topic: actuators.command_kind(actuator)
              for topic, actuator in session.command_topics.items()}
     reading = _Blocks(roles, DecoderFactory(), kinds)

@@ -92,13 +92,19 @@ class SessionRecorder:
             self._call(lambda: self._recorder.write(self._topics[key], data, now_ns, now_ns))
 
     def parameters(self, node_name, clock_ns, values):
-        """Record the node's parameter values (name -> value), at start and on every change."""
+        """
+        Record the node's parameter values (name -> value), at start and on every change.
+
+        With them, the node's fully qualified name and its topics as resolved (key -> name): the
+        replay finds a namespaced or remapped node's inputs and outputs from the file.
+        """
         # A list parameter's value may be an array.array (rclpy takes one): YAML takes a list.
         values = {name: list(v) if isinstance(v, (tuple, array.array)) else v
                   for name, v in values.items()}
         self._call(lambda: self._recorder.add_metadata('panhard_ros/parameters', {
             'node': node_name, 'time_ns': str(clock_ns), 'log_times': LOG_TIMES,
-            'parameters_yaml': yaml.safe_dump(values, sort_keys=True)}))
+            'parameters_yaml': yaml.safe_dump(values, sort_keys=True),
+            'topics_yaml': yaml.safe_dump(self._topics, sort_keys=True)}))
 
     def event(self, kind, clock_ns, simulation_time_ns):
         """Record a reset, pause or resume, in its place among the messages."""

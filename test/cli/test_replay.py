@@ -71,9 +71,7 @@ def test_replay_remakes_the_recorded_imu_samples_to_the_bit(ros_context, tmp_pat
         ('imu.accelerometer_noise_m_per_s2', 0.05), ('imu.gyroscope_bias_rad_per_s', 0.01),
         ('imu.seed', 11)])
     out = tmp_path / 'out'
-    assert replay.main([str(path), '--out', str(out), '--road-topic', '/bus/road_profile',
-                        '--lateral-topic', '/bus/lateral_acceleration',
-                        '--odometry-topic', '/bus/sprung/odometry']) == 0
+    assert replay.main([str(path), '--out', str(out)]) == 0   # its topics from the recording
     imu = json.loads((out / 'summary.json').read_text())['imu_deviation_as_run']
     assert imu['samples_compared'] == pytest.approx(2.0 * 200, abs=2), imu
     assert imu['angular_velocity_rad_per_s'] == 0.0 and imu['specific_force_m_per_s2'] == 0.0
@@ -116,20 +114,26 @@ def test_torn_file_is_read_up_to_the_tear(recording, tmp_path, capsys):
     assert 'torn file' in capsys.readouterr().out
 
 
-def test_topics_by_option(ros_context, tmp_path, capsys):
+def test_a_namespaced_recording_is_replayed_on_its_own_topics_and_options_override(
+        ros_context, tmp_path, capsys):
     path = tmp_path / 'ns.mcap'
     record(ros_context, path, namespace='veh', seconds=1.0)
-    # Without the node's own odometry topic there are no ticks to replay as run: said so.
-    assert replay.main([str(path), '--out', str(tmp_path / 'b'), '--road-topic',
-                        '/veh/road_profile', '--lateral-topic',
-                        '/veh/lateral_acceleration']) == 2
-    assert 'no recorded sim_node ticks on /sprung/odometry' in capsys.readouterr().err
-    assert replay.main([str(path), '--out', str(tmp_path / 'a'), '--road-topic',
-                        '/veh/road_profile', '--lateral-topic', '/veh/lateral_acceleration',
-                        '--odometry-topic', '/veh/sprung/odometry']) == 0
+    # The recording names the node's topics as it resolved them (/veh/...): no options needed.
+    assert replay.main([str(path), '--out', str(tmp_path / 'a')]) == 0
     summary = json.loads((tmp_path / 'a' / 'summary.json').read_text())
-    assert summary['max_deviation_from_recorded']['sprung_roll_rad'] < 1e-9
+    assert summary['replayed'] == 'as_run'
+    # As run, through the recorded quaternion (its conversion rounds within a few ulp).
+    assert summary['max_deviation_from_recorded']['sprung_roll_rad'] < 1e-16
     assert summary['sprung_roll_rms_rad'] > 0
+    # An option still overrides: without the node's own odometry there is nothing to compare.
+    capsys.readouterr()
+    assert replay.main([str(path), '--out', str(tmp_path / 'b'), '--odometry-topic',
+                        '/sprung/odometry']) == 2
+    assert 'no recorded sim_node ticks on /sprung/odometry' in capsys.readouterr().err
+    # A recording that names only its node (before the topics were recorded): the outputs in
+    # the node's namespace.
+    assert replay.recorded_topics({'node': '/veh/sim_node'}) == {
+        'sprung_odom': '/veh/sprung/odometry', 'imu': '/veh/imu'}
 
 
 def test_missing_file(tmp_path, capsys):
