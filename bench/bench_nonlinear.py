@@ -96,11 +96,13 @@ def main():
     parser.add_argument('--duration', type=float, default=10.0, help='scenario length, s')
     parser.add_argument('--steps-ms', default='1', help='integration steps to run, ms')
     parser.add_argument('--repeat', type=int, default=5, help='timed runs of each, the best kept')
+    parser.add_argument('--energy-duration', type=float, default=20.0,
+                        help='length of the undamped energy run, s')
     args = parser.parse_args()
     for step_ms in (float(s) for s in args.steps_ms.split(',')):
         for name in ('highway_bus', 'heavy_truck'):
             accuracy(name, args.duration, step_ms * 1e-3, args.repeat)
-    energy()
+    energy(args.energy_duration)
 
 
 if __name__ == '__main__':

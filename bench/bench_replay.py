@@ -17,6 +17,7 @@ Benchmark the offline re-simulation and panhard-replay on long recordings with 1
 """
 
 import argparse
+import math
 import os
 from pathlib import Path
 import subprocess
@@ -31,7 +32,7 @@ sys.path.insert(0, str(ROOT))
 
 from panhard_ros.excitation.road import synthesize, thesis_road  # noqa: E402
 from panhard_ros.model.parameters import ModelOptions, VehicleParameters  # noqa: E402
-from panhard_ros.model.roll_plane import RollPlaneModel  # noqa: E402
+from panhard_ros.model.roll_plane import full_inputs, RollPlaneModel  # noqa: E402
 from panhard_ros.model.simulate import simulate  # noqa: E402
 
 DT = 0.001
@@ -43,7 +44,7 @@ def inputs(minutes, seed=1):
     road = synthesize(thesis_road('rough', 110 / 3.6, 2.06, seed=seed), seconds, DT,
                       min_frequency_hz=0.05, max_frequency_hz=50.0)
     t = np.arange(len(road.left_m)) * DT
-    return t, road.inputs(0.3 * G * np.sin(2 * np.pi * 0.3 * t))
+    return t, full_inputs(road.inputs(0.3 * G * np.sin(2 * np.pi * 0.3 * t)))
 
 
 def core(minutes):
@@ -100,8 +101,8 @@ def write_recording(path, minutes):
                             qos_yaml(False, 5), type_hash(kind, prefixes)))
     road, ay = JointState(name=['left', 'right']), AccelStamped()
     t0 = 1000.0
-    for minute in range(minutes):
-        t, u = inputs(1, seed=minute)
+    for minute in range(math.ceil(minutes)):
+        t, u = inputs(min(1.0, minutes - minute), seed=minute)
         for k in range(len(t)):
             stamp = t0 + minute * 60.0 + t[k]
             ns = int(round(stamp * 1e9))
@@ -167,8 +168,8 @@ def end_to_end(path, minutes):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[1])
-    ap.add_argument('--minutes', type=int, default=10)
-    ap.add_argument('--long-minutes', type=int, default=60)
+    ap.add_argument('--minutes', type=float, default=10.0)
+    ap.add_argument('--long-minutes', type=float, default=60.0)
     ap.add_argument('--run-seconds', type=float, default=120.0,
                     help='length of the sim_node recording replayed as run')
     ap.add_argument('--short-seconds', type=float, default=10.0,
@@ -190,12 +191,12 @@ def main():
         return
     with tempfile.TemporaryDirectory() as tmp:
         for minutes in (args.minutes, args.long_minutes):
-            path = Path(tmp) / f'inputs_{minutes}min.mcap'
+            path = Path(tmp) / f'inputs_{minutes:g}min.mcap'
             start = time.perf_counter()
             write_recording(path, minutes)
             written = time.perf_counter() - start
             r = end_to_end(path, minutes)
-            print(f'replay of a {minutes} min recording ({r["file_mb"]:.0f} MB, written in '
+            print(f'replay of a {minutes:g} min recording ({r["file_mb"]:.0f} MB, written in '
                   f'{written:.0f} s): {r["wall_s"]:.1f} s -> {r["speed"]:.1f}x real time, peak '
                   f'memory {r["peak_rss_mb"]:.0f} MB')
         runs = []
