@@ -6,6 +6,7 @@ would print its own error and rclpy a traceback.
 """
 
 from pathlib import Path
+import signal
 import sys
 
 import rclpy
@@ -126,7 +127,15 @@ def run_node(name, make_node, args=None, errors=(), done=None, failure=None, hel
             raise
         # A signal shut the context down while the node was starting: that is a clean stop.
     finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+        # Stopping: a second Ctrl-C (or SIGTERM) must not cut the node's destruction, and the
+        # recording's close, short with a KeyboardInterrupt.
+        previous = {stop: signal.signal(stop, signal.SIG_IGN)
+                    for stop in (signal.SIGINT, signal.SIGTERM)}
+        try:
+            if node is not None:
+                node.destroy_node()
+            rclpy.try_shutdown()
+        finally:
+            for stop, handler in previous.items():
+                signal.signal(stop, handler)
     return code

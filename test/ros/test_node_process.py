@@ -75,6 +75,30 @@ def test_signal_gives_clean_exit(sig):
     assert 'Traceback' not in err
 
 
+def test_a_second_sigint_while_stopping_still_gives_a_clean_exit_and_a_closed_recording(
+        tmp_path):
+    # Ctrl-C twice (or `timeout -s INT` after a terminal's Ctrl-C): the second lands while the
+    # node is being destroyed and its recording closed. Four tries, each a fresh process.
+    from mcap.reader import make_reader
+    for attempt in range(4):
+        path = tmp_path / f'run{attempt}.mcap'
+        proc = start('--params-file', str(CONFIG), '-r', f'__ns:=/double_int{attempt}', '-p',
+                     f'recording.path:={path}')
+        try:
+            assert wait_for_message(f'/double_int{attempt}/sprung/odometry') is not None
+            proc.send_signal(signal.SIGINT)
+            time.sleep(0.002 * attempt)
+            proc.send_signal(signal.SIGINT)
+            out, err = proc.communicate(timeout=10)
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+        assert proc.returncode == 0, (attempt, err)
+        assert 'Traceback' not in err, (attempt, err)
+        with open(path, 'rb') as f:   # closed: a summary and footer a seeking reader takes
+            assert make_reader(f).get_summary() is not None
+
+
 def test_namespace_puts_a_second_vehicle_beside_the_first(ros_context):
     a = SimNode(context=ros_context, namespace='bus_a')
     b = SimNode(context=ros_context, namespace='bus_b')
