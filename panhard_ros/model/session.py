@@ -143,6 +143,32 @@ def build_model(vehicle, options, step_s, hold, max_lateral_acceleration_m_per_s
     return BuiltModel(model, discrete, table)
 
 
+class TickContacts:
+    """
+    The linear model's tyre events as `tyre_contact` reports them, counted at the ticks given.
+
+    Each tyre is on the road where its force is not below zero; a lift-off or a landing is a
+    change of that between two ticks, and the time off the road sums the ticks' spacing.
+    """
+
+    def __init__(self):
+        self.counts = {'lift_offs_left': 0, 'lift_offs_right': 0, 'landings_left': 0,
+                       'landings_right': 0, 'airborne_left_s': 0.0, 'airborne_right_s': 0.0,
+                       'switches_unresolved': 0}
+        self._on = (True, True)
+        self._time_s = None
+
+    def update(self, time_s: float, on_road):
+        """Take the tyres' contacts (left, right) at a tick at time_s."""
+        for side, name in enumerate(('left', 'right')):
+            if self._time_s is not None and not self._on[side]:
+                self.counts[f'airborne_{name}_s'] += time_s - self._time_s
+            if bool(on_road[side]) != self._on[side]:
+                self.counts[f'{"landings" if on_road[side] else "lift_offs"}_{name}'] += 1
+        self._on = (bool(on_road[0]), bool(on_road[1]))
+        self._time_s = time_s
+
+
 class SimulationSession:
     """
     One vehicle's simulation driven by samples and a clock: what sim_node runs, without ROS.
@@ -175,6 +201,7 @@ class SimulationSession:
         self._max_substeps = int(max_substeps)
         self.imu: Optional[StrapdownImu] = None
         self.imu_samples = []   # (stamp ns, angular rate, specific force) since last taken
+        self._tick_contacts = TickContacts()
         self.install(built, keep_state=False, now_s=time_s)
 
     @property
@@ -378,9 +405,22 @@ class SimulationSession:
         return getattr(self.sim.stepper, 'rolled_over', False)
 
     def contact_counts(self) -> dict:
-        """Return the nonlinear model's tyre events (NonlinearStepper.counts); {} if linear."""
+        """
+        Return the tyre events, by name (NonlinearStepper.counts).
+
+        The nonlinear model's, each located by its integrator; the linear model's, counted by
+        `count_tick_contacts` at the ticks it is given (its tyres pull: a lift-off is its force
+        going below zero).
+        """
         stepper = self.sim.stepper
-        return stepper.counts() if isinstance(stepper, NonlinearStepper) else {}
+        return (stepper.counts() if isinstance(stepper, NonlinearStepper)
+                else self._tick_contacts.counts)
+
+    def count_tick_contacts(self, y: dict, time_s: float):
+        """Count the linear model's tyre events at a tick from its outputs `y` (see outputs)."""
+        if not self.built.nonlinear:
+            self._tick_contacts.update(time_s, (y['tyre_left_in_contact'],
+                                                y['tyre_right_in_contact']))
 
     # --- outputs --------------------------------------------------------------------------------
     def output_vector(self) -> np.ndarray:
@@ -400,10 +440,10 @@ class SimulationSession:
         """
         y = dict(zip(self.built.names, self.output_vector().tolist()))
         y['load_transfer_ratio'] = float(load_transfer_ratio(y['tyre_left'], y['tyre_right']))
-        if self.built.nonlinear:
-            y['tyre_lift_off'] = not (y['tyre_left_in_contact'] and y['tyre_right_in_contact'])
-        else:
-            y['tyre_lift_off'] = y['tyre_left'] < 0.0 or y['tyre_right'] < 0.0
+        if not self.built.nonlinear:   # the linear model's contact: its force's sign
+            y['tyre_left_in_contact'] = float(y['tyre_left'] >= 0.0)
+            y['tyre_right_in_contact'] = float(y['tyre_right'] >= 0.0)
+        y['tyre_lift_off'] = not (y['tyre_left_in_contact'] and y['tyre_right_in_contact'])
         y['rolled_over'] = self.rolled_over
         force = -self.model.params.sprung_mass_kg * y['sprung_ay_m_per_s2']
         rc_y, rc_z, clipped = self.built.table(force)

@@ -16,6 +16,11 @@ from ..model.inputs import REJECT_REASONS
 from ..model.session import APPLIED_OUTPUTS
 
 
+# Lockstep waiting this long (wall s) for its inputs' publishers is a WARN: a node that was to
+# publish them is likely gone.
+PUBLISHER_WAIT_WARN_S = 10.0
+
+
 class SimulationDiagnostics:
     """The counters at the last report, so that each report says what happened since."""
 
@@ -29,14 +34,19 @@ class SimulationDiagnostics:
         self.lockstep_timeouts = 0
 
     def report(self, node, session, inputs, settings, recording, now_s, outputs, lift_offs,
-               failure, lockstep=None):
+               failure, lockstep=None, awaiting=None):
         """
         Build the DiagnosticArray of `node` at clock `now_s`; note the counters.
 
         `inputs` are the node's DirectInputs, `settings` its parameters, `recording` its
         SessionRecorder; `outputs` the session's last outputs, `lift_offs` the ticks published
         with a tyre off the road, `failure` the stepping thread's error or None, `lockstep` its
-        model.lockstep.LockstepGate (None: real time).
+        model.lockstep.LockstepGate (None: real time), `awaiting` (topics, wall seconds) while
+        lockstep waits for their publishers before its first period.
+
+        The status message says what is wrong, then what the node is doing when it is not
+        running (paused; waiting for publishers, WARN past PUBLISHER_WAIT_WARN_S), else
+        'running'.
         """
         sim = session.sim
         wall = time.monotonic()
@@ -80,7 +90,8 @@ class SimulationDiagnostics:
             if wrong:
                 problems.append(f'{topic}: publisher of another type ({"; ".join(wrong)}), '
                                 f'expected {entry.type_name}')
-            if (last is not None and age > settings['input.max_age_s']
+            # Paused, the inputs are not in use: their age is reported, not a fault.
+            if (last is not None and age > settings['input.max_age_s'] and not session.paused
                     and topic not in session.command_topics):
                 stale.append(topic)
             for reason in REJECT_REASONS:
@@ -123,6 +134,15 @@ class SimulationDiagnostics:
             problems.append(f'{overruns} ticks over integration.max_substeps_per_tick')
         if stale:
             problems.append('stale input: ' + ', '.join(stale) + ' (last value held)')
+        doing = []
+        if awaiting is not None:
+            topics, waited_s = awaiting
+            doing.append(f'lockstep: waiting {waited_s:.0f} s for publishers on '
+                         f'{", ".join(topics)} before the first period')
+            if waited_s > PUBLISHER_WAIT_WARN_S:
+                problems.append(doing.pop())
+        if session.paused:
+            doing.append('paused (~/pause)')
         level = DiagnosticStatus.WARN if problems else DiagnosticStatus.OK
         if recording.state.startswith('error'):
             problems.append(f'recording stopped: {recording.state}')
@@ -139,8 +159,7 @@ class SimulationDiagnostics:
         arr = DiagnosticArray()
         messages.s_to_stamp(now_s, arr.header.stamp)
         arr.status.append(messages.diagnostic_status(
-            f'{hw}: simulation', hw, level, '; '.join(problems) if problems else 'running',
-            values))
+            f'{hw}: simulation', hw, level, '; '.join(problems + doing) or 'running', values))
         rollover = abs(ltr) > threshold
         if outputs['rolled_over']:
             level, message = DiagnosticStatus.ERROR, 'rolled over (until ~/reset)'

@@ -77,6 +77,7 @@ class ExcitationNode(Node):
         self._match_settle_s = self.get_parameter('match_settle_s').value
         self._fixed_start_s = self.get_parameter('start_time_s').value
         self.matched_time_s = None
+        self._said_waiting = False   # the wait for subscribers is logged once
         self.settings = from_ros_names(
             {row['ros_name']: self.get_parameter(row['ros_name']).value
              for row in settings_schema()})
@@ -118,6 +119,13 @@ class ExcitationNode(Node):
                 if self.matched_time_s is None:
                     if min(self._road_pub.get_subscription_count(),
                            self._lateral_pub.get_subscription_count()) < self._min_subscribers:
+                        if not self._said_waiting:
+                            self._said_waiting = True
+                            self.get_logger().info(
+                                f'waiting for {self._min_subscribers} subscriber(s) on each of '
+                                f'{self._road_pub.topic_name} and '
+                                f'{self._lateral_pub.topic_name} before the scenario starts '
+                                '(wait_for_subscribers)')
                         return
                     self.matched_time_s = now
                 if now < self.matched_time_s + self._match_settle_s:

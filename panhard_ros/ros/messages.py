@@ -59,9 +59,10 @@ FORCES_FIELDS = (('effort', len(FORCE_NAMES)),)
 LOAD_TRANSFER_NAMES = ('load_transfer_ratio', 'warning_threshold', 'rollover_warning',
                        'tyre_lift_off')
 LOAD_TRANSFER_FIELDS = (('position', len(LOAD_TRANSFER_NAMES)),)
-# The nonlinear model's tyre contacts (its `tyre_contact` topic): on the road now (0/1), the
-# lift-offs and landings counted and the time off the road summed since the node started, and
-# whether the vehicle has rolled over (0/1: terminal until ~/reset).
+# The tyre contacts (`tyre_contact`): on the road now (0/1), the lift-offs and landings counted
+# and the time off the road summed since the node started (the nonlinear model's located by its
+# integrator, the linear model's force sign at the ticks), and whether the vehicle has rolled
+# over (0/1: the nonlinear model's, terminal until ~/reset).
 TYRE_CONTACT_NAMES = ('left_in_contact', 'right_in_contact', 'left_lift_offs',
                       'right_lift_offs', 'left_landings', 'right_landings', 'left_airborne_s',
                       'right_airborne_s', 'rolled_over')

@@ -75,9 +75,31 @@ def _node_entries(entry) -> bool:
 
 
 def vehicle_source(argv):
-    """Name where a node's parameters come from: its params files, or None (defaults)."""
-    files = params_files(argv)
+    """
+    Name the params files that set a node's vehicle (vehicle.* parameters), or None.
+
+    Files without any (a launch file's temporary files of its other parameters) are not named:
+    the start-up line says where the vehicle came from.
+    """
+    files = [path for path in params_files(argv) if _sets_vehicle(_file_content(path))]
     return ', '.join(files) if files else None
+
+
+def _file_content(path):
+    try:
+        return yaml.safe_load(Path(path).read_text())
+    except (OSError, UnicodeDecodeError, yaml.YAMLError):
+        return None   # check_params_file says what is wrong with it
+
+
+def _sets_vehicle(entry) -> bool:
+    """Return True if a params file's entry sets a vehicle.* parameter for some node."""
+    if not isinstance(entry, dict):
+        return False
+    if isinstance(entry.get('ros__parameters'), dict):
+        return any(name == 'vehicle' or name.startswith('vehicle.')
+                   for name in entry['ros__parameters'])
+    return any(_sets_vehicle(value) for value in entry.values())
 
 
 def run_node(name, make_node, args=None, errors=(), done=None, failure=None, help_text=None):

@@ -145,6 +145,7 @@ class SimNode(Node):
         self._lock = threading.RLock()
         self._lift_offs = 0
         self._pending = None   # a rebuild validated and built, waiting to be installed
+        self._awaiting = None   # lockstep: (topics without a publisher, since) before it starts
         self.session = SimulationSession(
             self._prepare(vehicle, options), self._input_limits(),
             self._settings['integration.max_substeps_per_tick'], self._now_s(),
@@ -495,11 +496,13 @@ class SimNode(Node):
         period_ns = s_to_ns(settings['lockstep.period_s'])
         end_ns = s_to_ns(settings['lockstep.end_time_s'])
         settle_until, warned = None, time.monotonic()
+        since = time.monotonic()
         while not self._stop.is_set():
             self._publish_clock()
             self._take_inputs()
             absent = [topic for topic in gate.topics
                       if not self.count_publishers(self.resolve_topic_name(topic))]
+            self._awaiting = ([self.resolve_topic_name(t) for t in absent], since) if absent else None
             if not absent and settle_until is None:
                 settle_until = time.monotonic() + settings['lockstep.settle_s']
             if settle_until is not None and time.monotonic() >= settle_until:
@@ -633,6 +636,7 @@ class SimNode(Node):
         stamp_s = ns_to_s(stamp_ns)
         rc = (y['roll_centre_y_m'], y['roll_centre_z_m'])
         lift_off = y['tyre_lift_off']
+        session.count_tick_contacts(y, stamp_s)
         self._lift_offs += lift_off
         if y['rolled_over'] != self._was_rolled_over:
             self._was_rolled_over = y['rolled_over']
@@ -652,10 +656,8 @@ class SimNode(Node):
               lift_off)),
             ('joint_states', joint_positions, (session.model.geometry, y)),
             ('suspension', spring_compressions, (session.model, y)),
+            ('tyre_contact', messages.tyre_contact_values, (y, session.contact_counts())),
         ]
-        if session.built.nonlinear:
-            values.append(('tyre_contact', messages.tyre_contact_values,
-                           (y, session.contact_counts())))
         if session.sim.actuation is not None:
             values.append(('actuators', messages.actuators_values, (session.sim.stepper.u,)))
         recording = self.recording.active
@@ -721,9 +723,12 @@ class SimNode(Node):
 
     def _publish_diagnostics_locked(self):
         now_ns = self._now_ns()
+        awaiting = self._awaiting   # the stepping thread's, read once
         report = self._diagnostics.report(
             self, self.session, self._inputs, self._settings, self.recording, now_ns * 1e-9,
-            self._outputs, self._lift_offs, self.failure, self._gate)
+            self._outputs, self._lift_offs, self.failure, self._gate,
+            awaiting=(None if awaiting is None else
+                      (awaiting[0], time.monotonic() - awaiting[1])))
         self._publish_message('diagnostics', report, now_ns)
 
 
@@ -743,8 +748,8 @@ def help_text() -> str:
         'Integrates the roll-plane model of a Panhard-rod beam axle in real time (or on /clock',
         'under use_sim_time) from road_profile (sensor_msgs/JointState) and lateral_acceleration',
         '(geometry_msgs/AccelStamped or sensor_msgs/Imu); publishes sprung/ and unsprung/',
-        'odometry and acceleration, roll_centre, forces, load_transfer, tyre_contact (nonlinear',
-        'model), markers, joint_states, imu (sensor_msgs/Imu), actuators, robot_description',
+        'odometry and acceleration, roll_centre, forces, load_transfer, tyre_contact, markers,',
+        'joint_states, imu (sensor_msgs/Imu), actuators, robot_description',
         'and /diagnostics; with actuator.* on, takes panhard_rod_command and anti_roll_command',
         '(sensor_msgs/JointState);',
         'services ~/reset and ~/pause. Shipped vehicles: share/panhard_ros/config/*.yaml.',

@@ -213,3 +213,19 @@ def test_a_scenario_with_a_duration_ends_with_exit_0():
     assert out.returncode == 0, out.stderr
     assert time.monotonic() - start < 20
     assert 'scenario finished: 101 samples over 0.5 s' in out.stderr
+
+
+def test_waiting_for_subscribers_is_said_once():
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    proc = subprocess.Popen([sys.executable, '-m', 'panhard_ros.ros.excitation_node',
+                             '--ros-args', '-r', '__ns:=/nobody_listens'], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        time.sleep(4.0)   # started, ticking, and no subscriber anywhere
+    finally:
+        proc.send_signal(2)
+        out, err = proc.communicate(timeout=10)
+    assert proc.returncode == 0, err
+    said = [line for line in (out + err).splitlines() if 'waiting for 1 subscriber' in line]
+    assert len(said) == 1, out + err
+    assert ('/nobody_listens/road_profile and /nobody_listens/lateral_acceleration' in said[0])

@@ -4,6 +4,7 @@ import os
 from pathlib import Path
 import subprocess
 import sys
+import time
 
 from harness import Harness
 from mcap.reader import make_reader
@@ -61,6 +62,43 @@ def test_lockstep_steps_a_period_per_command_and_counts_the_periods_without_one(
         assert node.session.sim.actuation.timed_out('anti_roll')   # and holds zero
     finally:
         rig.close()
+
+
+def test_diagnostics_say_lockstep_waits_for_publishers_and_warn_past_the_bound(
+        ros_context, monkeypatch):
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+    from panhard_ros.ros import diagnostics as diagnostics_module
+    from panhard_ros.ros.sim_node import SimNode
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import Parameter
+
+    monkeypatch.setattr(diagnostics_module, 'PUBLISHER_WAIT_WARN_S', 1.0)
+    node = SimNode(context=ros_context, namespace='waiting', parameter_overrides=[
+        Parameter(name, value=value) for name, value in
+        (*LOCKSTEP, ('diagnostics_period_s', 0.1))])
+    driver = rclpy.create_node('listener', context=ros_context)
+    seen = []
+    driver.create_subscription(DiagnosticArray, '/diagnostics',
+                               lambda m: seen.extend(s for s in m.status
+                                                     if s.name.endswith('simulation')), 10)
+    executor = SingleThreadedExecutor(context=ros_context)
+    executor.add_node(node)
+    executor.add_node(driver)
+    try:
+        end = time.monotonic() + 10.0
+        while time.monotonic() < end and not any(s.level == DiagnosticStatus.WARN for s in seen):
+            executor.spin_once(timeout_sec=0.02)
+        waiting = [s for s in seen if 'waiting' in s.message]
+        assert waiting and waiting[0].level == DiagnosticStatus.OK, [s.message for s in seen]
+        assert '/waiting/anti_roll_command' in waiting[0].message
+        assert 'running' not in {s.message for s in seen}
+        warned = [s for s in seen if s.level == DiagnosticStatus.WARN]
+        assert warned and 'waiting' in warned[0].message, [s.message for s in seen]
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        driver.destroy_node()
 
 
 def _start(*command, numba_cache=None):

@@ -166,8 +166,13 @@ def test_help_lists_every_parameter_without_starting_the_node():
     assert 'usage: ros2 run panhard_ros sim_node' in result.stdout
 
 
-def test_start_up_line_names_the_vehicle_file_and_the_model():
-    proc = start('--params-file', str(CONFIG), '-p', 'model.dof:=9', '-r', '__ns:=/start_line')
+def test_start_up_line_names_the_vehicle_file_and_the_model(tmp_path):
+    # As launch_ros starts it: the vehicle's file, then a temporary file of the launch file's
+    # other parameters, which the line does not name.
+    others = tmp_path / 'launch_params_x1y2'
+    others.write_text('/**:\n  ros__parameters:\n    publish_rate_hz: 50.0\n')
+    proc = start('--params-file', str(CONFIG), '--params-file', str(others), '-p',
+                 'model.dof:=9', '-r', '__ns:=/start_line')
     try:
         assert wait_for_message('/start_line/sprung/odometry') is not None
         proc.send_signal(signal.SIGINT)
@@ -176,7 +181,8 @@ def test_start_up_line_names_the_vehicle_file_and_the_model():
         if proc.poll() is None:
             proc.kill()
     line = next((line for line in (out + err).splitlines() if 'vehicle from' in line), err)
-    assert f'vehicle from {CONFIG}' in line and '9-DOF' in line, (out, err, proc.returncode)
+    assert f'vehicle from {CONFIG};' in line and '9-DOF' in line, (out, err, proc.returncode)
+    assert str(others) not in line
 
 
 @pytest.mark.parametrize('overrides,fragment', [

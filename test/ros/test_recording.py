@@ -74,8 +74,8 @@ def test_recording_opens_in_both_readers_with_rosbag2_conventions(ros_context, t
     # rosbags, independently: same counts, log times on the node clock (sim time here).
     with AnyReader([path]) as reader:
         counts = {c.topic: c.msgcount for c in reader.connections}
-        # Every output has its channel; the linear model publishes no tyre_contact.
-        assert counts == {**topics, '/tyre_contact': 0}
+        # Every output has its channel and its messages (tyre_contact too, the linear model's).
+        assert counts == topics and topics['/tyre_contact'] > 0
         stamps = [t for c, t, _ in reader.messages() if c.topic == '/forces']
         assert np.all(np.diff(stamps) > 0) and 100e9 <= stamps[0] < 110e9
 

@@ -349,11 +349,21 @@ def test_reset_and_pause_services(rig):
         assert rig.spin_until(future.done)
         return future.result()
 
+    statuses = []
+    rig.driver.create_subscription(DiagnosticArray, '/diagnostics', lambda m: statuses.extend(
+        s for s in m.status if s.name.endswith('simulation')), 10)
     assert call(pause, SetBool.Request(data=True)).success
     frozen = rig.node.session.sim.stepper.x.copy()
     rig.set_clock(t0 + 1.0)
     rig.spin_until(lambda: False, 0.3)
     np.testing.assert_array_equal(rig.node.session.sim.stepper.x, frozen)
+    # /diagnostics says so, OK: a pause is no fault, nor are the inputs' ages while paused.
+    for k in range(1, 4):
+        rig.set_clock(t0 + 1.0 + 1.1 * k)   # the report's period is on the node clock
+        if rig.spin_until(lambda: any('paused' in s.message for s in statuses), 1.0):
+            break
+    paused = [s for s in statuses if 'paused' in s.message]
+    assert paused and paused[-1].level == DiagnosticStatus.OK, [s.message for s in statuses]
     assert call(pause, SetBool.Request(data=False)).success
     response = call(reset, Trigger.Request())
     assert response.success and 'static equilibrium' in response.message
@@ -474,6 +484,30 @@ def test_a_full_input_queue_is_counted_and_reported(ros_context):
 
 
 NONLINEAR = (('model.kind', 'nonlinear'),)
+
+
+def test_the_linear_model_publishes_its_tyre_contacts_as_its_force_signs(ros_context):
+    """tyre_contact is published whatever the model: the linear one's tyres pull."""
+    h = Harness(ros_context)
+    contact = []
+    h.driver.create_subscription(JointState, 'tyre_contact', contact.append, 100)
+    try:
+        t0 = h.start()
+        # 1.2 g, then none: the linear bus's inner tyre force goes below zero, then back.
+        for k in range(1, 201):
+            a_y = 1.2 * G if k <= 100 else 0.0
+            h.deliver(lambda: h.lateral(t0 + 0.01 * k, a_y), 'lateral_acceleration')
+            h.advance(t0 + 0.01 * k)
+        counts = h.node.session.contact_counts()
+        assert counts['lift_offs_left'] >= 1 and counts['landings_left'] >= 1, counts
+        assert counts['lift_offs_right'] == 0 and counts['airborne_left_s'] > 0.1, counts
+        assert h.spin_until(lambda: contact and contact[-1].header.stamp.sec == int(t0 + 2.0))
+        last = dict(zip(contact[-1].name, contact[-1].position))
+        assert last['left_in_contact'] == 1.0 and last['rolled_over'] == 0.0
+        assert last['left_lift_offs'] == counts['lift_offs_left']
+        assert any(dict(zip(m.name, m.position))['left_in_contact'] == 0.0 for m in contact)
+    finally:
+        h.close()
 
 
 def test_nonlinear_node_lifts_a_wheel_and_matches_the_offline_runner(ros_context):
