@@ -186,7 +186,8 @@ def main():
         probes, wall, cpu = stream(sim.pid, args.duration)
         sim.send_signal(2)
         sim.wait(timeout=10)
-        while road_pub.get_subscription_count() > 0:
+        end = time.monotonic() + 10   # until DDS has seen it go (not for ever: another may stay)
+        while road_pub.get_subscription_count() > 0 and time.monotonic() < end:
             rclpy.spin_once(node, timeout_sec=0.05)
         run = forces[first_force:]
         times = np.array([r[0] for r in run])

@@ -29,7 +29,8 @@ def test_every_bench_script_has_a_smoke_run():
 @pytest.mark.ros
 @pytest.mark.parametrize('script', SCRIPTS)
 def test_the_bench_script_runs(script, tmp_path):
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    # A DDS domain of its own (the suite's are 100-199): no node of this process is seen there.
+    env = dict(os.environ, PYTHONPATH=str(ROOT), ROS_DOMAIN_ID=str(200 + os.getpid() % 30))
     result = subprocess.run([sys.executable, str(ROOT / 'bench' / script), *SMOKE[script]],
                             cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600)
     assert result.returncode == 0, result.stderr[-3000:]
