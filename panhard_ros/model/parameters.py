@@ -25,6 +25,10 @@ class ParameterError(ValueError):
     """A parameter value of the wrong type, out of range, or geometrically impossible."""
 
 
+class TablePairIncomplete(ParameterError):
+    """A force table whose two lists differ in length: one set without the other (yet)."""
+
+
 def setting(default, unit, description, source, low=None, high=None, low_open=False, choices=None):
     """Make a dataclass field with the metadata that `schema` lists and `validate` checks."""
     meta = {
@@ -269,6 +273,8 @@ class VehicleParameters:
         try:
             return tables.check(x_name, getattr(self, x_name), f_name, getattr(self, f_name),
                                 rule)
+        except tables.TableLengthError as exc:
+            raise TablePairIncomplete(str(exc)) from None
         except tables.TableError as exc:
             raise ParameterError(str(exc)) from None
 

@@ -19,6 +19,10 @@ class TableError(ValueError):
     """A table that cannot be an element's characteristic (the message names the parameters)."""
 
 
+class TableLengthError(TableError):
+    """A table's two lists of different lengths: one of the pair was changed without the other."""
+
+
 class TableRule(NamedTuple):
     """What a kind of table must satisfy, besides finite, strictly increasing abscissae."""
 
@@ -88,8 +92,8 @@ def check(x_name: str, x, f_name: str, f, rule: TableRule) -> Table:
     x, f = tuple(x), tuple(f)
     both = f'{x_name} = {list(x)} and {f_name} = {list(f)}'
     if len(x) != len(f):
-        raise TableError(f'{both}: the two lists must have the same length '
-                         f'({len(x)} against {len(f)})')
+        raise TableLengthError(f'{both}: the two lists must have the same length '
+                               f'({len(x)} against {len(f)})')
     if not x:
         return Table.of((), ())
     if len(x) < 2:

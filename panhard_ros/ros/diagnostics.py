@@ -34,7 +34,7 @@ class SimulationDiagnostics:
         self.lockstep_timeouts = 0
 
     def report(self, node, session, inputs, settings, recording, now_s, outputs, lift_offs,
-               failure, lockstep=None, awaiting=None):
+               failure, lockstep=None, awaiting=None, held=''):
         """
         Build the DiagnosticArray of `node` at clock `now_s`; note the counters.
 
@@ -42,7 +42,8 @@ class SimulationDiagnostics:
         SessionRecorder; `outputs` the session's last outputs, `lift_offs` the ticks published
         with a tyre off the road, `failure` the stepping thread's error or None, `lockstep` its
         model.lockstep.LockstepGate (None: real time), `awaiting` (topics, wall seconds) while
-        lockstep waits for their publishers before its first period.
+        lockstep waits for their publishers before its first period, `held` why a table pair
+        set one list at a time is not applied yet (WARN).
 
         The status message says what is wrong, then what the node is doing when it is not
         running (paused; waiting for publishers, WARN past PUBLISHER_WAIT_WARN_S), else
@@ -128,6 +129,8 @@ class SimulationDiagnostics:
                 problems.append(f'lockstep: {timeouts - self.lockstep_timeouts} periods went on '
                                 f'without their inputs (lockstep.timeout_s)')
             self.lockstep_timeouts = timeouts
+        if held:
+            problems.append(f'a table is held from the model until its pair is whole: {held}')
         if new_rejections:
             problems.append(f'{new_rejections} input samples rejected')
         if overruns:

@@ -5,6 +5,7 @@ import math
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType
+from rclpy.parameter import Parameter
 
 from ..model.parameters import ParameterError
 
@@ -46,10 +47,46 @@ def descriptor(spec) -> ParameterDescriptor:
 
 
 def declare(node, specs):
-    """Declare every spec on `node` with its default and descriptor."""
+    """
+    Declare every spec on `node` with its default and descriptor.
+
+    An integer is taken for a double (and integers for a list of numbers), from the command
+    line, a params file or a set at run time (`ros2 param set x 15000`): rclpy would refuse it
+    ("expected '3' got '2'"). A list of numbers holds a double array, also when empty (rclpy
+    types an empty list as bytes, which `ros2 param dump` writes as null and nothing loads back).
+    """
+    by_name = {spec.name: spec for spec in specs}
+    overrides = node._parameter_overrides   # rclpy keeps the command line's and files' here
     for spec in specs:
+        if spec.name in overrides:
+            overrides[spec.name] = as_declared_type(spec, overrides[spec.name])
         default = list(spec.default) if spec.kind is tuple else spec.default
         node.declare_parameter(spec.name, default, descriptor(spec))
+        if spec.kind is tuple:
+            value = node.get_parameter(spec.name)
+            typed = as_declared_type(spec, value)
+            if typed.type_ != value.type_:
+                node.set_parameters([typed])
+    node.add_pre_set_parameters_callback(
+        lambda params: [as_declared_type(by_name.get(p.name), p) for p in params])
+
+
+def as_declared_type(spec, parameter: Parameter) -> Parameter:
+    """Return `parameter` as its spec's type where it is a number of another kind, else as is."""
+    if spec is None:
+        return parameter
+    kind, value = parameter.type_, parameter.value
+    if spec.kind is float and kind == Parameter.Type.INTEGER:
+        return Parameter(parameter.name, Parameter.Type.DOUBLE, float(value))
+    if spec.kind is tuple:
+        if kind == Parameter.Type.NOT_SET:
+            # rcl reads a params file's [] as no value, and `ros2 param dump` writes that null.
+            return Parameter(parameter.name, Parameter.Type.DOUBLE_ARRAY, [])
+        if (kind in (Parameter.Type.INTEGER_ARRAY, Parameter.Type.DOUBLE_ARRAY)
+                or (kind == Parameter.Type.BYTE_ARRAY and not len(value))):
+            return Parameter(parameter.name, Parameter.Type.DOUBLE_ARRAY,
+                             [float(v) for v in value])
+    return parameter
 
 
 def help_lines(specs):

@@ -53,7 +53,13 @@ from ..model.imu import IMU_PARAMETERS, ImuSettings, StrapdownImu
 from ..model.inputs import INPUT_PARAMETERS, InputLimits, stamp_to_s
 from ..model.kinetostatics import ConvergenceError
 from ..model.lockstep import LOCKSTEP_PARAMETERS, LockstepGate, period_steps
-from ..model.parameters import ModelOptions, ParameterError, schema_specs, VehicleParameters
+from ..model.parameters import (
+    ModelOptions,
+    ParameterError,
+    schema_specs,
+    TablePairIncomplete,
+    VehicleParameters,
+)
 from ..model.parameters import ParameterSpec as P
 from ..model.realtime import ns_to_s, s_to_ns
 from ..model.robot_model import joint_positions, urdf
@@ -100,6 +106,8 @@ NODE_PARAMETERS = (
 PARAMETERS = (*schema_specs(VehicleParameters, 'vehicle'), *schema_specs(ModelOptions, 'model'),
               *NODE_PARAMETERS)
 _NODE_SPECS = {spec.name: spec for spec in NODE_PARAMETERS}
+# The force tables' lists (pairs of double arrays).
+_TABLE_PARAMETERS = frozenset(spec.name for spec in PARAMETERS if spec.kind is tuple)
 
 _REBUILD_PREFIXES = ('vehicle.', 'model.')
 
@@ -146,6 +154,7 @@ class SimNode(Node):
         self._lift_offs = 0
         self._pending = None   # a rebuild validated and built, waiting to be installed
         self._awaiting = None   # lockstep: (topics without a publisher, since) before it starts
+        self.held_tables = ''   # a table pair set one list at a time: why it is not yet applied
         self.session = SimulationSession(
             self._prepare(vehicle, options), self._input_limits(),
             self._settings['integration.max_substeps_per_tick'], self._now_s(),
@@ -327,12 +336,23 @@ class SimNode(Node):
             if any(n.startswith(_REBUILD_PREFIXES) for n in overrides):
                 self._pending = (overrides, self._prepare(*self._vehicle_from_parameters(
                     overrides)))
+        except TablePairIncomplete as exc:
+            # One list of a table set without the other (`ros2 param load` sets them one at a
+            # time): taken, and held from the model until the other makes the pair whole.
+            if not all(name in _TABLE_PARAMETERS for name in overrides):
+                return self._refused(overrides, exc)
+            reason = f'held until the pair is whole, the model goes on unchanged: {exc}'
+            self.get_logger().info(f'parameter change {overrides} {reason}')
+            return SetParametersResult(successful=True, reason=reason)
         except (ParameterError, ConvergenceError, ValueError, TypeError,
                 ArithmeticError) as exc:
-            reason = f'refused, the node goes on unchanged: {exc}'
-            self.get_logger().warning(f'parameter change {overrides} {reason}')
-            return SetParametersResult(successful=False, reason=reason)
+            return self._refused(overrides, exc)
         return SetParametersResult(successful=True)
+
+    def _refused(self, overrides, exc):
+        reason = f'refused, the node goes on unchanged: {exc}'
+        self.get_logger().warning(f'parameter change {overrides} {reason}')
+        return SetParametersResult(successful=False, reason=reason)
 
     def _apply_parameters(self, params):
         names = [p.name for p in params]
@@ -342,7 +362,13 @@ class SimNode(Node):
             current = {p.name: p.value for p in params}
             built = pending[1] if pending is not None and pending[0] == current else None
             if built is None:
-                built = self._prepare(*self._vehicle_from_parameters())
+                try:
+                    built = self._prepare(*self._vehicle_from_parameters())
+                    self.held_tables = ''
+                except TablePairIncomplete as exc:
+                    self.held_tables = str(exc)   # the model goes on; /diagnostics says so
+            else:
+                self.held_tables = ''
         self._pending = None
         with self._lock:
             for name in names:
@@ -502,7 +528,8 @@ class SimNode(Node):
             self._take_inputs()
             absent = [topic for topic in gate.topics
                       if not self.count_publishers(self.resolve_topic_name(topic))]
-            self._awaiting = ([self.resolve_topic_name(t) for t in absent], since) if absent else None
+            self._awaiting = (([self.resolve_topic_name(t) for t in absent], since) if absent
+                              else None)
             if not absent and settle_until is None:
                 settle_until = time.monotonic() + settings['lockstep.settle_s']
             if settle_until is not None and time.monotonic() >= settle_until:
@@ -728,7 +755,7 @@ class SimNode(Node):
             self, self.session, self._inputs, self._settings, self.recording, now_ns * 1e-9,
             self._outputs, self._lift_offs, self.failure, self._gate,
             awaiting=(None if awaiting is None else
-                      (awaiting[0], time.monotonic() - awaiting[1])))
+                      (awaiting[0], time.monotonic() - awaiting[1])), held=self.held_tables)
         self._publish_message('diagnostics', report, now_ns)
 
 

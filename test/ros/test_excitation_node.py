@@ -197,7 +197,7 @@ def test_help_lists_every_scenario_and_parameter():
     ('road.class:=Q', "road.class = 'Q'"),
     ('scenario:=csv', "csv.path = ''"),
     ('pothole.depth_m:=-0.1', 'pothole.depth_m'),
-    ('duration_s:=30', 'duration_s'),   # an integer for a float parameter, as rclpy refuses it
+    ('duration_s:=-5', 'duration_s'),
     ('match_settle_s:=-1.0', 'match_settle_s'),
 ])
 def test_invalid_parameter_exits_2_naming_it(override, fragment):
@@ -213,6 +213,11 @@ def test_a_scenario_with_a_duration_ends_with_exit_0():
     assert out.returncode == 0, out.stderr
     assert time.monotonic() - start < 20
     assert 'scenario finished: 101 samples over 0.5 s' in out.stderr
+    # An integer is taken for a double, as every launch file passes duration_s:=5.
+    out = run('--ros-args', '-p', 'scenario:=lane_change', '-p', 'duration_s:=1', '-p',
+              'sample_rate_hz:=100', '-p', 'wait_for_subscribers:=false')
+    assert out.returncode == 0, out.stderr
+    assert 'scenario finished: 101 samples over 1 s' in out.stderr
 
 
 def test_waiting_for_subscribers_is_said_once():

@@ -30,7 +30,7 @@ def start(*ros_args):
     ('vehicle.rod_axle_end_side:=middle', "rod_axle_end_side = 'middle'"),
     ('integration.hold:=cubic', "integration.hold = 'cubic'"),
     ('model.dof:=7', 'model.dof'),
-    ('vehicle.spring_rate_n_per_m:=480000', 'vehicle.spring_rate_n_per_m'),
+    ('vehicle.spring_rate_n_per_m:=soft', 'vehicle.spring_rate_n_per_m'),
     ('imu.rate_hz:=300.0', 'imu.rate_hz = 300: its period must be a whole number'),
     ('imu.accelerometer_noise_m_per_s2:=-0.1', 'imu.accelerometer_noise_m_per_s2'),
 ])

@@ -368,8 +368,9 @@ def test_reset_and_pause_services(rig):
     response = call(reset, Trigger.Request())
     assert response.success and 'static equilibrium' in response.message
     model = RollPlaneModel(VehicleParameters())
+    # (stepped on from there to the clock, it stays at rest to round-off)
     np.testing.assert_allclose(rig.node.session.sim.stepper.x,
-                               model.static_state([0, 0, 0, 0, 0.3 * G]))
+                               model.static_state([0, 0, 0, 0, 0.3 * G]), atol=1e-12)
 
 
 @pytest.mark.skipif(not sys.platform.startswith('linux'), reason='prctl timer slack is Linux')
@@ -609,11 +610,13 @@ def test_force_tables_are_double_arrays_set_at_start_or_at_run_time(ros_context)
         assert params.spring_table_compression_m == (-0.1, 0.0, 0.1)
         assert params.spring_table_force_n == (-40e3, 0.0, 60e3)
         assert node.session.built.nonlinear
+        # One list alone is taken and held from the model until the other pairs it.
         result = node.set_parameters([Parameter('vehicle.damper_table_force_n',
                                                 value=[-30e3, 0.0, 10e3])])[0]
-        assert not result.successful and 'damper_table_velocity_m_per_s = [] and ' \
-            'damper_table_force_n = [-30000.0, 0.0, 10000.0]' in result.reason
-        # The two lists of a table change together (one at a time, the first would not pair).
+        assert result.successful and node.session.model.params.damper_table_force_n == ()
+        assert 'damper_table_velocity_m_per_s = [] and damper_table_force_n = [-30000.0, 0.0, ' \
+            '10000.0]' in node.held_tables
+        # The two lists of a table change together.
         result = node.set_parameters_atomically([
             Parameter('vehicle.damper_table_velocity_m_per_s', value=[-1.0, 0.0, 1.0]),
             Parameter('vehicle.damper_table_force_n', value=[-30e3, 0.0, 10e3])])
