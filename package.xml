@@ -23,6 +23,11 @@
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>launch</exec_depend>
   <exec_depend>launch_ros</exec_depend>
+  <!-- The launch files find the share directory and the packages they start in the index. -->
+  <exec_depend>ament_index_python</exec_depend>
+  <!-- view.launch.py: TF from joint_states, and RViz (rviz:=false without it). -->
+  <exec_depend>robot_state_publisher</exec_depend>
+  <exec_depend>rviz2</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>

@@ -23,23 +23,33 @@ from launch_ros.actions import Node
 from panhard_ros.model.parameters import load
 from panhard_ros.model.robot_model import urdf
 from panhard_ros.resources import launch_vehicle_config, VEHICLE_LAUNCH_ARGUMENT
+from panhard_ros.ros.launching import require_packages, stop_on_failure
+
+LAUNCH_FILE = 'view.launch.py'
 
 
 def nodes(context):
-    """Resolve the config file (or stop the launch naming it), then the three nodes."""
-    name = LaunchConfiguration('config').perform(context)
-    config = launch_vehicle_config(name, 'view.launch.py')
+    """Resolve the config file and find the packages (or stop naming them), then the nodes."""
+    config = launch_vehicle_config(LaunchConfiguration('config').perform(context), LAUNCH_FILE)
     vehicle, _ = load(config)
+    rviz = IfCondition(LaunchConfiguration('rviz')).evaluate(context)
+    needs = {'robot_state_publisher': 'it turns joint_states into TF: install '
+                                      'ros-<distro>-robot-state-publisher'}
+    if rviz:
+        needs['rviz2'] = 'install ros-<distro>-rviz2, or launch with rviz:=false'
+    require_packages(LAUNCH_FILE, needs)
     share = get_package_share_directory('panhard_ros')
-    return [
-        Node(package='panhard_ros', executable='sim_node', name='sim_node', output='screen',
-             parameters=[config]),
-        Node(package='robot_state_publisher', executable='robot_state_publisher',
-             output='screen', parameters=[{'robot_description': urdf(vehicle)}]),
-        Node(package='rviz2', executable='rviz2', output='screen',
-             arguments=['-d', os.path.join(share, 'views', 'panhard_ros.rviz')],
-             condition=IfCondition(LaunchConfiguration('rviz'))),
-    ]
+    started = {
+        'sim_node': Node(package='panhard_ros', executable='sim_node', name='sim_node',
+                         output='screen', parameters=[config]),
+        'robot_state_publisher': Node(
+            package='robot_state_publisher', executable='robot_state_publisher',
+            output='screen', parameters=[{'robot_description': urdf(vehicle)}]),
+    }
+    if rviz:
+        started['rviz2'] = Node(package='rviz2', executable='rviz2', output='screen',
+                                arguments=['-d', os.path.join(share, 'views', 'panhard_ros.rviz')])
+    return [*started.values(), *stop_on_failure(LAUNCH_FILE, started)]
 
 
 def generate_launch_description():

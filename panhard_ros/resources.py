@@ -52,8 +52,8 @@ def vehicle_config(name: str) -> Path:
 
 
 # The launch files' shared arguments, (name, default, description): the vehicle (all three),
-# and with it the scenario's (demo.launch.py, closed_loop.launch.py). Floating-point defaults
-# have a decimal point: rclpy takes no integer for a float parameter.
+# and with it the scenario's (demo.launch.py, closed_loop.launch.py), typed and checked by
+# ros.launching.scenario_parameters.
 VEHICLE_LAUNCH_ARGUMENT = (
     'config', 'highway_bus.yaml',
     'vehicle parameters file: a name in share/panhard_ros/config (.yaml optional), or a path')

@@ -9,11 +9,13 @@ import signal
 import subprocess
 import sys
 import time
+import xml.etree.ElementTree as ElementTree
 
 from nav_msgs.msg import Odometry
 from panhard_ros.excitation.scenarios import SCENARIOS
 from panhard_ros.resources import SCENARIO_LAUNCH_ARGUMENTS
 from panhard_ros.ros import controller_node, excitation_node, sim_node
+from panhard_ros.ros.launching import SCENARIO_ARGUMENTS
 import pytest
 import rclpy
 
@@ -142,8 +144,10 @@ def test_launch_file_is_installed_and_names_what_the_install_has(install, tmp_pa
         assert os.access(prefix / 'lib/panhard_ros' / exe, os.X_OK), exe
         for item in n['parameters'].elts:
             if isinstance(item, ast.Dict):
-                keys = {literal(k) for k in item.keys}
+                # (None: the checked scenario arguments, splatted: SCENARIO_ARGUMENTS)
+                keys = {literal(k) for k in item.keys if k is not None}
                 assert keys <= declared[exe], keys - declared[exe]
+    assert set(SCENARIO_ARGUMENTS) <= declared['excitation_node']
     # The arguments it shares with closed_loop.launch.py (panhard_ros.resources), and its own.
     assert 'SCENARIO_LAUNCH_ARGUMENTS' in {getattr(n, 'id', '') for n in ast.walk(
         ast.parse(launch.read_text()))}
@@ -154,7 +158,9 @@ def test_launch_file_is_installed_and_names_what_the_install_has(install, tmp_pa
     assert (prefix / 'share/panhard_ros/config' / arguments['config']).is_file()
     assert arguments['scenario'] in SCENARIOS
     float(arguments['duration_s'])
-    assert '.' in arguments['duration_s']   # a float parameter
+    # The arguments are typed and checked before a node starts; a failing node stops it.
+    called = {name for name, _ in calls}
+    assert {'scenario_parameters', 'stop_on_failure', 'launch_vehicle_config'} <= called
 
 
 @pytest.mark.colcon
@@ -176,9 +182,11 @@ def test_the_closed_loop_launch_is_installed_and_names_what_the_nodes_declare(in
         assert os.access(prefix / 'lib/panhard_ros' / exe, os.X_OK), exe
         for item in n['parameters'].elts:
             if isinstance(item, ast.Dict):
-                keys = {literal(k) for k in item.keys} - {'use_sim_time'}
+                keys = {literal(k) for k in item.keys if k is not None} - {'use_sim_time'}
                 assert keys <= declared[exe], keys - declared[exe]
     assert "'lockstep.enabled': True" in launch.read_text()
+    called = {name for name, _ in launch_calls(launch)}
+    assert {'scenario_parameters', 'stop_on_failure', 'launch_vehicle_config'} <= called
 
 
 @pytest.mark.colcon
@@ -205,4 +213,12 @@ def test_the_views_and_view_launch_are_installed(install, tmp_path):
         ('rviz2', 'rviz2')}
     assert "'views', 'panhard_ros.rviz'" in launch.read_text()
     called = {name for name, _ in calls}
-    assert 'launch_vehicle_config' in called and 'urdf' in called
+    assert {'launch_vehicle_config', 'urdf', 'require_packages', 'stop_on_failure'} <= called
+
+
+def test_package_xml_declares_what_the_launch_files_start_and_import():
+    root = Path(__file__).resolve().parents[1]
+    depends = {e.text for e in ElementTree.parse(root / 'package.xml').getroot()
+               if e.tag == 'exec_depend'}
+    assert {'launch', 'launch_ros', 'ament_index_python', 'robot_state_publisher',
+            'rviz2'} <= depends
