@@ -128,3 +128,14 @@ class Harness:
         before = self.counts()[topic]
         send()
         assert self.spin_until(lambda: self.counts()[topic] > before), f'{topic} not delivered'
+
+
+def finish(proc, timeout_s):
+    """Return (stdout, stderr) of a test's process; past `timeout_s` kill it, then raise."""
+    import subprocess
+    try:
+        return proc.communicate(timeout=timeout_s)
+    except subprocess.TimeoutExpired:
+        proc.kill()   # no node outlives its test (it would publish into the next ones)
+        proc.communicate()
+        raise

@@ -7,6 +7,7 @@ import sys
 import time
 
 from geometry_msgs.msg import AccelStamped
+from harness import finish
 import numpy as np
 from panhard_ros.excitation.scenarios import SCENARIOS, settings_schema
 from panhard_ros.model.realtime import s_to_ns
@@ -229,7 +230,7 @@ def test_waiting_for_subscribers_is_said_once():
         time.sleep(4.0)   # started, ticking, and no subscriber anywhere
     finally:
         proc.send_signal(2)
-        out, err = proc.communicate(timeout=10)
+        out, err = finish(proc, 10)
     assert proc.returncode == 0, err
     said = [line for line in (out + err).splitlines() if 'waiting for 1 subscriber' in line]
     assert len(said) == 1, out + err

@@ -6,7 +6,7 @@ import subprocess
 import sys
 import time
 
-from harness import Harness
+from harness import finish, Harness
 from mcap.reader import make_reader
 import numpy as np
 from panhard_ros.model.inputs import stamp_to_ns
@@ -130,7 +130,7 @@ def _closed_loop(path, numba_cache):
                'use_sim_time:=true'),
     ]
     try:
-        _, err = sim.communicate(timeout=120)
+        _, err = finish(sim, 120)
         assert sim.returncode == 0, err
     finally:
         for process in others:

@@ -7,6 +7,7 @@ import subprocess
 import sys
 import time
 
+from harness import finish
 from nav_msgs.msg import Odometry
 from panhard_ros.ros.sim_node import SimNode
 import pytest
@@ -30,13 +31,13 @@ def start(*ros_args):
     ('vehicle.rod_axle_end_side:=middle', "rod_axle_end_side = 'middle'"),
     ('integration.hold:=cubic', "integration.hold = 'cubic'"),
     ('model.dof:=7', 'model.dof'),
-    ('vehicle.spring_rate_n_per_m:=soft', 'vehicle.spring_rate_n_per_m'),
+    ('vehicle.spring_rate_n_per_m:=-5.0', 'vehicle.spring_rate_n_per_m'),
     ('imu.rate_hz:=300.0', 'imu.rate_hz = 300: its period must be a whole number'),
     ('imu.accelerometer_noise_m_per_s2:=-0.1', 'imu.accelerometer_noise_m_per_s2'),
 ])
 def test_invalid_parameter_at_start_exits_non_zero_naming_it(override, fragment):
     proc = start('--params-file', str(CONFIG), '-p', override)
-    out, err = proc.communicate(timeout=30)
+    out, err = finish(proc, 30)
     assert proc.returncode == 2, (out, err)
     assert fragment in err
 
@@ -194,6 +195,6 @@ def test_a_lockstep_that_cannot_run_exits_2_naming_it(overrides, fragment):
     for override in overrides:
         args += ['-p', override]
     proc = start(*args)
-    out, err = proc.communicate(timeout=30)
+    out, err = finish(proc, 30)
     assert proc.returncode == 2, (out, err)
     assert fragment in err
