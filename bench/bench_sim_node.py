@@ -10,7 +10,7 @@ message whose tyre_left has jumped is the first output that reflects that input.
 same run: a raw rclpy ping-pong (std_msgs/Float64, reliable) with an echo process, and the CPU of a
 bare rclpy node subscribed to the same input stream. Prints the figures and issue 4's targets.
 
-    .venv/bin/python bench/bench_sim_node.py [--duration 60]
+    .venv/bin/python bench/bench_sim_node.py [--duration 60] [--subscribe-all]
 """
 
 import argparse
@@ -69,6 +69,11 @@ def cpu_seconds(pid):
     return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
 
 
+# The system clock (the node's, and its stamps) less the perf counter (this script's receive
+# and send times), read once: both run at the same rate over a benchmark.
+WALL_MINUS_PERF = time.time() - time.perf_counter()
+
+
 def percentile(values, q):
     return float(np.percentile(np.asarray(values), q)) if values else float('nan')
 
@@ -77,6 +82,9 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
     parser.add_argument('--duration', type=float, default=60.0)
     parser.add_argument('--pings', type=int, default=2000)
+    parser.add_argument('--subscribe-all', action='store_true',
+                        help='subscribe to every output, as a full graph would (each is then '
+                             "packed and sent); by default only forces, the probes' topic")
     parser.add_argument('--models', default='linear,nonlinear',
                         help='model.kind of each sim_node run, in order (comma separated)')
     args = parser.parse_args()
@@ -134,6 +142,17 @@ def main():
         lambda m: forces.append((time.perf_counter(), stamp_to_s(m.header.stamp), m.effort[4])),
         reliable,
     )
+    if args.subscribe_all:
+        from geometry_msgs.msg import PointStamped
+        from nav_msgs.msg import Odometry
+        from sensor_msgs.msg import Imu
+        for kind, topic in ((Odometry, 'sprung/odometry'), (Odometry, 'unsprung/odometry'),
+                            (AccelStamped, 'sprung/acceleration'),
+                            (AccelStamped, 'unsprung/acceleration'),
+                            (PointStamped, 'roll_centre'), (JointState, 'load_transfer'),
+                            (JointState, 'joint_states'), (JointState, 'suspension'),
+                            (JointState, 'tyre_contact'), (Imu, 'imu')):
+            node.create_subscription(kind, topic, lambda m: None, reliable)
     k_t = VehicleParameters().tyre_vertical_stiffness_n_per_m
     step_m = 0.005
 
@@ -198,13 +217,20 @@ def main():
         rtf = float(np.polyfit(times - times[0], stamps - stamps[0], 1)[0])
         jumps = np.abs(np.diff(tyre)) > 0.5 * k_t * step_m
         jump_times = times[1:][jumps]
-        latencies = []
+        jump_stamps = stamps[1:][jumps]
+        latencies, waits, deliveries = [], [], []
         for sent in probes:
-            after = jump_times[jump_times > sent]
-            if len(after) and after[0] - sent < 0.1:
-                latencies.append(after[0] - sent)
+            after = np.nonzero(jump_times > sent)[0]
+            if len(after) and jump_times[after[0]] - sent < 0.1:
+                latencies.append(jump_times[after[0]] - sent)
+                # Where it went: the tick that took the sample (its stamp, on the system clock
+                # the node ticks on) after the send, then from that tick to the receipt here.
+                tick = jump_stamps[after[0]] - WALL_MINUS_PERF
+                waits.append(tick - sent)
+                deliveries.append(jump_times[after[0]] - tick)
         return {'kind': kind, 'wall': wall, 'messages': len(run), 'probes': len(probes),
-                'latencies': latencies, 'rtf': rtf, 'cpu': cpu / wall}
+                'latencies': latencies, 'waits': waits, 'deliveries': deliveries, 'rtf': rtf,
+                'cpu': cpu / wall}
 
     runs = [sim_node_run(kind) for kind in args.models.split(',')]
 
@@ -254,6 +280,13 @@ def main():
             f'{percentile(latencies, 50) * 1e3:.3f} ms, p99 {lat_p99 * 1e3:.3f} ms, max '
             f'{max(latencies) * 1e3:.3f} ms; target p99 <= 1.5 x ping-pong p99 + one publish '
             f'period = {bound * 1e3:.3f} ms -> {"met" if lat_p99 <= bound else "NOT met"}'
+        )
+        waits, deliveries = ([v * 1e3 for v in r[key]] for key in ('waits', 'deliveries'))
+        print(
+            f'    of which send -> the tick that takes it (its stamp): median '
+            f'{percentile(waits, 50):.3f} ms, p99 {percentile(waits, 99):.3f} ms; that tick -> '
+            f'received here: median {percentile(deliveries, 50):.3f} ms, p99 '
+            f'{percentile(deliveries, 99):.3f} ms'
         )
         print(
             f'  RTF target {"met" if abs(rtf - 1) <= 0.005 else "NOT met"}; CPU target '

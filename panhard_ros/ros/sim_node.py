@@ -671,31 +671,32 @@ class SimNode(Node):
                 self.get_logger().error(
                     f'the vehicle has rolled over at t = {stamp_s:.3f} s: its state stays there '
                     '(ERROR on /diagnostics) until ~/reset')
-        values = [
-            ('sprung_odom', messages.odometry_values, (y, 'sprung')),
-            ('unsprung_odom', messages.odometry_values, (y, 'unsprung')),
-            ('sprung_accel', messages.acceleration_values, (y, 'sprung')),
-            ('unsprung_accel', messages.acceleration_values, (y, 'unsprung')),
+        # First what a rollover warning or a controller acts on (the forces, the load transfer,
+        # the body's state, the IMU and the springs), then the rest: each publish with a
+        # subscriber (or recording) costs 60-85 us, so the order is the outputs' latency.
+        first = [
             ('forces', messages.forces_values, (y,)),
-            ('roll_centre', messages.point_values, rc),
             ('load_transfer', messages.load_transfer_values,
              (y['load_transfer_ratio'], self._settings['rollover.ltr_warning_threshold'],
               lift_off)),
-            ('joint_states', joint_positions, (session.model.geometry, y)),
+            ('sprung_odom', messages.odometry_values, (y, 'sprung')),
+        ]
+        then = [
             ('suspension', spring_compressions, (session.model, y)),
+            ('unsprung_odom', messages.odometry_values, (y, 'unsprung')),
+            ('sprung_accel', messages.acceleration_values, (y, 'sprung')),
+            ('unsprung_accel', messages.acceleration_values, (y, 'unsprung')),
+            ('roll_centre', messages.point_values, rc),
+            ('joint_states', joint_positions, (session.model.geometry, y)),
             ('tyre_contact', messages.tyre_contact_values, (y, session.contact_counts())),
         ]
         if session.sim.actuation is not None:
-            values.append(('actuators', messages.actuators_values, (session.sim.stepper.u,)))
+            then.append(('actuators', messages.actuators_values, (session.sim.stepper.u,)))
         recording = self.recording.active
         pub = self._pub
         if self._tick_count % self._count_subscribers_every == 0:
             self._subscribed = {key: p.get_subscription_count() > 0 for key, p in pub.items()}
-        for key, value_of, args in values:
-            if recording or self._subscribed[key]:
-                data = self._packed[key].pack(stamp_ns, value_of(*args))
-                pub[key].publish(data)
-                self.recording.published(key, data, now_ns)
+        self._publish_values(first, stamp_ns, now_ns, recording)
         imu_samples = session.take_imu_samples()
         if imu_samples and (recording or self._subscribed['imu']):
             packed = self._packed['imu']
@@ -703,6 +704,7 @@ class SimNode(Node):
                 data = packed.pack(sample_ns, (*rate.tolist(), *force.tolist()))
                 pub['imu'].publish(data)
                 self.recording.published('imu', data, now_ns)
+        self._publish_values(then, stamp_ns, now_ns, recording)
         self._tick_count += 1
         if (self._markers_every and self._tick_count % self._markers_every == 0
                 and (recording or self._subscribed['markers'])):
@@ -710,6 +712,14 @@ class SimNode(Node):
             self._publish_message('markers', messages.roll_plane_markers(
                 self._settings['frame_id'], stamp_s, drawing), now_ns)
         self.recording.flush_if_due(stamp_s)
+
+    def _publish_values(self, values, stamp_ns, now_ns, recording):
+        """Pack, publish and record each (key, value function, arguments) someone takes."""
+        for key, value_of, args in values:
+            if recording or self._subscribed[key]:
+                data = self._packed[key].pack(stamp_ns, value_of(*args))
+                self._pub[key].publish(data)
+                self.recording.published(key, data, now_ns)
 
     # --- recording ----------------------------------------------------------------------------
     def _start_recording(self):
