@@ -364,10 +364,9 @@ class SimNode(Node):
             if built is None:
                 try:
                     built = self._prepare(*self._vehicle_from_parameters())
-                    self.held_tables = ''
                 except TablePairIncomplete as exc:
                     self.held_tables = str(exc)   # the model goes on; /diagnostics says so
-            else:
+            if built is not None:
                 self.held_tables = ''
         self._pending = None
         with self._lock:
@@ -526,10 +525,9 @@ class SimNode(Node):
         while not self._stop.is_set():
             self._publish_clock()
             self._take_inputs()
-            absent = [topic for topic in gate.topics
-                      if not self.count_publishers(self.resolve_topic_name(topic))]
-            self._awaiting = (([self.resolve_topic_name(t) for t in absent], since) if absent
-                              else None)
+            absent = [name for name in map(self.resolve_topic_name, gate.topics)
+                      if not self.count_publishers(name)]
+            self._awaiting = (absent, since) if absent else None
             if not absent and settle_until is None:
                 settle_until = time.monotonic() + settings['lockstep.settle_s']
             if settle_until is not None and time.monotonic() >= settle_until:
