@@ -781,6 +781,7 @@ def _replay_block(session, as_run, as_stamped, out_report, inputs, ticks, imu):
     if as_run is None:
         for _, c in checked.values():
             session.apply(c)
+        session.keep_latest_only()   # it never steps: memory flat in the file's length
         return
     bounds = {topic: np.searchsorted(rows, ticks.rows) for topic, (rows, _) in checked.items()}
     start = dict.fromkeys(checked, 0)

@@ -354,6 +354,18 @@ class SimulationSession:
         """Offer one message of `topic` (lateral: of `type_name`); its InputRejected, or None."""
         return self.offer_batch(self.batch(topic, [msg], type_name), now_s).rejection(0)
 
+    def keep_latest_only(self):
+        """
+        Drop every input sample but each track's latest.
+
+        A session that only checks samples and never steps (the replay as stamped, which keeps
+        its own) needs no more: the order and age rules look at the latest alone.
+        """
+        for topic in self.topics:
+            track = self._track(topic)
+            if track.last_time is not None:
+                track.forget_before(track.last_time)
+
     def last_sample_s(self, topic: str):
         """Return the stamp of the latest accepted sample of `topic`, or None."""
         return self._track(topic).last_time

@@ -82,3 +82,17 @@ def test_a_model_that_cannot_be_built_is_refused():
         build_model(VehicleParameters(spring_rate_n_per_m=1e12), ModelOptions(), STEP_S, 'foh',
                     2 * 9.80665)
     assert 'equilibrium' in str(info.value)
+
+
+def test_a_session_that_only_checks_keeps_one_sample_a_track_and_checks_the_same(built):
+    # The replay as stamped checks every sample through a session that never steps: it keeps
+    # the latest alone (memory flat in the recording's length), and the order rule still holds.
+    session = SimulationSession(built, InputLimits())
+    for k in range(1000):
+        t = 10.0 + 0.001 * k
+        assert session.offer('road_profile', road(t, 0.01), None, t) is None
+        session.keep_latest_only()
+    track = session.sim.road
+    assert track.last_time == pytest.approx(10.999) and len(track._times) == 1
+    assert session.offer('road_profile', road(10.9, 0.0), None, 11.0).reason == 'out_of_order'
+    assert session.offer('road_profile', road(11.0, 0.0), None, 11.0) is None
