@@ -53,28 +53,19 @@ def scenario_parameters(launch_file: str, arguments: Mapping[str, str]) -> Dict[
     them (excitation.scenarios), and a bad one raises RuntimeError naming the argument.
     """
     text = {name: arguments[name] for name in SCENARIO_ARGUMENTS}
-    try:
-        values = {'scenario': text['scenario'], 'duration_s': float(text['duration_s']),
-                  'seed': int(text['seed'])}
-    except ValueError:
-        wrong = next(name for name, kind in (('duration_s', float), ('seed', int))
-                     if not _parses(kind, text[name]))
-        raise RuntimeError(f'{launch_file}: {wrong}:={text[wrong]}: expected '
-                           f'{"a number" if wrong == "duration_s" else "an integer"}') from None
+    values = {'scenario': text['scenario']}
+    for name, kind, expected in (('duration_s', float, 'a number'), ('seed', int, 'an integer')):
+        try:
+            values[name] = kind(text[name])
+        except ValueError:
+            raise RuntimeError(f'{launch_file}: {name}:={text[name]}: expected '
+                               f'{expected}') from None
     try:
         from_ros_names(values)
     except ParameterError as exc:
         given = ' '.join(f'{name}:={text[name]}' for name in SCENARIO_ARGUMENTS)
         raise RuntimeError(f'{launch_file}: {given}: {exc}') from None
     return values
-
-
-def _parses(kind, text) -> bool:
-    try:
-        kind(text)
-    except ValueError:
-        return False
-    return True
 
 
 def failure(launch_file: str, node_name: str, returncode: Optional[int],
