@@ -7,8 +7,8 @@ sim_node, the replay and a RecordRunner run) against scipy's solve_ivp (DOP853, 
 restarted at every lift-off, landing and input sample), in the same run: the largest difference of
 each coordinate relative to its range, the lift-offs both find and the speed of both, as multiples
 of real time (the best of --repeat runs: the host's speed moves by half from second to second).
-Then the undamped bus thrown off the road for 20 s: the energy's spread relative to what was put
-in.
+Then the undamped bus thrown off the road for 20 s, without and with the tyres' friction limit:
+the energy's spread (or its largest rise, and its fall by sliding) relative to what was put in.
 
     .venv/bin/python bench/bench_nonlinear.py [--duration 10] [--steps-ms 1,2] [--repeat 5]
 """
@@ -74,21 +74,33 @@ def accuracy(name, duration_s, dt=DT, repeat=5):
 
 
 def energy(duration_s=20.0):
-    """Throw the undamped bus off the road; print the energy spread against what was put in."""
-    vehicle = parameters.VehicleParameters().with_values(damping_n_s_per_m=0.0)
-    model = NonlinearRollPlaneModel(vehicle)
-    x0 = model.static_state()
-    x0[N_COORDINATES + COORDINATE_NAMES.index('unsprung_z_m')] = 1.2
-    x0[N_COORDINATES + COORDINATE_NAMES.index('unsprung_roll_rad')] = 0.3
-    runner = RecordRunner(NonlinearDiscretisation(model, DT, 'foh'))
-    states = runner.run(x0, np.zeros((int(round(duration_s / DT)) + 1, 5)))
-    e = np.array([model.energy(x) for x in states])
-    excess = e[0] - model.energy(model.static_state())
-    counts = runner.counts()
-    print(f'energy, undamped bus, axle thrown at 1.2 m/s and 0.3 rad/s for {duration_s:g} s: '
-          f'spread {np.ptp(e) / excess:.2e} of the {excess / 1e3:.1f} kJ put in, '
-          f'{counts["lift_offs_left"] + counts["lift_offs_right"]} lift-offs and '
-          f'{counts["landings_left"] + counts["landings_right"]} landings')
+    """
+    Throw the undamped bus off the road; print the energy against what was put in.
+
+    With tyres that grip without limit (mu = 0) the energy is kept: its spread is the
+    integrator's error. With the friction limit (mu = 1) the tyres slide: its largest rise from
+    one state to the next is the error, its fall friction's work.
+    """
+    for mu in (0.0, 1.0):
+        vehicle = parameters.VehicleParameters().with_values(damping_n_s_per_m=0.0,
+                                                             tyre_friction_coefficient=mu)
+        model = NonlinearRollPlaneModel(vehicle)
+        x0 = model.static_state()
+        x0[N_COORDINATES + COORDINATE_NAMES.index('unsprung_z_m')] = 1.2
+        x0[N_COORDINATES + COORDINATE_NAMES.index('unsprung_roll_rad')] = 0.3
+        runner = RecordRunner(NonlinearDiscretisation(model, DT, 'foh'))
+        states = runner.run(x0, np.zeros((int(round(duration_s / DT)) + 1, 5)))
+        e = np.array([model.energy(x) for x in states])
+        excess = e[0] - model.energy(model.static_state())
+        counts = runner.counts()
+        kept = (f'spread {np.ptp(e) / excess:.2e}' if mu == 0.0 else
+                f'largest rise {np.diff(e).max() / excess:.2e}, '
+                f'fall {(e[0] - e[-1]) / excess:.2f}')
+        print(f'energy, undamped bus (friction {mu:g}), axle thrown at 1.2 m/s and 0.3 rad/s for '
+              f'{duration_s:g} s: {kept} of the {excess / 1e3:.1f} kJ put in, '
+              f'{counts["lift_offs_left"] + counts["lift_offs_right"]} lift-offs and '
+              f'{counts["landings_left"] + counts["landings_right"]} landings, '
+              f'{counts["switches_unresolved"]} switches unresolved')
 
 
 def main():

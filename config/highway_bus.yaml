@@ -24,6 +24,8 @@
       tyre_lateral_stiffness_n_per_m: 3504000.0
       # tyre lateral damping, each side [N s/m]; estimated: not legible in the thesis, taken as 0
       tyre_lateral_damping_n_s_per_m: 0.0
+      # road-tyre friction coefficient: a tyre's lateral force is at most this times its elastic load (k_t times its compression), beyond it the tyre slides sideways (nonlinear model; 0: no limit, the tyres grip as the thesis's do) [-]; assumed: a dry road, 0.8-1.0 for truck tyres; the thesis has no limit. At 1.0 no shipped vehicle's outer tyre slides before its inner wheel lifts (0.75-0.88 g)
+      tyre_friction_coefficient: 1.0
       # spring compression beyond its static length at which the bump stop engages (nonlinear model) [m]; assumed: a typical jounce clearance
       bump_stop_clearance_m: 0.05
       # bump stop stiffness, each side (nonlinear model; 0: no stop) [N/m]; user: none on the thesis's vehicle

@@ -17,7 +17,10 @@ the vehicle (a thousand times stiffer tyres only make the Jacobian's entries lar
 - tip-over: the one-wheel branch (inner tyre off the road) followed by the axle's roll, its
   largest lateral acceleration.
 A system that Newton's method does not solve raises ArithmeticError saying so: a failed solve is
-never taken for a threshold.
+never taken for a threshold. The tyres' friction limit (vehicle.tyre_friction_coefficient) acts as
+on a ramp from rest: the inner tyre's lateral force falls with its load and is zero when it lifts;
+a vehicle whose outer tyre would have to pull beyond friction slides before it rolls, and the
+figure raises ValueError saying so.
 """
 
 import math
@@ -25,6 +28,7 @@ from typing import Callable, NamedTuple
 
 import numpy as np
 
+from ..model import nonlinear_kernel as kernel
 from ..model.nonlinear import N_COORDINATES, NonlinearRollPlaneModel, ROLL_U
 from ..model.parameters import VehicleParameters
 from ..model.roll_plane import LATERAL_ACCELERATION, N_INPUTS
@@ -36,10 +40,15 @@ TOLERANCE = 1e-8
 # Central differences of the scaled residual: this step, times max(1, |z|).
 JACOBIAN_STEP = 1e-7
 MAX_NEWTON_STEPS = 60
-# Tyre modes imposed: both on the road (the inner one's load may go negative), the inner (left)
-# one off it.
-BOTH_ON = (1, 1)
-INNER_OFF = (0, 1)
+# Tyre modes imposed (model.nonlinear_kernel): both on the road (the inner one's load may go
+# negative), the inner (left) one off it. The inner tyre's lateral force is limited by friction
+# (it saturates as its load falls to zero); the outer one, which carries the vehicle, sticks: a
+# vehicle whose outer tyre would slide first slides off the road before it lifts a wheel (a_y
+# beyond mu g), which `_check_grip` reports.
+BOTH_ON = (kernel.SATURATED, kernel.STICK)
+INNER_OFF = (kernel.OFF, kernel.STICK)
+# Both sticking: the load path's first points, far from the lift, which only give a guess.
+BOTH_STICK = (kernel.STICK, kernel.STICK)
 # The one-wheel branch is followed in steps of the axle's roll, then its maximum refined.
 BRANCH_ROLL_STEP_RAD = 2e-3
 BRANCH_MAX_STEPS = 2000
@@ -136,6 +145,19 @@ def equilibrium(model: NonlinearRollPlaneModel, a_y: float, mode=BOTH_ON, guess=
                   f'equilibrium at a_y = {a_y:.6g} m/s^2')
 
 
+def _check_grip(model, q, a_y, mode, what: str):
+    """Raise ValueError if the outer (sticking) tyre at rest in q pulls beyond friction."""
+    mu = model.params.tyre_friction_coefficient
+    if mu <= 0.0:
+        return
+    forces = model.forces(_state(q), _inputs(a_y), mode)
+    lateral, load = forces.tyre_lateral[1], forces.tyre_vertical[1]
+    if abs(lateral) > mu * load * (1.0 + 1e-9):
+        raise ValueError(f'{what}: the outer tyre would slide first: {abs(lateral):.6g} N '
+                         f'sideways on {load:.6g} N, beyond vehicle.tyre_friction_coefficient '
+                         f'= {mu:g} (the vehicle slides off before it rolls)')
+
+
 def _lift(at: Callable, start: float, probe: float, what: str):
     """
     Return (s, q): the point of a load path where the inner tyre's load is zero.
@@ -148,8 +170,8 @@ def _lift(at: Callable, start: float, probe: float, what: str):
     guess = None
     for s in (start, start + probe):
         model, a_y = at(s)
-        guess = equilibrium(model, a_y, guess=guess)
-        points.append((s, guess, model.tyre_loads(_state(guess), _inputs(a_y), BOTH_ON)[0]))
+        guess = equilibrium(model, a_y, BOTH_STICK, guess=guess)
+        points.append((s, guess, model.tyre_loads(_state(guess), _inputs(a_y), BOTH_STICK)[0]))
     (s0, q0, f0), (s1, q1, f1) = points
     if not f1 < f0:
         raise ArithmeticError(f'{what}: the inner load does not fall along the path '
@@ -165,6 +187,8 @@ def _lift(at: Callable, start: float, probe: float, what: str):
                                model.tyre_loads(x, u, BOTH_ON)[:1] / weight])
 
     z = newton(residual, z0, what)
+    model, a_y = at(z[-1])
+    _check_grip(model, z[:-1], a_y, BOTH_ON, what)
     return float(z[-1]), z[:-1]
 
 
@@ -200,7 +224,11 @@ def tip_over(model: NonlinearRollPlaneModel) -> float:
             qq = np.empty(N_COORDINATES)
             qq[free], qq[ROLL_U] = z[:-1], roll
             return _forces(model, qq, z[-1] * g, INNER_OFF)
-        z = newton(residual, guess, f'one-wheel equilibrium at axle roll {roll:.6g} rad')
+        what = f'one-wheel equilibrium at axle roll {roll:.6g} rad'
+        z = newton(residual, guess, what)
+        qq = np.empty(N_COORDINATES)
+        qq[free], qq[ROLL_U] = z[:-1], roll
+        _check_grip(model, qq, z[-1] * g, INNER_OFF, what)
         solved[roll] = z
         return z
 

@@ -149,6 +149,7 @@ class NonlinearRollPlaneModel:
             'tyre_damping': p.tyre_vertical_damping_n_s_per_m,
             'tyre_lateral_stiffness': p.tyre_lateral_stiffness_n_per_m,
             'tyre_lateral_damping': p.tyre_lateral_damping_n_s_per_m,
+            'tyre_friction': p.tyre_friction_coefficient,
             'element_top_z': self._spring_top[0][1], 'tyre_z': self._contact[0][1],
             'inverse_total_mass': 1.0 / (p.sprung_mass_kg + p.unsprung_mass_kg),
             'sprung_share': p.sprung_mass_kg / (p.sprung_mass_kg + p.unsprung_mass_kg),
@@ -243,10 +244,10 @@ class NonlinearRollPlaneModel:
                         float(sprung_force_n[0]), float(sprung_force_n[1]), acc, forces, gen)
         return acc, forces, gen
 
-    def forces(self, x, u) -> Forces:
-        """Return the elements' forces in state x under inputs u."""
+    def forces(self, x, u, mode=None) -> Forces:
+        """Return the elements' forces in state x under inputs u (tyre modes by x, or imposed)."""
         k = _kernel()
-        f = self._evaluate(x, u)[1]
+        f = self._evaluate(x, u, mode)[1]
         return Forces(f[k.F_SPRING:k.F_SPRING + 2], f[k.F_DAMPER:k.F_DAMPER + 2],
                       f[k.F_TYRE_VERTICAL:k.F_TYRE_VERTICAL + 2],
                       f[k.F_TYRE_LATERAL:k.F_TYRE_LATERAL + 2],
@@ -346,21 +347,28 @@ class NonlinearRollPlaneModel:
                      + self.tyre_free_compression_m[side])
 
     def modes(self, x, u) -> np.ndarray:
-        """Return each tyre's mode in state x under inputs u: 1 on the road, 0 off it."""
+        """Return each tyre's mode in state x under inputs u: sticking on the road, or off it."""
         k = _kernel()
         return (self._evaluate(x, u)[1][k.F_SWITCH:k.F_SWITCH + 2] > 0.0).astype(np.int64)
 
-    def simulate(self, x0, u, duration_s: float, rtol=1e-11, atol=1e-12, max_step=2e-3,
+    def simulate(self, x0, u, duration_s: float, rtol=1e-11, atol=1e-12, max_step=2.5e-4,
                  t_eval=None, breakpoints_s=()):
         """
         Integrate from x0 for `duration_s` with scipy's DOP853: (times, states (n, 12), switches).
 
         u is an input vector or a function of time; `breakpoints_s` are times where it has kinks
-        (the integration restarts there). Each tyre keeps its mode (on or off the road) between
-        switches: the integration stops where its switching function changes sign and restarts
-        with the mode switched, so no step spans a lift-off or a landing. `t_eval` asks for the
-        states at given times instead of at the solver's steps. `switches` lists
-        (time, side, new mode).
+        (the integration restarts there). Each tyre keeps its mode (off the road, sticking or
+        sliding) between switches: the integration stops where a switching function changes sign
+        and restarts with the mode switched (the kernel's `switching` and `switch`, the fixed-step
+        integrator's), so no step spans a lift-off, a landing or the start or end of a slide.
+        `t_eval` asks for the states at given times instead of at the solver's steps. `switches`
+        lists (time, switch: 0, 1 each tyre's contact and 2, 3 its slide, new mode). The solver
+        finds a switch where its function changes sign over a step; `max_step` keeps a step short
+        enough (a quarter of the node's millisecond) that it does not hold two of a function's
+        roots, such as a slide's start just before a lift-off (the root finder may take either,
+        and the later one loses the slide). A slide's
+        end takes the road's rate as the difference of u within the stretch (the secant between
+        breakpoints of interpolated samples, as the fixed-step integrator takes it).
         """
         from scipy.integrate import solve_ivp
 
@@ -375,14 +383,35 @@ class NonlinearRollPlaneModel:
         if wanted is not None:
             at_start = wanted[wanted <= 0.0]
             times, states = [at_start], [np.repeat(x[None, :], len(at_start), axis=0)]
+        start = 0.0
         for end in ends:
+            def slope(time_s, start=start, end=end):
+                """Return the road's rate at time_s from u inside [start, end] (one-sided)."""
+                step = 1e-6 * (end - start)
+                lo, hi = max(start, time_s - step), min(end, time_s + step)
+                rows = full_inputs(inputs(hi)) - full_inputs(inputs(lo))
+                return rows[[ROAD_LEFT, ROAD_RIGHT]] / (hi - lo)
+
+            # A switching function on the other side already where the stretch starts (the
+            # road's rate steps at a breakpoint): switch there, as the fixed-step integrator
+            # does at a step's start.
+            g = np.zeros(k.N_SWITCHES)
+            for i in range(k.N_SWITCHES):
+                k.switching(x, full_inputs(inputs(t)), slope(t), mode, self.parameter_vector, g)
+                if (g[i] > 0.0) != k.switch_active(mode, i):
+                    x = x.copy()
+                    k.switch(x, full_inputs(inputs(t)), mode, self.parameter_vector, i)
+                    switches.append((t, i, int(mode[i % 2])))
             while t < end:
                 events = []
-                for side in range(2):
-                    def event(time_s, y, side=side):
-                        return self._evaluate(y, inputs(time_s))[1][k.F_SWITCH + side]
+                for switch in range(k.N_SWITCHES):
+                    def event(time_s, y, switch=switch, m=mode.copy()):
+                        g = np.zeros(k.N_SWITCHES)
+                        k.switching(y, full_inputs(inputs(time_s)), slope(time_s), m,
+                                    self.parameter_vector, g)
+                        return g[switch]
                     event.terminal = True
-                    event.direction = -1.0 if mode[side] == 1 else 1.0
+                    event.direction = -1.0 if k.switch_active(mode, switch) else 1.0
                     events.append(event)
                 # The solver's steps, or the wanted times in this stretch and its end.
                 segment = None if wanted is None else np.append(
@@ -394,16 +423,21 @@ class NonlinearRollPlaneModel:
                     raise ArithmeticError(f'integration failed at t = {t} s: {sol.message}')
                 y = np.asarray(sol.y).reshape(N_STATES, -1).T
                 solver_t = np.asarray(sol.t, float)
+                for time_s, row in zip(solver_t, y):
+                    k.hold_slides(row, full_inputs(inputs(time_s)), mode, self.parameter_vector)
                 keep = slice(1, None) if wanted is None else np.isin(solver_t, wanted)
                 times.append(solver_t[keep])
                 states.append(y[keep])
                 if sol.status == 1:
-                    side = next(i for i in range(2) if len(sol.t_events[i]))
-                    t, x = float(sol.t_events[side][0]), sol.y_events[side][0]
-                    mode[side] = 1 - mode[side]
-                    switches.append((t, side, int(mode[side])))
+                    # The earliest of the switches the last step found (terminal: each once).
+                    switch = min((i for i in range(k.N_SWITCHES) if len(sol.t_events[i])),
+                                 key=lambda i: sol.t_events[i][0])
+                    t, x = float(sol.t_events[switch][0]), sol.y_events[switch][0].copy()
+                    k.switch(x, full_inputs(inputs(t)), mode, self.parameter_vector, switch)
+                    switches.append((t, switch, int(mode[switch % 2])))
                 else:
                     t, x = end, y[-1]
+            start = end
         return np.concatenate(times), np.concatenate(states), switches
 
     # --- equilibria -----------------------------------------------------------------------------

@@ -11,12 +11,27 @@ Every point's Jacobian d(position)/dq has identity columns for the axle's transl
 three rotation columns (axle roll, rod angle, body roll), each the point's lever turned by +90 deg:
 a force F at the point adds F to Q[y, z] and (column . F) to the three rotations.
 
-Tyres: each has a mode, in contact (1) or off the road (0). In contact its vertical force is
-k_t c + c_t c' (c the compression) and its lateral force the spring to its anchor plus the damper;
-off the road both are zero and the anchor follows the contact point. The switching function
-g = min(k_t c, F) (N) is positive exactly where the tyre presses on the road; the integrator keeps
-a tyre's mode through a step and locates each sign change of g to switch it there, so no step
-spans a lift-off or a landing.
+Tyres: each has a mode, off the road (OFF) or on it, sticking (STICK) or sliding sideways
+(SLIP_POS, SLIP_NEG: the contact moving +y or -y on the road). On the road its vertical force is
+k_t c + c_t c' (c the compression) and its lateral force at most mu k_t c, Coulomb's friction on
+the tyre's elastic load (mu = 0: no limit, the tyres always stick, as the thesis's do).
+Sticking, the lateral force is the spring k_l to its anchor plus the damper c_l, the anchor
+still; sliding, it is the limit against the slide, and the anchor is held where the spring
+(with its damper) carries exactly that force (`hold_slides`, after every step). Off the road
+both forces are zero and the anchor follows the contact point; a landing sticks with the spring
+slack. Without the limit a tyre at zero load still carried half the axle's lateral force, lost it
+all at lift-off and took it back on landing, and a slowly lifting wheel chattered on and off the
+road hundreds of times.
+
+Two switching functions per tyre: g = min(k_t c, F) (N), positive exactly where the tyre presses
+on the road; and on the road |spring force| - mu k_t c while sticking, or while sliding the
+anchor's rate along the slide, s v_y - mu k_t c' / k_l (the damper's rate left out), positive
+exactly where it slides. c' takes the road's rate as the integration runs it (the secant of a
+step's two samples, or none under a held input), so that it is the rate of the limit the slide
+holds. The integrator keeps the modes through a step and locates each sign change to switch
+there, so no step spans a lift-off, a landing or the start or end of a slide. SATURATED (statics,
+and modes left to the state) limits the sticking law to the limit instead: the same force for a
+load applied from rest, and for a state of a slide.
 """
 
 from collections import namedtuple
@@ -48,12 +63,14 @@ PARAMETER_NAMES = (
     'spring_table_start', 'spring_table_points', 'damper_table_start', 'damper_table_points',
     'bump_stop_table_start', 'bump_stop_table_points', 'rebound_stop_table_start',
     'rebound_stop_table_points',
+    # Road-tyre friction: |lateral| <= this x the elastic load k_t c (0: no limit).
+    'tyre_friction',
 )
 (MS, MU, IS, IU, G, SIGN, L, EY, EZ, CGY, CGZ, K, C, KT, CT, KL, CL, SPRING_TOP, _, SPRING_BOTTOM,
  _, DAMPER_TOP, _, DAMPER_BOTTOM, _, TOP_Z, TYRE_Y, _, TYRE_Z, FREE_LENGTH, _, TYRE_FREE, _,
  INVERSE_TOTAL_MASS, SPRUNG_SHARE, REDUCED_MASS, STATIC_LENGTH, _, BUMP_CLEARANCE, BUMP_STIFFNESS,
  REBOUND_CLEARANCE, REBOUND_STIFFNESS, STATIC_FORCE, _, SPRING_TABLE, _, DAMPER_TABLE, _,
- BUMP_TABLE, _, REBOUND_TABLE, _) = range(len(PARAMETER_NAMES))
+ BUMP_TABLE, _, REBOUND_TABLE, _, FRICTION) = range(len(PARAMETER_NAMES))
 # The vector holds these, then the tables' points.
 N_PARAMETERS = len(PARAMETER_NAMES)
 TABLE_HEADERS = {'spring': SPRING_TABLE, 'damper': DAMPER_TABLE, 'bump_stop': BUMP_TABLE,
@@ -80,8 +97,12 @@ FORCE_FIELDS = (
  F_BODY_Y, F_BODY_Z, F_ANCHOR_RATE, _) = range(len(FORCE_FIELDS))
 N_FORCES = len(FORCE_FIELDS)
 
-# Tyre modes: decided from the state (the sign of g), or imposed.
+# Tyre modes (see the module): imposed, or decided from the state (BY_STATE: on the road where
+# g > 0, the lateral force then limited as SATURATED limits it).
 BY_STATE = -1
+OFF, STICK, SLIP_POS, SLIP_NEG, SATURATED = range(5)
+# Switches: each tyre's contact (0, 1), then each tyre's slide (2, 3).
+N_SWITCHES = 4
 
 # The event counters `advance` keeps, per tyre (left, right).
 COUNTER_FIELDS = ('lift_offs_left', 'lift_offs_right', 'landings_left', 'landings_right',
@@ -112,15 +133,17 @@ _inline = numba.njit(cache=True, fastmath=set(FASTMATH), nogil=True, inline='alw
 _jit_allocating = numba.njit(cache=True, fastmath=set(FASTMATH), nogil=True)
 
 # The work arrays of one integration (a namedtuple of arrays: numba reads its fields).
-Work = namedtuple('Work', 'stages x u forces acc gen trial end g u_previous by_state')
+Work = namedtuple('Work', 'stages x u forces acc gen trial end g u_previous by_state g_start '
+                  'g_end slope')
 
 
 def make_work() -> Work:
     """Allocate the work arrays `rk_step`, `fixed_step` and `advance` use."""
     return Work(np.zeros((N_STAGES, N_STATES)), np.zeros(N_STATES), np.zeros(N_INPUTS),
                 np.zeros(N_FORCES), np.zeros(N_Q), np.zeros(N_Q),
-                np.zeros(N_STATES), np.zeros(N_STATES), np.zeros(2), np.zeros(N_INPUTS),
-                np.full(2, BY_STATE, dtype=np.int64))
+                np.zeros(N_STATES), np.zeros(N_STATES), np.zeros(N_SWITCHES), np.zeros(N_INPUTS),
+                np.full(2, BY_STATE, dtype=np.int64), np.zeros(N_SWITCHES), np.zeros(N_SWITCHES),
+                np.zeros(2))
 
 
 @_inline
@@ -233,10 +256,10 @@ def _spring_force(length, side, p):
 @_inline
 def _tyre(x, u, p, side, cu, su):
     """
-    Return a tyre's contact point and force law: (lever y, roll column y, z, velocity y, F, g).
+    Return a tyre's contact point and force law.
 
-    F = k_t c + c_t c' is the vertical force it would press with (unclamped), g = min(k_t c, F)
-    its switching function.
+    (lever y, roll column y, z, velocity y, z, compression c, F, g): F = k_t c + c_t c' is the
+    vertical force it would press with (unclamped), g = min(k_t c, F) its switching function.
     """
     cly = cu * p[TYRE_Y + side] - su * p[TYRE_Z]
     clz = su * p[TYRE_Y + side] + cu * p[TYRE_Z]
@@ -244,7 +267,47 @@ def _tyre(x, u, p, side, cu, su):
     vz = x[6] + cly * x[7]
     compression = u[ROAD_LEFT + side] - (x[1] + clz) + p[TYRE_FREE + side]
     vertical = p[KT] * compression + p[CT] * (u[RATE_LEFT + side] - vz)
-    return cly, -clz, cly, vy, vertical, min(p[KT] * compression, vertical)
+    return (cly, -clz, cly, vy, vz, compression, vertical,
+            min(p[KT] * compression, vertical))
+
+
+@_inline
+def _friction_limit(p, compression):
+    """Return the largest lateral force a tyre on the road takes: mu k_t c (N)."""
+    return p[FRICTION] * p[KT] * max(compression, 0.0)
+
+
+@_inline
+def _on_road(mode_side, g):
+    """Return whether a tyre of this mode (BY_STATE: its g decides) is on the road."""
+    return mode_side >= STICK or (mode_side == BY_STATE and g > 0.0)
+
+
+@_inline
+def _slide_sign(mode_side):
+    return 1.0 if mode_side == SLIP_POS else -1.0
+
+
+@_inline
+def _sliding(mode_side):
+    return mode_side == SLIP_POS or mode_side == SLIP_NEG
+
+
+@_inline
+def _lateral(x, p, side, mode_side, yu, cly, vy, compression):
+    """
+    Return a tyre on the road's lateral force and its anchor's rate (see the module).
+
+    Sliding, the force is friction's and the anchor moves with the contact point (`hold_slides`
+    keeps it where the spring holds that force).
+    """
+    spring = -(p[KL] * ((yu + cly) - x[10 + side]) + p[CL] * vy)
+    if p[FRICTION] <= 0.0 or mode_side == STICK:
+        return spring, 0.0
+    limit = _friction_limit(p, compression)
+    if _sliding(mode_side):
+        return -_slide_sign(mode_side) * limit, vy
+    return max(-limit, min(limit, spring)), 0.0   # SATURATED, BY_STATE
 
 
 @_jit
@@ -311,14 +374,14 @@ def evaluate(x, u, mode, p, extra_y, extra_z, acc, forces, gen):
     forces[F_BODY_Z] = body_fz
     # Tyres: contact points on the axle.
     for side in range(2):
-        cly, cru_y, cru_z, vy, vertical, g = _tyre(x, u, p, side, cu, su)
+        cly, cru_y, cru_z, vy, _, compression, vertical, g = _tyre(x, u, p, side, cu, su)
         forces[F_SWITCH + side] = g
-        if mode[side] == 1 or (mode[side] == BY_STATE and g > 0.0):
-            lateral = -(p[KL] * ((yu + cly) - x[10 + side]) + p[CL] * vy)
+        if _on_road(mode[side], g):
+            lateral, anchor_rate = _lateral(x, p, side, mode[side], yu, cly, vy, compression)
             forces[F_TYRE_VERTICAL + side] = vertical
             forces[F_TYRE_LATERAL + side] = lateral
             forces[F_CONTACT + side] = 1.0
-            forces[F_ANCHOR_RATE + side] = 0.0
+            forces[F_ANCHOR_RATE + side] = anchor_rate
             q_y += lateral
             q_z += vertical
             q_roll_u += cru_y * lateral + cru_z * vertical
@@ -409,59 +472,138 @@ def rk_step(x, u0, u1, dt, foh, t0, h, mode, p, work, x_out):
 
 
 @_jit
-def switching(x, u, p, work):
-    """Fill work.g with each tyre's switching function g (positive: pressing on the road)."""
+def switching(x, u, slope, mode, p, g):
+    """
+    Fill g (N_SWITCHES) with the switching functions under `mode` (see the module).
+
+    g[side] > 0: the tyre presses on the road; g[2 + side] > 0: it slides (-1 where it cannot:
+    off the road, no friction limit, or a saturated law). `slope` (2) is the rate of the road
+    under each tyre as the integration runs it, which a slide's end compares with the contact's.
+    """
     cu, su = math.cos(x[2]), math.sin(x[2])
+    mu = p[FRICTION]
     for side in range(2):
-        work.g[side] = _tyre(x, u, p, side, cu, su)[5]
+        cly, _, _, vy, vz, compression, _, contact = _tyre(x, u, p, side, cu, su)
+        g[side] = contact
+        m = mode[side]
+        if mu <= 0.0 or m < STICK or m == SATURATED:
+            g[2 + side] = -1.0
+        elif m == STICK:
+            spring = p[KL] * ((x[0] + cly) - x[10 + side]) + p[CL] * vy
+            g[2 + side] = abs(spring) - _friction_limit(p, compression)
+        else:
+            # The anchor's rate along the slide, were the spring to hold the limit.
+            g[2 + side] = (_slide_sign(m) * vy
+                           - mu * p[KT] * (slope[side] - vz) / p[KL])
+
+
+@_inline
+def _hold_slide(x, u, p, side, s, cu, su):
+    """Put a sliding tyre's anchor where its spring holds the friction force s mu k_t c."""
+    cly, _, _, vy, _, compression, _, _ = _tyre(x, u, p, side, cu, su)
+    x[10 + side] = (x[0] + cly) - (s * _friction_limit(p, compression) - p[CL] * vy) / p[KL]
 
 
 @_jit
-def _g_after(x, u0, u1, dt, foh, t0, h, mode, p, work, side):
-    """Return tyre `side`'s g after a step of h from x at t0 (its end state in work.trial)."""
+def hold_slides(x, u, mode, p):
+    """Hold each sliding tyre's anchor on the friction limit (in place; see the module)."""
+    cu, su = math.cos(x[2]), math.sin(x[2])
+    for side in range(2):
+        if _sliding(mode[side]):
+            _hold_slide(x, u, p, side, _slide_sign(mode[side]), cu, su)
+
+
+@_jit
+def switch(x, u, mode, p, k):
+    """
+    Switch `mode` across switch k at state x (in place; the anchor set where it must be).
+
+    A landing starts to stick with the spring slack where friction is limited (off the road the
+    tread is free); a slide starts in the direction the spring pulls the contact from its
+    anchor (slack, the direction the contact moves); a slide that stops leaves the spring
+    holding the friction force it ended on. The slides are held first (`hold_slides`): a
+    lift-off from a slide keeps the spring it had.
+    """
+    hold_slides(x, u, mode, p)
+    cu, su = math.cos(x[2]), math.sin(x[2])
+    side = k % 2
+    cly, _, _, vy, _, _, _, _ = _tyre(x, u, p, side, cu, su)
+    contact_y = x[0] + cly
+    if k < 2:
+        if mode[side] >= STICK:
+            mode[side] = OFF
+        else:
+            mode[side] = STICK
+            if p[FRICTION] > 0.0:
+                x[10 + side] = contact_y
+    elif mode[side] == STICK:
+        # The way the spring pulls, or, slack (a slide from a landing), the way the contact moves.
+        pull = p[KL] * (contact_y - x[10 + side]) + p[CL] * vy
+        forward = pull > 0.0 if pull != 0.0 else vy > 0.0
+        mode[side] = SLIP_POS if forward else SLIP_NEG
+        _hold_slide(x, u, p, side, _slide_sign(mode[side]), cu, su)
+    else:
+        mode[side] = STICK   # from the limit hold_slides put it on
+
+
+@_inline
+def switch_active(mode, k):
+    """Return whether switch k is on: tyre k on the road (k < 2), tyre k - 2 sliding."""
+    return mode[k] >= STICK if k < 2 else mode[k - 2] == SLIP_POS or mode[k - 2] == SLIP_NEG
+
+
+@_jit
+def _g_after(x, u0, u1, dt, foh, t0, h, mode, p, work, k):
+    """Return switch k's g after a step of h from x at t0 (its end state in work.trial)."""
     rk_step(x, u0, u1, dt, foh, t0, h, mode, p, work, work.trial)
     _inputs_at(u0, u1, (t0 + h) / dt, foh, work.u)
-    switching(work.trial, work.u, p, work)
-    return work.g[side]
+    switching(work.trial, work.u, work.slope, mode, p, work.g)
+    return work.g[k]
 
 
 @_jit
 def fixed_step(x, u0, u1, dt, foh, mode, p, counters, work):
     """
-    Advance x (in place) by one fixed step dt, switching tyre modes where g changes sign.
+    Advance x (in place) by one fixed step dt, switching tyre modes where a g changes sign.
 
-    `mode` (2 ints, 1 contact / 0 off) is carried from step to step and updated here;
-    `counters` (COUNTER_FIELDS) count lift-offs and landings and sum each tyre's time off the
-    road.
+    `mode` (2 ints, see the module) is carried from step to step and updated here; `counters`
+    (COUNTER_FIELDS) count lift-offs and landings and sum each tyre's time off the road.
     """
     t = 0.0
     switches = 0
+    g_start, g_end = work.g_start, work.g_end
+    # The road's rate as the step runs it (a slide's end): its samples' secant, or held.
+    for side in range(2):
+        work.slope[side] = ((u1[ROAD_LEFT + side] - u0[ROAD_LEFT + side]) / dt) if foh else 0.0
+    # A held road steps at the sample: a slide goes on from the limit it steps to.
+    _inputs_at(u0, u1, 0.0, foh, work.u)
+    hold_slides(x, work.u, mode, p)
     while True:
         h = dt - t
         rk_step(x, u0, u1, dt, foh, t, h, mode, p, work, work.end)
         _inputs_at(u0, u1, 1.0, foh, work.u)
-        switching(work.end, work.u, p, work)
-        g_end0, g_end1 = work.g[0], work.g[1]
-        # The earliest change of sign among the tyres whose g disagrees with their mode.
-        first_side = -1
+        switching(work.end, work.u, work.slope, mode, p, g_end)
+        # The earliest change of sign among the switches whose g disagrees with their mode.
+        disagree = False
+        for k in range(N_SWITCHES):
+            if (g_end[k] > 0.0) != switch_active(mode, k):
+                disagree = True
+        first_k = -1
         first_time = h
-        disagree = (g_end0 > 0.0) != (mode[0] == 1) or (g_end1 > 0.0) != (mode[1] == 1)
         if disagree and switches < MAX_SWITCHES_PER_STEP:
             # g at the step's start, needed only where a switch is to be placed.
             _inputs_at(u0, u1, t / dt, foh, work.u)
-            switching(x, work.u, p, work)
-            g_start0, g_start1 = work.g[0], work.g[1]
-            for side in range(2):
-                g_start = g_start0 if side == 0 else g_start1
-                g_end = g_end0 if side == 0 else g_end1
-                if (g_end > 0.0) == (mode[side] == 1):
+            switching(x, work.u, work.slope, mode, p, g_start)
+            for k in range(N_SWITCHES):
+                active = switch_active(mode, k)
+                if (g_end[k] > 0.0) == active:
                     continue
-                if (g_start > 0.0) != (mode[side] == 1):
+                if (g_start[k] > 0.0) != active:
                     # Already on the other side (a graze within the last step): switch now.
                     root = 0.0
                 else:
                     # Illinois regula falsi on the step length.
-                    lo, hi, g_lo, g_hi = 0.0, h, g_start, g_end
+                    lo, hi, g_lo, g_hi = 0.0, h, g_start[k], g_end[k]
                     root = hi
                     kept = 0
                     for _ in range(100):
@@ -470,7 +612,7 @@ def fixed_step(x, u0, u1, dt, foh, mode, p, counters, work):
                         trial = (lo * g_hi - hi * g_lo) / (g_hi - g_lo)
                         if not lo < trial < hi:
                             trial = 0.5 * (lo + hi)
-                        g_trial = _g_after(x, u0, u1, dt, foh, t, trial, mode, p, work, side)
+                        g_trial = _g_after(x, u0, u1, dt, foh, t, trial, mode, p, work, k)
                         if (g_trial > 0.0) == (g_lo > 0.0):
                             lo, g_lo = trial, g_trial
                             if kept == 1:
@@ -482,31 +624,31 @@ def fixed_step(x, u0, u1, dt, foh, mode, p, counters, work):
                                 g_lo *= 0.5
                             kept = -1
                     root = hi   # just past the switch: g there has the new mode's sign
-                if root < first_time or first_side < 0:
-                    first_side, first_time = side, root
+                if root < first_time or first_k < 0:
+                    first_k, first_time = k, root
         elif disagree:
             counters[UNRESOLVED] += 1.0
-        if first_side < 0:
+        if first_k < 0:
             for side in range(2):
-                if mode[side] == 0:
+                if mode[side] == OFF:
                     counters[AIRBORNE_S + side] += h
             for i in range(N_STATES):
                 x[i] = work.end[i]
+            _inputs_at(u0, u1, 1.0, foh, work.u)
+            hold_slides(x, work.u, mode, p)
             return switches
         if first_time > 0.0:
             rk_step(x, u0, u1, dt, foh, t, first_time, mode, p, work, work.end)
             for i in range(N_STATES):
                 x[i] = work.end[i]
             for side in range(2):
-                if mode[side] == 0:
+                if mode[side] == OFF:
                     counters[AIRBORNE_S + side] += first_time
         t += first_time
-        if mode[first_side] == 1:
-            mode[first_side] = 0
-            counters[LIFT_OFFS + first_side] += 1.0
-        else:
-            mode[first_side] = 1
-            counters[LANDINGS + first_side] += 1.0
+        if first_k < 2:
+            counters[(LIFT_OFFS if mode[first_k] >= STICK else LANDINGS) + first_k] += 1.0
+        _inputs_at(u0, u1, t / dt, foh, work.u)
+        switch(x, work.u, mode, p, first_k)
         switches += 1
         if t >= dt:
             return switches
@@ -584,13 +726,13 @@ def rolled_over(x, u, mode, p):
     Past that the weight's moment about the remaining contact rolls it further: it does not
     come back under gravity alone.
     """
-    if mode[0] == mode[1]:
+    if (mode[0] >= STICK) == (mode[1] >= STICK):
         return False
     yu = x[0]
     cu, su, _, _, ely, _, rod_y, _, _, _, gly, _ = _levers(x, u, p)
     cg_y = yu + ely + rod_y + gly
     total_y = (p[MS] * cg_y + p[MU] * yu) / (p[MS] + p[MU])
-    loaded = 1 if mode[0] == 0 else 0
+    loaded = 1 if mode[0] < STICK else 0
     contact_y = yu + cu * p[TYRE_Y + loaded] - su * p[TYRE_Z]
     return total_y < contact_y if loaded == 1 else total_y > contact_y
 

@@ -106,6 +106,16 @@ class VehicleParameters:
         'estimated: not legible in the thesis, taken as 0',
         **_NONNEG,
     )
+    tyre_friction_coefficient: float = setting(
+        1.0,
+        '-',
+        "road-tyre friction coefficient: a tyre's lateral force is at most this times its "
+        'elastic load (k_t times its compression), beyond it the tyre slides sideways '
+        "(nonlinear model; 0: no limit, the tyres grip as the thesis's do)",
+        'assumed: a dry road, 0.8-1.0 for truck tyres; the thesis has no limit. At 1.0 no '
+        "shipped vehicle's outer tyre slides before its inner wheel lifts (0.75-0.88 g)",
+        low=0.0, high=5.0,
+    )
     bump_stop_clearance_m: float = setting(
         0.05, 'm', 'spring compression beyond its static length at which the bump stop '
         'engages (nonlinear model)', 'assumed: a typical jounce clearance', **_POS

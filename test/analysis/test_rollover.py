@@ -6,6 +6,7 @@ import numpy as np
 from panhard_ros.analysis.rollover import (
     BOTH_ON,
     equilibrium,
+    first_lift,
     first_lift_state,
     newton,
     rigid_bound,
@@ -63,6 +64,21 @@ def test_compliance_lowers_the_thresholds(name):
     assert t.tip_over_m_per_s2 >= t.first_lift_m_per_s2
     assert t.tilt_lift_rad < 0.99 * t.rigid_tilt_rad
     assert t.rigid_bound_m_per_s2 == pytest.approx(p.gravity_m_per_s2 * rigid_bound(p))
+
+
+def test_friction_sets_the_inner_tyres_share_and_a_low_limit_slides_the_vehicle_first():
+    # At the lift the inner tyre's load, and with it its friction, is zero: the outer one
+    # carries the whole turn, whatever the limit; without a limit the inner one still pulls,
+    # and the vehicle lifts later. Below the figure itself the outer tyre cannot hold the turn:
+    # the vehicle slides before it rolls, which is an error naming the parameter.
+    p = vehicle('highway_bus')
+    lifts = {mu: first_lift(NonlinearRollPlaneModel(p.with_values(tyre_friction_coefficient=mu)))
+             for mu in (0.0, 0.9, 1.0, 2.0)}
+    assert lifts[0.9] == pytest.approx(lifts[1.0], rel=1e-9)
+    assert lifts[2.0] == pytest.approx(lifts[1.0], rel=1e-9)
+    assert lifts[0.0] > 1.01 * lifts[1.0]
+    with pytest.raises(ValueError, match='tyre_friction_coefficient = 0.8'):
+        thresholds(p.with_values(tyre_friction_coefficient=0.8))
 
 
 def test_at_first_lift_the_outer_tyre_carries_the_vehicle():

@@ -138,8 +138,8 @@ def test_a_nonlinear_study_counts_lift_offs_and_gives_the_rollover_thresholds():
     assert nonlinear['sim_peak_abs_ltr'] == 1.0
     # The static thresholds are the vehicle's (README table), whichever kind the study runs.
     for row in rows.values():
-        assert row['rollover_first_lift_g'] == pytest.approx(0.7571, abs=1e-4)
-        assert row['rollover_tilt_lift_deg'] == pytest.approx(37.27, abs=0.01)
+        assert row['rollover_first_lift_g'] == pytest.approx(0.7521, abs=1e-4)
+        assert row['rollover_tilt_lift_deg'] == pytest.approx(37.12, abs=0.01)
     # The frequency domain of a nonlinear study is its small-motion limit, with overturning.
     assert nonlinear['sprung_roll_frequency_hz'] < linear['sprung_roll_frequency_hz']
 

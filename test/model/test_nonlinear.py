@@ -178,9 +178,10 @@ def test_a_wheel_off_the_road_carries_nothing(model):
     assert forces.in_contact.all() and forces.tyre_vertical.min() > 0
 
 
-def _thrown(**rates):
+def _thrown(friction=0.0, **rates):
     """Return an undamped bus at rest but for the given coordinate rates, and no inputs."""
-    undamped = NonlinearRollPlaneModel(BUS.with_values(damping_n_s_per_m=0.0))
+    undamped = NonlinearRollPlaneModel(BUS.with_values(damping_n_s_per_m=0.0,
+                                                       tyre_friction_coefficient=friction))
     x0 = undamped.static_state()
     for name, rate in rates.items():
         x0[N_COORDINATES + COORDINATE_NAMES.index(name)] = rate
@@ -202,7 +203,8 @@ def test_energy_is_conserved_without_damping():
 
 def test_energy_is_conserved_without_damping_through_lift_offs():
     # The axle thrown up at 1.2 m/s: the wheels leave the road and land, one at a time, over
-    # and over; a lifted tyre's lateral deflection is held until it lands.
+    # and over; without a friction limit a lifted tyre's lateral deflection is held until it
+    # lands.
     undamped, x0, u = _thrown(unsprung_z_m=1.2, unsprung_roll_rad=0.3)
     _, states, _ = undamped.simulate(x0, u, 1.5)
     contacts = np.array([[undamped.tyre_compression(x, u, side) > 0 for side in range(2)]
@@ -219,3 +221,21 @@ def test_energy_is_conserved_without_damping_through_lift_offs():
         off = ~contacts[:-1, side] & ~contacts[1:, side]
         assert np.abs(np.diff(anchors[:, side])[on]).max() == 0.0
         assert np.abs(np.diff(anchors[:, side])[off]).max() > 1e-4
+
+
+def test_sliding_tyres_only_ever_take_energy_out():
+    # The same throw with friction (mu 1): the tyres slide as they land and lift, so the energy
+    # falls, and never rises (friction works against the slide; the sliding tyre's spring is
+    # held where it carries exactly the friction force, so it stores no more).
+    undamped, x0, u = _thrown(friction=1.0, unsprung_z_m=1.2, unsprung_roll_rad=0.3)
+    _, states, switches = undamped.simulate(x0, u, 1.5)
+    slides = [s for s in switches if s[1] >= 2]
+    assert len(slides) >= 4 and any(s[1] < 2 for s in switches)
+    energy = np.array([undamped.energy(x, u) for x in states])
+    kinetic = energy[0] - undamped.energy(undamped.static_state(), u)
+    assert np.diff(energy).max() < 1e-9 * kinetic
+    assert energy[0] - energy[-1] > 1e-3 * kinetic
+    # On the road no tyre pulls more than friction allows.
+    for x in states:
+        forces = undamped.forces(x, u)
+        assert np.all(np.abs(forces.tyre_lateral) <= forces.tyre_vertical + 1e-6)

@@ -17,13 +17,16 @@ from panhard_ros.model.nonlinear import (
     RecordRunner,
     ROLL_S,
 )
-from panhard_ros.model.parameters import ModelOptions, VehicleParameters
+from panhard_ros.model.parameters import load, ModelOptions, VehicleParameters
 from panhard_ros.model.roll_plane import N_INPUTS, RollPlaneModel
 from panhard_ros.resources import vehicle_config
 import pytest
 
 BUS = VehicleParameters()
 DT = 1e-3
+# Tyres that grip without limit, as the thesis's: with the friction limit the tyres slide and
+# the energy falls (test_friction_takes_energy_out_and_never_puts_it_in).
+GRIP = {'tyre_friction_coefficient': 0.0}
 
 
 @pytest.fixture(scope='module')
@@ -66,7 +69,8 @@ def test_the_rod_force_is_axial_and_the_outputs_at_rest_are_the_linear_ones(mode
     u[4] = 0.5 * BUS.gravity_m_per_s2
     x = np.concatenate([model.static_coordinates(u), np.zeros(N_COORDINATES),
                         model.rest_anchors_m])
-    y = dict(zip(system.output_names, system.output_of(x, u, [1, 1])))
+    # (the tyres as statics has them: on the road, their lateral force within friction)
+    y = dict(zip(system.output_names, system.output_of(x, u, [kernel.SATURATED] * 2)))
     forces = model._evaluate(x, u)[1]
     body = np.array([forces[kernel.F_BODY_Y], forces[kernel.F_BODY_Z]])
     rod_force = -(body + BUS.sprung_mass_kg * np.array([-u[4], -BUS.gravity_m_per_s2]))
@@ -77,9 +81,15 @@ def test_the_rod_force_is_axial_and_the_outputs_at_rest_are_the_linear_ones(mode
     assert abs(y['panhard_rod']) > 0.5 * BUS.sprung_mass_kg * u[4]
 
 
-def test_the_fixed_step_integrator_matches_dop853_on_the_demo_scenario(model):
-    """Issue 13 item 5: <= 1e-6 of the peak roll against solve_ivp DOP853 at rtol 1e-11."""
-    duration = 4.0
+@pytest.mark.parametrize('name, duration', [('highway_bus', 4.0), ('heavy_truck', 2.5)])
+def test_the_fixed_step_integrator_matches_dop853_on_the_demo_scenario(name, duration):
+    """
+    Issue 13 item 5: <= 1e-6 of the peak roll against solve_ivp DOP853 at rtol 1e-11.
+
+    Through lift-offs, landings and slides (measured: 6e-13 on the bus, 2e-11 on the truck,
+    whose light axle hops and lands sliding from t = 2 s on).
+    """
+    model = NonlinearRollPlaneModel(load(vehicle_config(name))[0])
     source = ExcitationSource(ScenarioSettings(scenario='lane_change_rough_road',
                                                duration_s=duration))
     grid, u = source.model_inputs(duration, DT)
@@ -92,6 +102,7 @@ def test_the_fixed_step_integrator_matches_dop853_on_the_demo_scenario(model):
     _, reference, switches = model.simulate(x0, inputs, grid[-1], t_eval=grid,
                                             breakpoints_s=source.times(0, len(grid)))
     assert len(switches) >= 4   # lift-offs and landings inside the window
+    assert any(switch >= 2 for _, switch, _ in switches)   # and slides
     assert counts['lift_offs_left'] + counts['lift_offs_right'] == sum(
         1 for _, _, mode in switches if mode == 0)
     peak = np.abs(reference[:, ROLL_S]).max()
@@ -103,7 +114,7 @@ def test_the_fixed_step_integrator_matches_dop853_on_the_demo_scenario(model):
 
 def test_energy_is_kept_over_20_s_of_lift_offs_by_the_fixed_step_integrator():
     """Issue 13 item 3: all damping zero, the axle thrown off the road again and again."""
-    undamped = NonlinearRollPlaneModel(BUS.with_values(damping_n_s_per_m=0.0))
+    undamped = NonlinearRollPlaneModel(BUS.with_values(damping_n_s_per_m=0.0, **GRIP))
     assert BUS.tyre_vertical_damping_n_s_per_m == BUS.tyre_lateral_damping_n_s_per_m == 0.0
     x0 = undamped.static_state()
     x0[N_COORDINATES + COORDINATE_NAMES.index('unsprung_z_m')] = 1.2
@@ -115,6 +126,53 @@ def test_energy_is_kept_over_20_s_of_lift_offs_by_the_fixed_step_integrator():
     energy = np.array([undamped.energy(x) for x in states[::5]])
     excess = energy[0] - undamped.energy(undamped.static_state())
     assert np.ptp(energy) <= 1e-6 * excess
+
+
+def test_friction_takes_energy_out_and_never_puts_it_in():
+    """The same throw with the friction limit: the tyres slide as they land and lift."""
+    undamped = NonlinearRollPlaneModel(BUS.with_values(damping_n_s_per_m=0.0))
+    assert undamped.params.tyre_friction_coefficient == 1.0
+    x0 = undamped.static_state()
+    x0[N_COORDINATES + COORDINATE_NAMES.index('unsprung_z_m')] = 1.2
+    x0[N_COORDINATES + COORDINATE_NAMES.index('unsprung_roll_rad')] = 0.3
+    states, counts = run(undamped, x0, np.zeros((20001, N_INPUTS)))
+    assert counts['lift_offs_left'] >= 10 and counts['lift_offs_right'] >= 4
+    assert counts['switches_unresolved'] == 0
+    energy = np.array([undamped.energy(x) for x in states[::5]])
+    excess = energy[0] - undamped.energy(undamped.static_state())
+    # Never up by more than the frictionless run's integration error; down by sliding.
+    assert np.diff(energy).max() <= 1e-6 * excess
+    assert energy[0] - energy[-1] > 0.05 * excess
+
+
+@pytest.mark.parametrize('name', ['highway_bus', 'heavy_truck'])
+def test_a_slow_ramp_lifts_the_inner_wheel_once_where_statics_does(name):
+    """
+    Issue 22 item 3: 0 to 1.1 x the first lift over 100 s, at 1 ms, until the vehicle tips.
+
+    The inner wheel lifts once, at the static figure, and does not land again: at zero load
+    its tyre carries no lateral force (friction), so nothing is released when it leaves the
+    road. With tyres that grip without limit the same ramp on the bus gave 815 lift-offs in the
+    last second, and 157 unresolved switches on the truck.
+    """
+    from panhard_ros.analysis.rollover import first_lift
+    model = NonlinearRollPlaneModel(load(vehicle_config(name))[0])
+    lift = first_lift(model)
+    t = np.arange(0.0, 100.0 + DT / 2, DT)
+    u = np.zeros((len(t), N_INPUTS))
+    u[:, 4] = 1.1 * lift * t / 100.0
+    states, counts = run(model, model.static_state(u[0]), u)
+    assert counts == pytest.approx({
+        'lift_offs_left': 1, 'lift_offs_right': 0, 'landings_left': 0, 'landings_right': 0,
+        'airborne_left_s': counts['airborne_left_s'], 'airborne_right_s': 0.0,
+        'switches_unresolved': 0})
+    # Where it lifted: the last row with both wheels on the road, against statics.
+    on_road = np.array([model.forces(x, row).in_contact.all() for x, row in zip(states, u)])
+    lifted_at = u[np.flatnonzero(~on_road)[0], 4]
+    assert lifted_at == pytest.approx(lift, rel=2e-4)
+    # It then tipped over: the runner holds the state from there on.
+    assert 0.0 < counts['airborne_left_s'] < 0.1 * t[-1]
+    assert np.array_equal(states[-1], states[-2])
 
 
 def test_small_motion_follows_the_linearisation_with_a_quadratic_remainder(model):
@@ -207,7 +265,7 @@ def test_the_stops_add_their_stiffness_beyond_their_clearances():
 
 
 def test_energy_is_kept_with_the_stops_struck():
-    undamped = NonlinearRollPlaneModel(STOPS.with_values(damping_n_s_per_m=0.0))
+    undamped = NonlinearRollPlaneModel(STOPS.with_values(damping_n_s_per_m=0.0, **GRIP))
     x0 = undamped.static_state()
     x0[N_COORDINATES + COORDINATE_NAMES.index('unsprung_z_m')] = 1.2
     x0[N_COORDINATES + COORDINATE_NAMES.index('unsprung_roll_rad')] = 0.3
@@ -251,9 +309,9 @@ def test_tables_of_the_linear_elements_give_the_linear_elements():
         spring_table_compression_m=[-0.1, 0.1], spring_table_force_n=[-0.1 * k, 0.1 * k],
         damper_table_velocity_m_per_s=[-1.0, 0.0, 2.0], damper_table_force_n=[-c, 0.0, 2 * c],
         bump_stop_clearance_m=0.03, bump_stop_table_penetration_m=[0.0, 0.01],
-        bump_stop_table_force_n=[0.0, 2.0e4]))
+        bump_stop_table_force_n=[0.0, 2.0e4], **GRIP))
     plain = NonlinearRollPlaneModel(BUS.with_values(bump_stop_clearance_m=0.03,
-                                                    bump_stop_stiffness_n_per_m=2.0e6))
+                                                    bump_stop_stiffness_n_per_m=2.0e6, **GRIP))
     u = bounce_inputs(0.03, 3.0, 3000)
     u[500:, 4] = 3.0
     x0 = plain.static_state()
@@ -311,7 +369,7 @@ def test_the_spring_energy_is_the_integral_of_its_table():
 
 
 def test_energy_is_kept_with_an_air_spring_and_table_stops():
-    undamped = NonlinearRollPlaneModel(BUS.with_values(damping_n_s_per_m=0.0, **AIR))
+    undamped = NonlinearRollPlaneModel(BUS.with_values(damping_n_s_per_m=0.0, **AIR, **GRIP))
     x0 = undamped.static_state()
     x0[N_COORDINATES + COORDINATE_NAMES.index('unsprung_z_m')] = 1.2
     x0[N_COORDINATES + COORDINATE_NAMES.index('unsprung_roll_rad')] = 0.3
