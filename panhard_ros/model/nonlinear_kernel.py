@@ -578,6 +578,17 @@ def fixed_step(x, u0, u1, dt, foh, mode, p, counters, work):
     # A held road steps at the sample: a slide goes on from the limit it steps to.
     _inputs_at(u0, u1, 0.0, foh, work.u)
     hold_slides(x, work.u, mode, p)
+    # A switching function already on the other side as the step starts (the road's rate steps
+    # at a sample, and a slide's end with it): switch here, before the step, as the reference
+    # does where it restarts. The step's end alone would miss a slide that ends and starts again
+    # within the step.
+    for k in range(N_SWITCHES):
+        switching(x, work.u, work.slope, mode, p, g_start)
+        if (g_start[k] > 0.0) != switch_active(mode, k):
+            if k < 2:
+                counters[(LIFT_OFFS if mode[k] >= STICK else LANDINGS) + k] += 1.0
+            switch(x, work.u, mode, p, k)
+            switches += 1
     while True:
         h = dt - t
         rk_step(x, u0, u1, dt, foh, t, h, mode, p, work, work.end)
