@@ -220,15 +220,13 @@ def tip_over(model: NonlinearRollPlaneModel) -> float:
 
     def on_branch(roll, guess):
         """Solve the branch at an axle roll: (a_y / g, the free coordinates and a_y / g)."""
-        def residual(z):
+        def coordinates(z):
             qq = np.empty(N_COORDINATES)
             qq[free], qq[ROLL_U] = z[:-1], roll
-            return _forces(model, qq, z[-1] * g, INNER_OFF)
+            return qq
         what = f'one-wheel equilibrium at axle roll {roll:.6g} rad'
-        z = newton(residual, guess, what)
-        qq = np.empty(N_COORDINATES)
-        qq[free], qq[ROLL_U] = z[:-1], roll
-        _check_grip(model, qq, z[-1] * g, INNER_OFF, what)
+        z = newton(lambda z: _forces(model, coordinates(z), z[-1] * g, INNER_OFF), guess, what)
+        _check_grip(model, coordinates(z), z[-1] * g, INNER_OFF, what)
         solved[roll] = z
         return z
 

@@ -395,13 +395,14 @@ class NonlinearRollPlaneModel:
             # A switching function on the other side already where the stretch starts (the
             # road's rate steps at a breakpoint): switch there, as the fixed-step integrator
             # does at a step's start.
-            g = np.zeros(k.N_SWITCHES)
+            g, u_t = np.zeros(k.N_SWITCHES), full_inputs(inputs(t))
+            k.switching(x, u_t, slope(t), mode, self.parameter_vector, g)
             for i in range(k.N_SWITCHES):
-                k.switching(x, full_inputs(inputs(t)), slope(t), mode, self.parameter_vector, g)
                 if (g[i] > 0.0) != k.switch_active(mode, i):
                     x = x.copy()
-                    k.switch(x, full_inputs(inputs(t)), mode, self.parameter_vector, i)
+                    k.switch(x, u_t, mode, self.parameter_vector, i)
                     switches.append((t, i, int(mode[i % 2])))
+                    k.switching(x, u_t, slope(t), mode, self.parameter_vector, g)
             while t < end:
                 events = []
                 for switch in range(k.N_SWITCHES):

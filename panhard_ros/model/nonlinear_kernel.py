@@ -294,14 +294,20 @@ def _sliding(mode_side):
 
 
 @_inline
-def _lateral(x, p, side, mode_side, yu, cly, vy, compression):
+def _pull(x, p, side, cly, vy):
+    """Return a tyre's spring and damper force towards its anchor (N, + pulling the tyre -y)."""
+    return p[KL] * ((x[0] + cly) - x[10 + side]) + p[CL] * vy
+
+
+@_inline
+def _lateral(x, p, side, mode_side, cly, vy, compression):
     """
     Return a tyre on the road's lateral force and its anchor's rate (see the module).
 
     Sliding, the force is friction's and the anchor moves with the contact point (`hold_slides`
     keeps it where the spring holds that force).
     """
-    spring = -(p[KL] * ((yu + cly) - x[10 + side]) + p[CL] * vy)
+    spring = -_pull(x, p, side, cly, vy)
     if p[FRICTION] <= 0.0 or mode_side == STICK:
         return spring, 0.0
     limit = _friction_limit(p, compression)
@@ -377,7 +383,7 @@ def evaluate(x, u, mode, p, extra_y, extra_z, acc, forces, gen):
         cly, cru_y, cru_z, vy, _, compression, vertical, g = _tyre(x, u, p, side, cu, su)
         forces[F_SWITCH + side] = g
         if _on_road(mode[side], g):
-            lateral, anchor_rate = _lateral(x, p, side, mode[side], yu, cly, vy, compression)
+            lateral, anchor_rate = _lateral(x, p, side, mode[side], cly, vy, compression)
             forces[F_TYRE_VERTICAL + side] = vertical
             forces[F_TYRE_LATERAL + side] = lateral
             forces[F_CONTACT + side] = 1.0
@@ -489,8 +495,7 @@ def switching(x, u, slope, mode, p, g):
         if mu <= 0.0 or m < STICK or m == SATURATED:
             g[2 + side] = -1.0
         elif m == STICK:
-            spring = p[KL] * ((x[0] + cly) - x[10 + side]) + p[CL] * vy
-            g[2 + side] = abs(spring) - _friction_limit(p, compression)
+            g[2 + side] = abs(_pull(x, p, side, cly, vy)) - _friction_limit(p, compression)
         else:
             # The anchor's rate along the slide, were the spring to hold the limit.
             g[2 + side] = (_slide_sign(m) * vy
@@ -538,7 +543,7 @@ def switch(x, u, mode, p, k):
                 x[10 + side] = contact_y
     elif mode[side] == STICK:
         # The way the spring pulls, or, slack (a slide from a landing), the way the contact moves.
-        pull = p[KL] * (contact_y - x[10 + side]) + p[CL] * vy
+        pull = _pull(x, p, side, cly, vy)
         forward = pull > 0.0 if pull != 0.0 else vy > 0.0
         mode[side] = SLIP_POS if forward else SLIP_NEG
         _hold_slide(x, u, p, side, _slide_sign(mode[side]), cu, su)
@@ -582,13 +587,14 @@ def fixed_step(x, u0, u1, dt, foh, mode, p, counters, work):
     # at a sample, and a slide's end with it): switch here, before the step, as the reference
     # does where it restarts. The step's end alone would miss a slide that ends and starts again
     # within the step.
+    switching(x, work.u, work.slope, mode, p, g_start)
     for k in range(N_SWITCHES):
-        switching(x, work.u, work.slope, mode, p, g_start)
         if (g_start[k] > 0.0) != switch_active(mode, k):
             if k < 2:
                 counters[(LIFT_OFFS if mode[k] >= STICK else LANDINGS) + k] += 1.0
             switch(x, work.u, mode, p, k)
             switches += 1
+            switching(x, work.u, work.slope, mode, p, g_start)
     while True:
         h = dt - t
         rk_step(x, u0, u1, dt, foh, t, h, mode, p, work, work.end)

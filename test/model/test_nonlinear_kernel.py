@@ -166,9 +166,9 @@ def test_a_slow_ramp_lifts_the_inner_wheel_once_where_statics_does(name):
         'lift_offs_left': 1, 'lift_offs_right': 0, 'landings_left': 0, 'landings_right': 0,
         'airborne_left_s': counts['airborne_left_s'], 'airborne_right_s': 0.0,
         'switches_unresolved': 0})
-    # Where it lifted: the last row with both wheels on the road, against statics.
-    on_road = np.array([model.forces(x, row).in_contact.all() for x, row in zip(states, u)])
-    lifted_at = u[np.flatnonzero(~on_road)[0], 4]
+    # Where it lifted: the first row with a wheel off the road, against statics.
+    on_road = model.system.output(states, u, ['tyre_left_in_contact', 'tyre_right_in_contact'])
+    lifted_at = u[np.flatnonzero(on_road.min(axis=1) < 1.0)[0], 4]
     assert lifted_at == pytest.approx(lift, rel=2e-4)
     # It then tipped over: the runner holds the state from there on.
     assert 0.0 < counts['airborne_left_s'] < 0.1 * t[-1]
