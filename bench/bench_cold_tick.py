@@ -17,10 +17,10 @@ import time
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from panhard_ros.model.parameters import ModelOptions, VehicleParameters  # noqa: E402
-from panhard_ros.model.realtime import ClockedSimulation  # noqa: E402
-from panhard_ros.model.roll_plane import RollPlaneModel  # noqa: E402
-from panhard_ros.model.simulate import discrete_model, Stepper  # noqa: E402
+from panhard_ros.engine.clocked import ClockedSimulation  # noqa: E402
+from panhard_ros.physics.parameters import ModelOptions, VehicleParameters  # noqa: E402
+from panhard_ros.physics.roll_plane import RollPlaneModel  # noqa: E402
+from panhard_ros.physics.stepping import discrete_model, Stepper  # noqa: E402
 
 SLEEPS_S = (0.0, 0.0001, 0.0005, 0.001, 0.003, 0.009, 0.02)
 

@@ -1,7 +1,7 @@
 """
 Benchmark the nonlinear kernel's fast-math flags: speed, and the same bits fresh and cached.
 
-For each set of LLVM fast-math flags, a copy of `panhard_ros/model/nonlinear_kernel.py` with that
+For each set of LLVM fast-math flags, a copy of `panhard_ros/physics/nonlinear_kernel.py` with that
 set in place of `FASTMATH` is compiled in a fresh process on an empty numba cache of its own, which
 integrates the demo's scenario (the lane change on the rough road, seed 3) on the bus with a
 RecordRunner at 1 ms. One more process then loads every copy from its cache and times them in
@@ -43,9 +43,9 @@ FLAG_SETS = {
 CHILD = r"""
 import importlib.util, json, sys, time
 import numpy as np
-from panhard_ros.model import nonlinear
 from panhard_ros.excitation.scenarios import ExcitationSource, from_ros_names
-from panhard_ros.model.parameters import VehicleParameters
+from panhard_ros.physics import nonlinear
+from panhard_ros.physics.parameters import VehicleParameters
 paths, duration_s, repeat = json.loads(sys.argv[1]), float(sys.argv[2]), int(sys.argv[3])
 kernels = []
 for i, path in enumerate(paths):

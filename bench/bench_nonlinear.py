@@ -18,8 +18,8 @@ import time
 
 import numpy as np
 from panhard_ros.excitation.scenarios import ExcitationSource, ScenarioSettings
-from panhard_ros.model import parameters
-from panhard_ros.model.nonlinear import (
+from panhard_ros.physics import parameters
+from panhard_ros.physics.nonlinear import (
     COORDINATE_NAMES,
     N_COORDINATES,
     NonlinearDiscretisation,

@@ -31,9 +31,9 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from panhard_ros.excitation.road import synthesize, thesis_road  # noqa: E402
-from panhard_ros.model.parameters import ModelOptions, VehicleParameters  # noqa: E402
-from panhard_ros.model.roll_plane import full_inputs, RollPlaneModel  # noqa: E402
-from panhard_ros.model.simulate import simulate  # noqa: E402
+from panhard_ros.physics.parameters import ModelOptions, VehicleParameters  # noqa: E402
+from panhard_ros.physics.roll_plane import full_inputs, RollPlaneModel  # noqa: E402
+from panhard_ros.physics.stepping import simulate  # noqa: E402
 
 DT = 0.001
 G = 9.80665

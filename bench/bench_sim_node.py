@@ -99,8 +99,8 @@ def main():
     from std_msgs.msg import Float64
 
     sys.path.insert(0, str(ROOT))
-    from panhard_ros.model.parameters import VehicleParameters
-    from panhard_ros.model.inputs import stamp_to_s
+    from panhard_ros.physics.parameters import VehicleParameters
+    from panhard_ros.engine.acceptance import stamp_to_s
     from panhard_ros.ros.messages import s_to_stamp
 
     rclpy.init()

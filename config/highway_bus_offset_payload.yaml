@@ -5,7 +5,7 @@
 #
 # the candidate highway bus of Yin (1997), Tables 2.1 and 2.2, lumped in the roll plane.
 # ROS 2 parameters file: `ros2 run panhard_ros sim_node --ros-args --params-file <this file>`;
-# the physics library reads the same file (panhard_ros.model.parameters.load). SI units, REP 103.
+# the physics library reads the same file (panhard_ros.physics.parameters.load). SI units, REP 103.
 /**:
   ros__parameters:
     vehicle:

@@ -13,10 +13,10 @@ from pathlib import Path
 import matplotlib
 import numpy as np
 from panhard_ros.excitation.scenarios import ExcitationSource, ScenarioSettings
-from panhard_ros.model.drawing import roll_plane_drawing
-from panhard_ros.model.nonlinear import NonlinearRollPlaneModel, run_record
-from panhard_ros.model.parameters import VehicleParameters
-from panhard_ros.model.roll_plane import load_transfer_ratio
+from panhard_ros.physics.drawing import roll_plane_drawing
+from panhard_ros.physics.nonlinear import NonlinearRollPlaneModel, run_record
+from panhard_ros.physics.parameters import VehicleParameters
+from panhard_ros.physics.roll_plane import load_transfer_ratio
 
 matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402,I100

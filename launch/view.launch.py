@@ -5,7 +5,7 @@ Start sim_node with robot_state_publisher and RViz on the shipped view (a ROS in
     ros2 launch panhard_ros view.launch.py config:=heavy_truck.yaml rviz:=false
 
 robot_state_publisher takes the URDF as its `robot_description` parameter, made here from the
-same vehicle file sim_node loads (`panhard_ros.model.robot_model.urdf`), and turns sim_node's
+same vehicle file sim_node loads (`panhard_ros.ros.robot_model.urdf`), and turns sim_node's
 `joint_states` into TF. sim_node also publishes the URDF on `robot_description` (transient
 local), and again after a run-time rebuild; robot_state_publisher keeps the one it started with.
 RViz opens share/panhard_ros/views/panhard_ros.rviz. Drive sim_node with excitation_node or
@@ -20,10 +20,10 @@ from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.conditions import IfCondition
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
-from panhard_ros.model.parameters import load
-from panhard_ros.model.robot_model import urdf
+from panhard_ros.physics.parameters import load
 from panhard_ros.resources import launch_vehicle_config, VEHICLE_LAUNCH_ARGUMENT
 from panhard_ros.ros.launching import require_packages, stop_on_failure
+from panhard_ros.ros.robot_model import urdf
 
 LAUNCH_FILE = 'view.launch.py'
 

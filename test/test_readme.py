@@ -2,8 +2,8 @@
 
 from pathlib import Path
 
-from panhard_ros.model.inputs import REJECT_REASONS
-from panhard_ros.model.roll_plane import FORCE_NAMES
+from panhard_ros.engine.acceptance import REJECT_REASONS
+from panhard_ros.physics.roll_plane import FORCE_NAMES
 from panhard_ros.ros import excitation_node, sim_node
 
 ROOT = Path(__file__).resolve().parents[1]

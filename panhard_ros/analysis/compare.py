@@ -12,10 +12,10 @@ from typing import Dict, NamedTuple
 
 import numpy as np
 
-from ..model.nonlinear import NonlinearRollPlaneModel, run_record, small_motion_limit
-from ..model.parameters import VehicleParameters
-from ..model.roll_plane import full_inputs, load_transfer_ratio
-from ..model.simulate import simulate
+from ..physics.nonlinear import NonlinearRollPlaneModel, run_record, small_motion_limit
+from ..physics.parameters import VehicleParameters
+from ..physics.roll_plane import full_inputs, load_transfer_ratio
+from ..physics.stepping import simulate
 
 SIGNALS = ('sprung_roll_rad', 'tyre_left', 'tyre_right')
 

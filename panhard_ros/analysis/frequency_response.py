@@ -8,7 +8,7 @@ accelerations, forces). Road rates are the derivatives of the road phasors (j om
 
 import numpy as np
 
-from ..model.roll_plane import (
+from ..physics.roll_plane import (
     LATERAL_ACCELERATION,
     N_INPUTS,
     RATE_LEFT,

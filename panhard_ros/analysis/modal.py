@@ -5,7 +5,7 @@ from typing import List
 
 import numpy as np
 
-from ..model.roll_plane import RollPlaneModel
+from ..physics.roll_plane import RollPlaneModel
 
 MOTIONS = {
     'sprung': ('sprung_lateral', 'sprung_bounce', 'sprung_roll'),

@@ -4,7 +4,7 @@ import numpy as np
 
 from .frequency_response import transfer_matrix
 from ..excitation.road import RoadSpectrum
-from ..model.roll_plane import RATE_LEFT, RATE_RIGHT, ROAD_LEFT, ROAD_RIGHT, RollPlaneModel
+from ..physics.roll_plane import RATE_LEFT, RATE_RIGHT, ROAD_LEFT, ROAD_RIGHT, RollPlaneModel
 
 
 def road_response_psd(model: RollPlaneModel, spectrum: RoadSpectrum, frequency_hz, phase_rad=None):

@@ -28,10 +28,10 @@ from typing import Callable, NamedTuple
 
 import numpy as np
 
-from ..model import nonlinear_kernel as kernel
-from ..model.nonlinear import N_COORDINATES, NonlinearRollPlaneModel, ROLL_U
-from ..model.parameters import VehicleParameters
-from ..model.roll_plane import LATERAL_ACCELERATION, N_INPUTS
+from ..physics import nonlinear_kernel as kernel
+from ..physics.nonlinear import N_COORDINATES, NonlinearRollPlaneModel, ROLL_U
+from ..physics.parameters import VehicleParameters
+from ..physics.roll_plane import LATERAL_ACCELERATION, N_INPUTS
 
 # A solution's residual, relative to the vehicle's weight (forces) and its weight times a metre
 # (moments). Round-off alone leaves about k_max * eps * |q| / W: 2e-9 for tyres a million times

@@ -37,11 +37,11 @@ from .random_response import road_response_psd, variance
 from .ride import WeightedSignal
 from .rollover import first_lift, tilt_lift
 from ..excitation.scenarios import ExcitationSource, from_ros_names, settings_schema
-from ..model.nonlinear import NonlinearRollPlaneModel, run_record, small_motion_limit
-from ..model.parameters import load as load_parameters
-from ..model.parameters import ModelOptions, ParameterError, schema, VehicleParameters
-from ..model.roll_plane import load_transfer_ratio, RollPlaneModel
-from ..model.simulate import simulate
+from ..physics.nonlinear import NonlinearRollPlaneModel, run_record, small_motion_limit
+from ..physics.parameters import load as load_parameters
+from ..physics.parameters import ModelOptions, ParameterError, schema, VehicleParameters
+from ..physics.roll_plane import load_transfer_ratio, RollPlaneModel
+from ..physics.stepping import simulate
 
 MODES = ('sprung_roll', 'sprung_bounce', 'sprung_lateral', 'unsprung_vertical', 'unsprung_roll')
 FREQUENCY_METRICS = tuple(f'{m}_frequency_hz' for m in MODES) + tuple(

@@ -15,7 +15,7 @@ import json
 import sys
 
 from ..control.closed_loop import Figures, run
-from ..model import parameters
+from ..physics import parameters
 from ..resources import vehicle_config
 
 SCENARIOS = (('lane_change', 'lane change'), ('random_road', 'rough road'))

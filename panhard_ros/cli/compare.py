@@ -18,7 +18,7 @@ import yaml
 
 from ..analysis.compare import simulate_both, table
 from ..excitation.scenarios import ExcitationSource, from_ros_names, SCENARIOS
-from ..model.parameters import load, ParameterError
+from ..physics.parameters import load, ParameterError
 from ..resources import vehicle_config
 
 STEP_S = 0.001
@@ -70,7 +70,7 @@ def plot(time_s, runs, path, title):
     import matplotlib.pyplot as plt
     import numpy as np
 
-    from ..model.roll_plane import load_transfer_ratio
+    from ..physics.roll_plane import load_transfer_ratio
 
     fig, axes = plt.subplots(3, 1, figsize=(9, 7.5), sharex=True)
     styles = {'linear': {'color': 'tab:blue', 'lw': 1.0},

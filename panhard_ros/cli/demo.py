@@ -25,7 +25,7 @@ import time
 
 from . import replay
 from ..excitation.scenarios import SCENARIOS
-from ..model import parameters
+from ..physics import parameters
 from ..resources import vehicle_config
 
 PRINT_EVERY_S = 5.0
@@ -84,7 +84,7 @@ def main(argv=None):
     from nav_msgs.msg import Odometry
     from sensor_msgs.msg import JointState
 
-    from ..model.inputs import stamp_to_s
+    from ..engine.acceptance import stamp_to_s
 
     env = dict(os.environ)
     env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')

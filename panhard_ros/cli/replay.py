@@ -29,10 +29,7 @@ import yaml
 from ..analysis.compare import lift_offs
 from ..analysis.frequency_response import transfer_matrix
 from ..analysis.ride import SignalFigures, StreamingWelch, WeightedSignal
-from ..model import parameters
-from ..model.actuators import Actuation, ActuatorSettings
-from ..model.imu import ImuSettings, message_reading, roll_plane_reading, StrapdownImu
-from ..model.inputs import (
+from ..engine.acceptance import (
     ACTUATOR_OF_TOPIC,
     batch_from_messages,
     command_batch,
@@ -45,11 +42,14 @@ from ..model.inputs import (
     SampleBatch,
     stamp_to_ns,
 )
-from ..model.nonlinear import small_motion_limit
-from ..model.realtime import inputs_on_grid, NS_PER_S, ns_to_s, s_to_ns, SampleHistory
-from ..model.roll_plane import load_transfer_ratio, N_EXCITATION_INPUTS, N_INPUTS
-from ..model.session import build_model, LOG_TIMES, setting, SimulationSession
-from ..model.simulate import ModalFilter, TeeStepper
+from ..engine.actuators import Actuation, ActuatorSettings
+from ..engine.clocked import inputs_on_grid, NS_PER_S, ns_to_s, s_to_ns, SampleHistory
+from ..engine.imu import ImuSettings, message_reading, roll_plane_reading, StrapdownImu
+from ..engine.session import build_model, LOG_TIMES, setting, SimulationSession
+from ..physics import parameters
+from ..physics.nonlinear import small_motion_limit
+from ..physics.roll_plane import load_transfer_ratio, N_EXCITATION_INPUTS, N_INPUTS
+from ..physics.stepping import ModalFilter, TeeStepper
 from ..recording.cdr import decode_block
 from ..recording.reader import check_mcap, iter_records, MessageBlock, NotMcapError, ReadReport
 

@@ -22,9 +22,9 @@ from ..analysis.frequency_response import (
     road_phasor,
 )
 from ..analysis.modal import modes
-from ..model import parameters
-from ..model.kinetostatics import KinetostaticModel
-from ..model.roll_plane import RollPlaneModel
+from ..physics import parameters
+from ..physics.kinetostatics import KinetostaticModel
+from ..physics.roll_plane import RollPlaneModel
 
 KINETOSTATIC_COLUMNS = (
     'lateral_force_n', 'sprung_roll_rad', 'rod_angle_rad', 'cg_y_m', 'cg_z_m', 'roll_centre_y_m',

@@ -12,7 +12,7 @@ import math
 import sys
 
 from ..analysis.rollover import thresholds
-from ..model.parameters import load
+from ..physics.parameters import load
 from ..resources import shipped, vehicle_config
 
 

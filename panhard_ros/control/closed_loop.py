@@ -16,13 +16,13 @@ import numpy as np
 
 from .roll_lqr import RollController
 from ..analysis.ride import WeightedSignal
+from ..engine.actuators import Actuation, ActuatorSettings
+from ..engine.imu import roll_plane_reading, SPRUNG_KINEMATICS, strapdown_reading
+from ..engine.session import build_model
 from ..excitation.scenarios import ExcitationSource, ScenarioSettings
-from ..model.actuators import Actuation, ActuatorSettings
-from ..model.drawing import spring_compressions
-from ..model.imu import roll_plane_reading, SPRUNG_KINEMATICS, strapdown_reading
-from ..model.parameters import ModelOptions
-from ..model.roll_plane import ANTI_ROLL_MOMENT, load_transfer_ratio, N_EXCITATION_INPUTS
-from ..model.session import build_model
+from ..physics.drawing import spring_compressions
+from ..physics.parameters import ModelOptions
+from ..physics.roll_plane import ANTI_ROLL_MOMENT, load_transfer_ratio, N_EXCITATION_INPUTS
 
 
 class Figures(NamedTuple):

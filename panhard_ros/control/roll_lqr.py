@@ -16,8 +16,8 @@ from typing import NamedTuple
 import numpy as np
 from scipy.linalg import expm, solve_discrete_are
 
-from ..model.parameters import ModelOptions
-from ..model.roll_plane import ANTI_ROLL_MOMENT, LATERAL_ACCELERATION, RollPlaneModel
+from ..physics.parameters import ModelOptions
+from ..physics.roll_plane import ANTI_ROLL_MOMENT, LATERAL_ACCELERATION, RollPlaneModel
 
 # What the controller reads, in this order.
 MEASUREMENTS = ('roll_rate_rad_per_s', 'specific_force_y_m_per_s2', 'specific_force_z_m_per_s2',

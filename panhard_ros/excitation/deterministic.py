@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..model.roll_plane import N_INPUTS
+from ..physics.roll_plane import N_INPUTS
 
 CSV_COLUMNS = ('time_s', 'left_m', 'right_m')
 CSV_OPTIONAL = 'lateral_acceleration_m_per_s2'

@@ -18,9 +18,9 @@ from typing import Optional
 import numpy as np
 
 from . import deterministic, road
-from ..model.parameters import ParameterError, schema, setting, validate, VehicleParameters
-from ..model.parameters import STANDARD_GRAVITY_M_PER_S2
-from ..model.realtime import inputs_on_grid
+from ..engine.clocked import inputs_on_grid
+from ..physics.parameters import ParameterError, schema, setting, validate, VehicleParameters
+from ..physics.parameters import STANDARD_GRAVITY_M_PER_S2
 
 G = STANDARD_GRAVITY_M_PER_S2   # the scenarios' "g" (0.3 g lane change)
 

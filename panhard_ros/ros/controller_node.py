@@ -22,11 +22,11 @@ from sensor_msgs.msg import Imu, JointState
 from .node_main import run_node
 from .parameter_descriptors import declare, help_lines, refuse_undeclared
 from ..control.roll_lqr import RollController, Weights
-from ..model.actuators import ACTUATOR_PARAMETERS, ActuatorSettings
-from ..model.imu import IMU_PARAMETERS, ImuSettings, message_reading
-from ..model.inputs import stamp_to_ns
-from ..model.parameters import ModelOptions, schema_specs, VehicleParameters
-from ..model.parameters import ParameterSpec as P
+from ..engine.acceptance import stamp_to_ns
+from ..engine.actuators import ACTUATOR_PARAMETERS, ActuatorSettings
+from ..engine.imu import IMU_PARAMETERS, ImuSettings, message_reading
+from ..physics.parameters import ModelOptions, schema_specs, VehicleParameters
+from ..physics.parameters import ParameterSpec as P
 
 _DEFAULT = Weights()
 CONTROL_PARAMETERS = (

@@ -12,8 +12,8 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 
 from . import messages
-from ..model.inputs import REJECT_REASONS
-from ..model.session import APPLIED_OUTPUTS
+from ..engine.acceptance import REJECT_REASONS
+from ..engine.session import APPLIED_OUTPUTS
 
 
 # Lockstep waiting this long (wall s) for its inputs' publishers is a WARN: a node that was to

@@ -30,8 +30,8 @@ from ..excitation.scenarios import (
     SCENARIOS,
     settings_schema,
 )
-from ..model.parameters import ParameterError
-from ..model.parameters import ParameterSpec as P
+from ..physics.parameters import ParameterError
+from ..physics.parameters import ParameterSpec as P
 
 # The node's own settings beside the scenario's (PARAMETERS has both); all read-only.
 FRAME_PARAMETERS = (

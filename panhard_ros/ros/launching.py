@@ -13,7 +13,7 @@ actions are built where launch is imported.
 from typing import Dict, Iterable, List, Mapping, Optional
 
 from ..excitation.scenarios import from_ros_names
-from ..model.parameters import ParameterError
+from ..physics.parameters import ParameterError
 
 # The scenario's launch arguments (resources.SCENARIO_LAUNCH_ARGUMENTS) and their node parameters.
 SCENARIO_ARGUMENTS = ('scenario', 'duration_s', 'seed')

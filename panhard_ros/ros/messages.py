@@ -13,11 +13,11 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu, JointState
 from visualization_msgs.msg import Marker, MarkerArray
 
-from ..model.actuators import ACTUATORS
-from ..model.realtime import NS_PER_S, s_to_ns
-from ..model.robot_model import JOINT_NAMES
-from ..model.roll_plane import ANTI_ROLL_MOMENT, FORCE_NAMES, ROD_EXTENSION, ROD_EXTENSION_RATE
-from ..model.roll_plane import ROD_FORCE
+from .robot_model import JOINT_NAMES
+from ..engine.actuators import ACTUATORS
+from ..engine.clocked import NS_PER_S, s_to_ns
+from ..physics.roll_plane import ANTI_ROLL_MOMENT, FORCE_NAMES, ROD_EXTENSION, ROD_EXTENSION_RATE
+from ..physics.roll_plane import ROD_FORCE
 
 
 def type_name(msg_type) -> str:

@@ -15,7 +15,7 @@ from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 import yaml
 
-from ..model.parameters import ParameterError
+from ..physics.parameters import ParameterError
 
 
 def ros_arguments(argv):

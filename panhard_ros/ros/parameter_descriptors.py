@@ -7,7 +7,7 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType
 from rclpy.parameter import Parameter
 
-from ..model.parameters import ParameterError
+from ..physics.parameters import ParameterError
 
 INT64_MIN, INT64_MAX = -2**63, 2**63 - 1
 

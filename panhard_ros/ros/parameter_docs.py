@@ -48,7 +48,7 @@ def document() -> str:
         '## sim_node: vehicle and model',
         '',
         "The defaults are the thesis's highway bus (`config/highway_bus.yaml`). The physics "
-        'library reads the same\nYAML file (`panhard_ros.model.parameters.load`).',
+        'library reads the same\nYAML file (`panhard_ros.physics.parameters.load`).',
         '',
         table(vehicle),
         '',

@@ -14,9 +14,9 @@ import time
 import yaml
 
 from . import messages
-from ..model.inputs import stamp_to_ns
-from ..model.parameters import ParameterError
-from ..model.session import LOG_TIMES
+from ..engine.acceptance import stamp_to_ns
+from ..engine.session import LOG_TIMES
+from ..physics.parameters import ParameterError
 from ..recording.definitions import message_definition, type_hash
 from ..recording.writer import McapRecorder, publish_time_ns, RecordingError, Topic
 from ..resources import definition_prefixes

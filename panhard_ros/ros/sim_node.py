@@ -46,24 +46,24 @@ from .direct_inputs import DirectInputs
 from .node_main import run_node, vehicle_source
 from .packed import PackedMessage, serialize
 from .parameter_descriptors import declare, help_lines, refuse_undeclared
+from .robot_model import joint_positions, urdf
 from .session_recorder import SessionRecorder
-from ..model.actuators import ACTUATOR_PARAMETERS, ActuatorSettings, COMMAND_TOPICS
-from ..model.drawing import roll_plane_drawing, spring_compressions
-from ..model.imu import IMU_PARAMETERS, ImuSettings, StrapdownImu
-from ..model.inputs import INPUT_PARAMETERS, InputLimits, stamp_to_s
-from ..model.kinetostatics import ConvergenceError
-from ..model.lockstep import LOCKSTEP_PARAMETERS, LockstepGate, period_steps
-from ..model.parameters import (
+from ..engine.acceptance import INPUT_PARAMETERS, InputLimits, stamp_to_s
+from ..engine.actuators import ACTUATOR_PARAMETERS, ActuatorSettings, COMMAND_TOPICS
+from ..engine.clocked import ns_to_s, s_to_ns
+from ..engine.imu import IMU_PARAMETERS, ImuSettings, StrapdownImu
+from ..engine.lockstep import LOCKSTEP_PARAMETERS, LockstepGate, period_steps
+from ..engine.session import build_model, SESSION_PARAMETERS, SimulationSession
+from ..physics.drawing import roll_plane_drawing, spring_compressions
+from ..physics.kinetostatics import ConvergenceError
+from ..physics.parameters import (
     ModelOptions,
     ParameterError,
     schema_specs,
     TablePairIncomplete,
     VehicleParameters,
 )
-from ..model.parameters import ParameterSpec as P
-from ..model.realtime import ns_to_s, s_to_ns
-from ..model.robot_model import joint_positions, urdf
-from ..model.session import build_model, SESSION_PARAMETERS, SimulationSession
+from ..physics.parameters import ParameterSpec as P
 from ..recording.writer import qos_yaml
 
 PR_SET_TIMERSLACK = 29   # linux/prctl.h

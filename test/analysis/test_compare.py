@@ -2,7 +2,7 @@
 
 import numpy as np
 from panhard_ros.analysis.compare import figures, lift_offs, simulate_both, table
-from panhard_ros.model.parameters import VehicleParameters
+from panhard_ros.physics.parameters import VehicleParameters
 import pytest
 
 

@@ -7,9 +7,9 @@ from panhard_ros.analysis.frequency_response import (
     lateral_acceleration_phasor,
     road_phasor,
 )
-from panhard_ros.model.parameters import ModelOptions, VehicleParameters
-from panhard_ros.model.roll_plane import RollPlaneModel
-from panhard_ros.model.simulate import outputs, simulate
+from panhard_ros.physics.parameters import ModelOptions, VehicleParameters
+from panhard_ros.physics.roll_plane import RollPlaneModel
+from panhard_ros.physics.stepping import outputs, simulate
 import pytest
 
 BUS = VehicleParameters()

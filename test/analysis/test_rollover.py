@@ -12,9 +12,9 @@ from panhard_ros.analysis.rollover import (
     rigid_bound,
     thresholds,
 )
-from panhard_ros.model.nonlinear import NonlinearRollPlaneModel
-from panhard_ros.model.parameters import load
-from panhard_ros.model.roll_plane import N_INPUTS
+from panhard_ros.physics.nonlinear import NonlinearRollPlaneModel
+from panhard_ros.physics.parameters import load
+from panhard_ros.physics.roll_plane import N_INPUTS
 from panhard_ros.resources import vehicle_config
 import pytest
 

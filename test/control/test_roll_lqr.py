@@ -3,15 +3,15 @@
 import numpy as np
 from panhard_ros.control.closed_loop import run
 from panhard_ros.control.roll_lqr import RollController
-from panhard_ros.model.imu import SPRUNG_KINEMATICS, strapdown_reading
-from panhard_ros.model.parameters import ModelOptions, VehicleParameters
-from panhard_ros.model.roll_plane import (
+from panhard_ros.engine.imu import SPRUNG_KINEMATICS, strapdown_reading
+from panhard_ros.physics.parameters import ModelOptions, VehicleParameters
+from panhard_ros.physics.roll_plane import (
     ANTI_ROLL_MOMENT,
     LATERAL_ACCELERATION,
     N_INPUTS,
     RollPlaneModel,
 )
-from panhard_ros.model.simulate import discrete_model, Stepper
+from panhard_ros.physics.stepping import discrete_model, Stepper
 import pytest
 
 BUS = VehicleParameters()

@@ -2,9 +2,9 @@
 
 import numpy as np
 from panhard_ros.excitation import deterministic as ex
-from panhard_ros.model.parameters import VehicleParameters
-from panhard_ros.model.roll_plane import RollPlaneModel
-from panhard_ros.model.simulate import outputs, simulate
+from panhard_ros.physics.parameters import VehicleParameters
+from panhard_ros.physics.roll_plane import RollPlaneModel
+from panhard_ros.physics.stepping import outputs, simulate
 import pytest
 
 G = 9.81

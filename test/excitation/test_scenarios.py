@@ -12,7 +12,7 @@ from panhard_ros.excitation.scenarios import (
     ScenarioSettings,
     settings_schema,
 )
-from panhard_ros.model.parameters import ParameterError
+from panhard_ros.physics.parameters import ParameterError
 import pytest
 from scipy.signal import coherence, welch
 

@@ -2,8 +2,8 @@
 
 import numpy as np
 from panhard_ros.control.roll_lqr import RollController
-from panhard_ros.model.actuators import ActuatorSettings
-from panhard_ros.model.parameters import VehicleParameters
+from panhard_ros.engine.actuators import ActuatorSettings
+from panhard_ros.physics.parameters import VehicleParameters
 from panhard_ros.ros.controller_node import ControllerNode
 import pytest
 from rclpy.exceptions import InvalidParameterValueException

@@ -9,8 +9,8 @@ import time
 from geometry_msgs.msg import AccelStamped
 from harness import finish
 import numpy as np
+from panhard_ros.engine.clocked import s_to_ns
 from panhard_ros.excitation.scenarios import SCENARIOS, settings_schema
-from panhard_ros.model.realtime import s_to_ns
 from panhard_ros.ros import messages
 from panhard_ros.ros.excitation_node import ExcitationNode, LOOKAHEAD_S
 from panhard_ros.ros.sim_node import SimNode

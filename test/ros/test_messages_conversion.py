@@ -3,7 +3,7 @@
 from fractions import Fraction
 import math
 
-from panhard_ros.model.inputs import stamp_to_s
+from panhard_ros.engine.acceptance import stamp_to_s
 from panhard_ros.ros import messages
 import pytest
 from sensor_msgs.msg import JointState

@@ -14,7 +14,7 @@ from geometry_msgs.msg import AccelStamped
 from harness import Harness
 from hypothesis import given, HealthCheck, settings, strategies as st
 from nav_msgs.msg import Odometry
-from panhard_ros.model.inputs import REJECT_REASONS
+from panhard_ros.engine.acceptance import REJECT_REASONS
 from panhard_ros.ros.node_main import run_node
 from panhard_ros.ros.sim_node import SimNode
 import pytest

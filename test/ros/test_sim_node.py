@@ -10,12 +10,12 @@ from geometry_msgs.msg import PointStamped
 from harness import Harness
 from nav_msgs.msg import Odometry
 import numpy as np
-from panhard_ros.model.kinetostatics import KinetostaticModel
-from panhard_ros.model.nonlinear import NonlinearRollPlaneModel, ROLL_S
-from panhard_ros.model.parameters import VehicleParameters
-from panhard_ros.model.realtime import inputs_on_grid
-from panhard_ros.model.roll_plane import RollPlaneModel
-from panhard_ros.model.simulate import outputs, simulate
+from panhard_ros.engine.clocked import inputs_on_grid
+from panhard_ros.physics.kinetostatics import KinetostaticModel
+from panhard_ros.physics.nonlinear import NonlinearRollPlaneModel, ROLL_S
+from panhard_ros.physics.parameters import VehicleParameters
+from panhard_ros.physics.roll_plane import RollPlaneModel
+from panhard_ros.physics.stepping import outputs, simulate
 from panhard_ros.ros.sim_node import SimNode, tighten_timer_slack
 import pytest
 from rcl_interfaces.msg import ParameterType

@@ -1,8 +1,8 @@
 """model.tables: piecewise-linear force characteristics, their checks, energy and rate."""
 
 import numpy as np
-from panhard_ros.model import parameters as P
-from panhard_ros.model import tables
+from panhard_ros.physics import parameters as P
+from panhard_ros.physics import tables
 import pytest
 from scipy.integrate import quad
 

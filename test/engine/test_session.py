@@ -3,9 +3,9 @@
 from types import SimpleNamespace
 
 import numpy as np
-from panhard_ros.model.inputs import InputLimits
-from panhard_ros.model.parameters import ModelOptions, VehicleParameters
-from panhard_ros.model.session import build_model, SimulationSession
+from panhard_ros.engine.acceptance import InputLimits
+from panhard_ros.engine.session import build_model, SimulationSession
+from panhard_ros.physics.parameters import ModelOptions, VehicleParameters
 import pytest
 
 STEP_S = 0.001

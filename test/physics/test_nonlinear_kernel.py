@@ -7,9 +7,9 @@ import sys
 
 import numpy as np
 from panhard_ros.excitation.scenarios import ExcitationSource, ScenarioSettings
-from panhard_ros.model import nonlinear_kernel as kernel
-from panhard_ros.model.discretize import discretize
-from panhard_ros.model.nonlinear import (
+from panhard_ros.physics import nonlinear_kernel as kernel
+from panhard_ros.physics.discretize import discretize
+from panhard_ros.physics.nonlinear import (
     COORDINATE_NAMES,
     N_COORDINATES,
     NonlinearDiscretisation,
@@ -17,8 +17,8 @@ from panhard_ros.model.nonlinear import (
     RecordRunner,
     ROLL_S,
 )
-from panhard_ros.model.parameters import load, ModelOptions, VehicleParameters
-from panhard_ros.model.roll_plane import N_INPUTS, RollPlaneModel
+from panhard_ros.physics.parameters import load, ModelOptions, VehicleParameters
+from panhard_ros.physics.roll_plane import N_INPUTS, RollPlaneModel
 from panhard_ros.resources import vehicle_config
 import pytest
 
@@ -230,8 +230,8 @@ def test_rolled_over_is_past_the_outer_contact_with_a_wheel_up(model):
 
 @pytest.mark.parametrize('name', ['highway_bus', 'heavy_truck'])
 def test_a_session_model_builds_for_the_shipped_vehicles(name):
-    from panhard_ros.model import parameters
-    from panhard_ros.model.session import build_model
+    from panhard_ros.physics import parameters
+    from panhard_ros.engine.session import build_model
     vehicle, _ = parameters.load(vehicle_config(name))
     built = build_model(vehicle, ModelOptions(kind='nonlinear'), DT, 'foh', 20.0)
     assert built.nonlinear and built.names[-2:] == ('tyre_left_in_contact',
@@ -406,7 +406,7 @@ def test_a_damper_harder_in_rebound_packs_the_suspension_down(bump_n, rebound_n,
 
 
 def test_the_small_motion_limit_takes_the_tables_rates_at_rest():
-    from panhard_ros.model.nonlinear import small_motion_limit
+    from panhard_ros.physics.nonlinear import small_motion_limit
     vehicle = BUS.with_values(damper_table_velocity_m_per_s=[-1.0, 0.0, 1.0],
                               damper_table_force_n=[-60e3, 0.0, 20e3], **AIR)
     linear = small_motion_limit(vehicle)
@@ -443,8 +443,8 @@ def test_a_step_is_the_whole_dop853_tableau(model):
 FRESH_PROCESS_RUN = """
 import hashlib
 from panhard_ros.excitation.scenarios import ExcitationSource, from_ros_names
-from panhard_ros.model.nonlinear import NonlinearRollPlaneModel, run_record
-from panhard_ros.model.parameters import VehicleParameters
+from panhard_ros.physics.nonlinear import NonlinearRollPlaneModel, run_record
+from panhard_ros.physics.parameters import VehicleParameters
 source = ExcitationSource(from_ros_names({'scenario': 'lane_change_rough_road', 'seed': 3}))
 _, u = source.model_inputs(2.0, 1e-3)
 states, counts = run_record(NonlinearRollPlaneModel(VehicleParameters()), u, 1e-3)

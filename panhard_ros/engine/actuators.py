@@ -29,9 +29,9 @@ command the target is zero too, not counted.
 import math
 from typing import NamedTuple
 
-from .parameters import checked_values, ParameterError
-from .parameters import ParameterSpec as P
-from .realtime import SampleTrack
+from .clocked import SampleTrack
+from ..physics.parameters import checked_values, ParameterError
+from ..physics.parameters import ParameterSpec as P
 
 ROD_MODES = ('off', 'force', 'length')
 ACTUATORS = ('panhard_rod', 'anti_roll')

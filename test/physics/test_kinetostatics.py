@@ -2,9 +2,9 @@
 
 import numpy as np
 from panhard_ros.analysis import thesis
-from panhard_ros.model.kinetostatics import ConvergenceError, KinetostaticModel, RollCentreTable
-from panhard_ros.model.parameters import ModelOptions, VehicleParameters
-from panhard_ros.model.roll_plane import RollPlaneModel
+from panhard_ros.physics.kinetostatics import ConvergenceError, KinetostaticModel, RollCentreTable
+from panhard_ros.physics.parameters import ModelOptions, VehicleParameters
+from panhard_ros.physics.roll_plane import RollPlaneModel
 import pytest
 
 BUS = VehicleParameters()

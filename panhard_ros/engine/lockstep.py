@@ -18,10 +18,10 @@ simulation sees, and the recording holds, depends on the stamps alone.
 
 import math
 
-from .parameters import ParameterError
-from .parameters import ParameterSpec as P
-from .realtime import whole_steps
+from .clocked import whole_steps
 from .session import TOPICS as EXCITATION_TOPICS
+from ..physics.parameters import ParameterError
+from ..physics.parameters import ParameterSpec as P
 
 LOCKSTEP_PARAMETERS = (
     P('lockstep.enabled', False,

@@ -6,7 +6,7 @@ from types import SimpleNamespace
 from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
-from panhard_ros.model.inputs import (
+from panhard_ros.engine.acceptance import (
     batch_from_messages,
     check_batch,
     InputLimits,

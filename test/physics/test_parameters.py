@@ -3,7 +3,7 @@
 import math
 from pathlib import Path
 
-from panhard_ros.model import parameters as P
+from panhard_ros.physics import parameters as P
 import pytest
 import yaml
 

@@ -2,8 +2,8 @@
 
 import numpy as np
 from panhard_ros.analysis import thesis
-from panhard_ros.model.kinetostatics import KinetostaticModel
-from panhard_ros.model.nonlinear import (
+from panhard_ros.physics.kinetostatics import KinetostaticModel
+from panhard_ros.physics.nonlinear import (
     COORDINATE_NAMES,
     N_COORDINATES,
     NonlinearRollPlaneModel,
@@ -13,8 +13,8 @@ from panhard_ros.model.nonlinear import (
     Y_U,
     Z_U,
 )
-from panhard_ros.model.parameters import ModelOptions, VehicleParameters
-from panhard_ros.model.roll_plane import N_INPUTS, ROD_EXTENSION, RollPlaneModel
+from panhard_ros.physics.parameters import ModelOptions, VehicleParameters
+from panhard_ros.physics.roll_plane import N_INPUTS, ROD_EXTENSION, RollPlaneModel
 import pytest
 
 BUS = VehicleParameters()

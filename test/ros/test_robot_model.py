@@ -3,14 +3,14 @@
 import math
 
 import numpy as np
-from panhard_ros.model import parameters
-from panhard_ros.model.drawing import roll_plane_drawing
-from panhard_ros.model.nonlinear import NonlinearRollPlaneModel, run_record
-from panhard_ros.model.parameters import ModelOptions, VehicleParameters
-from panhard_ros.model.robot_model import JOINT_NAMES, joint_positions, urdf
-from panhard_ros.model.roll_plane import RollPlaneModel
-from panhard_ros.model.simulate import outputs, simulate
+from panhard_ros.physics import parameters
+from panhard_ros.physics.drawing import roll_plane_drawing
+from panhard_ros.physics.nonlinear import NonlinearRollPlaneModel, run_record
+from panhard_ros.physics.parameters import ModelOptions, VehicleParameters
+from panhard_ros.physics.roll_plane import RollPlaneModel
+from panhard_ros.physics.stepping import outputs, simulate
 from panhard_ros.resources import vehicle_config
+from panhard_ros.ros.robot_model import JOINT_NAMES, joint_positions, urdf
 import pytest
 from urdf_kinematics import Kinematics, roll_of
 

@@ -3,10 +3,10 @@
 import math
 
 import numpy as np
-from panhard_ros.model.imu import IMU_PARAMETERS, ImuSettings, NOISE_BLOCK, StrapdownImu
-from panhard_ros.model.inputs import InputLimits
-from panhard_ros.model.parameters import ModelOptions, ParameterError, VehicleParameters
-from panhard_ros.model.session import build_model, SimulationSession
+from panhard_ros.engine.acceptance import InputLimits
+from panhard_ros.engine.imu import IMU_PARAMETERS, ImuSettings, NOISE_BLOCK, StrapdownImu
+from panhard_ros.engine.session import build_model, SimulationSession
+from panhard_ros.physics.parameters import ModelOptions, ParameterError, VehicleParameters
 import pytest
 from scipy.spatial.transform import Rotation
 from session_driving import accel, road, run_to

@@ -3,19 +3,19 @@
 import math
 
 import numpy as np
-from panhard_ros.model.actuators import ActuatorSettings, Lag
-from panhard_ros.model.drawing import point_on
-from panhard_ros.model.inputs import InputLimits
-from panhard_ros.model.nonlinear import NonlinearRollPlaneModel
-from panhard_ros.model.parameters import ModelOptions, ParameterError, VehicleParameters
-from panhard_ros.model.roll_plane import (
+from panhard_ros.engine.acceptance import InputLimits
+from panhard_ros.engine.actuators import ActuatorSettings, Lag
+from panhard_ros.engine.session import build_model, SimulationSession
+from panhard_ros.physics.drawing import point_on
+from panhard_ros.physics.nonlinear import NonlinearRollPlaneModel
+from panhard_ros.physics.parameters import ModelOptions, ParameterError, VehicleParameters
+from panhard_ros.physics.roll_plane import (
     ANTI_ROLL_MOMENT,
     N_INPUTS,
     ROD_EXTENSION,
     ROD_FORCE,
     RollPlaneModel,
 )
-from panhard_ros.model.session import build_model, SimulationSession
 import pytest
 from session_driving import command, run_to
 

@@ -16,9 +16,9 @@ from typing import Dict, NamedTuple, Optional, Sequence, Tuple
 import numpy as np
 
 from .actuators import ACTUATOR_PARAMETERS, COMMAND_LIMITS, COMMAND_TOPICS
-from .parameters import ParameterSpec as P
-from .parameters import STANDARD_GRAVITY_M_PER_S2
-from .realtime import NS_PER_S
+from .clocked import NS_PER_S
+from ..physics.parameters import ParameterSpec as P
+from ..physics.parameters import STANDARD_GRAVITY_M_PER_S2
 
 REJECT_REASONS = ('malformed', 'non_finite', 'out_of_range', 'out_of_order', 'stale', 'future')
 _CODE = {reason: code for code, reason in enumerate(REJECT_REASONS)}

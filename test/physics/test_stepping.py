@@ -1,9 +1,9 @@
 """Whole-record simulation: modal filtering against the step loop, chunking and outputs."""
 
 import numpy as np
-from panhard_ros.model.parameters import ModelOptions, VehicleParameters
-from panhard_ros.model.roll_plane import full_inputs, N_INPUTS, RollPlaneModel
-from panhard_ros.model.simulate import discrete_model, ModalFilter, outputs, simulate, Stepper
+from panhard_ros.physics.parameters import ModelOptions, VehicleParameters
+from panhard_ros.physics.roll_plane import full_inputs, N_INPUTS, RollPlaneModel
+from panhard_ros.physics.stepping import discrete_model, ModalFilter, outputs, simulate, Stepper
 import pytest
 
 

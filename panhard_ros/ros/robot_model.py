@@ -14,8 +14,8 @@ Odometry messages name the same frames. Geometry in m, rad, masses in kg.
 import math
 from xml.sax.saxutils import quoteattr
 
-from .drawing import BODY_HEIGHT_M, BODY_OVERHANG_M, point_on
-from .roll_plane import geometry
+from ..physics.drawing import BODY_HEIGHT_M, BODY_OVERHANG_M, point_on
+from ..physics.roll_plane import geometry
 
 SPRUNG_LINK = 'sprung_mass'
 UNSPRUNG_LINK = 'unsprung_mass'

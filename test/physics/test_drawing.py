@@ -3,10 +3,10 @@
 import math
 
 import numpy as np
-from panhard_ros.model.drawing import roll_plane_drawing
-from panhard_ros.model.inputs import InputLimits
-from panhard_ros.model.parameters import ModelOptions, VehicleParameters
-from panhard_ros.model.session import build_model, SimulationSession
+from panhard_ros.engine.acceptance import InputLimits
+from panhard_ros.engine.session import build_model, SimulationSession
+from panhard_ros.physics.drawing import roll_plane_drawing
+from panhard_ros.physics.parameters import ModelOptions, VehicleParameters
 
 
 def session_at(a_y=0.0, road=(0.0, 0.0)):

@@ -4,9 +4,9 @@ from pathlib import Path
 
 import numpy as np
 from panhard_ros.analysis import thesis
-from panhard_ros.model.parameters import load, ModelOptions, VehicleParameters
-from panhard_ros.model.roll_plane import FORCE_NAMES, load_transfer_ratio, RollPlaneModel
-from panhard_ros.model.simulate import outputs, simulate
+from panhard_ros.physics.parameters import load, ModelOptions, VehicleParameters
+from panhard_ros.physics.roll_plane import FORCE_NAMES, load_transfer_ratio, RollPlaneModel
+from panhard_ros.physics.stepping import outputs, simulate
 import pytest
 
 G = 9.81

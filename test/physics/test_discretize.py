@@ -1,10 +1,10 @@
 """Exact discretisation: first- and zero-order hold against an ODE solution."""
 
 import numpy as np
-from panhard_ros.model.discretize import discretize
-from panhard_ros.model.parameters import VehicleParameters
-from panhard_ros.model.roll_plane import full_inputs, RollPlaneModel
-from panhard_ros.model.simulate import Stepper
+from panhard_ros.physics.discretize import discretize
+from panhard_ros.physics.parameters import VehicleParameters
+from panhard_ros.physics.roll_plane import full_inputs, RollPlaneModel
+from panhard_ros.physics.stepping import Stepper
 import pytest
 from scipy.integrate import solve_ivp
 

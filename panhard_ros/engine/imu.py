@@ -19,9 +19,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .parameters import checked_values, ParameterError
-from .parameters import ParameterSpec as P
-from .realtime import whole_steps
+from .clocked import whole_steps
+from ..physics.parameters import checked_values, ParameterError
+from ..physics.parameters import ParameterSpec as P
 
 IMU_PARAMETERS = (
     P('imu.rate_hz', 100.0,

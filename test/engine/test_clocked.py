@@ -1,16 +1,16 @@
 """Stepping to a clock from timestamped samples."""
 
 import numpy as np
-from panhard_ros.model.parameters import VehicleParameters
-from panhard_ros.model.realtime import (
+from panhard_ros.engine.clocked import (
     ClockedSimulation,
     inputs_on_grid,
     ns_to_s,
     s_to_ns,
     SampleTrack,
 )
-from panhard_ros.model.roll_plane import RollPlaneModel
-from panhard_ros.model.simulate import discrete_model, Stepper
+from panhard_ros.physics.parameters import VehicleParameters
+from panhard_ros.physics.roll_plane import RollPlaneModel
+from panhard_ros.physics.stepping import discrete_model, Stepper
 import pytest
 
 

@@ -1,10 +1,10 @@
 """model.system: the roll-plane model as one labelled linear system."""
 
 import numpy as np
-from panhard_ros.model.parameters import ModelOptions, VehicleParameters
-from panhard_ros.model.roll_plane import full_inputs, INPUT_NAMES, RollPlaneModel
-from panhard_ros.model.simulate import discrete_model
-from panhard_ros.model.system import LinearSystem
+from panhard_ros.physics.parameters import ModelOptions, VehicleParameters
+from panhard_ros.physics.roll_plane import full_inputs, INPUT_NAMES, RollPlaneModel
+from panhard_ros.physics.stepping import discrete_model
+from panhard_ros.physics.system import LinearSystem
 import pytest
 
 

@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-from .roll_plane import (
+from ..physics.roll_plane import (
     LATERAL_ACCELERATION,
     N_EXCITATION_INPUTS,
     N_INPUTS,
@@ -30,7 +30,7 @@ from .roll_plane import (
     ROAD_LEFT,
     ROAD_RIGHT,
 )
-from .simulate import Stepper
+from ..physics.stepping import Stepper
 
 
 NS_PER_S = 1_000_000_000

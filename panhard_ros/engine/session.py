@@ -15,9 +15,7 @@ from typing import NamedTuple, Optional
 
 import numpy as np
 
-from .actuators import Actuation, ActuatorSettings, COMMAND_TOPICS, passive
-from .imu import SPRUNG_KINEMATICS, StrapdownImu
-from .inputs import (
+from .acceptance import (
     ACCEPTED,
     batch_from_messages,
     check_batch,
@@ -25,20 +23,22 @@ from .inputs import (
     InputLimits,
     SampleBatch,
 )
-from .kinetostatics import KinetostaticModel, RollCentreTable
-from .nonlinear import (
+from .actuators import Actuation, ActuatorSettings, COMMAND_TOPICS, passive
+from .clocked import ClockedSimulation
+from .imu import SPRUNG_KINEMATICS, StrapdownImu
+from ..physics.kinetostatics import KinetostaticModel, RollCentreTable
+from ..physics.nonlinear import (
     compile_integrator,
     NonlinearDiscretisation,
     NonlinearRollPlaneModel,
     NonlinearStepper,
     RecordRunner,
 )
-from .parameters import ModelOptions
-from .parameters import ParameterSpec as P
-from .realtime import ClockedSimulation
-from .roll_plane import ANTI_ROLL_MOMENT, load_transfer_ratio, ROD_EXTENSION, ROD_FORCE
-from .roll_plane import RollPlaneModel
-from .simulate import discrete_model, ModalFilter, Stepper
+from ..physics.parameters import ModelOptions
+from ..physics.parameters import ParameterSpec as P
+from ..physics.roll_plane import ANTI_ROLL_MOMENT, load_transfer_ratio, ROD_EXTENSION, ROD_FORCE
+from ..physics.roll_plane import RollPlaneModel
+from ..physics.stepping import discrete_model, ModalFilter, Stepper
 
 TOPICS = ('road_profile', 'lateral_acceleration')
 # The actuators' applied values among the outputs (`outputs`), from the inputs now.

@@ -1,1 +1,0 @@
-"""panhard_ros."""

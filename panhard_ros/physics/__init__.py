@@ -1,0 +1,1 @@
+"""The physics: vehicle parameters, kinetostatics, the linear and nonlinear roll-plane models."""
