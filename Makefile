@@ -1,4 +1,5 @@
-# Two commands on a fresh clone: `make demo` and `make test`. Both create the venv and install what is
+# Two commands on a fresh clone: `make demo` and `make test` (`make check`: the tests that need no
+# ROS process, no colcon build and no long reference runs). Both create the venv and install what is
 # missing (the ROS 2 Kilted wheels from PyPI among it) before they run.
 PYTHON ?= python3
 VENV ?= .venv
@@ -7,7 +8,8 @@ STAMP := $(VENV)/.panhard_ros-installed
 DEMO_ARGS ?=
 PYTEST_ARGS ?=
 
-.PHONY: demo test reproduce bench venv clean
+.PHONY: demo test check reproduce bench venv clean
+CHECK_MARKERS := not ros and not colcon and not install and not slow
 
 $(STAMP): setup.py package.xml
 	$(PYTHON) -m venv $(VENV)
@@ -22,6 +24,9 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest $(PYTEST_ARGS)
+
+check: $(STAMP)
+	$(BIN)/python -m pytest -m '$(CHECK_MARKERS)' -n 2 $(PYTEST_ARGS)
 
 reproduce: $(STAMP)
 	$(BIN)/python -m panhard_ros.cli.reproduce --out out/reproduce

@@ -39,10 +39,13 @@ setup(
                       'mcap-ros2-support', 'numba'],
     extras_require={
         'ros': ros_wheels,
-        # panhard-study: Dask distributed for the cases, pyarrow for the Parquet table.
-        'study': ['dask[distributed]', 'pyarrow'],
+        # panhard-study: Dask distributed for the cases, pyarrow for the Parquet table; pandas
+        # for its tables and for Run.to_pandas().
+        'study': ['dask[distributed]', 'pyarrow', 'pandas'],
         'test': [
             'pytest',
+            # make check runs on both cores.
+            'pytest-xdist',
             'flake8',
             'pydocstyle',
             'flake8-blind-except',

@@ -57,6 +57,17 @@ def lift_offs(off, off_before=None) -> int:
     return int(np.count_nonzero(np.diff(np.vstack([before, off]).astype(np.int8), axis=0) == 1))
 
 
+def lift_off_count(figures: dict, events=None) -> int:
+    """
+    Return a run's lift-offs, both tyres.
+
+    The nonlinear integrator's located count where it gives its `events` (it sees a bounce
+    shorter than a step), else the steps' count (`figures`).
+    """
+    return (figures['tyre_lift_offs'] if events is None
+            else events['lift_offs_left'] + events['lift_offs_right'])
+
+
 class RunMetrics:
     """
     The figures of a run sampled every `dt_s`, from blocks of consecutive output rows.
@@ -72,6 +83,7 @@ class RunMetrics:
         cg (a `RollCentreTable.centres`), with `sprung_mass_kg`: the roll centre's range.
     sprung_mass_kg : float, optional
         The sprung mass, for the lateral force on it (with `roll_centres`).
+
     """
 
     def __init__(self, dt_s: float, ltr_threshold: float = LTR_WARNING_THRESHOLD,

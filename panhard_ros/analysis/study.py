@@ -30,18 +30,16 @@ from typing import Any, Dict, List
 import numpy as np
 import yaml
 
-from .compare import figures
 from .frequency_response import frequency_response, lateral_acceleration_phasor, road_phasor
+from .metrics import lift_off_count, LTR_WARNING_THRESHOLD, OUTPUTS, RunMetrics
 from .modal import modes
 from .random_response import road_response_psd, variance
-from .ride import WeightedSignal
 from .rollover import first_lift, tilt_lift
 from ..excitation.scenarios import ExcitationSource, from_ros_names, settings_schema
-from ..physics.nonlinear import NonlinearRollPlaneModel, run_record, small_motion_limit
+from ..physics.nonlinear import NonlinearRollPlaneModel, small_motion_limit
 from ..physics.parameters import load as load_parameters
 from ..physics.parameters import ModelOptions, ParameterError, schema, VehicleParameters
-from ..physics.roll_plane import load_transfer_ratio, RollPlaneModel
-from ..physics.stepping import simulate
+from ..physics.roll_plane import RollPlaneModel
 
 MODES = ('sprung_roll', 'sprung_bounce', 'sprung_lateral', 'unsprung_vertical', 'unsprung_roll')
 FREQUENCY_METRICS = tuple(f'{m}_frequency_hz' for m in MODES) + tuple(
@@ -61,6 +59,7 @@ STATIC_METRICS = ('rollover_first_lift_g', 'rollover_tilt_lift_deg')
 METRICS = FREQUENCY_METRICS + TIME_METRICS + STATIC_METRICS
 DESIGNS = ('one_at_a_time', 'grid')
 STEP_S = 1e-3
+VROLL_RATES = ('sprung_vroll_rate_rad_per_s', 'unsprung_vroll_rate_rad_per_s')
 SETTLE_S = 2.0   # simulated before the metrics window: the start from rest is not the response
 
 
@@ -330,9 +329,8 @@ def run_case(case: Dict[str, Any]) -> Dict[str, Any]:
         row.update(_frequency_metrics(linear, source, case['metrics']))
         if _needs_time_domain(case['metrics']):
             active = bool(case['changes'].get('control.active', False))
-            model = linear if options.kind == 'linear' else NonlinearRollPlaneModel(vehicle)
-            row.update(_time_metrics(model, source, case['duration_s'], case['metrics'],
-                                     (vehicle, options) if active else None))
+            row.update(_time_metrics(vehicle, options, source, case['duration_s'],
+                                     case['metrics'], active))
         row.update(_static_metrics(vehicle, case['metrics']))
         row['status'] = 'ok'
         row['error'] = ''
@@ -390,59 +388,57 @@ def _frequency_metrics(model, source, metrics) -> Dict[str, float]:
     return out
 
 
-def _time_metrics(model, source, duration_s, metrics, controlled=None) -> Dict[str, float]:
+def _time_metrics(vehicle, options, source, duration_s, metrics,
+                  active=False) -> Dict[str, float]:
     """
-    Return the time-domain metrics of a simulation of `source`.
+    Return the time-domain metrics of a simulation of `source` by the model `options` asks for.
 
-    `controlled` = (vehicle, options) puts the example anti-roll controller in the loop
-    (control.closed_loop); without it the vehicle is passive.
+    `active` puts the example anti-roll controller in the loop (control.closed_loop); without
+    it the vehicle is passive.
     """
+    from ..engine.session import build_model
     total_s = SETTLE_S + duration_s
-    # Only the outputs the metrics use: the full output map is eight times the work and memory.
-    wanted = ('sprung_roll_rad', 'sprung_ay_m_per_s2', 'sprung_az_m_per_s2', 'tyre_left',
-              'tyre_right', 'sprung_vroll_rate_rad_per_s', 'unsprung_vroll_rate_rad_per_s')
-    if controlled is not None:
+    events = None
+    if active:
         from ..control.closed_loop import simulate as closed_loop
-        result = closed_loop(controlled[0], source, total_s, True, controlled[1], STEP_S)
-        grid = result.grid_s
-        keep = grid >= SETTLE_S
-        y = {name: result.column(name)[keep] for name in wanted}
+        result = closed_loop(vehicle, source, total_s, True, options, STEP_S)
+        keep = result.grid_s >= SETTLE_S
+        names = OUTPUTS + VROLL_RATES
+        y = {name: result.column(name)[keep] for name in names}
         moment = result.moment_n_m[keep]
     else:
         grid, u = source.model_inputs(total_s, STEP_S)
-        if isinstance(model, NonlinearRollPlaneModel):
-            x = run_record(model, u, STEP_S)[0]
-        else:
-            x = simulate(model, u, STEP_S)
+        built = build_model(vehicle, options, STEP_S, 'foh', 19.6)
+        runner = built.record_runner()
+        x = runner.run(built.model.static_state(u[0]), u)
+        if built.nonlinear:
+            events = runner.counts()
         keep = grid >= SETTLE_S
-        values_y = model.system.output(x[keep], u[keep], wanted)
-        y = {name: values_y[:, i] for i, name in enumerate(wanted)}
+        # Only the outputs the metrics use: the full output map is eight times the work.
+        names = OUTPUTS + VROLL_RATES
+        values_y = built.system.output(x[keep], u[keep], names)
+        y = {name: values_y[:, i] for i, name in enumerate(names)}
         moment = np.zeros(np.count_nonzero(keep))
-    fs = 1.0 / STEP_S
-    roll = np.degrees(y['sprung_roll_rad'])
-    ltr = load_transfer_ratio(y['tyre_left'], y['tyre_right'])
+    reduced = RunMetrics(STEP_S, LTR_WARNING_THRESHOLD)
+    reduced.add_outputs(y)
+    f = reduced.figures()
     values = {
-        'sim_sprung_roll_rms_deg': float(np.sqrt(np.mean(roll ** 2))),
-        'sim_sprung_roll_peak_deg': float(np.max(np.abs(roll))),
-        'sim_sprung_ay_rms_m_per_s2': float(np.sqrt(np.mean(y['sprung_ay_m_per_s2'] ** 2))),
-        'sim_sprung_az_rms_m_per_s2': float(np.sqrt(np.mean(y['sprung_az_m_per_s2'] ** 2))),
-        'sim_peak_abs_ltr': float(np.max(np.abs(ltr))),
-        'sim_time_above_ltr_0_8_s': float(np.count_nonzero(np.abs(ltr) > 0.8) * STEP_S),
+        'sim_sprung_roll_rms_deg': f['sprung_roll_rms_deg'],
+        'sim_sprung_roll_peak_deg': f['sprung_roll_peak_deg'],
+        'sim_sprung_ay_rms_m_per_s2': f['sprung_lateral_acceleration_rms_m_per_s2'],
+        'sim_sprung_az_rms_m_per_s2': f['sprung_vertical_acceleration_rms_m_per_s2'],
+        'sim_peak_abs_ltr': f['peak_abs_load_transfer_ratio'],
+        'sim_time_above_ltr_0_8_s': f['time_above_ltr_threshold_s'],
         'sim_anti_roll_peak_moment_kn_m': float(np.max(np.abs(moment), initial=0.0) / 1e3),
         'sim_anti_roll_mean_power_kw': float(np.mean(np.abs(
             moment * (y['sprung_vroll_rate_rad_per_s'] - y['unsprung_vroll_rate_rad_per_s'])))
             / 1e3),
+        'sim_time_wheel_off_s': f['time_with_tyre_lift_off_s'],
+        'sim_lift_offs': lift_off_count(f, events),
+        'sim_iso2631_wk_rms_m_per_s2': f['iso2631_vertical_Wk_rms_m_per_s2'],
+        'sim_iso2631_wd_rms_m_per_s2': f['iso2631_lateral_Wd_rms_m_per_s2'],
+        'sim_iso2631_wk_vdv_m_per_s1_75': f['iso2631_vertical_Wk_vdv_m_per_s1_75'],
     }
-    wheels = figures(grid[keep], y['sprung_roll_rad'], y['tyre_left'], y['tyre_right'])
-    values['sim_time_wheel_off_s'] = wheels.time_wheel_off_s
-    values['sim_lift_offs'] = wheels.lift_offs
-    if any(m.startswith('sim_iso2631') for m in metrics):
-        wk, wd = WeightedSignal('Wk', fs), WeightedSignal('Wd', fs)
-        wk.add(y['sprung_az_m_per_s2'])
-        wd.add(y['sprung_ay_m_per_s2'])
-        values['sim_iso2631_wk_rms_m_per_s2'] = wk.figures.rms
-        values['sim_iso2631_wd_rms_m_per_s2'] = wd.figures.rms
-        values['sim_iso2631_wk_vdv_m_per_s1_75'] = wk.figures.vdv
     return {m: values[m] for m in metrics if m in values}
 
 

@@ -239,19 +239,12 @@ def _compare(recordings, reports, out):
     from ..analysis.compare import Figures, table
     from .compare import plot
 
-    def reported(summary):
-        # The nonlinear integrator locates every lift-off, also a bounce shorter than a step.
-        events = summary['tyre_contact_events']
-        lift_offs = (summary['tyre_lift_offs'] if events is None
-                     else events['lift_offs_left'] + events['lift_offs_right'])
-        return Figures(summary['sprung_roll_peak_deg'], summary['peak_abs_load_transfer_ratio'],
-                       summary['min_tyre_force_n'] / 1e3, summary['time_with_tyre_lift_off_s'],
-                       lift_offs)
     summaries = {kind: json.loads((reports[kind] / 'summary.json').read_text())
                  for kind in reports}
     print('\nthe two vehicles on the same inputs (their replays, every step from the first '
           'input sample):\n')
-    print(table(*(reported(summaries[kind]) for kind in ('linear', 'nonlinear'))))
+    print(table(*(Figures.from_metrics(summaries[kind], summaries[kind]['tyre_contact_events'])
+                  for kind in ('linear', 'nonlinear'))))
     runs = {kind: recorded_signals(path, NAMESPACES[kind]) for kind, path in recordings.items()}
     # Over the same span of simulation time, from the first stamp both have.
     start = max(run['time_s'][0] for run in runs.values())

@@ -9,20 +9,19 @@ over the period through the anti-roll actuator's lag, rate and limit (model.actu
 passive vehicle runs the same inputs with the actuator off. ROS-free and deterministic.
 """
 
-import math
 from typing import NamedTuple
 
 import numpy as np
 
 from .roll_lqr import RollController
-from ..analysis.ride import WeightedSignal
+from ..analysis.metrics import RunMetrics
 from ..engine.actuators import Actuation, ActuatorSettings
 from ..engine.imu import roll_plane_reading, SPRUNG_KINEMATICS, strapdown_reading
 from ..engine.session import build_model
 from ..excitation.scenarios import ExcitationSource, ScenarioSettings
 from ..physics.drawing import spring_compressions
 from ..physics.parameters import ModelOptions
-from ..physics.roll_plane import ANTI_ROLL_MOMENT, load_transfer_ratio, N_EXCITATION_INPUTS
+from ..physics.roll_plane import ANTI_ROLL_MOMENT, N_EXCITATION_INPUTS
 
 
 class Figures(NamedTuple):
@@ -52,12 +51,18 @@ def measure(model, y, imu_mount_m=(0.0, 0.0, 0.0)) -> np.ndarray:
 
 
 class Run(NamedTuple):
-    """A run's step grid (s, from the first step), outputs (rows of `names`), moments (N m)."""
+    """
+    A run's step grid (s, from the first step), outputs (rows of `names`), moments (N m).
+
+    With the states and inputs at each step (`states`, `inputs`: a `panhard_ros.Run` of them).
+    """
 
     grid_s: np.ndarray
     outputs: np.ndarray
     names: tuple
     moment_n_m: np.ndarray
+    states: np.ndarray
+    inputs: np.ndarray
 
     def column(self, name: str) -> np.ndarray:
         """Return one output over the run."""
@@ -76,20 +81,39 @@ def simulate(vehicle, source: ExcitationSource, duration_s: float, active: bool,
     `designed_for_mount_m` (None: where the IMU is).
     """
     designed = imu_mount_m if designed_for_mount_m is None else designed_for_mount_m
-    actuators = actuators or ActuatorSettings.from_parameters({'actuator.anti_roll_enabled':
-                                                               True})
-    built = build_model(vehicle, options, step_s, 'foh', 19.6, actuators)
-    model = built.model
-    grid, u = source.model_inputs(duration_s, step_s)
-    per_period = int(round(period_s / step_s))
-    stepper = built.stepper(model.static_state(u[0]))
-    actuation = Actuation(actuators, step_s)
+    actuators = actuators or default_actuators()
     controller = (RollController(vehicle, period_s, actuators.anti_roll_time_constant_s,
                                  actuators.anti_roll_moment_limit_n_m, imu_mount_m=designed)
                   if active else None)
+    grid, u = source.model_inputs(duration_s, step_s)
+    return simulate_inputs(vehicle, grid, u, controller, options, step_s, period_s, actuators,
+                           imu_mount_m)
+
+
+def default_actuators() -> ActuatorSettings:
+    """Return the anti-roll actuator on, with its parameters' defaults (lag, rate, limit)."""
+    return ActuatorSettings.from_parameters({'actuator.anti_roll_enabled': True})
+
+
+def simulate_inputs(vehicle, grid, u, controller, options: ModelOptions, step_s: float,
+                    period_s: float, actuators: ActuatorSettings,
+                    imu_mount_m=(0.0, 0.0, 0.0)) -> Run:
+    """
+    Step the inputs `u` on `grid` with `controller` (None: passive) closing the loop.
+
+    Each period's start the controller's `command(measurements)` (MEASUREMENTS of the sensors
+    then) gives the anti-roll moment, held over the period through the actuator's dynamics.
+    """
+    built = build_model(vehicle, options, step_s, 'foh', 19.6, actuators)
+    model = built.model
+    per_period = int(round(period_s / step_s))
+    stepper = built.stepper(model.static_state(u[0]))
+    actuation = Actuation(actuators, step_s)
     names = built.names
+    first = stepper.sample()
     rows_y, moments = [], []
-    y = dict(zip(names, built.output_of_state(stepper.sample()).tolist()))
+    rows_x, rows_u = [], []
+    y = dict(zip(names, built.output_of_state(first).tolist()))
     for start in range(0, len(grid) - 1, per_period):
         if controller is not None:
             moment = controller.command(measure(model, y, imu_mount_m))
@@ -101,9 +125,12 @@ def simulate(vehicle, source: ExcitationSource, duration_s: float, active: bool,
         samples = stepper.advance_sampled(rows, range(len(rows)))
         for state in samples:
             rows_y.append(built.output_of_state(state))
+            rows_x.append(built.state_of_sample(state))
+        rows_u.append(rows)
         moments.extend(rows[:, ANTI_ROLL_MOMENT])
         y = dict(zip(names, rows_y[-1].tolist()))
-    return Run(grid[1:], np.array(rows_y), tuple(names), np.array(moments))
+    return Run(grid[1:], np.array(rows_y), tuple(names), np.array(moments), np.array(rows_x),
+               np.vstack(rows_u))
 
 
 def run(vehicle, scenario: str, duration_s: float, active: bool, kind: str = 'nonlinear',
@@ -121,14 +148,13 @@ def run(vehicle, scenario: str, duration_s: float, active: bool, kind: str = 'no
 def figures(y, names, moment, fs_hz) -> Figures:
     """Return the Figures of a run's outputs (rows of `names`) and applied moments (N m)."""
     column = {name: y[:, i] for i, name in enumerate(names)}
-    roll = np.degrees(column['sprung_roll_rad'])
-    ltr = load_transfer_ratio(column['tyre_left'], column['tyre_right'])
-    ride = WeightedSignal('Wd', fs_hz)
-    ride.add(column['sprung_ay_m_per_s2'])
+    metrics = RunMetrics(1.0 / fs_hz)
+    metrics.add_outputs(column)
+    f = metrics.figures()
     relative_rate = (column['sprung_vroll_rate_rad_per_s']
                      - column['unsprung_vroll_rate_rad_per_s'])
     power = np.abs(moment * relative_rate)
-    return Figures(float(np.abs(roll).max()), float(math.sqrt(np.mean(roll ** 2))),
-                   float(np.abs(ltr).max()), float(ride.figures.rms), float(np.abs(moment).max()
-                                                                            / 1e3),
-                   float(power.max() / 1e3), float(power.mean() / 1e3))
+    return Figures(f['sprung_roll_peak_deg'], f['sprung_roll_rms_deg'],
+                   f['peak_abs_load_transfer_ratio'], f['iso2631_lateral_Wd_rms_m_per_s2'],
+                   float(np.abs(moment).max() / 1e3), float(power.max() / 1e3),
+                   float(power.mean() / 1e3))

@@ -10,7 +10,6 @@ included.
 
 from collections import Counter
 import dataclasses
-import math
 from typing import NamedTuple, Optional
 
 import numpy as np
@@ -25,7 +24,9 @@ from .acceptance import (
 )
 from .actuators import Actuation, ActuatorSettings, COMMAND_TOPICS, passive
 from .clocked import ClockedSimulation
-from .imu import SPRUNG_KINEMATICS, StrapdownImu
+from .imu import ImuSettings, SPRUNG_KINEMATICS, StrapdownImu
+from ..analysis.metrics import LTR_WARNING_THRESHOLD, off_road
+from ..physics.drawing import body_point
 from ..physics.kinetostatics import KinetostaticModel, RollCentreTable
 from ..physics.nonlinear import (
     compile_integrator,
@@ -34,7 +35,7 @@ from ..physics.nonlinear import (
     NonlinearStepper,
     RecordRunner,
 )
-from ..physics.parameters import ModelOptions
+from ..physics.parameters import from_flat, ModelOptions
 from ..physics.parameters import ParameterSpec as P
 from ..physics.roll_plane import ANTI_ROLL_MOMENT, load_transfer_ratio, ROD_EXTENSION, ROD_FORCE
 from ..physics.roll_plane import RollPlaneModel
@@ -52,8 +53,8 @@ SESSION_PARAMETERS = (
     P('integration.max_substeps_per_tick', 200,
       'most steps per timer tick; beyond it the simulation jumps to the clock (counted)',
       low=1, high=100000),
-    P('rollover.ltr_warning_threshold', 0.8, '|LTR| above which the rollover warning is raised',
-      '', 0.0, 1.0),
+    P('rollover.ltr_warning_threshold', LTR_WARNING_THRESHOLD,
+      '|LTR| above which the rollover warning is raised', '', 0.0, 1.0),
 )
 _SESSION_SPECS = {spec.name: spec for spec in SESSION_PARAMETERS}
 
@@ -62,12 +63,6 @@ def setting(values, name):
     """Return the session setting `name` from node parameters (name -> value), or its default."""
     spec = _SESSION_SPECS[name]
     return spec.kind(values.get(name, spec.default))
-
-
-# A recording's `log_times` (in its panhard_ros/parameters record) when each input is logged at
-# the clock reading the session accepted it at and each tick's outputs at the tick's reading:
-# what a replay "as run" needs.
-LOG_TIMES = 'session clock'
 
 
 class BuiltModel(NamedTuple):
@@ -109,6 +104,10 @@ class BuiltModel(NamedTuple):
             return self.system.output_of(*state)   # the tyres' contact as the state has it
         return self.system.output_of(state)
 
+    def state_of_sample(self, sample) -> np.ndarray:
+        """Return the state of a stepper's sample (`advance_sampled`): x without u."""
+        return sample[0] if self.nonlinear else sample[:self.model.n_states]
+
     def record_runner(self):
         """Return a whole-record runner (`run(x0, u)`): a ModalFilter, or a RecordRunner."""
         return RecordRunner(self.discrete) if self.nonlinear else ModalFilter(self.discrete)
@@ -141,6 +140,49 @@ def build_model(vehicle, options, step_s, hold, max_lateral_acceleration_m_per_s
         if not np.all(np.isfinite(values)):
             raise ArithmeticError(f'the model for these parameters has a non-finite {what}')
     return BuiltModel(model, discrete, table)
+
+
+def model_from_parameters(values, vehicle, options, step_s=None,
+                          actuators: ActuatorSettings = None) -> BuiltModel:
+    """
+    Build the model a session steps for node parameters `values` (name -> value): `build_model`.
+
+    The step and hold are `integration.*` (`step_s` given: that step instead), the roll-centre
+    table's range `input.max_lateral_acceleration_m_per_s2`, the actuators `actuator.*`
+    (`actuators` given: those).
+    """
+    limits = InputLimits.from_parameters(values)
+    return build_model(vehicle, options,
+                       setting(values, 'integration.step_s') if step_s is None else step_s,
+                       setting(values, 'integration.hold'),
+                       limits.max_lateral_acceleration_m_per_s2,
+                       ActuatorSettings.from_parameters(values) if actuators is None
+                       else actuators)
+
+
+def session_from_parameters(values, vehicle=None, options=None, *, step_s=None, time_s=0.0,
+                            stepper_class=Stepper, keep_states=False) -> 'SimulationSession':
+    """
+    Return the session sim_node runs for its parameters `values` (name -> value).
+
+    The vehicle and model from `vehicle.*` and `model.*` unless given; the input limits, the
+    most steps per tick, the actuators and the IMU from theirs (the defaults where absent). The
+    node and the replay both build theirs here. ParameterError or ArithmeticError if the model
+    cannot be built.
+    """
+    if vehicle is None or options is None:
+        from_values = from_flat(values)
+        vehicle = from_values[0] if vehicle is None else vehicle
+        options = from_values[1] if options is None else options
+    actuators = ActuatorSettings.from_parameters(values)
+    session = SimulationSession(
+        model_from_parameters(values, vehicle, options, step_s, actuators),
+        InputLimits.from_parameters(values), setting(values, 'integration.max_substeps_per_tick'),
+        time_s, stepper_class=stepper_class, keep_states=keep_states, actuators=actuators)
+    imu = ImuSettings.from_parameters(values)
+    if imu.rate_hz > 0.0:
+        session.set_imu(StrapdownImu(imu))
+    return session
 
 
 class TickContacts:
@@ -237,18 +279,18 @@ class SimulationSession:
         ParameterError if the model cannot take the session's actuators (nothing is changed).
         """
         self.actuators.check_model(built.options)
+        was_nonlinear = self.sim is not None and self.built.nonlinear
         self.built = built
         names = built.names
         self._kinematics = [names.index(name) for name in SPRUNG_KINEMATICS]
         old = self.sim
         if (keep_state and old is not None and old.stepper.x.shape[0] == built.model.n_states
-                and built.nonlinear == isinstance(old.stepper, NonlinearStepper)):
+                and built.nonlinear == was_nonlinear):
             old.stepper.set_discrete(built.discrete)
             return
         stepper = built.stepper(built.model.static_state(), self.stepper_class,
                                 self.keep_states)
-        if isinstance(stepper, NonlinearStepper) and isinstance(getattr(old, 'stepper', None),
-                                                                NonlinearStepper):
+        if built.nonlinear and was_nonlinear:
             stepper.counters[:] = old.stepper.counters   # the events run on
         if old is not None:
             actuation = old.actuation
@@ -376,12 +418,15 @@ class SimulationSession:
         return self.sim.road if topic == 'road_profile' else self.sim.lateral
 
     # --- stepping -------------------------------------------------------------------------------
-    def tick(self, now_s: float) -> bool:
-        """Step to the clock reading `now_s`; False until the clock has started (> 0)."""
+    def tick(self, now_s: float):
+        """
+        Step to the clock reading `now_s`; the first reading starts the step grid there.
+
+        The first tick puts the vehicle at its static equilibrium under the inputs then (any
+        reading, 0 included: a clock that has not started yet is the caller's to skip).
+        """
         sim = self.sim
         if not self.started:
-            if now_s <= 0.0:
-                return False
             sim.time_s = now_s
             self.reset()
             self.started = True
@@ -393,7 +438,6 @@ class SimulationSession:
             sim.forget_used()
         else:
             sim.advance_to(now_s)
-        return True
 
     def reset(self):
         """Put the state back to the static equilibrium for the inputs at the current time."""
@@ -422,11 +466,10 @@ class SimulationSession:
 
         The nonlinear model's, each located by its integrator; the linear model's, counted by
         `count_tick_contacts` at the ticks it is given (its tyres pull: a lift-off is its force
-        going below zero).
+        at or below zero, `analysis.metrics.off_road`).
         """
         stepper = self.sim.stepper
-        return (stepper.counts() if isinstance(stepper, NonlinearStepper)
-                else self._tick_contacts.counts)
+        return stepper.counts() if self.built.nonlinear else self._tick_contacts.counts
 
     def count_tick_contacts(self, y: dict, time_s: float):
         """Count the linear model's tyre events at a tick from its outputs `y` (see outputs)."""
@@ -444,7 +487,7 @@ class SimulationSession:
         Return the named outputs now, with derived ones.
 
         `load_transfer_ratio` (+1: all load on the right tyre), `tyre_lift_off` (a tyre off the
-        road; the linear model's: a tyre force below zero), `rolled_over` (the nonlinear
+        road; the linear model's: a tyre force at or below zero), `rolled_over` (the nonlinear
         vehicle has rolled over: its state stays there until a reset), `roll_centre_y_m` /
         `roll_centre_z_m` (the suspension's roll centre in the road frame at the sprung mass's
         current lateral load) and `roll_centre_table_clipped` (the load beyond the table's
@@ -453,16 +496,14 @@ class SimulationSession:
         y = dict(zip(self.built.names, self.output_vector().tolist()))
         y['load_transfer_ratio'] = float(load_transfer_ratio(y['tyre_left'], y['tyre_right']))
         if not self.built.nonlinear:   # the linear model's contact: its force's sign
-            y['tyre_left_in_contact'] = float(y['tyre_left'] >= 0.0)
-            y['tyre_right_in_contact'] = float(y['tyre_right'] >= 0.0)
+            y['tyre_left_in_contact'] = float(not off_road(y['tyre_left']))
+            y['tyre_right_in_contact'] = float(not off_road(y['tyre_right']))
         y['tyre_lift_off'] = not (y['tyre_left_in_contact'] and y['tyre_right_in_contact'])
         y['rolled_over'] = self.rolled_over
         force = -self.model.params.sprung_mass_kg * y['sprung_ay_m_per_s2']
         rc_y, rc_z, clipped = self.built.table(force)
-        roll = y['unsprung_roll_rad']
-        c, s = math.cos(roll), math.sin(roll)
-        y['roll_centre_y_m'] = y['unsprung_y_m'] + c * rc_y - s * rc_z
-        y['roll_centre_z_m'] = y['unsprung_z_m'] + s * rc_y + c * rc_z
+        rc = body_point(y, 'unsprung', (rc_y, rc_z))
+        y['roll_centre_y_m'], y['roll_centre_z_m'] = float(rc[0]), float(rc[1])
         y['roll_centre_table_clipped'] = clipped
         u = self.sim.stepper.u
         for name, column in APPLIED_OUTPUTS:

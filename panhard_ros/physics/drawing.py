@@ -9,6 +9,8 @@ can draw it as it is. Road frame, m.
 import functools
 import math
 
+import numpy as np
+
 BODY_HEIGHT_M = 1.8    # the drawn body box: from 0.9 m below to 0.9 m above its centre
 BODY_OVERHANG_M = 0.2  # beyond the tyres, each side
 ROAD_MARGIN_M = 0.4    # road drawn beyond the tyres, each side
@@ -29,9 +31,22 @@ def point_on(geometry, y, body, point):
     `body` is 'sprung' or 'unsprung'; `point` is (y, z) at rest, as in the model's `geometry`.
     """
     rest = geometry.sprung_cg if body == 'sprung' else geometry.unsprung_cg
+    return body_point(y, body, (point[0] - rest[0], point[1] - rest[1]))
+
+
+def body_point(y, body, offset_m):
+    """
+    Return (y, z) in the road frame of the point `offset_m` (y, z) from a body's cg, body axes.
+
+    `y` holds the named outputs (scalars, or arrays over a run: the points over it); `body` is
+    'sprung' or 'unsprung'. The body's cg plus the offset turned by the body's roll.
+    """
     roll = y[f'{body}_roll_rad']
-    dy, dz = point[0] - rest[0], point[1] - rest[1]
-    c, s = math.cos(roll), math.sin(roll)
+    dy, dz = offset_m
+    if np.ndim(roll):
+        c, s = np.cos(roll), np.sin(roll)
+    else:   # one state (the node's, every tick): libm's, as math gives it
+        c, s = math.cos(roll), math.sin(roll)
     return (y[f'{body}_y_m'] + c * dy - s * dz, y[f'{body}_z_m'] + s * dy + c * dz)
 
 
@@ -82,5 +97,6 @@ def spring_compressions(model, y):
         bottom, top = spring_ends(model, sign)
         rest = top[1] - bottom[1]
         a, b = point_on(g, y, 'unsprung', bottom), point_on(g, y, 'sprung', top)
-        compressions.append(rest - math.hypot(b[0] - a[0], b[1] - a[1]))
+        hypot = np.hypot if np.ndim(a[0]) else math.hypot
+        compressions.append(rest - hypot(b[0] - a[0], b[1] - a[1]))
     return tuple(compressions)

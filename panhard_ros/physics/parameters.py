@@ -586,6 +586,21 @@ def from_mapping(values: Mapping[str, Any]):
     return _coerce(VehicleParameters, vehicle, 'vehicle'), _coerce(ModelOptions, model, 'model')
 
 
+def from_flat(values: Mapping[str, Any]):
+    """
+    Build (VehicleParameters, ModelOptions) from flat node parameters (`vehicle.x`, `model.y`).
+
+    What a node's parameters or a recording's parameters record hold; other names are ignored.
+    The one reading of them: sim_node, controller_node and the replay all build theirs here.
+    """
+    nested = {'vehicle': {}, 'model': {}}
+    for name, value in values.items():
+        section, _, key = name.partition('.')
+        if section in nested and key:
+            nested[section][key] = value
+    return from_mapping(nested)
+
+
 def load(path):
     """Load (VehicleParameters, ModelOptions) from YAML; missing values take the defaults."""
     path = Path(path)

@@ -25,7 +25,7 @@ from ..control.roll_lqr import RollController, Weights
 from ..engine.acceptance import stamp_to_ns
 from ..engine.actuators import ACTUATOR_PARAMETERS, ActuatorSettings
 from ..engine.imu import IMU_PARAMETERS, ImuSettings, message_reading
-from ..physics.parameters import ModelOptions, schema_specs, VehicleParameters
+from ..physics.parameters import from_flat, ModelOptions, schema_specs, VehicleParameters
 from ..physics.parameters import ParameterSpec as P
 
 _DEFAULT = Weights()
@@ -56,8 +56,8 @@ class ControllerNode(Node):
         refuse_undeclared(self)
         values = {name: self.get_parameter(name).value
                   for name in (spec.name for spec in PARAMETERS)}
-        vehicle = VehicleParameters(**{k: p.value for k, p in
-                                       self.get_parameters_by_prefix('vehicle').items()})
+        vehicle, _ = from_flat({f'vehicle.{k}': p.value for k, p in
+                                self.get_parameters_by_prefix('vehicle').items()})
         actuators = ActuatorSettings.from_parameters(values)
         imu = ImuSettings.from_parameters(values)
         weights = Weights(np.radians(values['control.max_roll_deg']),

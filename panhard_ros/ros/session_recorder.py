@@ -3,8 +3,8 @@ sim_node's recording: what it takes and publishes, its parameters and its events
 
 Each input is logged at the clock reading the session accepted it at, each output at the reading
 of the tick that made it, and parameter changes and events (reset, pause, resume) in their place
-among the messages (`model.session.LOG_TIMES`): what panhard-replay needs to re-run the session
-as it ran. A write error stops the recording, never the simulation.
+among the messages (`recording.metadata.LOG_TIMES`): what panhard-replay needs to re-run the
+session as it ran. A write error stops the recording, never the simulation.
 """
 
 import array
@@ -15,8 +15,8 @@ import yaml
 
 from . import messages
 from ..engine.acceptance import stamp_to_ns
-from ..engine.session import LOG_TIMES
 from ..physics.parameters import ParameterError
+from ..recording import metadata as keys
 from ..recording.definitions import message_definition, type_hash
 from ..recording.writer import McapRecorder, publish_time_ns, RecordingError, Topic
 from ..resources import definition_prefixes
@@ -101,16 +101,16 @@ class SessionRecorder:
         # A list parameter's value may be an array.array (rclpy takes one): YAML takes a list.
         values = {name: list(v) if isinstance(v, (tuple, array.array)) else v
                   for name, v in values.items()}
-        self._call(lambda: self._recorder.add_metadata('panhard_ros/parameters', {
-            'node': node_name, 'time_ns': str(clock_ns), 'log_times': LOG_TIMES,
-            'parameters_yaml': yaml.safe_dump(values, sort_keys=True),
-            'topics_yaml': yaml.safe_dump(self._topics, sort_keys=True)}))
+        self._call(lambda: self._recorder.add_metadata(keys.PARAMETERS_RECORD, {
+            keys.NODE: node_name, keys.TIME_NS: str(clock_ns), keys.LOG_TIMES_KEY: keys.LOG_TIMES,
+            keys.PARAMETERS_YAML: yaml.safe_dump(values, sort_keys=True),
+            keys.TOPICS_YAML: yaml.safe_dump(self._topics, sort_keys=True)}))
 
     def event(self, kind, clock_ns, simulation_time_ns):
         """Record a reset, pause or resume, in its place among the messages."""
-        self._call(lambda: self._recorder.add_metadata('panhard_ros/event', {
-            'kind': kind, 'clock_ns': str(clock_ns),
-            'simulation_time_ns': str(simulation_time_ns)}, repeat=False))
+        self._call(lambda: self._recorder.add_metadata(keys.EVENT_RECORD, {
+            keys.EVENT_KIND: kind, keys.CLOCK_NS: str(clock_ns),
+            keys.SIMULATION_TIME_NS: str(simulation_time_ns)}, repeat=False))
 
     def flush_if_due(self, stamp_s):
         """Close the open chunk every recording.flush_period_s of simulation time."""

@@ -51,12 +51,14 @@ from .session_recorder import SessionRecorder
 from ..engine.acceptance import INPUT_PARAMETERS, InputLimits, stamp_to_s
 from ..engine.actuators import ACTUATOR_PARAMETERS, ActuatorSettings, COMMAND_TOPICS
 from ..engine.clocked import ns_to_s, s_to_ns
-from ..engine.imu import IMU_PARAMETERS, ImuSettings, StrapdownImu
+from ..engine.imu import IMU_PARAMETERS, ImuSettings
 from ..engine.lockstep import LOCKSTEP_PARAMETERS, LockstepGate, period_steps
-from ..engine.session import build_model, SESSION_PARAMETERS, SimulationSession
+from ..engine.session import model_from_parameters, SESSION_PARAMETERS
+from ..engine.session import session_from_parameters
 from ..physics.drawing import roll_plane_drawing, spring_compressions
 from ..physics.kinetostatics import ConvergenceError
 from ..physics.parameters import (
+    from_flat,
     ModelOptions,
     ParameterError,
     schema_specs,
@@ -155,13 +157,9 @@ class SimNode(Node):
         self._pending = None   # a rebuild validated and built, waiting to be installed
         self._awaiting = None   # lockstep: (topics without a publisher, since) before it starts
         self.held_tables = ''   # a table pair set one list at a time: why it is not yet applied
-        self.session = SimulationSession(
-            self._prepare(vehicle, options), self._input_limits(),
-            self._settings['integration.max_substeps_per_tick'], self._now_s(),
-            actuators=self._actuators)
+        self.session = session_from_parameters(self._settings, vehicle, options,
+                                               time_s=self._now_s())
         self._imu = ImuSettings.from_parameters(self._settings)
-        if self._imu.rate_hz > 0.0:
-            self.session.set_imu(StrapdownImu(self._imu))
         self._outputs = self.session.outputs()
 
         reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -317,7 +315,9 @@ class SimNode(Node):
                 }
             )
             sections.append(values)
-        return VehicleParameters(**sections[0]), ModelOptions(**sections[1])
+        return from_flat({f'{prefix}.{key}': value
+                          for prefix, values in zip(('vehicle', 'model'), sections)
+                          for key, value in values.items()})
 
     def _validate_parameters(self, params):
         """
@@ -391,10 +391,8 @@ class SimNode(Node):
 
     def _prepare(self, vehicle, options):
         """Build the model for these parameters with the node's step and limits (may raise)."""
-        settings = self._settings
-        return build_model(vehicle, options, settings['integration.step_s'],
-                           settings['integration.hold'],
-                           settings['input.max_lateral_acceleration_m_per_s2'], self._actuators)
+        return model_from_parameters(self._settings, vehicle, options,
+                                     actuators=self._actuators)
 
     def _input_limits(self):
         return InputLimits.from_parameters(self._settings)
@@ -644,8 +642,9 @@ class SimNode(Node):
         """Step the session to the clock reading `now_ns` and publish its outputs."""
         session = self.session
         starting = not session.started
-        if not session.tick(now_ns * 1e-9):
-            return  # sim time not yet received
+        if now_ns <= 0:
+            return  # a ROS clock at zero: sim time not yet received
+        session.tick(now_ns * 1e-9)
         if starting:
             self._diagnostics.clock_s = now_ns * 1e-9
         self._publish(session.sim.time_ns, now_ns)

@@ -1,34 +1,20 @@
-"""analysis.compare: a run's figures, and both models on the same inputs."""
+"""analysis.compare: the comparison's figures, and both models on the same inputs."""
 
 import numpy as np
-from panhard_ros.analysis.compare import figures, lift_offs, simulate_both, table
+from panhard_ros.analysis.compare import Figures, simulate_both, table
 from panhard_ros.physics.parameters import VehicleParameters
 import pytest
 
 
-def test_figures_count_each_stretch_off_the_road_once():
-    t = np.arange(10) * 0.01
-    left = np.array([5, 3, 0, -2, 1, 4, 0, 0, 2, 3], float)
-    right = np.full(10, 7.0)
-    f = figures(t, np.radians(np.linspace(-2, 1, 10)), left, right)
-    assert f.lift_offs == 2 and f.time_wheel_off_s == pytest.approx(0.04)
-    assert f.min_tyre_force_kn == pytest.approx(-2e-3) and f.peak_abs_ltr == 1.0
-    assert f.peak_roll_deg == pytest.approx(2.0)
+def test_the_table_reads_the_metric_figures():
+    figures = {'sprung_roll_peak_deg': 2.0, 'peak_abs_load_transfer_ratio': 1.0,
+               'min_tyre_force_n': -2.0, 'time_with_tyre_lift_off_s': 0.04, 'tyre_lift_offs': 2}
+    f = Figures.from_metrics(figures)
+    assert f == Figures(2.0, 1.0, -2e-3, 0.04, 2)
     assert '| lift-offs | 2 | 2 |' in table(f, f)
-
-
-def test_lift_offs_counted_in_blocks_are_the_whole_records():
-    rng = np.random.default_rng(3)
-    off = rng.random((500, 2)) < 0.3
-    whole = lift_offs(off)
-    assert whole == sum(int(np.count_nonzero(np.diff(np.r_[0, side.astype(int)]) == 1))
-                        for side in off.T)
-    cuts = [0, 1, 2, 77, 78, 300, 499, 500]
-    blocks = sum(lift_offs(off[a:b], None if a == 0 else off[a - 1])
-                 for a, b in zip(cuts[:-1], cuts[1:]))
-    assert blocks == whole
-    assert lift_offs(np.ones((3, 2), bool)) == 2               # off from the first step
-    assert lift_offs(np.ones((3, 2), bool), [True, False]) == 1
+    # The nonlinear integrator's located lift-offs count where it gives them.
+    events = {'lift_offs_left': 3, 'lift_offs_right': 1}
+    assert Figures.from_metrics(figures, events).lift_offs == 4
 
 
 def test_both_models_agree_in_small_motion_and_part_where_a_wheel_lifts():

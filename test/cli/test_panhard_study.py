@@ -37,6 +37,7 @@ def study_file(tmp_path):
     return path
 
 
+@pytest.mark.slow
 def test_study_runs_reports_failures_and_resumes(study_file, tmp_path):
     out = tmp_path / 'out'
     first = run(study_file, '--out', out, '--workers', '2', '--csv')
@@ -71,6 +72,7 @@ def test_study_runs_reports_failures_and_resumes(study_file, tmp_path):
     assert json.loads((out / 'cases' / f'{stiff["case_id"]}.json').read_text())['status'] == 'ok'
 
 
+@pytest.mark.slow
 def test_same_study_on_an_existing_cluster_by_its_scheduler_address(
         study_file, tmp_path, monkeypatch):
     from dask.distributed import LocalCluster

@@ -33,8 +33,8 @@ def built():
 
 def test_ticks_start_at_rest_and_step_to_the_clock(built):
     session = SimulationSession(built, InputLimits())
-    assert not session.tick(0.0)   # no clock yet
-    assert session.tick(10.0) and session.start_time_s == 10.0
+    session.tick(10.0)
+    assert session.started and session.start_time_s == 10.0
     np.testing.assert_array_equal(session.sim.stepper.x, built.model.static_state())
     session.tick(10.1)
     assert session.sim.steps_total == 100 and session.sim.time_ns == 10_100_000_000

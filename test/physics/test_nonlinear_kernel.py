@@ -81,6 +81,7 @@ def test_the_rod_force_is_axial_and_the_outputs_at_rest_are_the_linear_ones(mode
     assert abs(y['panhard_rod']) > 0.5 * BUS.sprung_mass_kg * u[4]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize('name, duration', [('highway_bus', 4.0), ('heavy_truck', 2.5)])
 def test_the_fixed_step_integrator_matches_dop853_on_the_demo_scenario(name, duration):
     """
@@ -452,6 +453,7 @@ print(hashlib.sha1(states.tobytes()).hexdigest(), sorted(counts.items()))
 """
 
 
+@pytest.mark.slow
 def test_a_fresh_compile_and_its_cache_give_the_same_bits(tmp_path):
     # Two fresh processes on one empty numba cache: the first compiles the kernel and writes the
     # cache, the second loads it. fastmath's reassociation made them part at row 696 of this run.

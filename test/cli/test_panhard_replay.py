@@ -1,4 +1,10 @@
-"""panhard-replay on sim_node recordings: re-simulation, figures, torn and foreign files."""
+"""
+panhard-replay on sim_node recordings: re-simulation, figures, torn and foreign files.
+
+The recordings are the node's own (a live sim_node, marked ros) where what is tested is the
+node's run; elsewhere they are written by the node's session and recorder without a node
+(`ros.offline_recording`), so these tests run without a ROS process.
+"""
 
 import json
 from pathlib import Path
@@ -6,12 +12,15 @@ import sys
 
 import numpy as np
 from panhard_ros.cli import replay
+from panhard_ros.excitation.scenarios import Samples
+from panhard_ros.replay_engine.decoding import recorded_topics
+from panhard_ros.replay_engine.engines import ImuDeviation
+from panhard_ros.ros.offline_recording import record_offline
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'ros'))
 from harness import Harness  # noqa: E402, I100
 
-pytestmark = pytest.mark.ros
 G = 9.80665
 
 
@@ -32,18 +41,32 @@ def record(context, path, namespace='', seconds=6.0, start_s=100.0, overrides=()
         rig.close()
 
 
+def record_without_node(path, seconds=6.0, start_s=100.0, overrides=(), namespace=''):
+    """Record the inputs of `record` through sim_node's session and recorder, without a node."""
+    t = 0.02 * np.arange(1, int(seconds / 0.02) + 1)
+    samples = Samples(t, 0.01 * np.sin(2 * np.pi * 1.1 * t), 0.006 * np.sin(2 * np.pi * 1.7 * t),
+                      None, None, 0.3 * G * np.sin(2 * np.pi * 0.5 * t))
+    return record_offline(path, samples, seconds, overrides=overrides, tick_period_s=0.02,
+                          start_s=start_s, namespace=namespace)
+
+
 @pytest.fixture(scope='module')
 def recording(tmp_path_factory):
-    from rclpy.context import Context
-    import rclpy
-    context = Context()
-    rclpy.init(context=context)
-    try:
-        path = tmp_path_factory.mktemp('rec') / 'drive.mcap'
-        record(context, path)
-        return path
-    finally:
-        rclpy.shutdown(context=context)
+    path = tmp_path_factory.mktemp('rec') / 'drive.mcap'
+    record_without_node(path)
+    return path
+
+
+@pytest.mark.ros
+def test_replay_reproduces_a_live_node_recording(ros_context, tmp_path):
+    path = tmp_path / 'live.mcap'
+    record(ros_context, path, seconds=3.0)
+    assert replay.main([str(path), '--out', str(tmp_path / 'out')]) == 0
+    summary = json.loads((tmp_path / 'out' / 'summary.json').read_text())
+    assert summary['replayed'] == 'as_run' and summary['tick_mismatches_as_run'] == 0
+    dev = summary['max_deviation_as_run']
+    assert dev['sprung_y_m'] == 0.0 and dev['sprung_z_m'] == 0.0, dev
+    assert dev['sprung_roll_rad_relative'] < 1e-14 and dev['states_compared'] > 140, dev
 
 
 def test_replay_reproduces_the_recording(recording, tmp_path, capsys):
@@ -63,6 +86,7 @@ def test_replay_reproduces_the_recording(recording, tmp_path, capsys):
     assert 'largest deviation from recorded' in capsys.readouterr().out
 
 
+@pytest.mark.ros
 def test_replay_remakes_the_recorded_imu_samples_to_the_bit(ros_context, tmp_path, capsys):
     """A noisy, biased IMU off the cg, in a namespace: every recorded sample re-made as run."""
     path = tmp_path / 'imu.mcap'
@@ -80,7 +104,7 @@ def test_replay_remakes_the_recorded_imu_samples_to_the_bit(ros_context, tmp_pat
 
 
 def test_imu_samples_are_matched_by_stamp_and_the_strays_counted():
-    check = replay.ImuDeviation()
+    check = ImuDeviation()
     check.add(0, [10, 20, 30], [(0.1, 1.0, 9.8), (0.2, 1.1, 9.7), (0.3, 1.2, 9.6)])
     check.add(1, [20, 30, 40], [(0.2, 1.1, 9.7), (0.35, 1.2, 9.4), (0.4, 1.3, 9.5)])
     check.add(0, [50], [(0.5, 1.4, 9.4)])
@@ -92,6 +116,7 @@ def test_imu_samples_are_matched_by_stamp_and_the_strays_counted():
     assert summary['remade_unmatched'] == 2 and summary['recorded_unmatched'] == 1
 
 
+@pytest.mark.ros
 def test_replay_reproduces_a_recording_at_wall_clock_times(ros_context, tmp_path):
     """Stamps of 1.8e9 s (float resolution 0.24 us) through the recording and the replay."""
     path = tmp_path / 'wall.mcap'
@@ -114,6 +139,7 @@ def test_torn_file_is_read_up_to_the_tear(recording, tmp_path, capsys):
     assert 'torn file' in capsys.readouterr().out
 
 
+@pytest.mark.ros
 def test_a_namespaced_recording_is_replayed_on_its_own_topics_and_options_override(
         ros_context, tmp_path, capsys):
     path = tmp_path / 'ns.mcap'
@@ -132,7 +158,7 @@ def test_a_namespaced_recording_is_replayed_on_its_own_topics_and_options_overri
     assert 'no recorded sim_node ticks on /sprung/odometry' in capsys.readouterr().err
     # A recording that names only its node (before the topics were recorded): the outputs in
     # the node's namespace.
-    assert replay.recorded_topics({'node': '/veh/sim_node'}) == {
+    assert recorded_topics({'node': '/veh/sim_node'}) == {
         'sprung_odom': '/veh/sprung/odometry', 'imu': '/veh/imu'}
 
 
@@ -204,6 +230,7 @@ def test_report_time_starts_at_the_first_input_sample(recording, tmp_path):
         summary['simulated_duration_s'] - 0.02, abs=0.0015)
 
 
+@pytest.mark.ros
 def test_replay_as_run_reproduces_a_run_with_samples_that_came_too_late(ros_context, tmp_path):
     """
     Samples that came too late: as run the live states come back to the bit, as stamped not.
@@ -242,6 +269,7 @@ def test_replay_as_run_reproduces_a_run_with_samples_that_came_too_late(ros_cont
     assert ideal['sprung_roll_rms_rad'] != summary['sprung_roll_rms_rad']
 
 
+@pytest.mark.ros
 def test_replay_as_run_follows_pauses_resets_and_parameter_changes(ros_context, tmp_path):
     """The recording has them in their places; the replay as run applies them there."""
     from rclpy.parameter import Parameter
@@ -319,6 +347,7 @@ TABLES = [('vehicle.spring_table_compression_m', [-0.1, 0.0, 0.05, 0.1]),
 
 
 @pytest.mark.parametrize('elements', [[], TABLES], ids=['linear_elements', 'force_tables'])
+@pytest.mark.ros
 def test_replay_of_a_nonlinear_recording_counts_the_lift_offs(ros_context, tmp_path, elements):
     """model.kind nonlinear: a pothole in a turn bounces the inner wheel; replayed to 1e-9."""
     path = tmp_path / 'nonlinear.mcap'
@@ -354,6 +383,7 @@ def test_replay_of_a_nonlinear_recording_counts_the_lift_offs(ros_context, tmp_p
 @pytest.mark.parametrize('model,rod', [(('model.kind', 'nonlinear'), 'length'),
                                        (('model.dof', 9), 'force')],
                          ids=['nonlinear_length', 'dof9_force'])
+@pytest.mark.ros
 def test_replay_of_an_actuated_recording_applies_the_recorded_commands(ros_context, tmp_path,
                                                                        model, rod):
     """Commands recorded with the inputs: replayed as run and as stamped to 1e-9."""

@@ -1,0 +1,149 @@
+"""
+A sim_node recording made without a node: its session on a clock of its own, recorded alike.
+
+`record_offline` runs the session sim_node runs (`engine.session.session_from_parameters`, the
+node's parameters with their defaults) on a clock that ticks every `tick_period_s`: before each
+tick the input samples stamped since the last one are offered at the tick's reading (what the
+node takes from its queues), and the recording holds what sim_node's recorder writes: the
+parameters and topics first, each input's bytes at the clock reading it was accepted at, the
+sprung odometry at each tick and the IMU's samples (on with `imu.rate_hz`). The bytes are the
+node's own (`ros.packed`, `ros.messages`); no ROS process, executor or DDS is involved, so the
+replay's tests and benchmarks make their recordings here in a fraction of the node's time.
+"""
+
+import dataclasses
+import logging
+
+import numpy as np
+
+from . import messages
+from .packed import PackedMessage, serialize
+from .session_recorder import SessionRecorder
+from ..engine.imu import ImuSettings
+from ..engine.session import session_from_parameters
+from ..recording.writer import qos_yaml
+
+ROAD_TOPIC, LATERAL_TOPIC = '/road_profile', '/lateral_acceleration'
+
+
+def node_parameters(overrides=(), vehicle=None) -> dict:
+    """
+    Return sim_node's parameters (name -> value): every declared default, then `overrides`.
+
+    `vehicle` (a VehicleParameters) sets every `vehicle.*` value.
+    """
+    from .sim_node import PARAMETERS
+    values = {spec.name: spec.default for spec in PARAMETERS}
+    if vehicle is not None:
+        values.update({f'vehicle.{k}': v for k, v in dataclasses.asdict(vehicle).items()})
+    values.update(dict(overrides))
+    return values
+
+
+def record_offline(path, samples, duration_s, *, overrides=(), vehicle=None,
+                   tick_period_s=0.01, start_s=100.0, namespace='', node='sim_node'):
+    """
+    Record `samples` through sim_node's session, as the node would, to the MCAP file `path`.
+
+    Parameters
+    ----------
+    path : path-like
+        The recording (a file: `recording.path`).
+    samples : excitation.scenarios.Samples
+        The input samples, stamped from 0 (`start_s` is added): road and lateral acceleration.
+    duration_s : float
+        Clock time run after the start, s.
+    overrides : iterable of (name, value), optional
+        sim_node parameters other than their defaults (`imu.rate_hz`, `model.kind`, ...).
+    vehicle : VehicleParameters, optional
+        The vehicle (default: the parameters' defaults, the highway bus).
+    tick_period_s : float, optional
+        The clock's period, s (the node's timer).
+    start_s : float, optional
+        The clock reading of the first tick, s.
+    namespace, node : str, optional
+        The node's namespace and name, as the recording names them.
+
+    Returns
+    -------
+    SimulationSession
+        The session after the run (its counters, its state).
+
+    """
+    values = node_parameters([*overrides, ('recording.path', str(path))], vehicle)
+    session = session_from_parameters(values)
+    imu = ImuSettings.from_parameters(values)
+    frame = values['frame_id']
+    prefix = namespace.rstrip('/')
+    reliable = qos_yaml(reliable=True, depth=10)
+    sensor = qos_yaml(reliable=False, depth=values['input.queue_depth'])
+    from geometry_msgs.msg import AccelStamped
+    from nav_msgs.msg import Odometry
+    from sensor_msgs.msg import Imu, JointState
+    topics = [('sprung_odom', f'{prefix}/sprung/odometry', Odometry, reliable),
+              ('imu', f'{prefix}/imu', Imu, reliable),
+              ('road_profile', ROAD_TOPIC, JointState, sensor),
+              ('lateral_acceleration', LATERAL_TOPIC, AccelStamped, sensor)]
+    recorder = SessionRecorder(values, topics, logging.getLogger(__name__))
+    odometry = PackedMessage(messages.odometry_prototype(frame, 'sprung_mass'),
+                             messages.ODOMETRY_FIELDS)
+    imu_packed = PackedMessage(messages.imu_prototype(imu.frame_id, *imu.covariances()),
+                               messages.IMU_FIELDS)
+    start_ns = int(round(start_s * 1e9))
+    recorder.parameters(f'{prefix}/{node}', start_ns, values)
+    stamps_ns = start_ns + np.rint(np.asarray(samples.time_s) * 1e9).astype(np.int64)
+    road = _road_messages(samples, stamps_ns, JointState)
+    lateral = _lateral_messages(samples, stamps_ns, AccelStamped)
+    period_ns = int(round(tick_period_s * 1e9))
+    ticks = int(round(duration_s / tick_period_s))
+    taken = 0
+    try:
+        for k in range(ticks + 1):
+            now_ns = start_ns + k * period_ns
+            due = int(np.searchsorted(stamps_ns, now_ns, side='right'))
+            for key, msgs, type_name in (('road_profile', road, None),
+                                         ('lateral_acceleration', lateral,
+                                          'geometry_msgs/msg/AccelStamped')):
+                batch = msgs[taken:due]
+                if not batch:
+                    continue
+                session.offer_batch(session.batch(key, [m for m, _ in batch], type_name),
+                                    now_ns * 1e-9)
+                for msg, data in batch:
+                    recorder.received(key, msg, data, now_ns)
+            taken = due
+            session.tick(now_ns * 1e-9)
+            y = session.outputs()
+            recorder.published('sprung_odom', odometry.pack(
+                session.sim.time_ns, messages.odometry_values(y, 'sprung')), now_ns)
+            for sample_ns, rate, force in session.take_imu_samples():
+                recorder.published('imu', imu_packed.pack(
+                    sample_ns, (*rate.tolist(), *force.tolist())), now_ns)
+            recorder.flush_if_due(session.sim.time_ns * 1e-9)
+    finally:
+        recorder.close()
+    return session
+
+
+def _road_messages(samples, stamps_ns, joint_state):
+    out = []
+    rates = samples.left_rate_m_per_s is not None
+    for i, stamp in enumerate(stamps_ns.tolist()):
+        msg = joint_state(name=['left', 'right'],
+                          position=[float(samples.left_m[i]), float(samples.right_m[i])])
+        if rates:
+            msg.velocity = [float(samples.left_rate_m_per_s[i]),
+                            float(samples.right_rate_m_per_s[i])]
+        messages.ns_to_stamp(stamp, msg.header.stamp)
+        out.append((msg, serialize(msg)))
+    return out
+
+
+def _lateral_messages(samples, stamps_ns, accel_stamped):
+    out = []
+    for i, stamp in enumerate(stamps_ns.tolist()):
+        msg = accel_stamped()
+        msg.accel.linear.y = float(samples.lateral_acceleration_m_per_s2[i])
+        messages.ns_to_stamp(stamp, msg.header.stamp)
+        out.append((msg, serialize(msg)))
+    return out

@@ -1,0 +1,208 @@
+"""
+The Python API's offline runs: a vehicle by name, and one `simulate` for every model kind.
+
+`load_vehicle` reads a shipped vehicle (config/) or a parameters file; `simulate` runs it over a
+named scenario or an input record, with the linear (5- or 9-DOF) or the nonlinear model, open
+loop or with a controller closing the loop through the anti-roll actuator, and returns one
+labelled `Run`. The models, their discretisation and the whole-record runners are the ones
+sim_node and the replay step (`engine.session.build_model`): the same states to the bit.
+"""
+
+from typing import NamedTuple
+
+import numpy as np
+
+from .control.closed_loop import default_actuators, simulate_inputs
+from .control.roll_lqr import RollController
+from .engine.acceptance import InputLimits
+from .engine.actuators import ActuatorSettings
+from .engine.session import build_model
+from .excitation.scenarios import ExcitationSource, SCENARIOS, ScenarioSettings
+from .physics.parameters import load, ModelOptions, ParameterError, VehicleParameters
+from .physics.roll_plane import full_inputs, N_EXCITATION_INPUTS, N_INPUTS
+from .resources import vehicle_config
+from .run import Run
+
+MODEL_KINDS = ('linear', 'nonlinear')
+
+
+class Vehicle(NamedTuple):
+    """
+    A vehicle as its parameters file gives it.
+
+    Attributes
+    ----------
+    parameters : VehicleParameters
+        Masses, inertias, geometry, suspension and tyres (SI, REP 103).
+    options : ModelOptions
+        The file's `model` section (kind, DOF, overturning moment): `simulate`'s linear model.
+    name : str
+        The file's stem (`highway_bus`) or path.
+
+    """
+
+    parameters: VehicleParameters
+    options: ModelOptions
+    name: str
+
+
+def load_vehicle(name_or_path) -> Vehicle:
+    """
+    Load a vehicle: a shipped config by name, or a parameters file.
+
+    Parameters
+    ----------
+    name_or_path : str or path-like
+        A name in the package's config/ (`highway_bus`, `highway_bus_offset_payload`,
+        `heavy_truck`, `heavy_truck_offset_payload`; `.yaml` optional), or the path of a ROS 2
+        parameters file or a plain `{vehicle: ..., model: ...}` YAML.
+
+    Returns
+    -------
+    Vehicle
+        Its parameters, validated, and its model options.
+
+    Raises
+    ------
+    FileNotFoundError
+        No such file, nor a shipped config by that name (the message lists them).
+    ParameterError
+        A value out of its range, of the wrong type, or unknown, named with the file.
+
+    Examples
+    --------
+    >>> import panhard_ros
+    >>> bus = panhard_ros.load_vehicle('highway_bus')
+    >>> round(bus.parameters.sprung_mass_kg)
+    14111
+
+    """
+    path = vehicle_config(str(name_or_path))
+    parameters, options = load(path)
+    stem = path.stem
+    return Vehicle(parameters, options, stem if path.parent.name == 'config' else str(path))
+
+
+def simulate(vehicle, scenario_or_inputs, *, model='linear', duration_s=None, step_s=1e-3,
+             hold='foh', actuators=None, controller=None, period_s=0.01,
+             imu_mount_m=(0.0, 0.0, 0.0), seed=0) -> Run:
+    """
+    Simulate a vehicle over a scenario or an input record, from rest, offline.
+
+    Parameters
+    ----------
+    vehicle : Vehicle, VehicleParameters or str
+        What `load_vehicle` returns, bare parameters, or a name or path for it.
+    scenario_or_inputs : str, ScenarioSettings or array_like
+        A scenario by name (`excitation.scenarios.SCENARIOS`: `lane_change`, `pothole`, ...),
+        its settings, or the inputs sampled every `step_s`, shape (n, 5) or (n, 10): road left
+        and right (m), their rates (m/s), lateral acceleration (m/s^2, + left), and the
+        actuators' applied values (`physics.roll_plane.INPUT_NAMES`).
+    model : {'linear', 'nonlinear'} or ModelOptions, optional
+        'linear': the vehicle's linear model (its file's DOF and overturning moment);
+        'nonlinear': the 5-DOF model at any angle with tyres that lift and slide.
+    duration_s : float, optional
+        Scenario time simulated, s (a scenario: required; an input record: its length).
+    step_s : float, optional
+        The fixed step, s (sim_node's `integration.step_s`).
+    hold : {'foh', 'zoh'}, optional
+        Inputs between samples: linear (first-order hold) or held.
+    actuators : ActuatorSettings or dict, optional
+        The anti-roll actuator's settings (`actuator.*` parameters by name) for `controller`;
+        default: on, with its parameters' defaults.
+    controller : None, 'roll_lqr' or object, optional
+        Closes the loop every `period_s`: an object whose `command(measurements)` takes
+        `control.closed_loop.MEASUREMENTS` and returns the anti-roll moment (N m), or
+        'roll_lqr' for the example LQR designed for this vehicle. None: open loop.
+    period_s : float, optional
+        The controller's period, s (a whole number of steps).
+    imu_mount_m : sequence of 3 floats, optional
+        The IMU's place from the sprung cg (body axes, m): the closed loop's sensor and the
+        Run's `imu_*` outputs.
+    seed : int, optional
+        The random road's seed (scenarios by name).
+
+    Returns
+    -------
+    Run
+        n = duration_s / step_s + 1 steps from time 0 (rest under the first inputs).
+
+    Examples
+    --------
+    >>> import panhard_ros
+    >>> bus = panhard_ros.load_vehicle('highway_bus')
+    >>> run = panhard_ros.simulate(bus, 'lane_change', model='nonlinear', duration_s=5.0)
+    >>> f'{run.figures()["sprung_roll_peak_deg"]:.2f} deg'
+    '6.03 deg'
+
+    """
+    if isinstance(vehicle, str):
+        vehicle = load_vehicle(vehicle)
+    params, file_options = ((vehicle.parameters, vehicle.options) if isinstance(vehicle, Vehicle)
+                            else (vehicle, ModelOptions()))
+    options = _options(model, file_options)
+    grid, u = _inputs(scenario_or_inputs, duration_s, step_s, seed)
+    if controller is None:
+        if actuators is not None:
+            raise ValueError("actuators: they act on a controller's commands (controller=...); "
+                             'open loop, give their applied values as input columns 5..9')
+        built = build_model(params, options, step_s, hold,
+                            InputLimits().max_lateral_acceleration_m_per_s2)
+        runner = built.record_runner()
+        x = runner.run(built.model.static_state(u[0]), u)
+        counts = getattr(runner, 'counts', None)
+        return Run(grid, x, u, built, imu_mount_m=imu_mount_m,
+                   events=counts() if counts else None)
+    if hold != 'foh':
+        raise ValueError(f'hold = {hold!r}: the closed loop steps with foh')
+    if isinstance(actuators, dict):
+        actuators = ActuatorSettings.from_parameters({'actuator.anti_roll_enabled': True,
+                                                      **actuators})
+    actuators = actuators or default_actuators()
+    if controller == 'roll_lqr':
+        controller = RollController(params, period_s, actuators.anti_roll_time_constant_s,
+                                    actuators.anti_roll_moment_limit_n_m,
+                                    imu_mount_m=imu_mount_m)
+    elif not callable(getattr(controller, 'command', None)):
+        raise ValueError(f'controller = {controller!r}: None, "roll_lqr", or an object with '
+                         'command(measurements) -> anti-roll moment (N m)')
+    loop = simulate_inputs(params, grid, u, controller, options, step_s, period_s, actuators,
+                           imu_mount_m)
+    built = build_model(params, options, step_s, hold,
+                        InputLimits().max_lateral_acceleration_m_per_s2, actuators)
+    x0 = built.model.static_state(u[0])
+    return Run(grid, np.vstack([x0, loop.states]), np.vstack([u[:1], loop.inputs]), built,
+               imu_mount_m=imu_mount_m)
+
+
+def _options(model, file_options: ModelOptions) -> ModelOptions:
+    if isinstance(model, ModelOptions):
+        return model
+    if model == 'linear':
+        return ModelOptions(kind='linear', dof=file_options.dof,
+                            overturning_moment=file_options.overturning_moment)
+    if model == 'nonlinear':
+        return ModelOptions(kind='nonlinear')
+    raise ParameterError(f'model = {model!r}: expected one of {", ".join(MODEL_KINDS)} or a '
+                         'ModelOptions')
+
+
+def _inputs(scenario_or_inputs, duration_s, step_s, seed):
+    """Return (grid, u (n, 10)) of a scenario or an input record."""
+    given = scenario_or_inputs
+    if isinstance(given, (str, ScenarioSettings)):
+        if duration_s is None or not duration_s > 0:
+            raise ValueError(f'duration_s = {duration_s!r}: a scenario needs a duration > 0 s')
+        if isinstance(given, str):
+            if given not in SCENARIOS:
+                raise ValueError(f'scenario {given!r}: not one of {", ".join(SCENARIOS)}')
+            given = ScenarioSettings(scenario=given, duration_s=duration_s, seed=seed)
+        grid, u = ExcitationSource(given).model_inputs(duration_s, step_s)
+        return grid, full_inputs(u)
+    u = np.asarray(given, float)
+    if u.ndim != 2 or u.shape[1] not in (N_EXCITATION_INPUTS, N_INPUTS):
+        raise ValueError(f'inputs have shape {u.shape}: expected (samples, '
+                         f'{N_EXCITATION_INPUTS}) or (samples, {N_INPUTS}), one row per step')
+    if duration_s is not None:
+        u = u[:int(round(duration_s / step_s)) + 1]
+    return np.arange(len(u)) * step_s, full_inputs(u)

@@ -1,0 +1,114 @@
+"""panhard_ros.replay: the library's replay on recordings of the node's session, without ROS."""
+
+import json
+
+import numpy as np
+import panhard_ros
+from panhard_ros.cli import replay as replay_cli
+from panhard_ros.excitation.scenarios import ExcitationSource, ScenarioSettings
+from panhard_ros.replay_engine import Replay, ReplayError
+from panhard_ros.ros.offline_recording import record_offline
+import pytest
+
+
+def scenario_samples(name='lane_change_rough_road', duration_s=8.0, rate_hz=100.0):
+    source = ExcitationSource(ScenarioSettings(scenario=name, duration_s=duration_s,
+                                               sample_rate_hz=rate_hz))
+    return source.samples(0, source.count_until(duration_s))
+
+
+@pytest.fixture(scope='module')
+def recordings(tmp_path_factory):
+    folder = tmp_path_factory.mktemp('recordings')
+    samples = scenario_samples()
+    made = {}
+    for kind, overrides in (('linear', [('imu.rate_hz', 200.0),
+                                        ('imu.accelerometer_noise_m_per_s2', 0.05),
+                                        ('imu.seed', 3)]),
+                            ('nonlinear', [('model.kind', 'nonlinear')])):
+        made[kind] = folder / f'{kind}.mcap'
+        record_offline(made[kind], samples, 8.0, overrides=overrides)
+    return made
+
+
+@pytest.mark.parametrize('kind', ['linear', 'nonlinear'])
+def test_the_summary_is_the_commands_summary_json_value_for_value(recordings, kind, tmp_path):
+    result = panhard_ros.replay(recordings[kind])
+    assert replay_cli.main([str(recordings[kind]), '--out', str(tmp_path / 'cli')]) == 0
+    assert result.summary() == json.loads((tmp_path / 'cli' / 'summary.json').read_text())
+    result.write(tmp_path / 'api')
+    for name in ('timeseries.csv', 'psd.csv'):
+        assert ((tmp_path / 'api' / name).read_bytes()
+                == (tmp_path / 'cli' / name).read_bytes()), name
+    assert (tmp_path / 'api' / 'timeseries.png').is_file()
+
+
+@pytest.mark.parametrize('kind', ['linear', 'nonlinear'])
+def test_as_run_reproduces_the_sessions_states_to_the_bit(recordings, kind):
+    result = panhard_ros.replay(recordings[kind])
+    dev = result.deviation_as_run
+    assert dev['sprung_y_m'] == 0.0 and dev['sprung_z_m'] == 0.0, dev
+    # The roll comes back through the recorded quaternion: within an ulp of the angle.
+    assert dev['sprung_roll_rad_relative'] < 1e-15 and dev['states_compared'] == 801, dev
+    assert result.deviation_as_stamped['sprung_roll_rad_relative'] < 1e-9
+    assert result.summary()['replayed'] == 'as_run' and result.run.kind == kind
+    if kind == 'linear':
+        imu = result.imu_deviation
+        assert imu['samples_compared'] == 1601 and imu['angular_velocity_rad_per_s'] == 0.0
+        assert imu['specific_force_m_per_s2'] == 0.0, imu
+    else:
+        assert result.summary()['tyre_contact_events']['switches_unresolved'] == 0
+
+
+def test_the_run_holds_every_step_from_the_first_input_sample(recordings):
+    result = panhard_ros.replay(recordings['linear'])
+    run = result.run
+    assert len(run) == round(result.summary()['reported_duration_s'] / run.step_s)
+    assert run.origin_s == result.summary()['time_origin_stamp_s']
+    np.testing.assert_allclose(np.diff(run.time_s), run.step_s, rtol=1e-6)
+    figures = run.figures(result.summary()['ltr_threshold'])
+    for key, value in figures.items():
+        assert value == pytest.approx(result.summary()[key], rel=1e-12), key
+    frame = run.to_pandas(['sprung_roll_rad', 'tyre_left', 'road_left_m'])
+    assert frame.shape == (len(run), 3) and frame.index.name == 'time_s'
+
+
+def test_the_chunked_form_gives_the_same_steps_and_figures(recordings):
+    whole = panhard_ros.replay(recordings['nonlinear'])
+    replay = Replay(recordings['nonlinear'], window_s=1.0)
+    chunks = list(replay.chunks())
+    assert len(chunks) >= 2   # as run: 4096 steps at most a chunk
+    states = np.vstack([chunk.run.states for chunk in chunks])
+    assert states.tobytes() == whole.run.states.tobytes()
+    # The figures summed in other blocks: the same to rounding (MTVV's running sums).
+    chunked, summary = replay.result.summary(), whole.summary()
+    assert chunked.keys() == summary.keys()
+    for key, value in summary.items():
+        if isinstance(value, float):
+            assert chunked[key] == pytest.approx(value, rel=1e-12, abs=1e-15), key
+        else:
+            assert chunked[key] == value, key
+    bare = panhard_ros.replay(recordings['nonlinear'], keep=False)
+    assert bare.run is None and bare.summary() == whole.summary()
+
+
+def test_as_stamped_on_request_and_bad_requests_named(recordings, tmp_path):
+    stamped = panhard_ros.replay(recordings['linear'], as_stamped=True)
+    assert stamped.summary()['replayed'] == 'as_stamped'
+    assert stamped.summary()['max_deviation_from_recorded'] == stamped.deviation_as_stamped
+    with pytest.raises(ReplayError, match='no file'):
+        panhard_ros.replay(tmp_path / 'none.mcap')
+    with pytest.raises(ReplayError, match='step_s'):
+        panhard_ros.replay(recordings['linear'], step_s=-1.0)
+    with pytest.raises(ReplayError, match='no input samples on /nope'):
+        panhard_ros.replay(recordings['linear'], road_topic='/nope', lateral_topic='/nada',
+                           as_stamped=True)
+
+
+def test_a_session_started_at_clock_zero_replays_as_run(tmp_path):
+    path = tmp_path / 'zero.mcap'
+    record_offline(path, scenario_samples('lane_change', 2.0), 2.0, start_s=0.0)
+    result = panhard_ros.replay(path)
+    assert result.summary()['replayed'] == 'as_run'
+    assert result.deviation_as_run['sprung_y_m'] == 0.0
+    assert result.deviation_as_run['states_compared'] == 201

@@ -1,0 +1,145 @@
+"""The Python API's offline runs: load_vehicle, simulate and the Run it returns."""
+
+import doctest
+
+import numpy as np
+import panhard_ros
+from panhard_ros import run as run_module
+from panhard_ros import simulation
+from panhard_ros.control.closed_loop import simulate as closed_loop_simulate
+from panhard_ros.excitation.scenarios import ExcitationSource, ScenarioSettings
+from panhard_ros.physics.nonlinear import NonlinearRollPlaneModel, run_record
+from panhard_ros.physics.parameters import ModelOptions, ParameterError
+from panhard_ros.physics.roll_plane import INPUT_NAMES, RollPlaneModel
+from panhard_ros.physics.stepping import simulate as modal_simulate
+import pytest
+
+DT = 1e-3
+
+
+@pytest.fixture(scope='module')
+def bus():
+    return panhard_ros.load_vehicle('highway_bus')
+
+
+def lane_change(duration_s):
+    source = ExcitationSource(ScenarioSettings(scenario='lane_change', duration_s=duration_s))
+    return source.model_inputs(duration_s, DT)
+
+
+def test_load_vehicle_by_name_or_path_and_refuses_others(bus, tmp_path):
+    assert bus.name == 'highway_bus' and bus.parameters.sprung_mass_kg > 1e4
+    truck = panhard_ros.load_vehicle('heavy_truck.yaml')
+    assert truck.parameters.sprung_mass_kg != bus.parameters.sprung_mass_kg
+    path = tmp_path / 'mine.yaml'
+    path.write_text('vehicle: {sprung_mass_kg: 9000.0}\nmodel: {dof: 9}\n')
+    mine = panhard_ros.load_vehicle(path)
+    assert mine.parameters.sprung_mass_kg == 9000.0 and mine.options.dof == 9
+    with pytest.raises(FileNotFoundError, match='highway_bus'):
+        panhard_ros.load_vehicle('no_such_bus')
+    path.write_text('vehicle: {sprung_mass_kg: -1.0}\n')
+    with pytest.raises(ParameterError, match='sprung_mass_kg'):
+        panhard_ros.load_vehicle(path)
+
+
+@pytest.mark.parametrize('dof', [5, 9])
+def test_the_linear_run_is_todays_modal_filter_to_the_bit(bus, dof):
+    grid, u = lane_change(3.0)
+    options = ModelOptions(dof=dof)
+    run = panhard_ros.simulate(bus, 'lane_change', model=options, duration_s=3.0)
+    np.testing.assert_array_equal(run.time_s, grid)
+    reference = modal_simulate(RollPlaneModel(bus.parameters, options), u, DT)
+    assert run.states.tobytes() == reference.tobytes()
+    assert run.state_names == RollPlaneModel(bus.parameters, options).system.state_names
+
+
+def test_the_nonlinear_run_is_todays_record_runner_to_the_bit(bus):
+    grid, u = lane_change(3.0)
+    run = panhard_ros.simulate(bus, 'lane_change', model='nonlinear', duration_s=3.0)
+    x, counts = run_record(NonlinearRollPlaneModel(bus.parameters), u, DT)
+    assert run.states.tobytes() == x.tobytes() and run.events == counts
+    assert run.kind == 'nonlinear'
+
+
+def test_the_closed_loop_is_todays_closed_loop_to_the_bit(bus):
+    source = ExcitationSource(ScenarioSettings(scenario='lane_change', duration_s=3.0))
+    reference = closed_loop_simulate(bus.parameters, source, 3.0, True)
+    run = panhard_ros.simulate(bus, 'lane_change', model='nonlinear', duration_s=3.0,
+                               controller='roll_lqr')
+    assert run.states[1:].tobytes() == reference.states.tobytes()
+    np.testing.assert_array_equal(run['anti_roll_moment_n_m'][1:], reference.moment_n_m)
+    passive = panhard_ros.simulate(bus, 'lane_change', model='nonlinear', duration_s=3.0)
+    assert run.figures()['sprung_roll_peak_deg'] < 0.5 * passive.figures()['sprung_roll_peak_deg']
+
+
+def test_a_controller_object_closes_the_loop(bus):
+    class Hold:
+        period_s = 0.01
+
+        def __init__(self):
+            self.calls = 0
+
+        def command(self, measurements):
+            self.calls += 1
+            assert len(measurements) == 5
+            return 20e3
+
+    hold = Hold()
+    run = panhard_ros.simulate(bus, 'lane_change', duration_s=1.0, controller=hold,
+                               actuators={'actuator.anti_roll_time_constant_s': 0.02})
+    assert hold.calls == 100
+    assert run['anti_roll_moment_n_m'][-1] == pytest.approx(20e3, rel=1e-6)
+
+
+def test_an_input_record_runs_as_given_and_bad_ones_are_named(bus):
+    u = np.zeros((1001, 5))
+    u[:, 4] = 0.3 * 9.80665
+    run = panhard_ros.simulate(bus.parameters, u)
+    assert len(run) == 1001 and run.time_s[-1] == pytest.approx(1.0)
+    assert run['lateral_acceleration_m_per_s2'][0] == pytest.approx(0.3 * 9.80665)
+    with pytest.raises(ValueError, match=r'shape \(10, 3\)'):
+        panhard_ros.simulate(bus, np.zeros((10, 3)))
+    with pytest.raises(ValueError, match='duration_s'):
+        panhard_ros.simulate(bus, 'lane_change')
+    with pytest.raises(ValueError, match="scenario 'nope'"):
+        panhard_ros.simulate(bus, 'nope', duration_s=1.0)
+    with pytest.raises(ParameterError, match="model = 'quadratic'"):
+        panhard_ros.simulate(bus, u, model='quadratic')
+    with pytest.raises(ValueError, match='actuators'):
+        panhard_ros.simulate(bus, u, actuators={})
+
+
+def test_the_run_has_every_output_labelled_and_consistent(bus):
+    run = panhard_ros.simulate(bus, 'lane_change', duration_s=2.0, imu_mount_m=(0, 0, 0))
+    assert set(run_module.DERIVED_OUTPUTS) <= set(run.output_names)
+    assert run.input_names == INPUT_NAMES
+    # At rest, on a level road: the IMU reads +g up and the LTR is zero.
+    g = bus.parameters.gravity_m_per_s2
+    assert run['imu_specific_force_z_m_per_s2'][0] == pytest.approx(g, rel=1e-9)
+    assert run['load_transfer_ratio'][0] == pytest.approx(0.0, abs=1e-12)
+    ltr = run['load_transfer_ratio']
+    np.testing.assert_allclose(ltr, (run['tyre_right'] - run['tyre_left'])
+                               / (run['tyre_right'] + run['tyre_left']))
+    assert run.outputs().shape == (len(run), len(run.output_names))
+    frame = run.to_pandas(['sprung_roll_rad', 'road_left_m'])
+    assert list(frame.columns) == ['sprung_roll_rad', 'road_left_m']
+    assert frame.index.name == 'time_s' and len(frame) == len(run)
+    with pytest.raises(KeyError, match='sprung_pitch'):
+        run['sprung_pitch']
+    figures = run.figures()
+    assert figures['sprung_roll_peak_deg'] == pytest.approx(
+        np.degrees(np.abs(run['sprung_roll_rad']).max()))
+
+
+def test_plot_uses_the_object_api_and_leaves_the_backend(bus):
+    import matplotlib
+    backend = matplotlib.get_backend()
+    fig = panhard_ros.simulate(bus, 'lane_change', duration_s=1.0).plot()
+    assert len(fig.axes) == 3 and fig.axes[0].get_ylabel() == 'sprung_roll_deg'
+    assert matplotlib.get_backend() == backend
+
+
+def test_the_docstring_examples_run():
+    for module in (simulation, run_module):
+        failed, _ = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
+        assert failed == 0, module.__name__
