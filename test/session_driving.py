@@ -1,4 +1,4 @@
-"""Driving a model.session.SimulationSession in tests: messages as objects, ticks to a time."""
+"""Driving a engine.session.SimulationSession in tests: messages as objects, ticks to a time."""
 
 from types import SimpleNamespace
 

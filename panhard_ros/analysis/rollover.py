@@ -40,7 +40,7 @@ TOLERANCE = 1e-8
 # Central differences of the scaled residual: this step, times max(1, |z|).
 JACOBIAN_STEP = 1e-7
 MAX_NEWTON_STEPS = 60
-# Tyre modes imposed (model.nonlinear_kernel): both on the road (the inner one's load may go
+# Tyre modes imposed (physics.nonlinear_kernel): both on the road (the inner one's load may go
 # negative), the inner (left) one off it. The inner tyre's lateral force is limited by friction
 # (it saturates as its load falls to zero); the outer one, which carries the vehicle, sticks: a
 # vehicle whose outer tyre would slide first slides off the road before it lifts a wheel (a_y

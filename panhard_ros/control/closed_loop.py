@@ -5,7 +5,7 @@ The vehicle (the nonlinear model by default) is stepped period by period as sim_
 lockstep: at each period's start the controller reads the sensors (an IMU on the body, at the
 sprung cg unless placed elsewhere, and the suspension deflections, exact: the estimate has to
 come from them), its command is held
-over the period through the anti-roll actuator's lag, rate and limit (model.actuators). The
+over the period through the anti-roll actuator's lag, rate and limit (engine.actuators). The
 passive vehicle runs the same inputs with the actuator off. ROS-free and deterministic.
 """
 

@@ -96,7 +96,7 @@ class RollController:
             compressions.append(np.concatenate([element.q_row, np.zeros(n // 2 + 2)]))
         # The IMU in body axes, small angles, at the lever (y_m, z_m) from the cg (alpha x r; the
         # lever along x adds nothing to a roll): f_y = a_y,cg - z_m alpha + g roll,
-        # f_z - g = a_z,cg + y_m alpha (model.imu.strapdown_reading, linearised).
+        # f_z - g = a_z,cg + y_m alpha (engine.imu.strapdown_reading, linearised).
         _, mount_y, mount_z = self.imu_mount_m
         self.c = np.vstack([rate, ay - mount_z * roll_acceleration + g * roll,
                             az + mount_y * roll_acceleration, *compressions])

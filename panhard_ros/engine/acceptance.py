@@ -63,7 +63,7 @@ class InputLimits:
     max_road_rate_m_per_s: float = _DEFAULTS['max_road_rate_m_per_s']
     max_lateral_acceleration_m_per_s2: float = _DEFAULTS['max_lateral_acceleration_m_per_s2']
     # The actuators' command limits: (parameter, bound) pairs, as a session's actuators have
-    # them (model.actuators.ActuatorSettings.command_limits).
+    # them (engine.actuators.ActuatorSettings.command_limits).
     commands: tuple = tuple((spec.name, spec.default) for spec in _COMMAND_LIMIT_SPECS)
 
     @classmethod
@@ -96,7 +96,7 @@ ROAD_COLUMNS = (
     Column('road_profile.velocity[left]', 'm/s', 'input.max_road_rate_m_per_s'),
     Column('road_profile.velocity[right]', 'm/s', 'input.max_road_rate_m_per_s'),
 )
-# An actuator's command (model.actuators), a JointState named after it: the field its value is
+# An actuator's command (engine.actuators), a JointState named after it: the field its value is
 # in and the unit, by what the command gives.
 COMMAND_FIELDS = {'force': ('effort', 'N'), 'length': ('position', 'm'),
                   'moment': ('effort', 'N m')}

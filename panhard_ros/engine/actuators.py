@@ -14,9 +14,9 @@ Two actuators, each off unless a parameter turns it on:
 Each takes the command in effect at the start of a step (the latest accepted command stamped at
 or before it, held: a controller's output is piecewise constant), follows it through a
 first-order lag of `*_time_constant_s`, its rate bounded by `*_rate_limit_*`; commands beyond
-`*_limit_*` are refused where they are accepted (model.inputs), so the applied value stays within
-the limit. The applied value at each step's end is a model input (linear between steps, as the
-road is); the extension's rate and acceleration are its backward differences, so their
+`*_limit_*` are refused where they are accepted (engine.acceptance), so the applied value stays
+within the limit. The applied value at each step's end is a model input (linear between steps,
+as the road is); the extension's rate and acceleration are its backward differences, so their
 integrals telescope to the extension itself (a jump in the rate, as a command step gives, is
 spread over one step).
 
@@ -173,7 +173,7 @@ class Actuation:
     The enabled actuators of one simulation: command tracks, lags and the applied inputs.
 
     `step(start_s)` takes one integration step from `start_s` and returns the actuators' model
-    inputs at its end (model.roll_plane's ROD_FORCE .. ANTI_ROLL_MOMENT); `applied` is the
+    inputs at its end (physics.roll_plane's ROD_FORCE .. ANTI_ROLL_MOMENT); `applied` is the
     latest such row. `timeouts` counts, per actuator, each time it went to its safe value.
     """
 

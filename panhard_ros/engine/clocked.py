@@ -41,8 +41,8 @@ def ns_to_s(ns):
     """
     Seconds from integer nanoseconds (an int or an int64 array), as sec + nanosec 1e-9.
 
-    That is how a stamp's seconds are computed (`model.inputs.stamp_to_s`), so a step time and a
-    sample stamped at it are the same float, in the node and in the replay alike.
+    That is how a stamp's seconds are computed (`engine.acceptance.stamp_to_s`), so a step time
+    and a sample stamped at it are the same float, in the node and in the replay alike.
     """
     return ns // NS_PER_S + (ns % NS_PER_S) * 1e-9
 
@@ -273,7 +273,7 @@ class ClockedSimulation:
     """
     A Stepper driven by a clock and sample tracks: road, lateral acceleration, the actuators.
 
-    `actuation` (model.actuators.Actuation, or None: a passive vehicle) keeps the actuators'
+    `actuation` (engine.actuators.Actuation, or None: a passive vehicle) keeps the actuators'
     command tracks and lags; each step takes its applied values.
     """
 
@@ -343,9 +343,9 @@ class ClockedSimulation:
         rows = []
         for (road, slope), (lateral, _), actuators in zip(
                 self.road.along(times_s), self.lateral.along(times_s), applied):
-            # The road's has_rate column (model.inputs.RoadSample) is 1.0 exactly only where the
-            # samples on both sides gave rates (1 + 0 t); elsewhere their rates would be blended
-            # with the zeros of a sample that had none, so the track's slope stands in.
+            # The road's has_rate column (engine.acceptance.RoadSample) is 1.0 exactly only where
+            # the samples on both sides gave rates (1 + 0 t); elsewhere their rates would be
+            # blended with the zeros of a sample that had none, so the track's slope stands in.
             rates = road[2:4] if road[4] == 1.0 else slope[:2]
             # In the order ROAD_LEFT, ROAD_RIGHT, RATE_LEFT, RATE_RIGHT, LATERAL_ACCELERATION
             # (0-4; the tests compare these rows with inputs_on_grid), then the actuators'.

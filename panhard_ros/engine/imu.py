@@ -52,7 +52,7 @@ IMU_PARAMETERS = (
 )
 _SPECS = {spec.name: spec for spec in IMU_PARAMETERS}
 
-# The outputs a reading is made of (model.roll_plane's names), in the order `reading` takes them.
+# The outputs a reading is made of (physics.roll_plane's names), in the order `reading` takes them.
 SPRUNG_KINEMATICS = ('sprung_roll_rad', 'sprung_vroll_rate_rad_per_s', 'sprung_ay_m_per_s2',
                      'sprung_az_m_per_s2', 'sprung_aroll_rad_per_s2')
 NOISE_BLOCK = 1024   # samples drawn per generator: the n-th sample's noise depends on seed and n
@@ -133,6 +133,10 @@ def roll_plane_reading(angular_rate, specific_force) -> tuple:
     motion).
     """
     return angular_rate[0], specific_force[1], specific_force[2]
+
+
+# The fields of a sensor_msgs/Imu message that a roll-plane reading holds (roll_plane_reading).
+READING_FIELDS = ('angular_velocity.x', 'linear_acceleration.y', 'linear_acceleration.z')
 
 
 def message_reading(msg) -> tuple:

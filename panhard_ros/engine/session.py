@@ -69,7 +69,7 @@ class BuiltModel(NamedTuple):
     """Everything a session steps with, built (and checked) before it is installed."""
 
     model: object          # RollPlaneModel or NonlinearRollPlaneModel
-    discrete: object       # model.discretize.DiscreteModel or NonlinearDiscretisation
+    discrete: object       # physics.discretize.DiscreteModel or NonlinearDiscretisation
     table: RollCentreTable
 
     @property

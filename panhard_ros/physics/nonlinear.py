@@ -583,7 +583,7 @@ def run_record(model: NonlinearRollPlaneModel, u, dt_s: float, hold: str = 'foh'
     """
     Simulate a record of inputs sampled every dt_s from rest at u[0]: (states, event counts).
 
-    The nonlinear counterpart of `model.simulate.simulate`, with the node's integrator.
+    The nonlinear counterpart of `physics.stepping.simulate`, with the node's integrator.
     """
     runner = RecordRunner(NonlinearDiscretisation(model, dt_s, hold))
     return runner.run(model.static_state(u[0]), u), runner.counts()
@@ -644,7 +644,7 @@ class NonlinearStepper:
     """
     The nonlinear model advanced by fixed steps (the compiled 8th-order Runge-Kutta integrator).
 
-    The interface of `model.simulate.Stepper`: `x`, `u`, `reset`, `advance`; and the tyres'
+    The interface of `physics.stepping.Stepper`: `x`, `u`, `reset`, `advance`; and the tyres'
     `mode`, the event `counters` (lift-offs, landings, time off the road) and `rolled_over`,
     after which `advance` takes no more steps until a reset. With `keep_states`, `events` notes
     each reset and each run of steps with its states (the replay's report).
@@ -744,7 +744,7 @@ class NonlinearStepper:
 
 class RecordRunner:
     """
-    Whole-record simulation of the nonlinear model, as `model.simulate.ModalFilter` runs one.
+    Whole-record simulation of the nonlinear model, as `physics.stepping.ModalFilter` runs one.
 
     `run(x0, u)` returns the states at each input row (x[0] = x0 at u[0]); a run continued from
     its own last state keeps its tyres' modes.

@@ -58,7 +58,7 @@ PARAMETER_NAMES = (
     'bump_stop_stiffness', 'rebound_stop_clearance', 'rebound_stop_stiffness',
     # Each spring's load at rest (N, + compression): a spring table's force is beyond it.
     'spring_static_force_left', 'spring_static_force_right',
-    # Force tables (model.tables): where each one's points start in the vector (abscissae, then
+    # Force tables (physics.tables): where each one's points start in the vector (abscissae, then
     # forces) and how many there are (0: the linear element).
     'spring_table_start', 'spring_table_points', 'damper_table_start', 'damper_table_points',
     'bump_stop_table_start', 'bump_stop_table_points', 'rebound_stop_table_start',
@@ -80,7 +80,7 @@ TABLE_HEADERS = {'spring': SPRING_TABLE, 'damper': DAMPER_TABLE, 'bump_stop': BU
 Y_U, Z_U, ROLL_U, ROD_ANGLE, ROLL_S = range(5)
 N_Q = 5
 N_STATES = 12
-# Inputs (as model.roll_plane orders them). The rod's force is carried by the rigid rod: it does
+# Inputs (as physics.roll_plane orders them). The rod's force is carried by the rigid rod: it does
 # no work here.
 (ROAD_LEFT, ROAD_RIGHT, RATE_LEFT, RATE_RIGHT, LATERAL_ACCELERATION, ROD_FORCE, ROD_EXTENSION,
  ROD_EXTENSION_RATE, ROD_EXTENSION_ACCELERATION, ANTI_ROLL_MOMENT) = range(10)
@@ -210,7 +210,7 @@ def _table(p, header, value):
     Return table `header`'s force at `value`: linear between points, along the end segments out.
 
     The segment is the last whose first point is at or below `value` (the first below the
-    table), as model.tables.Table.value has it.
+    table), as physics.tables.Table.value has it.
     """
     start, n = int(p[header]), int(p[header + 1])
     forces = start + n
@@ -671,7 +671,7 @@ def fixed_step(x, u0, u1, dt, foh, mode, p, counters, work):
             return switches
 
 
-# The outputs `outputs` fills: the linear models' names (model.roll_plane), then the contacts.
+# The outputs `outputs` fills: the linear models' names (physics.roll_plane), then the contacts.
 OUTPUT_NAMES = (
     'sprung_y_m', 'sprung_z_m', 'sprung_roll_rad', 'sprung_vy_m_per_s', 'sprung_vz_m_per_s',
     'sprung_vroll_rate_rad_per_s', 'sprung_ay_m_per_s2', 'sprung_az_m_per_s2',

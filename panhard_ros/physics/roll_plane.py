@@ -16,7 +16,7 @@ the nominal roll centre), the axle and the rod at their cgs.
 Inputs u = [road_left_m, road_right_m, road_rate_left_m_per_s, road_rate_right_m_per_s,
 lateral_acceleration_m_per_s2, then the actuators']; the lateral acceleration is that of the
 vehicle (positive to the left, a left turn) and acts as a d'Alembert force -m a_y on every mass.
-The actuators (model.actuators): a force along the Panhard rod between S and E (+ in tension,
+The actuators (engine.actuators): a force along the Panhard rod between S and E (+ in tension,
 pulling S towards E; with a rigid rod it is carried by the rod and does no work), the rod's
 extension (its length beyond the passive rod's, with its rate and acceleration: the 5-DOF model's
 constraint becomes (d_S - d_E) . n = extension, the 9-DOF model's rod ends move apart along it)
@@ -38,7 +38,7 @@ INPUT_NAMES = (
     'road_rate_left_m_per_s',
     'road_rate_right_m_per_s',
     'lateral_acceleration_m_per_s2',
-    # The actuators' applied values (model.actuators): zero is the passive vehicle.
+    # The actuators' applied values (engine.actuators): zero is the passive vehicle.
     'panhard_rod_force_n',
     'panhard_rod_extension_m',
     'panhard_rod_extension_rate_m_per_s',

@@ -3,7 +3,8 @@ Fast decoding of the messages the replay reads, from CDR (little endian, as rclp
 
 The replay reads millions of road and lateral-acceleration messages. One at a time, the decoders
 here return plain objects with the message's attribute names (header.stamp.sec/nanosec, name,
-position, velocity, effort; accel.linear.x/y/z; pose.pose.position/orientation), three times
+position, velocity, effort; accel.linear.x/y/z; pose.pose.position/orientation; an IMU's
+vectors and covariances), three times
 faster than the generic decoder of mcap-ros2-support. Many at a time, `decode_block` decodes a
 chunk's messages of one type with numpy: messages of the same length whose bytes outside the
 numbers (strings, sequence lengths) equal those of the first one share its layout, and their
@@ -111,6 +112,27 @@ def _odometry(buf) -> Tuple[SimpleNamespace, Runs]:
     return SimpleNamespace(header=header, child_frame_id=child, pose=pose, twist=twist), runs
 
 
+def _imu(buf) -> Tuple[SimpleNamespace, Runs]:
+    header, pos = _header(buf, 0)
+    start = _align(pos, 8)
+    # orientation (4) and its covariance (9), angular velocity (3) and its covariance (9),
+    # linear acceleration (3) and its covariance (9)
+    runs = {'orientation': (start, 4), 'orientation_covariance': (start + 32, 9),
+            'angular_velocity': (start + 104, 3), 'angular_velocity_covariance': (start + 128, 9),
+            'linear_acceleration': (start + 200, 3),
+            'linear_acceleration_covariance': (start + 224, 9)}
+    v = {key: _values(buf, run) for key, run in runs.items()}
+    q = v['orientation']
+    msg = SimpleNamespace(
+        header=header, orientation=SimpleNamespace(x=q[0], y=q[1], z=q[2], w=q[3]),
+        orientation_covariance=v['orientation_covariance'],
+        angular_velocity=_vector3(v['angular_velocity']),
+        angular_velocity_covariance=v['angular_velocity_covariance'],
+        linear_acceleration=_vector3(v['linear_acceleration']),
+        linear_acceleration_covariance=v['linear_acceleration_covariance'])
+    return msg, runs
+
+
 def _named(prefix, names):
     return tuple(f'{prefix}.{name}' for name in names)
 
@@ -123,12 +145,17 @@ RUN_FIELDS = {
     'nav_msgs/msg/Odometry': {
         'pose': _named('pose.pose.position', _XYZ) + _named('pose.pose.orientation', 'xyzw'),
         'twist': _named('twist.twist.linear', _XYZ) + _named('twist.twist.angular', _XYZ)},
+    'sensor_msgs/msg/Imu': {
+        'orientation': _named('orientation', 'xyzw'),
+        'angular_velocity': _named('angular_velocity', _XYZ),
+        'linear_acceleration': _named('linear_acceleration', _XYZ)},
 }
 
 LAYOUTS = {
     'sensor_msgs/msg/JointState': _joint_state,
     'geometry_msgs/msg/AccelStamped': _accel_stamped,
     'nav_msgs/msg/Odometry': _odometry,
+    'sensor_msgs/msg/Imu': _imu,
 }
 
 
@@ -141,6 +168,7 @@ def _fast(layout):
 decode_joint_state = _fast(_joint_state)
 decode_accel_stamped = _fast(_accel_stamped)
 decode_odometry = _fast(_odometry)
+decode_imu = _fast(_imu)
 
 
 def decoder(type_name, generic):

@@ -27,7 +27,7 @@ from ..engine.acceptance import (
     stamp_to_ns,
 )
 from ..engine.clocked import NS_PER_S
-from ..engine.imu import message_reading
+from ..engine.imu import message_reading, READING_FIELDS
 from ..recording import metadata as keys
 from ..recording.cdr import decode_block
 
@@ -181,6 +181,10 @@ def _parts(role, type_name, decoded, rows, command_kind=None):
         elif role == 'lateral_acceleration' and type_name in LATERAL_FIELDS:
             batch = lateral_batch(group.sec, group.nanosec,
                                   group.field(LATERAL_FIELDS[type_name]), type_name)
+        elif role == 'imu':
+            parts.append((where, group.sec * NS_PER_S + group.nanosec, np.column_stack(
+                [group.field(name) for name in READING_FIELDS])))
+            continue
         else:
             parts.append((where, group.sec * NS_PER_S + group.nanosec, _recorded_states(
                 *(group.field(f'pose.pose.{name}') for name in ODOMETRY_FIELDS))))

@@ -44,7 +44,8 @@ class Replay:
     Parameters
     ----------
     path : str or path-like
-        The MCAP recording (sim_node's, or any with a road profile and a lateral acceleration).
+        The MCAP recording (sim_node's, or any with a road profile and a lateral acceleration),
+        or a recording folder holding one (sim_node's `recording.path`).
     as_stamped : bool, optional
         Report the re-simulation with every sample at its stamp (an ideal run) instead of as
         the node ran it; both deviations are measured either way.
@@ -76,10 +77,8 @@ class Replay:
     def __init__(self, path, *, as_stamped=False, params=None, step_s=None, road_topic=None,
                  lateral_topic=None, odometry_topic=None, imu_topic=None, window_s=20.0,
                  progress=None):
-        self.path = Path(path)
+        self.path = _recording_file(Path(path))
         self.params = Path(params) if params else None
-        if not self.path.is_file():
-            raise ReplayError(f'no file {self.path}')
         if self.params and not self.params.is_file():
             raise ReplayError(f'--params {self.params}: no such file')
         if step_s is not None and not (math.isfinite(step_s) and step_s > 0):
@@ -383,6 +382,21 @@ def replay(path, *, keep=True, **options) -> ReplayResult:
     result.runs = [Run.concatenate(segment) for segment in segments]
     result.run = result.runs[0] if len(result.runs) == 1 else None
     return result
+
+
+def _recording_file(path: Path) -> Path:
+    """Return the recording: the file, or the one MCAP file in a recording folder."""
+    if path.is_dir():
+        files = sorted(path.glob('*.mcap'))
+        if len(files) == 1:
+            return files[0]
+        if not files:
+            raise ReplayError(f'{path}: a folder without an MCAP file')
+        raise ReplayError(f'{path}: {len(files)} MCAP files (a split recording): replay them '
+                          f'one at a time ({", ".join(f.name for f in files)})')
+    if not path.is_file():
+        raise ReplayError(f'no file {path}')
+    return path
 
 
 def _chain(first, rest):

@@ -41,7 +41,7 @@ class SimulationDiagnostics:
         `inputs` are the node's DirectInputs, `settings` its parameters, `recording` its
         SessionRecorder; `outputs` the session's last outputs, `lift_offs` the ticks published
         with a tyre off the road, `failure` the stepping thread's error or None, `lockstep` its
-        model.lockstep.LockstepGate (None: real time), `awaiting` (topics, wall seconds) while
+        engine.lockstep.LockstepGate (None: real time), `awaiting` (topics, wall seconds) while
         lockstep waits for their publishers before its first period, `held` why a table pair
         set one list at a time is not applied yet (WARN).
 

@@ -1,7 +1,7 @@
 """
 Conversions between the model's SI/REP 103 numbers and ROS messages (the outputs).
 
-The inputs' checks are the library's (`model.inputs`), so the replay needs no message package.
+The inputs' checks are the library's (`engine.acceptance`), so the replay needs no message package.
 Nothing here imports rclpy: only message types.
 """
 
@@ -69,7 +69,7 @@ TYRE_CONTACT_NAMES = ('left_in_contact', 'right_in_contact', 'left_lift_offs',
 TYRE_CONTACT_FIELDS = (('position', len(TYRE_CONTACT_NAMES)),)
 
 
-# `imu`: a strapdown IMU's readings (model.imu), body axes: angular rate (rad/s), specific force
+# `imu`: a strapdown IMU's readings (engine.imu), body axes: angular rate (rad/s), specific force
 # (m/s^2); no orientation estimate (REP 145: orientation_covariance[0] = -1).
 IMU_FIELDS = (
     'angular_velocity.x', 'angular_velocity.y', 'angular_velocity.z',
@@ -89,7 +89,7 @@ def imu_prototype(frame_id: str, rate_variance: float, force_variance: float) ->
     return msg
 
 
-# `actuators`: the actuators' applied values (model.actuators), named ACTUATORS: position the
+# `actuators`: the actuators' applied values (engine.actuators), named ACTUATORS: position the
 # rod's extension (m; 0 for the moment), velocity its rate (m/s), effort the rod's force (N) and
 # the anti-roll moment (N m).
 ACTUATOR_FIELDS = (('position', len(ACTUATORS)), ('velocity', len(ACTUATORS)),
@@ -97,14 +97,14 @@ ACTUATOR_FIELDS = (('position', len(ACTUATORS)), ('velocity', len(ACTUATORS)),
 
 
 def actuators_prototype() -> JointState:
-    """Return `actuators`: names model.actuators.ACTUATORS, their applied values."""
+    """Return `actuators`: names engine.actuators.ACTUATORS, their applied values."""
     msg = JointState()
     msg.name = list(ACTUATORS)
     return msg
 
 
 def actuators_values(u):
-    """ACTUATOR_FIELDS from the model inputs now (the applied values, model.roll_plane)."""
+    """ACTUATOR_FIELDS from the model inputs now (the applied values, physics.roll_plane)."""
     return (float(u[ROD_EXTENSION]), 0.0, float(u[ROD_EXTENSION_RATE]), 0.0,
             float(u[ROD_FORCE]), float(u[ANTI_ROLL_MOMENT]))
 
@@ -122,12 +122,12 @@ def suspension_prototype() -> JointState:
     return msg
 
 
-# `joint_states`: the robot model's moving joints (model.robot_model), positions in m and rad.
+# `joint_states`: the robot model's moving joints (ros.robot_model), positions in m and rad.
 JOINT_STATE_FIELDS = (('position', len(JOINT_NAMES)),)
 
 
 def joint_states_prototype() -> JointState:
-    """Return `joint_states`: names model.robot_model.JOINT_NAMES, their positions."""
+    """Return `joint_states`: names ros.robot_model.JOINT_NAMES, their positions."""
     msg = JointState()
     msg.name = list(JOINT_NAMES)
     return msg
@@ -247,7 +247,7 @@ def _line(points, marker_id, ns, frame_id, rgba, width, stamp_s):
 
 def roll_plane_markers(frame_id, stamp_s, drawing):
     """
-    Build the roll-plane MarkerArray (x = 0) of a `model.drawing.roll_plane_drawing`.
+    Build the roll-plane MarkerArray (x = 0) of a `physics.drawing.roll_plane_drawing`.
 
     Line strips for the bodies, springs, rod and road, a sphere at the roll centre.
     """

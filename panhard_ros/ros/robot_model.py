@@ -80,7 +80,7 @@ def urdf(params, root_frame='road', imu=None) -> str:
     """
     Return the URDF (XML text) of a vehicle's roll plane, rooted at `root_frame`.
 
-    `imu` (model.imu.ImuSettings, optional) adds its frame, fixed to the sprung mass at its
+    `imu` (engine.imu.ImuSettings, optional) adds its frame, fixed to the sprung mass at its
     mounting point.
     """
     g = geometry(params)

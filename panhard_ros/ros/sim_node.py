@@ -3,14 +3,14 @@ sim_node: the roll-plane model integrated in real time (or on /clock) from subsc
 
 Inputs (sensor-data QoS): `road_profile` (sensor_msgs/JointState, names left/right, position m,
 velocity m/s or empty) and `lateral_acceleration` (geometry_msgs/AccelStamped, or sensor_msgs/Imu
-by parameter); with actuators on (model.actuators), `panhard_rod_command` and `anti_roll_command`
+by parameter); with actuators on (engine.actuators), `panhard_rod_command` and `anti_roll_command`
 (sensor_msgs/JointState, reliable). Outputs (reliable, depth 10), stamped with the simulation
 time on the node clock:
 `sprung/odometry`, `unsprung/odometry`, `sprung/acceleration`, `unsprung/acceleration`,
 `roll_centre`, `forces`, `load_transfer`, `markers`, `joint_states`, `imu` (sensor_msgs/Imu: a
-strapdown IMU on the sprung mass, model.imu), `actuators` (the applied values) and
+strapdown IMU on the sprung mass, engine.imu), `actuators` (the applied values) and
 `/diagnostics`;
-`robot_description` (std_msgs/String, transient local: the URDF of model.robot_model, again on
+`robot_description` (std_msgs/String, transient local: the URDF of ros.robot_model, again on
 every rebuild). Services `~/reset` and `~/pause`. The README documents every topic, frame, unit,
 sign and parameter.
 """
@@ -509,7 +509,7 @@ class SimNode(Node):
 
     def _run_lockstep(self):
         """
-        Step one control period at a time, each once the gate opens (model.lockstep).
+        Step one control period at a time, each once the gate opens (engine.lockstep).
 
         First, holding the clock at lockstep.start_time_s: wait until every awaited topic has a
         publisher, and lockstep.settle_s more. Each period's outputs (the last tick's) and then

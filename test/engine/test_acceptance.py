@@ -1,4 +1,4 @@
-"""model.inputs: the input checks, in their order, on batches of samples (no ROS)."""
+"""engine.acceptance: the input checks, in their order, on batches of samples (no ROS)."""
 
 import math
 from types import SimpleNamespace

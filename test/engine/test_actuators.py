@@ -1,4 +1,4 @@
-"""model.actuators and the actuator inputs: lags, commands and time-outs, and their physics."""
+"""engine.actuators and the actuator inputs: lags, commands and time-outs, and their physics."""
 
 import math
 

@@ -1,4 +1,4 @@
-"""model.imu: the strapdown IMU's kinematics, its errors from a seed, its sampling in a session."""
+"""engine.imu: the strapdown IMU's kinematics, errors from a seed, sampling in a session."""
 
 import math
 

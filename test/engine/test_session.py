@@ -1,4 +1,4 @@
-"""model.session: acceptance and its counters, ticks on a clock, late samples, outputs."""
+"""engine.session: acceptance and its counters, ticks on a clock, late samples, outputs."""
 
 from types import SimpleNamespace
 

@@ -1,4 +1,4 @@
-"""model.drawing: the roll plane drawn at a state moves with the bodies."""
+"""physics.drawing: the roll plane drawn at a state moves with the bodies."""
 
 import math
 

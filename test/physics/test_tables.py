@@ -1,4 +1,4 @@
-"""model.tables: piecewise-linear force characteristics, their checks, energy and rate."""
+"""physics.tables: piecewise-linear force characteristics, their checks, energy and rate."""
 
 import numpy as np
 from panhard_ros.physics import parameters as P

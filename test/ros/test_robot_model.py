@@ -1,4 +1,4 @@
-"""model.robot_model: the URDF read by ROS's parser, and its kinematics against the model's."""
+"""ros.robot_model: the URDF read by ROS's parser, and its kinematics against the model's."""
 
 import math
 
