@@ -25,7 +25,7 @@ import tempfile
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-KERNEL = ROOT / 'panhard_ros' / 'model' / 'nonlinear_kernel.py'
+KERNEL = ROOT / 'panhard_ros' / 'physics' / 'nonlinear_kernel.py'
 
 FLAG_SETS = {
     'none': [],

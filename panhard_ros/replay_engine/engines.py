@@ -22,7 +22,7 @@ from ..engine.clocked import inputs_on_grid, NS_PER_S, ns_to_s, s_to_ns, SampleH
 from ..engine.imu import roll_plane_reading
 from ..engine.session import model_from_parameters, setting
 from ..physics.parameters import from_flat
-from ..physics.roll_plane import N_EXCITATION_INPUTS
+from ..physics.roll_plane import N_EXCITATION_INPUTS, N_INPUTS
 from ..physics.stepping import ModalFilter
 from ..recording import metadata as keys
 
@@ -43,6 +43,17 @@ class Deviation:
             self.largest[key] = max(self.largest[key], abs(r - y[names.index(key)]))
             self.peak[key] = max(self.peak[key], abs(r))
         self.compared += 1
+
+    def add_rows(self, recorded, y, names):
+        """Compare recorded (y, z, roll) rows with rows of re-simulated outputs (of `names`)."""
+        if not len(recorded):
+            return
+        for i, key in enumerate(self.KEYS):
+            r = recorded[:, i]
+            self.largest[key] = max(self.largest[key],
+                                    float(np.abs(r - y[:, names.index(key)]).max()))
+            self.peak[key] = max(self.peak[key], float(np.abs(r).max()))
+        self.compared += len(recorded)
 
     def summary(self):
         """Return the largest deviations, absolute and relative to the recorded peaks."""
@@ -133,6 +144,119 @@ class AsRun:
                          [roll_plane_reading(rate, force) for _, rate, force in samples])
         self.deviation.add(recorded, session.output_vector(), session.built.names)
         self._take_stepper_notes()
+
+    def ticks_at_once(self, checked, ticks) -> bool:
+        """
+        Step a block's ticks as `tick` would, the inputs of all of them at once; False: cannot.
+
+        The same arithmetic in the same order, arranged for a block: each step's input is the
+        tracks' interpolant over the samples applied before its tick (the node's `SampleTrack`
+        rule, evaluated as arrays), the stepper takes each tick's rows as the node's did, and
+        the counters, the tracks, the IMU's samples and the stepper's notes end as the tick by
+        tick path leaves them. It declines (and the caller goes tick by tick) where a block
+        holds what only the session's own path handles: the first tick, a pause, the actuators,
+        an overrun, a sample that replaces one of the same stamp.
+        """
+        session = self.session
+        sim = session.sim
+        n = len(ticks.rows)
+        if (not n or not session.started or session.paused or sim.actuation is not None
+                or set(checked) - {'road_profile', 'lateral_acceleration'}):
+            return False
+        now_s = ticks.log_ns.astype(float) * 1e-9   # int(log_ns) * 1e-9, element by element
+        origin, dt_ns, dt = sim._origin_ns, sim.dt_ns, sim.dt_s
+        k = sim._steps_since_origin
+        before = np.empty(n + 1, np.int64)   # steps since the origin before each tick, and after
+        for j, now in enumerate(now_s.tolist()):
+            before[j] = k
+            due = math.floor((now - ns_to_s(origin + k * dt_ns)) / dt + 1e-9)
+            if due > sim.max_substeps:
+                return False
+            k += max(due, 0)
+        before[n] = k
+        tracks = {'road_profile': sim.road, 'lateral_acceleration': sim.lateral}
+        known = {}
+        for topic, track in tracks.items():
+            if topic in checked:
+                rows, c = checked[topic]
+                ok = np.flatnonzero(c.accepted)
+                times, values = c.time_s[ok], c.batch.track_rows(ok)
+                applied_before = np.searchsorted(ticks.rows, rows[ok])   # the tick it precedes
+            else:
+                times, values = np.empty(0), np.empty((0, track.width))
+                applied_before = np.empty(0, np.int64)
+            carried = np.array(track._times, float)
+            joined = np.concatenate([carried, times])
+            if np.any(np.diff(joined) <= 0):
+                return False   # a stamp repeated: the later sample replaces (tick by tick)
+            old = np.array(track._values, float).reshape(len(carried), track.width)
+            known[topic] = (joined, np.vstack([old, values]), len(carried) + np.searchsorted(
+                applied_before, np.arange(n + 1), side='right'), times, values, applied_before)
+        # The steps: their start and end times, their tick.
+        steps = np.arange(before[0] + 1, before[n] + 1, dtype=np.int64)
+        tick_of = np.repeat(np.arange(n), np.diff(before))
+        ends_s = ns_to_s(origin + steps * dt_ns)
+        u = np.zeros((len(steps), N_INPUTS))
+        for topic, (joined, values, count, *_) in known.items():
+            value, slope = _known_interpolant(joined, values, count[tick_of], ends_s)
+            if topic == 'road_profile':
+                u[:, :2] = value[:, :2]
+                u[:, 2:4] = np.where(value[:, 4:5] == 1.0, value[:, 2:4], slope[:, :2])
+            else:
+                u[:, N_EXCITATION_INPUTS - 1] = value[:, 0]
+        # Counted as `apply` counts them: late where the simulation had used the input already.
+        times_after = ns_to_s(origin + before * dt_ns)   # the time before each tick, and after
+        for topic in checked:
+            rows, c = checked[topic]
+            for reason, count in c.counts().items():
+                session.rejected[topic][reason] += count
+            *_, times, values, applied_before = known[topic]
+            if len(times):
+                session.accepted[topic] += len(times)
+            previous = c.latest_s[c.accepted]
+            previous = np.where(previous > -np.inf, previous, times)
+            late = int(np.count_nonzero(times_after[applied_before] >= previous))
+            if late:
+                session.late[topic] += late
+        # The ticks, each as the node stepped it.
+        stepper, every = sim.stepper, sim.sample_every
+        on_sample = sim.on_sample if every else None
+        output_of = session.built.system
+        y = np.empty((n, len(session.built.names)))
+        first_row = 0
+        for j in range(n):
+            first, taken = int(before[j]) + 1, int(before[j + 1] - before[j])
+            rows_j = u[first_row:first_row + taken]
+            first_row += taken
+            if taken:
+                sampled = (range(-(-first // every) * every, first + taken, every)
+                           if on_sample is not None else ())
+                if sampled:
+                    states = stepper.advance_sampled(rows_j, [s - first for s in sampled])
+                    for s, state in zip(sampled, states):
+                        on_sample(origin + s * dt_ns, state)
+                else:
+                    stepper.advance(rows_j)
+                sim.steps_total += taken
+                sim._steps_since_origin += taken
+            y[j] = stepper.output_vector(output_of)
+        stamps = origin + before[1:] * dt_ns
+        self.tick_mismatches += int(np.count_nonzero(stamps != ticks.stamp_ns))
+        samples = session.take_imu_samples()
+        if samples and self.imu_recorded:
+            self.imu.add(0, [s for s, _, _ in samples],
+                         [roll_plane_reading(rate, force) for _, rate, force in samples])
+        self.deviation.add_rows(ticks.states, y, session.built.names)
+        # The tracks as the ticks leave them: the samples applied before the last tick, the used
+        # ones forgotten, then those after it.
+        for topic, (*_, times, values, applied_before) in known.items():
+            track = tracks[topic]
+            inside = applied_before < n
+            track.extend(times[inside], values[inside])
+            track.forget_before(sim.time_s)
+            track.extend(times[~inside], values[~inside])
+        self._take_stepper_notes()
+        return True
 
     def metadata(self, name, values):
         """Apply a recorded event (reset, pause, resume) or a parameter change, in its place."""
@@ -292,6 +416,30 @@ class AsStamped:
             history.forget_before(grid[-1])
 
 
+def _known_interpolant(times, values, known, at_s):
+    """
+    Return (value, slope) rows of a track at each time of `at_s`, knowing its first `known`.
+
+    The rule of `engine.clocked.SampleTrack.along` with the same arithmetic: zero before the
+    first sample, the last known one held from its time on (slope zero), else the segment's
+    value a + k (t - t0) with k = (b - a) / (t1 - t0).
+    """
+    value = np.zeros((len(at_s), values.shape[1]))
+    slope = np.zeros_like(value)
+    if not len(times):
+        return value, slope
+    last = np.maximum(known - 1, 0)
+    held = (known > 0) & (at_s >= times[last])
+    i = np.searchsorted(times, at_s, side='right') - 1
+    inside = (known > 0) & ~held & (i >= 0)
+    value[held] = values[last[held]]
+    j = i[inside]
+    k = (values[j + 1] - values[j]) / (times[j + 1] - times[j])[:, None]
+    slope[inside] = k
+    value[inside] = values[j] + k * (at_s[inside] - times[j])[:, None]
+    return value, slope
+
+
 def _first_accepted(checked_by_topic):
     """Return the first accepted sample's (row, stamp) of {topic: (rows, CheckedBatch)}."""
     # (The first in file order: the report's time 0, and the as-stamped grid's origin unless
@@ -326,6 +474,13 @@ def replay_block(session, as_run, as_stamped, sink, inputs, ticks, imu):
             session.apply(c)
         session.keep_latest_only()   # it never steps: memory flat in the file's length
         return
+    if not as_run.ticks_at_once(checked, ticks):
+        _tick_by_tick(session, as_run, checked, ticks)
+    as_run.imu.add(1, imu[0].tolist(), imu[1].tolist())
+
+
+def _tick_by_tick(session, as_run, checked, ticks):
+    """Apply a block's samples between its ticks and step each tick, as the node did."""
     bounds = {topic: np.searchsorted(rows, ticks.rows) for topic, (rows, _) in checked.items()}
     start = dict.fromkeys(checked, 0)
     for j in range(len(ticks.rows) + 1):
@@ -337,4 +492,3 @@ def replay_block(session, as_run, as_stamped, sink, inputs, ticks, imu):
         if j < len(ticks.rows):
             as_run.tick(int(ticks.log_ns[j]) * 1e-9, int(ticks.stamp_ns[j]),
                         tuple(ticks.states[j].tolist()))
-    as_run.imu.add(1, imu[0].tolist(), imu[1].tolist())

@@ -164,8 +164,6 @@ class Replay:
             if as_run is not None:
                 as_run.imu_recorded = as_run.imu_recorded or reading.has_role('imu')
             replay_block(session, as_run, as_stamped, sink, *reading.decode(item))
-            if as_run is None:
-                session.keep_latest_only()   # it never steps: memory flat in the file's length
             if as_stamped.t0_ns is not None and (as_stamped.latest_s - ns_to_s(as_stamped.t0_ns)
                                                  - as_stamped.k * dt) > self.window_s:
                 as_stamped.advance(as_stamped.latest_s)

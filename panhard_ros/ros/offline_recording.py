@@ -41,7 +41,7 @@ def node_parameters(overrides=(), vehicle=None) -> dict:
 
 
 def record_offline(path, samples, duration_s, *, overrides=(), vehicle=None,
-                   tick_period_s=0.01, start_s=100.0, namespace='', node='sim_node'):
+                   tick_period_s=0.01, start_s=100.0, namespace='', node='sim_node', lag_s=0.0):
     """
     Record `samples` through sim_node's session, as the node would, to the MCAP file `path`.
 
@@ -63,6 +63,9 @@ def record_offline(path, samples, duration_s, *, overrides=(), vehicle=None,
         The clock reading of the first tick, s.
     namespace, node : str, optional
         The node's namespace and name, as the recording names them.
+    lag_s : float, optional
+        How long after its stamp a sample arrives, s: a lag longer than the tick period makes
+        late samples (the steps before them held the previous one).
 
     Returns
     -------
@@ -95,12 +98,13 @@ def record_offline(path, samples, duration_s, *, overrides=(), vehicle=None,
     road = _road_messages(samples, stamps_ns, JointState)
     lateral = _lateral_messages(samples, stamps_ns, AccelStamped)
     period_ns = int(round(tick_period_s * 1e9))
+    lag_ns = int(round(lag_s * 1e9))
     ticks = int(round(duration_s / tick_period_s))
     taken = 0
     try:
         for k in range(ticks + 1):
             now_ns = start_ns + k * period_ns
-            due = int(np.searchsorted(stamps_ns, now_ns, side='right'))
+            due = int(np.searchsorted(stamps_ns, now_ns - lag_ns, side='right'))
             for key, msgs, type_name in (('road_profile', road, None),
                                          ('lateral_acceleration', lateral,
                                           'geometry_msgs/msg/AccelStamped')):

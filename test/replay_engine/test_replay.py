@@ -112,3 +112,29 @@ def test_a_session_started_at_clock_zero_replays_as_run(tmp_path):
     assert result.summary()['replayed'] == 'as_run'
     assert result.deviation_as_run['sprung_y_m'] == 0.0
     assert result.deviation_as_run['states_compared'] == 201
+
+
+def test_a_block_stepped_at_once_is_the_blocks_ticks_one_by_one(tmp_path, monkeypatch):
+    """Late samples, rejected ones and the IMU: the at-once path gives the same bits."""
+    from panhard_ros.replay_engine.engines import AsRun
+    samples = scenario_samples('lane_change_rough_road', 6.0, 137.0)
+    samples.left_m[::97] = 5.0   # beyond input.max_road_elevation_m: rejected
+    path = tmp_path / 'late.mcap'
+    session = record_offline(path, samples, 6.0, lag_s=0.035, overrides=[
+        ('imu.rate_hz', 500.0), ('imu.gyroscope_noise_rad_per_s', 0.01)])
+    assert session.late['road_profile'] > 100 and session.rejected['road_profile']['out_of_range']
+    taken = []
+    at_once = AsRun.ticks_at_once
+    monkeypatch.setattr(AsRun, 'ticks_at_once',
+                        lambda self, c, t: taken.append(at_once(self, c, t)) or taken[-1])
+    fast = panhard_ros.replay(path)
+    assert sum(taken) >= len(taken) - 1 > 5   # all but the first block
+    monkeypatch.setattr(AsRun, 'ticks_at_once', lambda self, c, t: False)
+    slow = panhard_ros.replay(path)
+    assert fast.summary() == slow.summary()
+    assert fast.run.states.tobytes() == slow.run.states.tobytes()
+    assert fast.deviation_as_run['sprung_y_m'] == 0.0 and fast.imu_deviation[
+        'specific_force_m_per_s2'] == 0.0
+    assert fast.summary()['late_inputs'] == dict(session.late)
+    assert fast.summary()['rejected_inputs'] == {
+        topic: dict(counts) for topic, counts in session.rejected.items() if counts}
