@@ -7,13 +7,18 @@ Benchmark the offline re-simulation and panhard-replay on long recordings with 1
 2. End to end: MCAP recordings of --minutes and --long-minutes are written (as sim_node writes its
    inputs), then `panhard-replay` runs on each in its own process: wall time, simulated seconds per
    wall second and peak resident memory. These hold inputs only, so they replay as stamped.
-3. As run, on recordings sim_node itself made (in this process, driven on /clock with 100 Hz
+3. As run, on recordings of sim_node's session (`--session-minutes`, 10 and 60 by default: the
+   demo's scenario at 100 Hz inputs, 100 Hz ticks and IMU, written by the node's session and
+   recorder without a node), end to end with both deviations, memory flat in the length; the
+   first once more with every block stepped tick by tick (the baseline, same run).
+4. As run, on recordings sim_node itself made (in this process, driven on /clock with 100 Hz
    inputs, publishing and recording everything at 100 Hz): a short one (--short-seconds) and a
    long one (--run-seconds); the replay re-runs each tick through the node's own session. Besides
    the end-to-end speed, the speed beyond start-up: the extra simulated seconds of the long one
    over its extra wall time (the short one, in the same run, is the baseline).
 
     .venv/bin/python bench/bench_replay.py [--minutes 10] [--long-minutes 60] [--run-seconds 120]
+        [--session-minutes 10 60]
 """
 
 import argparse
@@ -146,6 +151,10 @@ def sim_node_recording(path, seconds):
 REPLAY = """
 import sys
 from panhard_ros.cli import replay
+if '--tick-by-tick' in sys.argv:   # the baseline: every block stepped tick by tick
+    sys.argv.remove('--tick-by-tick')
+    from panhard_ros.replay_engine.engines import AsRun
+    AsRun.ticks_at_once = lambda self, checked, ticks: False
 status = replay.main(sys.argv[1:])
 with open('/proc/self/status') as f:
     print(next(line for line in f if line.startswith('VmHWM')).split()[1], file=sys.stderr)
@@ -153,10 +162,25 @@ sys.exit(status)
 """
 
 
-def end_to_end(path, minutes):
+def session_recording(path, minutes):
+    """
+    Record `minutes` of the demo's scenario (100 Hz inputs) through sim_node's session.
+
+    sim_node's session and recorder without a node (`ros.offline_recording`): its parameters,
+    the inputs at their accept readings, the odometry at 100 Hz ticks and the IMU at 100 Hz.
+    """
+    from panhard_ros.excitation.scenarios import ExcitationSource, ScenarioSettings
+    from panhard_ros.ros.offline_recording import record_offline
+    seconds = minutes * 60.0
+    source = ExcitationSource(ScenarioSettings(scenario='lane_change_rough_road',
+                                               duration_s=seconds, sample_rate_hz=100.0))
+    record_offline(path, source.samples(0, source.count_until(seconds)), seconds)
+
+
+def end_to_end(path, minutes, *extra):
     out = Path(path).with_suffix('')
     start = time.perf_counter()
-    proc = subprocess.run([sys.executable, '-c', REPLAY, str(path), '--out', str(out)],
+    proc = subprocess.run([sys.executable, '-c', REPLAY, str(path), '--out', str(out), *extra],
                           env=dict(os.environ, PYTHONPATH=str(ROOT)), stdout=subprocess.DEVNULL,
                           stderr=subprocess.PIPE, text=True)
     wall = time.perf_counter() - start
@@ -174,6 +198,8 @@ def main():
                     help='length of the sim_node recording replayed as run')
     ap.add_argument('--short-seconds', type=float, default=10.0,
                     help='length of the short sim_node recording (the start-up baseline)')
+    ap.add_argument('--session-minutes', type=float, nargs='+', default=[10.0, 60.0],
+                    help="lengths of the recordings of sim_node's session replayed as run")
     ap.add_argument('--core-only', action='store_true', help='skip the end-to-end replays')
     args = ap.parse_args()
     c = core(args.minutes)
@@ -199,6 +225,20 @@ def main():
             print(f'replay of a {minutes:g} min recording ({r["file_mb"]:.0f} MB, written in '
                   f'{written:.0f} s): {r["wall_s"]:.1f} s -> {r["speed"]:.1f}x real time, peak '
                   f'memory {r["peak_rss_mb"]:.0f} MB')
+        for minutes in args.session_minutes:
+            path = Path(tmp) / f'session_{minutes:g}min.mcap'
+            start = time.perf_counter()
+            session_recording(path, minutes)
+            written = time.perf_counter() - start
+            r = end_to_end(path, minutes)
+            print(f"replay as run of a {minutes:g} min recording of sim_node's session "
+                  f'({r["file_mb"]:.0f} MB, 100 Hz ticks and IMU, written in {written:.0f} s), '
+                  f'both deviations: {r["wall_s"]:.1f} s -> {r["speed"]:.0f}x real time '
+                  f'(target >= 200x), peak memory {r["peak_rss_mb"]:.0f} MB')
+            if minutes == args.session_minutes[0]:
+                b = end_to_end(path, minutes, '--tick-by-tick')
+                print(f'  the same, every block tick by tick (the baseline): {b["wall_s"]:.1f} s '
+                      f'-> {b["speed"]:.0f}x real time; ratio {b["wall_s"] / r["wall_s"]:.1f}x')
         runs = []
         for seconds in (args.short_seconds, args.run_seconds):
             start = time.perf_counter()

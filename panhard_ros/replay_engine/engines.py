@@ -408,9 +408,10 @@ class AsStamped:
         self.x, self.k = x[-1], k_end
         x, u, grid = x[1:], u[1:], grid[1:]
         y = self.model.system.output(x, u, outputs=OUTPUTS)
-        for j, k in enumerate(range(k0 + 1, k_end + 1)):
-            if k in self.recorded:
-                self.deviation.add(self.recorded.pop(k), y[j], OUTPUTS)
+        matched = [k for k in range(k0 + 1, k_end + 1) if k in self.recorded]
+        if matched:
+            self.deviation.add_rows(np.array([self.recorded.pop(k) for k in matched]),
+                                    y[np.array(matched) - (k0 + 1)], OUTPUTS)
         self.sink.add(grid, u, x, y, self.built)
         for history in self.samples.values():   # keep what grid times >= grid[-1] need
             history.forget_before(grid[-1])
