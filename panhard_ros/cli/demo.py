@@ -84,7 +84,7 @@ def main(argv=None):
     from nav_msgs.msg import Odometry
     from sensor_msgs.msg import JointState
 
-    from ..engine.acceptance import stamp_to_s
+    from ..ros.message_batches import stamp_to_s
 
     env = dict(os.environ)
     env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')

@@ -1,17 +1,16 @@
 """
 Acceptance of input samples: the checks, in their order, and the reasons a sample is refused.
 
-ROS-free and vectorised: samples of one topic come as a `SampleBatch` (stamps and values as
-arrays, one row per sample), built from messages (objects with the message's attribute names: a
-ROS message, or what `recording.cdr` decodes) or straight from decoded arrays. `check_batch` is the
-one rule sim_node and panhard-replay both apply, a batch of one sample or a chunk of thousands.
-`InputRejected.reason` is one of REJECT_REASONS, what /diagnostics counts.
+ROS-free and vectorised: samples of one input come as a `SampleBatch` (stamps and values as
+arrays, one row per sample, each value's column named as a rejection names it), built from
+messages by `ros.message_batches` or straight from a recording's decoded arrays. `check_batch`
+is the one rule sim_node and panhard-replay both apply, a batch of one sample or a chunk of
+thousands. `InputRejected.reason` is one of REJECT_REASONS, what /diagnostics counts.
 """
 
 from dataclasses import dataclass
 from functools import lru_cache
-import math
-from typing import Dict, NamedTuple, Optional, Sequence, Tuple
+from typing import Dict, NamedTuple, Optional, Tuple
 
 import numpy as np
 
@@ -87,57 +86,8 @@ class Column(NamedTuple):
     limit: str   # the parameter that bounds it (InputLimits.bound)
 
 
-# The values of a sample of each topic, in the order they are checked. Road: elevation (m, up)
-# and its rate (m/s) under each tyre; a road sample without rates has zeros there and
-# `has_rate` False (the track's slope stands in). Lateral acceleration: a_y (m/s^2, + left).
-ROAD_COLUMNS = (
-    Column('road_profile.position[left]', 'm', 'input.max_road_elevation_m'),
-    Column('road_profile.position[right]', 'm', 'input.max_road_elevation_m'),
-    Column('road_profile.velocity[left]', 'm/s', 'input.max_road_rate_m_per_s'),
-    Column('road_profile.velocity[right]', 'm/s', 'input.max_road_rate_m_per_s'),
-)
-# An actuator's command (engine.actuators), a JointState named after it: the field its value is
-# in and the unit, by what the command gives.
-COMMAND_FIELDS = {'force': ('effort', 'N'), 'length': ('position', 'm'),
-                  'moment': ('effort', 'N m')}
+# The actuator of each command input.
 ACTUATOR_OF_TOPIC = {topic: actuator for actuator, topic in COMMAND_TOPICS.items()}
-
-# Where a lateral_acceleration message of each accepted type holds a_y (m/s^2, + to the left).
-LATERAL_FIELDS = {
-    'geometry_msgs/msg/AccelStamped': 'accel.linear.y',
-    'sensor_msgs/msg/Imu': 'linear_acceleration.y',
-}
-
-
-def lateral_columns(type_name: str) -> Tuple[Column]:
-    """Return the one column of a lateral_acceleration sample of `type_name`."""
-    return (Column(f'lateral_acceleration.{LATERAL_FIELDS[type_name]}', 'm/s^2',
-                   'input.max_lateral_acceleration_m_per_s2'),)
-
-
-def command_column(actuator: str, kind: str) -> Column:
-    """Return the one column of `actuator`'s command that gives `kind` (COMMAND_FIELDS)."""
-    field, unit = COMMAND_FIELDS[kind]
-    return Column(f'{COMMAND_TOPICS[actuator]}.{field}[{actuator}]', unit,
-                  COMMAND_LIMITS[(actuator, kind)])
-
-
-def lateral_value(msg, type_name: str) -> float:
-    """Return a_y of a lateral_acceleration message of `type_name` (see LATERAL_FIELDS)."""
-    value = msg
-    for name in LATERAL_FIELDS[type_name].split('.'):
-        value = getattr(value, name)
-    return value
-
-
-def stamp_to_s(stamp) -> float:
-    """builtin_interfaces/Time to seconds."""
-    return stamp.sec + stamp.nanosec * 1e-9
-
-
-def stamp_to_ns(stamp) -> int:
-    """builtin_interfaces/Time to integer nanoseconds (negative before the epoch)."""
-    return stamp.sec * NS_PER_S + stamp.nanosec
 
 
 class RoadSample(NamedTuple):
@@ -165,6 +115,7 @@ class SampleBatch(NamedTuple):
     values: np.ndarray     # (n, len(columns)) float
     has_rate: np.ndarray   # bool: road rates given (road_profile only)
     faults: Dict[int, str]
+    stamp_field: str = 'stamp'   # where the samples' stamps are, as a rejection names it
 
     def __len__(self):
         return len(self.sec)
@@ -195,147 +146,8 @@ class SampleBatch(NamedTuple):
             sec[rows], nanosec[rows] = batch.sec, batch.nanosec
             values[rows], has_rate[rows] = batch.values, batch.has_rate
             faults.update({int(rows[k]): detail for k, detail in batch.faults.items()})
-        return SampleBatch(first.topic, first.columns, sec, nanosec, values, has_rate, faults)
-
-
-def road_layout(names: Sequence[str], n_position: int, n_velocity: int):
-    """
-    Return (left index, right index, rates given) of a road_profile JointState's arrays.
-
-    Raise `malformed` unless the names are left and right (any order), with two positions and
-    zero or two velocities.
-    """
-    names = list(names)
-    if sorted(names) != ['left', 'right']:
-        raise InputRejected(
-            'malformed', f'road_profile.name = {names!r}: expected ["left", "right"] in any order'
-        )
-    if n_position != 2:
-        raise InputRejected(
-            'malformed', f'road_profile.position has {n_position} values: expected 2')
-    if n_velocity not in (0, 2):
-        raise InputRejected(
-            'malformed', f'road_profile.velocity has {n_velocity} values: expected 0 or 2')
-    return names.index('left'), names.index('right'), n_velocity == 2
-
-
-def road_batch(sec, nanosec, names, position, velocity) -> SampleBatch:
-    """Road samples that share one layout: `names` for all, position and velocity (n, k)."""
-    sec, nanosec = _ints(sec), _ints(nanosec)
-    n = len(sec)
-    position, velocity = np.asarray(position, float), np.asarray(velocity, float)
-    values = np.zeros((n, 4))
-    try:
-        il, ir, rates = road_layout(names, position.shape[1] if position.ndim == 2 else 0,
-                                    velocity.shape[1] if velocity.ndim == 2 else 0)
-    except InputRejected as exc:
-        values[:] = math.nan
-        return SampleBatch('road_profile', ROAD_COLUMNS, sec, nanosec, values,
-                           np.zeros(n, bool), dict.fromkeys(range(n), exc.detail))
-    values[:, 0], values[:, 1] = position[:, il], position[:, ir]
-    if rates:
-        values[:, 2], values[:, 3] = velocity[:, il], velocity[:, ir]
-    return SampleBatch('road_profile', ROAD_COLUMNS, sec, nanosec, values,
-                       np.full(n, rates), {})
-
-
-def road_batch_from_messages(msgs) -> SampleBatch:
-    """Road samples from JointState messages (or objects with their attributes)."""
-    rows, faults, has_rate = [], {}, []
-    for i, msg in enumerate(msgs):
-        try:
-            il, ir, rates = road_layout(msg.name, len(msg.position), len(msg.velocity))
-        except InputRejected as exc:
-            faults[i] = exc.detail
-            rows.append((math.nan,) * 4)
-            has_rate.append(False)
-            continue
-        p, v = msg.position, msg.velocity
-        rows.append((p[il], p[ir], v[il], v[ir]) if rates else (p[il], p[ir], 0.0, 0.0))
-        has_rate.append(rates)
-    return SampleBatch('road_profile', ROAD_COLUMNS, *_stamps(msgs),
-                       np.array(rows, float).reshape(len(rows), 4), np.array(has_rate, bool),
-                       faults)
-
-
-def lateral_batch(sec, nanosec, values, type_name: str) -> SampleBatch:
-    """Lateral accelerations (m/s^2) of messages of `type_name`, with their stamps."""
-    sec = _ints(sec)
-    return SampleBatch('lateral_acceleration', lateral_columns(type_name), sec, _ints(nanosec),
-                       np.asarray(values, float).reshape(len(sec), 1),
-                       np.zeros(len(sec), bool), {})
-
-
-def lateral_batch_from_messages(msgs, type_name: str) -> SampleBatch:
-    """Lateral-acceleration samples from messages of `type_name` (see LATERAL_FIELDS)."""
-    sec, nanosec = _stamps(msgs)
-    return lateral_batch(sec, nanosec, [lateral_value(m, type_name) for m in msgs], type_name)
-
-
-def _command_fault(topic: str, names, count: int, field: str, kind: str) -> Optional[str]:
-    """Return what is wrong with a command message's form (names, values), or None."""
-    actuator = ACTUATOR_OF_TOPIC[topic]
-    if list(names) != [actuator]:
-        return f'{topic}.name = {list(names)!r}: expected ["{actuator}"]'
-    if count != 1:
-        return f'{topic}.{field} has {count} values: expected 1 ({kind})'
-    return None
-
-
-def command_batch(topic: str, kind: str, sec, nanosec, names, values) -> SampleBatch:
-    """Commands of one layout: `names` for all, `values` (n, k) the kind's field (a replay)."""
-    sec, nanosec = _ints(sec), _ints(nanosec)
-    values = np.asarray(values, float).reshape(len(sec), -1)
-    fault = _command_fault(topic, names, values.shape[1], COMMAND_FIELDS[kind][0], kind)
-    column = values[:, :1] if fault is None else np.full((len(sec), 1), math.nan)
-    faults = {} if fault is None else dict.fromkeys(range(len(sec)), fault)
-    return SampleBatch(topic, (command_column(ACTUATOR_OF_TOPIC[topic], kind),), sec, nanosec,
-                       column, np.zeros(len(sec), bool), faults)
-
-
-def command_batch_from_messages(topic: str, msgs, kind: str) -> SampleBatch:
-    """
-    Commands of the actuator of `topic` from JointState messages: its `kind` (COMMAND_FIELDS).
-
-    A message must name exactly the actuator and give one value in the kind's field (malformed
-    otherwise).
-    """
-    field = COMMAND_FIELDS[kind][0]
-    values, faults = [], {}
-    for i, msg in enumerate(msgs):
-        given = getattr(msg, field)
-        fault = _command_fault(topic, msg.name, len(given), field, kind)
-        if fault is not None:
-            faults[i] = fault
-        values.append(math.nan if fault is not None else given[0])
-    sec, nanosec = _stamps(msgs)
-    return SampleBatch(topic, (command_column(ACTUATOR_OF_TOPIC[topic], kind),), sec, nanosec,
-                       np.array(values, float).reshape(len(values), 1),
-                       np.zeros(len(values), bool), faults)
-
-
-def batch_from_messages(topic: str, msgs, type_name: Optional[str] = None,
-                        command_kind: Optional[str] = None) -> SampleBatch:
-    """
-    Return a batch of `topic`'s messages.
-
-    Road_profile, lateral_acceleration of `type_name`, or an actuator's command topic giving
-    `command_kind` (force, length or moment).
-    """
-    if topic == 'road_profile':
-        return road_batch_from_messages(msgs)
-    if topic in ACTUATOR_OF_TOPIC:
-        return command_batch_from_messages(topic, msgs, command_kind)
-    return lateral_batch_from_messages(msgs, type_name)
-
-
-def _ints(values):
-    return np.asarray(values, dtype=np.int64).reshape(-1)
-
-
-def _stamps(msgs):
-    return (_ints([m.header.stamp.sec for m in msgs]),
-            _ints([m.header.stamp.nanosec for m in msgs]))
+        return SampleBatch(first.topic, first.columns, sec, nanosec, values, has_rate, faults,
+                           first.stamp_field)
 
 
 class CheckedBatch(NamedTuple):
@@ -383,8 +195,9 @@ class CheckedBatch(NamedTuple):
         if reason == 'malformed':
             nanosec = int(batch.nanosec[i])
             if not 0 <= nanosec < NS_PER_S:
-                return InputRejected('malformed', f'{topic}.header.stamp.nanosec = {nanosec}: '
-                                                  f'must be below {NS_PER_S}')
+                return InputRejected('malformed',
+                                     f'{topic}.{batch.stamp_field}.nanosec = {nanosec}: '
+                                     f'must be below {NS_PER_S}')
             return InputRejected('malformed', batch.faults[i])
         if reason in ('non_finite', 'out_of_range'):
             column = batch.columns[self.column[i]]

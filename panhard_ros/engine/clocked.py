@@ -41,7 +41,7 @@ def ns_to_s(ns):
     """
     Seconds from integer nanoseconds (an int or an int64 array), as sec + nanosec 1e-9.
 
-    That is how a stamp's seconds are computed (`engine.acceptance.stamp_to_s`), so a step time
+    That is how a stamp's seconds are computed (`ros.message_batches.stamp_to_s`), so a step time
     and a sample stamped at it are the same float, in the node and in the replay alike.
     """
     return ns // NS_PER_S + (ns % NS_PER_S) * 1e-9

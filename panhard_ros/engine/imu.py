@@ -135,16 +135,6 @@ def roll_plane_reading(angular_rate, specific_force) -> tuple:
     return angular_rate[0], specific_force[1], specific_force[2]
 
 
-# The fields of a sensor_msgs/Imu message that a roll-plane reading holds (roll_plane_reading).
-READING_FIELDS = ('angular_velocity.x', 'linear_acceleration.y', 'linear_acceleration.z')
-
-
-def message_reading(msg) -> tuple:
-    """Return a sensor_msgs/Imu message's `roll_plane_reading` (any object of its fields)."""
-    rate, force = msg.angular_velocity, msg.linear_acceleration
-    return roll_plane_reading((rate.x, rate.y, rate.z), (force.x, force.y, force.z))
-
-
 class StrapdownImu:
     """The IMU of `settings`: its biases, and readings with their errors, sample by sample."""
 

@@ -16,7 +16,6 @@ import numpy as np
 
 from .acceptance import (
     ACCEPTED,
-    batch_from_messages,
     check_batch,
     CheckedBatch,
     InputLimits,
@@ -385,16 +384,6 @@ class SimulationSession:
             late = int(np.count_nonzero(self.sim.time_s >= previous))
             if late:
                 self.late[topic] += late
-
-    def batch(self, topic: str, msgs, type_name: Optional[str] = None) -> SampleBatch:
-        """Return the batch of messages of `topic` (lateral: of `type_name`) as this reads it."""
-        actuator = self.command_topics.get(topic)
-        kind = self.actuators.command_kind(actuator) if actuator is not None else None
-        return batch_from_messages(topic, msgs, type_name, kind)
-
-    def offer(self, topic: str, msg, type_name: Optional[str], now_s: float):
-        """Offer one message of `topic` (lateral: of `type_name`); its InputRejected, or None."""
-        return self.offer_batch(self.batch(topic, [msg], type_name), now_s).rejection(0)
 
     def keep_latest_only(self):
         """

@@ -15,21 +15,21 @@ from mcap.records import Channel, Schema
 import numpy as np
 import yaml
 
-from ..engine.acceptance import (
-    ACTUATOR_OF_TOPIC,
+from ..engine.acceptance import ACTUATOR_OF_TOPIC, SampleBatch
+from ..engine.clocked import NS_PER_S
+from ..recording import metadata as keys
+from ..recording.cdr import decode_block
+from ..ros.message_batches import (
     batch_from_messages,
     command_batch,
     COMMAND_FIELDS,
     lateral_batch,
     LATERAL_FIELDS,
+    message_reading,
+    READING_FIELDS,
     road_batch,
-    SampleBatch,
     stamp_to_ns,
 )
-from ..engine.clocked import NS_PER_S
-from ..engine.imu import message_reading, READING_FIELDS
-from ..recording import metadata as keys
-from ..recording.cdr import decode_block
 
 DEFAULT_TOPICS = {'road_profile': '/road_profile', 'lateral_acceleration': '/lateral_acceleration'}
 

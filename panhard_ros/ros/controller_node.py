@@ -19,12 +19,12 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu, JointState
 
+from .message_batches import message_reading, stamp_to_ns
 from .node_main import run_node
 from .parameter_descriptors import declare, help_lines, refuse_undeclared
 from ..control.roll_lqr import RollController, Weights
-from ..engine.acceptance import stamp_to_ns
 from ..engine.actuators import ACTUATOR_PARAMETERS, ActuatorSettings
-from ..engine.imu import IMU_PARAMETERS, ImuSettings, message_reading
+from ..engine.imu import IMU_PARAMETERS, ImuSettings
 from ..physics.parameters import from_flat, ModelOptions, schema_specs, VehicleParameters
 from ..physics.parameters import ParameterSpec as P
 

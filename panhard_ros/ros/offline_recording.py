@@ -17,6 +17,7 @@ import logging
 import numpy as np
 
 from . import messages
+from .message_batches import session_batch
 from .packed import PackedMessage, serialize
 from .session_recorder import SessionRecorder
 from ..engine.imu import ImuSettings
@@ -111,8 +112,8 @@ def record_offline(path, samples, duration_s, *, overrides=(), vehicle=None,
                 batch = msgs[taken:due]
                 if not batch:
                     continue
-                session.offer_batch(session.batch(key, [m for m, _ in batch], type_name),
-                                    now_ns * 1e-9)
+                session.offer_batch(session_batch(session, key, [m for m, _ in batch],
+                                                  type_name), now_ns * 1e-9)
                 for msg, data in batch:
                     recorder.received(key, msg, data, now_ns)
             taken = due

@@ -14,7 +14,7 @@ import time
 import yaml
 
 from . import messages
-from ..engine.acceptance import stamp_to_ns
+from .message_batches import stamp_to_ns
 from ..physics.parameters import ParameterError
 from ..recording import metadata as keys
 from ..recording.definitions import message_definition, type_hash

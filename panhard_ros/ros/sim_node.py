@@ -43,12 +43,13 @@ from visualization_msgs.msg import MarkerArray
 from . import messages
 from .diagnostics import SimulationDiagnostics
 from .direct_inputs import DirectInputs
+from .message_batches import session_batch, stamp_to_s
 from .node_main import run_node, vehicle_source
 from .packed import PackedMessage, serialize
 from .parameter_descriptors import declare, help_lines, refuse_undeclared
 from .robot_model import joint_positions, urdf
 from .session_recorder import SessionRecorder
-from ..engine.acceptance import INPUT_PARAMETERS, InputLimits, stamp_to_s
+from ..engine.acceptance import INPUT_PARAMETERS, InputLimits
 from ..engine.actuators import ACTUATOR_PARAMETERS, ActuatorSettings, COMMAND_TOPICS
 from ..engine.clocked import ns_to_s, s_to_ns
 from ..engine.imu import IMU_PARAMETERS, ImuSettings
@@ -459,7 +460,8 @@ class SimNode(Node):
                 # them to its own session at the same reading, in the same order.
                 for msg, data in items:
                     self.recording.received(entry.key, msg, data, now_ns)
-                batch = self.session.batch(entry.key, [msg for msg, _ in items], entry.type_name)
+                batch = session_batch(self.session, entry.key, [msg for msg, _ in items],
+                                      entry.type_name)
                 checked = self.session.offer_batch(batch, now_ns * 1e-9)
                 if not checked.accepted.all():
                     self._reject(entry.key, checked)

@@ -6,16 +6,9 @@ from types import SimpleNamespace
 from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
-from panhard_ros.engine.acceptance import (
-    batch_from_messages,
-    check_batch,
-    InputLimits,
-    lateral_batch,
-    lateral_value,
-    REJECT_REASONS,
-    road_batch,
-    SampleBatch,
-)
+from panhard_ros.engine.acceptance import check_batch, InputLimits, REJECT_REASONS, SampleBatch
+from panhard_ros.ros.message_batches import (batch_from_messages, lateral_batch, lateral_value,
+                                             road_batch)
 import pytest
 
 LIMITS = InputLimits()

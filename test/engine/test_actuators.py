@@ -16,6 +16,7 @@ from panhard_ros.physics.roll_plane import (
     ROD_FORCE,
     RollPlaneModel,
 )
+from panhard_ros.ros.message_batches import offer_message
 import pytest
 from session_driving import command, run_to
 
@@ -66,7 +67,7 @@ def anti_roll_session(built, **more):
 def test_a_command_is_held_from_its_stamp_and_the_applied_moment_follows(linear_built):
     session = anti_roll_session(linear_built)
     assert session.topics[-1] == 'anti_roll_command'
-    assert session.offer('anti_roll_command', command(10.05, 'anti_roll', [2000.0]), None,
+    assert offer_message(session, 'anti_roll_command', command(10.05, 'anti_roll', [2000.0]), None,
                          10.0) is None
     run_to(session, 10.05)
     assert session.outputs()['anti_roll_moment_n_m'] == 0.0   # from the step after its stamp
@@ -78,18 +79,19 @@ def test_a_command_is_held_from_its_stamp_and_the_applied_moment_follows(linear_
 
 def test_bad_commands_are_refused_by_reason_naming_the_field_and_the_limit(linear_built):
     session = anti_roll_session(linear_built, anti_roll_moment_limit_n_m=5000.0)
-    assert session.offer('anti_roll_command', command(10.0, 'anti_roll', [math.nan]), None,
-                         10.0).reason == 'non_finite'
-    beyond = session.offer('anti_roll_command', command(10.0, 'anti_roll', [6000.0]), None,
-                           10.0)
+    assert offer_message(session, 'anti_roll_command', command(10.0, 'anti_roll', [math.nan]),
+                         None, 10.0).reason == 'non_finite'
+    beyond = offer_message(session, 'anti_roll_command', command(10.0, 'anti_roll', [6000.0]),
+                           None, 10.0)
     assert beyond.reason == 'out_of_range'
     assert str(beyond) == ('out_of_range: anti_roll_command.effort[anti_roll] = 6000.0 N m: '
                            '|value| > actuator.anti_roll_moment_limit_n_m = 5000.0')
-    wrong = session.offer('anti_roll_command', command(10.0, 'anti_roll_bar', [1.0]), None, 10.0)
+    wrong = offer_message(session, 'anti_roll_command', command(10.0, 'anti_roll_bar', [1.0]),
+                          None, 10.0)
     assert wrong.reason == 'malformed' and 'expected ["anti_roll"]' in str(wrong)
-    empty = session.offer('anti_roll_command', command(10.0, 'anti_roll'), None, 10.0)
+    empty = offer_message(session, 'anti_roll_command', command(10.0, 'anti_roll'), None, 10.0)
     assert empty.reason == 'malformed' and 'effort has 0 values' in str(empty)
-    assert session.offer('anti_roll_command', command(9.0, 'anti_roll', [1.0]), None,
+    assert offer_message(session, 'anti_roll_command', command(9.0, 'anti_roll', [1.0]), None,
                          10.0).reason == 'stale'
     assert dict(session.rejected['anti_roll_command']) == {
         'non_finite': 1, 'out_of_range': 1, 'malformed': 2, 'stale': 1}
@@ -99,7 +101,7 @@ def test_bad_commands_are_refused_by_reason_naming_the_field_and_the_limit(linea
 
 def test_without_a_fresh_command_the_actuator_goes_to_zero_and_says_so(linear_built):
     session = anti_roll_session(linear_built)   # command_timeout_s 0.1
-    session.offer('anti_roll_command', command(10.0, 'anti_roll', [3000.0]), None, 10.0)
+    offer_message(session, 'anti_roll_command', command(10.0, 'anti_roll', [3000.0]), None, 10.0)
     run_to(session, 10.1)
     assert session.outputs()['anti_roll_moment_n_m'] == 3000.0
     run_to(session, 10.3)
@@ -108,7 +110,7 @@ def test_without_a_fresh_command_the_actuator_goes_to_zero_and_says_so(linear_bu
     assert actuation.timeouts['anti_roll'] == 1 and actuation.timed_out('anti_roll')
     run_to(session, 10.5)
     assert actuation.timeouts['anti_roll'] == 1   # counted once per time-out
-    session.offer('anti_roll_command', command(10.5, 'anti_roll', [-1000.0]), None, 10.5)
+    offer_message(session, 'anti_roll_command', command(10.5, 'anti_roll', [-1000.0]), None, 10.5)
     run_to(session, 10.55)
     assert session.outputs()['anti_roll_moment_n_m'] == -1000.0
     assert not actuation.timed_out('anti_roll')
@@ -207,8 +209,8 @@ def test_a_commanded_extension_moves_the_body_as_its_velocity_says(kind):
                          panhard_rod_time_constant_s=0.03, command_timeout_s=10.0)
     session = SimulationSession(built, InputLimits(), actuators=settings)
     session.tick(10.0)
-    assert session.offer('panhard_rod_command', command(10.0, 'panhard_rod', position=[0.03]),
-                         None, 10.0) is None
+    assert offer_message(session, 'panhard_rod_command',
+                         command(10.0, 'panhard_rod', position=[0.03]), None, 10.0) is None
     y_s, v_s, extension = [], [], []
     for k in range(1, 401):
         session.tick(10.0 + k * STEP_S)

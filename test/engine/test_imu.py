@@ -7,6 +7,7 @@ from panhard_ros.engine.acceptance import InputLimits
 from panhard_ros.engine.imu import IMU_PARAMETERS, ImuSettings, NOISE_BLOCK, StrapdownImu
 from panhard_ros.engine.session import build_model, SimulationSession
 from panhard_ros.physics.parameters import ModelOptions, ParameterError, VehicleParameters
+from panhard_ros.ros.message_batches import offer_message
 import pytest
 from scipy.spatial.transform import Rotation
 from session_driving import accel, road, run_to
@@ -39,11 +40,12 @@ def drive(session, start_s, duration_s):
     t = start_s + np.arange(0.0, duration_s + 0.01, 0.01)
     for ti in t:
         s = ti - start_s
-        session.offer('lateral_acceleration', accel(ti, 3.0 * math.sin(2 * math.pi * 0.8 * s)),
+        offer_message(session, 'lateral_acceleration',
+                      accel(ti, 3.0 * math.sin(2 * math.pi * 0.8 * s)),
                       'geometry_msgs/msg/AccelStamped', start_s)
-        session.offer('road_profile', road(ti, 0.01 * math.sin(2 * math.pi * 3.0 * s),
-                                           0.008 * math.sin(2 * math.pi * 4.3 * s + 1.0)),
-                      None, start_s)
+        offer_message(session, 'road_profile',
+                      road(ti, 0.01 * math.sin(2 * math.pi * 3.0 * s),
+                           0.008 * math.sin(2 * math.pi * 4.3 * s + 1.0)), None, start_s)
 
 
 def test_at_rest_it_reads_gravity_up_and_no_rate_wherever_it_is_mounted(built):
@@ -79,8 +81,8 @@ def test_a_period_of_a_fraction_of_a_step_is_refused_naming_the_rate(built):
 def test_in_a_steady_turn_it_feels_the_turn_and_gravity_as_one_vector(built):
     session = SimulationSession(built, InputLimits())
     session.set_imu(StrapdownImu(settings(mount_y_m=0.5, mount_z_m=1.0)))
-    session.offer('lateral_acceleration', accel(10.0, 2.5), 'geometry_msgs/msg/AccelStamped',
-                  10.0)
+    offer_message(session, 'lateral_acceleration', accel(10.0, 2.5),
+                  'geometry_msgs/msg/AccelStamped', 10.0)
     session.tick(10.0)   # starts at the static equilibrium under the turn's a_y
     session.tick(10.01)
     _, rate, force = session.take_imu_samples()[-1]

@@ -6,6 +6,7 @@ import numpy as np
 from panhard_ros.engine.acceptance import InputLimits
 from panhard_ros.engine.session import build_model, SimulationSession
 from panhard_ros.physics.parameters import ModelOptions, VehicleParameters
+from panhard_ros.ros.message_batches import offer_message
 import pytest
 
 STEP_S = 0.001
@@ -48,14 +49,14 @@ def test_ticks_start_at_rest_and_step_to_the_clock(built):
 def test_acceptance_counts_by_reason_and_late_samples(built):
     session = SimulationSession(built, InputLimits())
     session.tick(10.0)
-    assert session.offer('road_profile', road(10.02, 0.01), None, 10.0) is None
-    rejected = session.offer('road_profile', road(10.01, 0.01), None, 10.0)
+    assert offer_message(session, 'road_profile', road(10.02, 0.01), None, 10.0) is None
+    rejected = offer_message(session, 'road_profile', road(10.01, 0.01), None, 10.0)
     assert rejected.reason == 'out_of_order'
-    assert session.offer('lateral_acceleration', accel(9.0, 1.0),
+    assert offer_message(session, 'lateral_acceleration', accel(9.0, 1.0),
                          'geometry_msgs/msg/AccelStamped', 10.0).reason == 'stale'
-    assert session.offer('road_profile', road(10.1, 0.02), None, 10.0) is None
+    assert offer_message(session, 'road_profile', road(10.1, 0.02), None, 10.0) is None
     session.tick(10.15)   # past the sample at 10.1 before the next one is known
-    assert session.offer('road_profile', road(10.2, 0.0), None, 10.15) is None
+    assert offer_message(session, 'road_profile', road(10.2, 0.0), None, 10.15) is None
     assert dict(session.late) == {'road_profile': 1}
     assert session.accepted['road_profile'] == 3
     assert dict(session.rejected['road_profile']) == {'out_of_order': 1}
@@ -64,8 +65,8 @@ def test_acceptance_counts_by_reason_and_late_samples(built):
 
 def test_outputs_carry_the_load_transfer_and_the_roll_centre(built):
     session = SimulationSession(built, InputLimits())
-    session.offer('lateral_acceleration', accel(10.0, 3.0), 'geometry_msgs/msg/AccelStamped',
-                  10.0)
+    offer_message(session, 'lateral_acceleration', accel(10.0, 3.0),
+                  'geometry_msgs/msg/AccelStamped', 10.0)
     session.tick(10.0)
     session.tick(25.0)   # settled under a steady 3 m/s^2 to the left: load to the right
     y = session.outputs()
@@ -90,9 +91,10 @@ def test_a_session_that_only_checks_keeps_one_sample_a_track_and_checks_the_same
     session = SimulationSession(built, InputLimits())
     for k in range(1000):
         t = 10.0 + 0.001 * k
-        assert session.offer('road_profile', road(t, 0.01), None, t) is None
+        assert offer_message(session, 'road_profile', road(t, 0.01), None, t) is None
         session.keep_latest_only()
     track = session.sim.road
     assert track.last_time == pytest.approx(10.999) and len(track._times) == 1
-    assert session.offer('road_profile', road(10.9, 0.0), None, 11.0).reason == 'out_of_order'
-    assert session.offer('road_profile', road(11.0, 0.0), None, 11.0) is None
+    late = offer_message(session, 'road_profile', road(10.9, 0.0), None, 11.0)
+    assert late.reason == 'out_of_order'
+    assert offer_message(session, 'road_profile', road(11.0, 0.0), None, 11.0) is None

@@ -9,7 +9,7 @@ import time
 from harness import finish, Harness
 from mcap.reader import make_reader
 import numpy as np
-from panhard_ros.engine.acceptance import stamp_to_ns
+from panhard_ros.ros.message_batches import stamp_to_ns
 import pytest
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState

@@ -3,8 +3,8 @@
 from fractions import Fraction
 import math
 
-from panhard_ros.engine.acceptance import stamp_to_s
 from panhard_ros.ros import messages
+from panhard_ros.ros.message_batches import stamp_to_s
 import pytest
 from sensor_msgs.msg import JointState
 
