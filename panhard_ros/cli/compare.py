@@ -65,14 +65,13 @@ def main(argv=None):
 
 def plot(time_s, runs, path, title):
     """Plot roll, LTR and tyre forces of both runs (dicts of SIGNALS) into a PNG."""
-    import matplotlib
-    matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure   # the object API: no backend chosen or switched
     import numpy as np
 
     from ..physics.roll_plane import load_transfer_ratio
 
-    fig, axes = plt.subplots(3, 1, figsize=(9, 7.5), sharex=True)
+    fig = Figure(figsize=(9, 7.5))
+    axes = fig.subplots(3, 1, sharex=True)
     styles = {'linear': {'color': 'tab:blue', 'lw': 1.0},
               'nonlinear': {'color': 'tab:red', 'lw': 1.0}}
     for kind, run in runs.items():
@@ -95,7 +94,6 @@ def plot(time_s, runs, path, title):
         ax.grid(True, alpha=0.3)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
-    plt.close(fig)
 
 
 if __name__ == '__main__':

@@ -131,9 +131,7 @@ def comparison(vehicle, options, ks_rows, tab_rows, freq, resp):
 
 def plots(out, ks_rows, freq, resp, vehicle):
     """Write the figures as PNG files; returns their paths."""
-    import matplotlib
-    matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure   # the object API: no backend chosen or switched
 
     k = {c: np.array([r[c] for r in ks_rows]) for c in KINETOSTATIC_COLUMNS}
     fk = k['lateral_force_n'] / 1e3
@@ -143,10 +141,10 @@ def plots(out, ks_rows, freq, resp, vehicle):
         fig.tight_layout()
         path = out / name
         fig.savefig(path, dpi=110)
-        plt.close(fig)
         paths.append(path)
 
-    fig, ax = plt.subplots(1, 3, figsize=(13, 3.8))
+    fig = Figure(figsize=(13, 3.8))
+    ax = fig.subplots(1, 3)
     ax[0].plot(fk, np.degrees(k['sprung_roll_rad']))
     ax[0].set(xlabel='lateral force F_y (kN)', ylabel='sprung roll (deg)', title='(a) sprung roll')
     ax[1].plot(fk, np.degrees(k['rod_angle_rad']))
@@ -158,7 +156,8 @@ def plots(out, ks_rows, freq, resp, vehicle):
     save(fig, 'fig_2_6_roll_rod_stiffness.png')
 
     for number, prefix, label in ((7, 'cg', 'sprung mass cg'), (8, 'roll_centre', 'roll centre')):
-        fig, ax = plt.subplots(1, 3, figsize=(13, 3.8))
+        fig = Figure(figsize=(13, 3.8))
+        ax = fig.subplots(1, 3)
         ax[0].plot(fk, k[f'{prefix}_y_m'])
         ax[0].set(xlabel='lateral force F_y (kN)', ylabel='y (m)', title=f'(a) {label}, lateral')
         ax[1].plot(fk, k[f'{prefix}_z_m'])
@@ -169,7 +168,8 @@ def plots(out, ks_rows, freq, resp, vehicle):
         fig.suptitle(f'Fig. 2.{number}  Influence of lateral force on {label} coordinates')
         save(fig, f'fig_2_{number}_{prefix}_coordinates.png')
 
-    fig, ax = plt.subplots(1, 3, figsize=(13, 3.8))
+    fig = Figure(figsize=(13, 3.8))
+    ax = fig.subplots(1, 3)
     dy = k['roll_centre_y_m'] - k['cg_y_m']
     dz = k['cg_z_m'] - k['roll_centre_z_m']
     ax[0].plot(fk, dy)
@@ -191,7 +191,8 @@ def plots(out, ks_rows, freq, resp, vehicle):
         (4, 'road', 'lateral', 'y_m', 'ay_m_per_s2', 'm', 'm/s^2', '0.01 m out-of-phase road'),
     )
     for number, excitation, what, disp, acc, disp_unit, acc_unit, title in specs:
-        fig, ax = plt.subplots(1, 2, figsize=(11, 3.8))
+        fig = Figure(figsize=(11, 3.8))
+        ax = fig.subplots(1, 2)
         for dof, style in ((5, '-'), (9, '--')):
             r = resp[(excitation, dof)]
             for body, colour in (('sprung', 'C0'), ('unsprung', 'C1')):

@@ -155,9 +155,7 @@ def plotted_values(study, key, rows):
 
 def plots(study, out: Path, rows):
     """One PNG per (metric, varied parameter): mean over seeds, with the seeds' range."""
-    import matplotlib
-    matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure   # the object API: no backend chosen or switched
     import numpy as np
 
     folder = out / 'plots'
@@ -183,7 +181,8 @@ def plots(study, out: Path, rows):
             mean = np.array([np.mean(g) if g else np.nan for g in groups])
             low = np.array([np.min(g) if g else np.nan for g in groups])
             high = np.array([np.max(g) if g else np.nan for g in groups])
-            fig, ax = plt.subplots(figsize=(5.5, 3.8))
+            fig = Figure(figsize=(5.5, 3.8))
+            ax = fig.subplots()
             spread = [np.clip(mean - low, 0.0, None), np.clip(high - mean, 0.0, None)]
             ax.errorbar(pos, mean, yerr=spread, marker='o', capsize=3)
             if not numeric:
@@ -194,7 +193,6 @@ def plots(study, out: Path, rows):
             fig.tight_layout()
             path = folder / f'{metric}__{key}.png'
             fig.savefig(path, dpi=90)
-            plt.close(fig)
             paths.append(path)
     return paths
 
