@@ -13,7 +13,8 @@ import numpy as np
 from .analysis.metrics import LTR_WARNING_THRESHOLD, off_road, OUTPUTS, RunMetrics
 from .engine.imu import roll_plane_reading, SPRUNG_KINEMATICS, strapdown_reading
 from .physics.drawing import body_point, spring_compressions
-from .physics.roll_plane import ANTI_ROLL_MOMENT, load_transfer_ratio, ROD_EXTENSION, ROD_FORCE
+from .physics.roll_plane import ANTI_ROLL_MOMENT, INPUT_NAMES, load_transfer_ratio
+from .physics.roll_plane import ROD_EXTENSION, ROD_FORCE
 
 # The outputs a Run derives from the model's, as sim_node publishes them (units in the names).
 DERIVED_OUTPUTS = (
@@ -92,9 +93,8 @@ class Run:
 
     @property
     def input_names(self) -> tuple:
-        """Return the inputs' names, in the order of `inputs`' columns."""
-        return tuple(self.model.system.input_names) if hasattr(
-            self.model.system, 'input_names') else _input_names()
+        """Return the inputs' names, in the order of `inputs`' columns (every model's)."""
+        return INPUT_NAMES
 
     @property
     def output_names(self) -> tuple:
@@ -266,8 +266,3 @@ class Run:
                    np.vstack([r.states for r in runs]), np.vstack([r.inputs for r in runs]),
                    first.model, origin_s=first.origin_s, imu_mount_m=first.imu_mount_m,
                    events=runs[-1].events)
-
-
-def _input_names():
-    from .physics.roll_plane import INPUT_NAMES
-    return INPUT_NAMES

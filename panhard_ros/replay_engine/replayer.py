@@ -20,8 +20,9 @@ from mcap.records import Metadata
 
 from .decoding import recorded_parameters, recorded_topics, RecordingDecoder, resolve_topics
 from .engines import AsRun, AsStamped, replay_block
-from .report import (Collector, Discard, plot_psd, plot_timeseries, predicted_psd,
+from .report import (Chunk, Collector, Discard, plot_psd, plot_timeseries, predicted_psd,
                      read_timeseries, TimeseriesCsv, write_psd_csv)
+from ..analysis.metrics import OUTPUTS
 from ..engine.clocked import ns_to_s
 from ..engine.session import session_from_parameters, setting
 from ..physics import parameters
@@ -333,8 +334,6 @@ class ReplayResult:
 
 
 def _whole_chunk(run):
-    from ..analysis.metrics import OUTPUTS
-    from .report import Chunk
     y = run.outputs(OUTPUTS)
     rc = run.model.table.centres(-run.model.model.params.sprung_mass_kg
                                  * run['sprung_ay_m_per_s2'])
