@@ -100,7 +100,7 @@ def main():
 
     sys.path.insert(0, str(ROOT))
     from panhard_ros.physics.parameters import VehicleParameters
-    from panhard_ros.engine.acceptance import stamp_to_s
+    from panhard_ros.ros.message_batches import stamp_to_s
     from panhard_ros.ros.messages import s_to_stamp
 
     rclpy.init()
