@@ -151,8 +151,14 @@ def run_node(name, make_node, args=None, errors=(), done=None, failure=None, hel
     finally:
         # Stopping: a second Ctrl-C (or SIGTERM) must not cut the node's destruction, and the
         # recording's close, short with a KeyboardInterrupt.
-        previous = {stop: signal.signal(stop, signal.SIG_IGN)
-                    for stop in (signal.SIGINT, signal.SIGTERM)}
+        previous = {}
+        while len(previous) < 2:
+            try:
+                for stop in (signal.SIGINT, signal.SIGTERM):
+                    if stop not in previous:
+                        previous[stop] = signal.signal(stop, signal.SIG_IGN)
+            except KeyboardInterrupt:
+                continue   # a second Ctrl-C before the signals were set aside: taken as done
         try:
             if node is not None:
                 node.destroy_node()
