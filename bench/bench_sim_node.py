@@ -78,6 +78,16 @@ def percentile(values, q):
     return float(np.percentile(np.asarray(values), q)) if values else float('nan')
 
 
+def stop(proc, timeout_s=10.0):
+    """End a helper process: SIGTERM, and SIGKILL if its rclpy shutdown hangs past `timeout_s`."""
+    proc.terminate()
+    try:
+        proc.wait(timeout=timeout_s)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait()
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
     parser.add_argument('--duration', type=float, default=60.0)
@@ -130,8 +140,7 @@ def main():
             rclpy.spin_once(node, timeout_sec=0.01)
         if len(pongs) > before and i >= 50:
             rtts.append(pongs[-1] - sent)
-    echo.terminate()
-    echo.wait()
+    stop(echo)
 
     road_pub = node.create_publisher(JointState, 'road_profile', qos_profile_sensor_data)
     ay_pub = node.create_publisher(AccelStamped, 'lateral_acceleration', qos_profile_sensor_data)
@@ -244,8 +253,7 @@ def main():
         rclpy.spin_once(node, timeout_sec=0.05)
     time.sleep(1.0)
     _, bare_wall, bare_cpu = stream(bare.pid, min(args.duration, 20.0))
-    bare.terminate()
-    bare.wait()
+    stop(bare)
 
     # --- figures ------
     publish_period = 0.01
