@@ -129,25 +129,31 @@ def run_node(name, make_node, args=None, errors=(), done=None, failure=None, hel
     node = None
     code = 0
     try:
-        executor = SingleThreadedExecutor()
-        node = make_node()
-        executor.add_node(node)
-        while rclpy.ok() and not (done is not None and done(node)):
-            if failure is not None and failure(node):
-                print(f'{name}: stopped on an unexpected error: {failure(node)}',
-                      file=sys.stderr)
-                code = 1
-                break
-            executor.spin_once(timeout_sec=0.1)
-    except (ParameterError, ParameterException, *errors) as exc:
-        print(f'{name}: invalid parameters: {exc}', file=sys.stderr)
-        return 2
-    except (KeyboardInterrupt, ExternalShutdownException):
+        try:
+            executor = SingleThreadedExecutor()
+            node = make_node()
+            executor.add_node(node)
+            while rclpy.ok() and not (done is not None and done(node)):
+                if failure is not None and failure(node):
+                    print(f'{name}: stopped on an unexpected error: {failure(node)}',
+                          file=sys.stderr)
+                    code = 1
+                    break
+                executor.spin_once(timeout_sec=0.1)
+        except (ParameterError, ParameterException, *errors) as exc:
+            print(f'{name}: invalid parameters: {exc}', file=sys.stderr)
+            code = 2
+        except (KeyboardInterrupt, ExternalShutdownException):
+            pass
+        except RCLError:
+            if rclpy.ok():
+                raise
+            # A signal shut the context down while the node was starting or spinning: that is a
+            # clean stop.
+    except KeyboardInterrupt:
+        # One Ctrl-C can surface twice (the context's shutdown, then the interrupt), the second
+        # while the first is being handled: still a clean stop.
         pass
-    except RCLError:
-        if rclpy.ok():
-            raise
-        # A signal shut the context down while the node was starting: that is a clean stop.
     finally:
         # Stopping: a second Ctrl-C (or SIGTERM) must not cut the node's destruction, and the
         # recording's close, short with a KeyboardInterrupt.
