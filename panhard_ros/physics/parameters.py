@@ -54,8 +54,22 @@ def table_setting(unit, description, source='user'):
     return setting((), unit, f'{description} ({_TABLE_USE})', source)
 
 
+class PanhardRodGeometry:
+    """A rod's length and side from its fields: the roll plane's and every full-vehicle axle's."""
+
+    @property
+    def rod_length_m(self) -> float:
+        """Panhard rod length L = e + c."""
+        return self.rod_axle_half_track_m + self.rod_body_half_track_m
+
+    @property
+    def axle_end_sign(self) -> float:
+        """Lateral sign (REP 103 y) of the rod's axle-end joint E: -1 on the right."""
+        return -1.0 if self.rod_axle_end_side == 'right' else 1.0
+
+
 @dataclass(frozen=True)
-class VehicleParameters:
+class VehicleParameters(PanhardRodGeometry):
     """Roll-plane parameters of a beam-axle vehicle located by a Panhard rod (SI units)."""
 
     sprung_mass_kg: float = setting(14111.0, 'kg', 'sprung mass', f'{THESIS}, Table 2.2', **_POS)
@@ -287,16 +301,6 @@ class VehicleParameters:
             raise TablePairIncomplete(str(exc)) from None
         except tables.TableError as exc:
             raise ParameterError(str(exc)) from None
-
-    @property
-    def rod_length_m(self) -> float:
-        """Panhard rod length L = e + c."""
-        return self.rod_axle_half_track_m + self.rod_body_half_track_m
-
-    @property
-    def axle_end_sign(self) -> float:
-        """Lateral sign (REP 103 y) of the rod's axle-end joint E: -1 on the right."""
-        return -1.0 if self.rod_axle_end_side == 'right' else 1.0
 
     @property
     def sprung_cg_height_m(self) -> float:
@@ -583,6 +587,11 @@ def from_mapping(values: Mapping[str, Any]):
     for section, mapping in (('vehicle', vehicle), ('model', model)):
         if not isinstance(mapping, Mapping):
             raise ParameterError(f'{section}: expected a mapping, got {mapping!r}')
+    if 'axles' in vehicle:
+        raise ParameterError(
+            f'vehicle.axles = {vehicle["axles"]!r}: these are the parameters of a full vehicle '
+            '(physics.full_vehicle_parameters.load_full_vehicle), not of a roll plane; sim_node, '
+            'the replay and the studies run roll planes only for now')
     return _coerce(VehicleParameters, vehicle, 'vehicle'), _coerce(ModelOptions, model, 'model')
 
 
@@ -603,16 +612,19 @@ def from_flat(values: Mapping[str, Any]):
 
 def load(path):
     """Load (VehicleParameters, ModelOptions) from YAML; missing values take the defaults."""
+    return load_file(path, from_mapping)
+
+
+def load_file(path, build):
+    """Return `build(mapping)` of a YAML file; ParameterError names the file and the value."""
     path = Path(path)
     try:
         values = yaml.safe_load(path.read_text()) or {}
     except (OSError, yaml.YAMLError) as exc:
         raise ParameterError(f'{path}: cannot read parameters: {exc}') from exc
     try:
-        return from_mapping(values)
-    except ParameterError as exc:
-        raise ParameterError(f'{path}: {exc}') from exc
-    except TypeError as exc:
+        return build(values)
+    except (ParameterError, TypeError) as exc:
         raise ParameterError(f'{path}: {exc}') from exc
 
 

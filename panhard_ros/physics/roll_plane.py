@@ -24,13 +24,12 @@ and an anti-roll moment (+ about x on the body, its reaction on the axle).
 """
 
 from dataclasses import dataclass
-from functools import cached_property
 from typing import Dict, Tuple
 
 import numpy as np
 
 from .parameters import ModelOptions, VehicleParameters
-from .system import LinearSystem
+from .system import SecondOrderModel
 
 INPUT_NAMES = (
     'road_left_m',
@@ -121,6 +120,24 @@ class Element:
     u_rate_row: np.ndarray  # rate inputs
 
 
+def assemble(elements, n_coordinates, n_inputs):
+    """
+    Return K = sum k v v^T, C = sum c v v^T and the road's input matrix of spring-dampers.
+
+    The input part of each deflection gives the generalised force -k v (v_u . u) - c v (v_u' . u).
+    """
+    stiffness = np.zeros((n_coordinates, n_coordinates))
+    damping = np.zeros((n_coordinates, n_coordinates))
+    b_road = np.zeros((n_coordinates, n_inputs))
+    for el in elements:
+        stiffness += el.stiffness * np.outer(el.q_row, el.q_row)
+        damping += el.damping * np.outer(el.q_row, el.q_row)
+        b_road -= el.stiffness * np.outer(el.q_row, el.u_row) + el.damping * np.outer(
+            el.q_row, el.u_rate_row
+        )
+    return stiffness, damping, b_road
+
+
 @dataclass(frozen=True)
 class Geometry:
     """Rest positions (road frame) of the points the models use, in m."""
@@ -161,7 +178,7 @@ def geometry(p: VehicleParameters) -> Geometry:
     )
 
 
-class RollPlaneModel:
+class RollPlaneModel(SecondOrderModel):
     """
     M q'' + C q' + K q = B u + f0, with output maps for positions, accelerations and forces.
 
@@ -170,6 +187,8 @@ class RollPlaneModel:
     coordinates), `full_map` (9 x n, the three coordinates of each body from q; the rod's rows are
     zero in the 5-DOF     model), and the state space `a`, `b`, `b0` of x = [q, q'].
     """
+
+    input_names = INPUT_NAMES
 
     def __init__(self, params: VehicleParameters, options: ModelOptions = ModelOptions()):
         self.params = params
@@ -297,17 +316,7 @@ class RollPlaneModel:
         extension_u = np.outer(extension, unit(ROD_EXTENSION))
         extension_rate_u = np.outer(extension, unit(ROD_EXTENSION_RATE))
 
-        stiffness = np.zeros((nf, nf))
-        damping = np.zeros((nf, nf))
-        b_road = np.zeros((nf, N_INPUTS))
-        for el in elements.values():
-            stiffness += el.stiffness * np.outer(el.q_row, el.q_row)
-            damping += el.damping * np.outer(el.q_row, el.q_row)
-            # Generalised force of the input part of the deflection: -k v (v_u . u) - c v (v_u' .
-            # u).
-            b_road -= el.stiffness * np.outer(el.q_row, el.u_row) + el.damping * np.outer(
-                el.q_row, el.u_rate_row
-            )
+        stiffness, damping, b_road = assemble(elements.values(), nf, N_INPUTS)
         if self.options.overturning_moment:
             stiffness[SPRUNG + 2, SPRUNG + 2] -= (
                 p.sprung_mass_kg * p.gravity_m_per_s2 * p.sprung_cg_above_rod_m
@@ -369,31 +378,10 @@ class RollPlaneModel:
             )
 
     # --- derived quantities ---------------------------------------------------------------------
-    @property
-    def n_coordinates(self) -> int:
-        """Return the number of generalised coordinates (5 or 9)."""
-        return self.mass.shape[0]
-
-    @property
-    def n_states(self) -> int:
-        """Return the number of states, 2 n."""
-        return 2 * self.n_coordinates
-
     def static_coordinates(self, u=None) -> np.ndarray:
         """Solve K q = B u + f0 for the static deflection q under constant inputs u."""
         u = np.zeros(N_INPUTS) if u is None else full_inputs(u)
         return np.linalg.solve(self.stiffness, self.input_matrix @ u + self.static_force)
-
-    def static_state(self, u=None) -> np.ndarray:
-        """Return the static state x = [q, 0] for constant inputs u."""
-        return np.concatenate([self.static_coordinates(u), np.zeros(self.n_coordinates)])
-
-    @cached_property
-    def system(self) -> LinearSystem:
-        """Return the model as one labelled LinearSystem (states [q, q'], inputs, outputs)."""
-        names, c, d, e = self.output_maps()
-        states = self.coordinate_names + tuple(f'{n}_rate' for n in self.coordinate_names)
-        return LinearSystem(self.a, self.b, self.b0, c, d, e, states, INPUT_NAMES, tuple(names))
 
     def output_maps(self):
         """
@@ -491,15 +479,9 @@ class RollPlaneModel:
         # Multiplier lambda acts as +lambda n on the body at S: tension = -lambda.
         return -lam * c, -lam * d, -lam * e
 
-    def energy(self, x) -> np.ndarray:
-        """Kinetic plus elastic energy of state(s) x (..., 2n), J, about the static equilibrium."""
-        x = np.asarray(x)
-        n = self.n_coordinates
-        q, v = x[..., :n], x[..., n:]
-        return 0.5 * (
-            np.einsum('...i,ij,...j', v, self.mass, v)
-            + np.einsum('...i,ij,...j', q, self.stiffness, q)
-        )
+    def energy_origin(self):
+        """Return x = 0, the symmetric vehicle's static equilibrium: the energy's origin."""
+        return 0.0
 
 
 def load_transfer_ratio(tyre_left_n, tyre_right_n):

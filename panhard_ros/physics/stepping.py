@@ -219,9 +219,12 @@ class ModalFilter:
 
         To continue a run, pass its last state and last input row as the first of the next chunk.
         """
-        u = full_inputs(u)
-        if u.ndim != 2 or u.shape[1] != N_INPUTS:
-            raise ValueError(f'u has shape {u.shape}: expected (samples, {N_INPUTS})')
+        width = self.discrete.b_current.shape[1]
+        u = np.asarray(u, dtype=float)
+        if width == N_INPUTS:
+            u = full_inputs(u)   # a roll-plane model: rows of excitation get zero actuation
+        if u.ndim != 2 or u.shape[1] != width:
+            raise ValueError(f'u has shape {u.shape}: expected (samples, {width})')
         n = u.shape[0]
         nx = self.discrete.ad.shape[0]
         x = np.empty((n, nx))

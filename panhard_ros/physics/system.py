@@ -7,6 +7,7 @@ studies and the offline simulator evaluate outputs through it and discretise it 
 """
 
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Tuple
 
 import numpy as np
@@ -66,3 +67,49 @@ class LinearSystem:
     def discretize(self, dt_s: float, hold: str = 'foh') -> DiscreteModel:
         """Return the exact discretisation for the step `dt_s` (s) and input hold."""
         return discretize(self.a, self.b, self.b0, dt_s, hold)
+
+
+class SecondOrderModel:
+    """
+    A model M q'' + C q' + K q = B u + f0 of state x = [q, q']: sizes, rest, system, energy.
+
+    The models give `mass`, `stiffness`, `coordinate_names`, `input_names`, the state space `a`,
+    `b`, `b0`, `static_coordinates(u)` and `output_maps()`.
+    """
+
+    mass: np.ndarray
+    stiffness: np.ndarray
+
+    def static_state(self, u=None) -> np.ndarray:
+        """Return the rest state x = [q, 0] under constant inputs u (default: a level road)."""
+        return np.concatenate([self.static_coordinates(u), np.zeros(self.n_coordinates)])
+
+    @cached_property
+    def system(self) -> LinearSystem:
+        """Return the model as one labelled LinearSystem (states [q, q'], inputs, outputs)."""
+        names, c, d, e = self.output_maps()
+        states = self.coordinate_names + tuple(f'{n}_rate' for n in self.coordinate_names)
+        return LinearSystem(self.a, self.b, self.b0, c, d, e, states, tuple(self.input_names),
+                            tuple(names))
+
+    @property
+    def n_coordinates(self) -> int:
+        """Return the number of generalised coordinates."""
+        return self.mass.shape[0]
+
+    @property
+    def n_states(self) -> int:
+        """Return the number of states, 2 n."""
+        return 2 * self.n_coordinates
+
+    def energy(self, x) -> np.ndarray:
+        """Return kinetic plus elastic energy of state(s) x (..., 2n), J, about `energy_origin`."""
+        x = np.asarray(x) - self.energy_origin()
+        n = self.n_coordinates
+        q, v = x[..., :n], x[..., n:]
+        return 0.5 * (np.einsum('...i,ij,...j', v, self.mass, v)
+                      + np.einsum('...i,ij,...j', q, self.stiffness, q))
+
+    def energy_origin(self):
+        """Return the state the energy is measured from: the rest state on a level road."""
+        return self.static_state()

@@ -103,12 +103,13 @@ def test_mirrored_vehicle_swaps_rod_side_and_offset():
     assert m.mirrored() == p
 
 
-CONFIGS = sorted(CONFIG.parent.glob('*.yaml'))
-BASES = {'highway_bus_offset_payload': 'highway_bus', 'heavy_truck_offset_payload': 'heavy_truck'}
-
-
 def vehicle_section(path):
     return yaml.safe_load(path.read_text())['/**']['ros__parameters']['vehicle']
+
+
+# The roll-plane vehicles (the full vehicles' files are test_full_vehicle_parameters's).
+CONFIGS = sorted(p for p in CONFIG.parent.glob('*.yaml') if 'axles' not in vehicle_section(p))
+BASES = {'highway_bus_offset_payload': 'highway_bus', 'heavy_truck_offset_payload': 'heavy_truck'}
 
 
 @pytest.mark.parametrize('path', CONFIGS, ids=lambda p: p.stem)
