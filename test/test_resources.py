@@ -26,7 +26,8 @@ def test_a_config_that_does_not_exist_is_named_with_the_shipped_list(name):
 
 
 def test_a_study_name_that_is_not_shipped_lists_the_shipped_ones():
-    with pytest.raises(FileNotFoundError, match='shipped: thesis_4_5; did you mean thesis_4_5'):
+    with pytest.raises(FileNotFoundError,
+                       match='shipped: seeds_potholes, thesis_4_5; did you mean thesis_4_5'):
         resources.study_path('thesis_45')
 
 

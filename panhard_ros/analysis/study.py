@@ -75,6 +75,15 @@ METRIC_LABELS = {
     'random_sprung_ay_rms_m_per_s2': ('rms sprung lateral acceleration, random road', 'm/s^2'),
     'random_sprung_az_rms_m_per_s2': ('rms sprung vertical acceleration, random road', 'm/s^2'),
     'sim_sprung_roll_rms_deg': ('rms sprung roll, time simulation', 'deg'),
+    # A full vehicle's pothole study (analysis.pothole_study).
+    'cg_vertical_peak_mm': ("peak vertical motion of the body's cg", 'mm'),
+    'cg_lateral_peak_mm': ("peak lateral motion of the body's cg", 'mm'),
+    'roll_peak_deg': ('peak body roll', 'deg'),
+    'pitch_peak_deg': ('peak body pitch', 'deg'),
+    'lateral_frequency_hz': ("largest peak of the cg's lateral spectrum", 'Hz'),
+    'lateral_second_frequency_hz': ("second peak of the cg's lateral spectrum", 'Hz'),
+    'vertical_frequency_hz': ("largest peak of the cg's vertical spectrum", 'Hz'),
+    'vertical_second_frequency_hz': ("second peak of the cg's vertical spectrum", 'Hz'),
     'sim_sprung_roll_peak_deg': ('peak sprung roll, time simulation', 'deg'),
     'sim_sprung_ay_rms_m_per_s2': ('rms sprung lateral acceleration, time simulation', 'm/s^2'),
     'sim_sprung_az_rms_m_per_s2': ('rms sprung vertical acceleration, time simulation',
@@ -139,6 +148,19 @@ class Study:
     metrics: List[str]
     description: str = ''
     source: str = ''
+
+    def cases(self) -> List[Dict[str, Any]]:
+        """Return every case (`cases`)."""
+        return cases(self)
+
+    def nominal_values(self) -> Dict[str, Any]:
+        """Return the nominal value of every varied key (`nominal_values`)."""
+        return nominal_values(self)
+
+    @staticmethod
+    def run_case(case):
+        """Return a case's row (`run_case`)."""
+        return run_case(case)
 
 
 def _values(key, spec):
@@ -241,16 +263,24 @@ def parse_study(data: Dict[str, Any], base_dir: Path = Path('.')) -> Study:
     return study
 
 
-def load_study(path) -> Study:
-    """Read and validate a study file."""
+def load_study(path):
+    """
+    Read and validate a study file: a parameter Study, or a full vehicle's pothole study.
+
+    Either has `cases()`, `run_case(case)` (a plain function of plain data) and
+    `nominal_values()`; `kind: full_vehicle_potholes` is `analysis.pothole_study`'s.
+    """
+    from .pothole_study import KIND, parse_pothole_study, PotholeStudyError
     path = Path(path)
     try:
         data = yaml.safe_load(path.read_text())
     except (OSError, yaml.YAMLError) as exc:
         raise StudyError(f'{path}: cannot read the study: {exc}') from None
     try:
+        if isinstance(data, dict) and data.get('kind') == KIND:
+            return parse_pothole_study(data, path.parent)
         return parse_study(data, path.parent)
-    except StudyError as exc:
+    except (StudyError, PotholeStudyError) as exc:
         raise StudyError(f'{path}: {exc}') from None
 
 

@@ -104,8 +104,34 @@ def sag_table():
     return '\n'.join(lines)
 
 
+def potholes_table():
+    """Return the seeds' matrix (studies/seeds_potholes.yaml's cases), computed here, markdown."""
+    from ..analysis.pothole_study import case_metrics
+    from ..analysis.study import load_study
+    from ..resources import study_path
+    study = load_study(study_path('seeds_potholes'))
+    lines = ['| load | excitation | pothole | cg vertical, mm | cg lateral, mm | roll, deg | '
+             'pitch, deg | lateral peaks, Hz | vertical peaks, Hz | least tyre force, kN |',
+             '| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |']
+
+    def peaks(m, axis):
+        found = [m[f'{axis}_frequency_hz'], m[f'{axis}_second_frequency_hz']]
+        return ', '.join(f'{f:.2f}' for f in found if not math.isnan(f)) or '-'
+    for case in study.cases():
+        c = case['changes']
+        vehicle = load_full_vehicle(case['vehicle_file'])[0]
+        m = case_metrics(vehicle, c['pattern'], c['pothole'], case['duration_s'])
+        least = min(vehicle.wheel_names, key=lambda w: m[f'tyre_force_min_{w}_kn'])
+        lines.append(
+            f'| {c["vehicle"].rsplit("_", 1)[1].upper()} | {c["pattern"]} | {c["pothole"]} | '
+            f'{m["cg_vertical_peak_mm"]:.1f} | {m["cg_lateral_peak_mm"]:.2f} | '
+            f'{m["roll_peak_deg"]:.3f} | {m["pitch_peak_deg"]:.3f} | {peaks(m, "lateral")} | '
+            f'{peaks(m, "vertical")} | {m[f"tyre_force_min_{least}_kn"]:.1f} ({least}) |')
+    return '\n'.join(lines)
+
+
 TABLES = {'modes': modes_table, 'seed frequencies': seed_frequencies_table,
-          'statics': statics_table, 'sag': sag_table}
+          'statics': statics_table, 'sag': sag_table, 'potholes': potholes_table}
 
 
 def main(argv=None):

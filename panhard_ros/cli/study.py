@@ -3,7 +3,8 @@ panhard-study: run a parameter study's cases on Dask, locally or on a cluster, r
 
     panhard-study STUDY.yaml [--out DIR] [--workers N] [--scheduler ADDRESS] [--csv]
 
-Every case is one call of `analysis.study.run_case`, shipped to a Dask worker: a local cluster of
+Every case is one call of the study's `run_case` (`analysis.study`'s, or for a full vehicle's
+pothole study `analysis.pothole_study`'s), shipped to a Dask worker: a local cluster of
 --workers processes (default: one per core) or, with --scheduler tcp://host:8786, an existing
 Dask cluster (its workers need panhard_ros installed). Each finished case is written at once to
 DIR/cases/<id>.json, so an interrupted or repeated run skips the cases already done (failed ones
@@ -22,8 +23,7 @@ from pathlib import Path
 import sys
 import time
 
-from ..analysis.study import cases, load_study, nominal_values, quantity_label, run_case
-from ..analysis.study import StudyError
+from ..analysis.study import load_study, quantity_label, StudyError
 from ..resources import study_path
 
 
@@ -70,7 +70,7 @@ def run(study, out: Path, args, log=print):
     """Run the study's missing cases; return (rows in case order, failed rows)."""
     store = out / 'cases'
     store.mkdir(parents=True, exist_ok=True)
-    all_cases = cases(study)
+    all_cases = study.cases()
     done = {k: r for k, r in _done_rows(store).items() if r.get('status') == 'ok'}
     todo = [c for c in all_cases if c['id'] not in done]
     log(f'{study.name}: {len(all_cases)} cases, {len(all_cases) - len(todo)} done before, '
@@ -80,7 +80,7 @@ def run(study, out: Path, args, log=print):
         client, where = _client(args)
         log(f'  on {where}')
         try:
-            futures = {client.submit(run_case, c, key=f'case-{c["id"]}', pure=False): c
+            futures = {client.submit(study.run_case, c, key=f'case-{c["id"]}', pure=False): c
                        for c in todo}
             start, last_print, finished, failed = time.monotonic(), 0.0, 0, 0
             for future in as_completed(futures):
@@ -114,7 +114,7 @@ def run(study, out: Path, args, log=print):
 
 def table(study, rows):
     """Tidy rows: every varied parameter in every row (nominal where the case leaves it)."""
-    nominal = nominal_values(study)
+    nominal = study.nominal_values()
     columns = ['case_id', 'status', 'error', 'seed', *study.vary, *study.metrics, 'compute_s']
     out = []
     for r in rows:
@@ -160,7 +160,7 @@ def plots(study, out: Path, rows):
 
     folder = out / 'plots'
     folder.mkdir(exist_ok=True)
-    nominal = nominal_values(study)
+    nominal = study.nominal_values()
     ok = [r for r in rows if r['status'] == 'ok']
     paths = []
     for key in study.vary:

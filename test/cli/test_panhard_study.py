@@ -112,7 +112,7 @@ def test_a_study_name_that_is_not_shipped_lists_the_shipped_ones(capsys):
     from panhard_ros.cli import study as study_cli
     assert study_cli.main(['thesis_45']) == 2
     err = capsys.readouterr().err
-    assert 'no study file thesis_45' in err and 'shipped: thesis_4_5' in err
+    assert 'no study file thesis_45' in err and 'did you mean thesis_4_5' in err
 
 
 def test_every_metric_has_an_axis_label_with_its_unit():
@@ -136,3 +136,21 @@ def test_road_classes_are_plotted_in_the_study_order():
     assert classes == (['smooth', 'medium', 'rough'], False)
     rates = plotted_values(s, 'vehicle.spring_rate_n_per_m', rows)
     assert rates == ([350000.0, 480000.0], True)
+
+
+@pytest.mark.slow
+def test_a_full_vehicles_pothole_study_runs_on_dask(tmp_path):
+    path = tmp_path / 'potholes.yaml'
+    path.write_text(yaml.safe_dump({
+        'name': 'two_potholes', 'kind': 'full_vehicle_potholes',
+        'vehicles': ['three_axle_truck_load_a', 'three_axle_truck_load_b'],
+        'patterns': ['V'], 'potholes': ['w25_60'], 'duration_s': 15.0}))
+    out = tmp_path / 'out'
+    done = run(path, '--out', out, '--workers', '2')
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert 'two_potholes: 2 cases, 0 done before, 2 to run' in done.stdout
+    table = pq.read_table(out / 'results.parquet').to_pylist()
+    assert [r['vehicle'] for r in table] == ['three_axle_truck_load_a',
+                                             'three_axle_truck_load_b']
+    assert all(r['status'] == 'ok' and r['cg_lateral_peak_mm'] > 10.0 for r in table)
+    assert (out / 'plots' / 'roll_peak_deg__vehicle.png').is_file()

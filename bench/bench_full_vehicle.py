@@ -1,0 +1,84 @@
+"""
+Benchmark the linear full vehicle offline: the seeds' three-axle truck against the roll plane.
+
+The truck with load B (config/three_axle_truck_load_b.yaml, 14 coordinates) over --minutes of
+the thesis's rough road at 60 km/h under its front wheels, each axle behind seeing it its
+wheelbase later (`excitation.wheelbase`), with a 0.3 g lane change; integrated at 1 kHz by the
+exact discretisation (`physics.stepping.ModalFilter`), the best of --repeat runs: the states
+alone, and the states with the body's motion and every tyre force. Beside it in the same run the
+roll-plane heavy truck (5-DOF, config/heavy_truck_offset_payload.yaml) over the same front
+tracks, the baseline. Speeds as multiples of real time.
+
+    .venv/bin/python bench/bench_full_vehicle.py [--minutes 10] [--repeat 5]
+"""
+
+import argparse
+import time
+
+import numpy as np
+from panhard_ros.excitation.road import synthesize, thesis_road
+from panhard_ros.excitation.wheelbase import wheel_inputs
+from panhard_ros.physics.full_vehicle import FullVehicleModel
+from panhard_ros.physics.full_vehicle_parameters import load_full_vehicle
+from panhard_ros.physics.parameters import load
+from panhard_ros.physics.roll_plane import RollPlaneModel
+from panhard_ros.physics.stepping import ModalFilter
+from panhard_ros.resources import config_path
+
+DT = 1e-3
+G = 9.80665
+SPEED_M_PER_S = 60 / 3.6
+
+
+def best(repeat, run):
+    """Return the shortest wall time of `repeat` calls of run()."""
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        run()
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split('\n')[1])
+    ap.add_argument('--minutes', type=float, default=10.0)
+    ap.add_argument('--repeat', type=int, default=5)
+    args = ap.parse_args()
+    seconds = args.minutes * 60.0
+    road = synthesize(thesis_road('rough', SPEED_M_PER_S, 2.06, seed=1), seconds, DT,
+                      min_frequency_hz=0.05, max_frequency_hz=50.0)
+    t = np.arange(len(road.left_m)) * DT
+    lateral = 0.3 * G * np.sin(2 * np.pi * 0.3 * t)
+
+    vehicle, _ = load_full_vehicle(config_path('three_axle_truck_load_b.yaml'))
+    full = FullVehicleModel(vehicle)
+    u = wheel_inputs(vehicle, t, road.left_m, road.right_m, SPEED_M_PER_S, lateral)
+    runner = ModalFilter(full.system.discretize(DT))
+    x0 = full.static_state()
+    outputs = ['sprung_y_m', 'sprung_z_m', 'sprung_roll_rad', 'sprung_pitch_rad'] + [
+        f'{a}_tyre_{s}' for a in vehicle.axle_names for s in ('left', 'right')]
+
+    def states_and_outputs():
+        return full.system.output(runner.run(x0, u), u, outputs=outputs)
+
+    states_s = best(args.repeat, lambda: runner.run(x0, u))
+    with_outputs_s = best(args.repeat, states_and_outputs)
+    roll_plane = RollPlaneModel(*load(config_path('heavy_truck_offset_payload.yaml')))
+    u5 = road.inputs(lateral)
+    runner5 = ModalFilter(roll_plane.system.discretize(DT))
+    x05 = roll_plane.static_state()
+    baseline_s = best(args.repeat, lambda: runner5.run(x05, u5))
+    print(f'{seconds:.0f} s at 1 kHz, best of {args.repeat}:')
+    print(f'  full vehicle ({full.n_coordinates} coordinates, {len(full.input_names)} inputs), '
+          f'states: {states_s:.3f} s -> {seconds / states_s:.0f}x real time '
+          f'(target >= 1000x)')
+    print(f'  the same with {len(outputs)} outputs (body, tyres): {with_outputs_s:.3f} s -> '
+          f'{seconds / with_outputs_s:.0f}x real time')
+    print(f'  roll plane ({roll_plane.n_coordinates} coordinates), states, the baseline: '
+          f'{baseline_s:.3f} s -> {seconds / baseline_s:.0f}x real time; the full vehicle '
+          f'takes {states_s / baseline_s:.1f}x its time')
+
+
+if __name__ == '__main__':
+    main()
