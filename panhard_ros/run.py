@@ -10,7 +10,7 @@ long run keeps its states, not every output of every step).
 
 import numpy as np
 
-from .analysis.metrics import LTR_WARNING_THRESHOLD, off_road, OUTPUTS, RunMetrics
+from .analysis.metrics import lift_offs, LTR_WARNING_THRESHOLD, off_road, OUTPUTS, RunMetrics
 from .engine.imu import roll_plane_reading, SPRUNG_KINEMATICS, strapdown_reading
 from .physics.drawing import body_point, spring_compressions
 from .physics.roll_plane import ANTI_ROLL_MOMENT, INPUT_NAMES, load_transfer_ratio
@@ -251,9 +251,11 @@ class Run:
             ax.set_ylabel(label)
             ax.grid(True, alpha=0.3)
         axes[-1].set_xlabel('time (s)')
-        fig.suptitle(f'{self.kind} model, {self.model.model.params.sprung_mass_kg:g} kg '
-                     'sprung mass')
+        fig.suptitle(self._title())
         return fig
+
+    def _title(self) -> str:
+        return f'{self.kind} model, {self.model.model.params.sprung_mass_kg:g} kg sprung mass'
 
     @classmethod
     def concatenate(cls, runs) -> 'Run':
@@ -266,3 +268,114 @@ class Run:
                    np.vstack([r.states for r in runs]), np.vstack([r.inputs for r in runs]),
                    first.model, origin_s=first.origin_s, imu_mount_m=first.imu_mount_m,
                    events=runs[-1].events)
+
+
+class FullVehicleRun(Run):
+    """
+    A run of the linear full vehicle (`physics.full_vehicle`): outputs per axle and per wheel.
+
+    Its derived outputs: `load_transfer_ratio` (the whole vehicle's: its right tyres' load
+    against its left ones'), `<axle>_load_transfer_ratio`, `<wheel>_in_contact` (a tyre force
+    above zero, `analysis.metrics.off_road`) and `tyre_lift_off` (any wheel off the road).
+    `figures()` are `analysis.metrics.RunMetrics`' of the body and the whole vehicle's tyres, with
+    each axle's peak |LTR| and each wheel's smallest force and lift-offs beside them.
+    """
+
+    @property
+    def vehicle(self):
+        """Return the FullVehicleParameters that ran."""
+        return self.model.model.vehicle
+
+    @property
+    def input_names(self) -> tuple:
+        """Return the inputs' names: the road under each wheel, its rate, the accelerations."""
+        return tuple(self.model.model.input_names)
+
+    @property
+    def derived_names(self) -> tuple:
+        """Return the outputs derived from the model's."""
+        v = self.vehicle
+        return (('load_transfer_ratio',) + tuple(f'{a}_load_transfer_ratio'
+                                                 for a in v.axle_names)
+                + tuple(f'{w}_in_contact' for w in v.wheel_names) + ('tyre_lift_off',))
+
+    @property
+    def output_names(self) -> tuple:
+        """Return every output's name: the model's, then `derived_names`."""
+        return tuple(self.model.names) + self.derived_names
+
+    def __repr__(self) -> str:
+        """Say what run this is."""
+        span = f'{self.time_s[0]:g}..{self.time_s[-1]:g} s' if len(self) else 'empty'
+        return (f'<FullVehicleRun {len(self.vehicle.axles)} axles, {len(self)} steps, {span}, '
+                f'{len(self.output_names)} outputs>')
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        """Return one output, state or input over the run (n,), by name."""
+        if name in self.derived_names and name not in self._cache:
+            self._cache.update(self._derived(name))
+        return super().__getitem__(name)
+
+    def _side_sums(self):
+        v = self.vehicle
+        return tuple(sum(self[f'{a}_tyre_{side}'] for a in v.axle_names)
+                     for side in ('left', 'right'))
+
+    def _derived(self, name):
+        if name == 'load_transfer_ratio':
+            return {name: load_transfer_ratio(*self._side_sums())}
+        if name.endswith('_load_transfer_ratio'):
+            axle = name[:-len('_load_transfer_ratio')]
+            return {name: load_transfer_ratio(self[f'{axle}_tyre_left'],
+                                              self[f'{axle}_tyre_right'])}
+        if name.endswith('_in_contact'):
+            axle, _, side = name[:-len('_in_contact')].rpartition('_')
+            return {name: (~off_road(self[f'{axle}_tyre_{side}'])).astype(float)}
+        contacts = [self[f'{w}_in_contact'] for w in self.vehicle.wheel_names]
+        return {name: (np.min(contacts, axis=0) == 0).astype(float)}
+
+    def figures(self, ltr_threshold: float = LTR_WARNING_THRESHOLD) -> dict:
+        """
+        Return what the run comes to: the body's, the whole vehicle's, each axle's and wheel's.
+
+        Parameters
+        ----------
+        ltr_threshold : float, optional
+            |LTR| above which time is counted (the whole vehicle's LTR).
+
+        Returns
+        -------
+        dict
+            `analysis.metrics.RunMetrics.figures` with the body's motion and the sums of the
+            left and the right tyres' forces (its LTR and lift-off figures the whole
+            vehicle's), then `<axle>_peak_abs_load_transfer_ratio`,
+            `min_tyre_force_<wheel>_n` and `tyre_lift_offs_<wheel>`; `sprung_pitch_peak_deg`.
+
+        """
+        metrics = RunMetrics(self.step_s, ltr_threshold)
+        left, right = self._side_sums()
+        sums = {'tyre_left': left, 'tyre_right': right}
+        metrics.add_outputs({name: sums[name] if name in sums else self[name]
+                             for name in OUTPUTS})
+        out = metrics.figures()
+        for axle in self.vehicle.axle_names:
+            out[f'{axle}_peak_abs_load_transfer_ratio'] = float(
+                np.abs(self[f'{axle}_load_transfer_ratio']).max())
+        for wheel in self.vehicle.wheel_names:
+            axle, _, side = wheel.rpartition('_')
+            force = self[f'{axle}_tyre_{side}']
+            out[f'min_tyre_force_{wheel}_n'] = float(force.min())
+            out[f'tyre_lift_offs_{wheel}'] = lift_offs(off_road(force)[:, None])
+        if 'sprung_pitch_rad' in self.model.names:
+            out['sprung_pitch_peak_deg'] = float(np.degrees(np.abs(
+                self['sprung_pitch_rad'] - self['sprung_pitch_rad'][0]).max()))
+        return out
+
+    def plot(self, names=('sprung_roll_rad', 'sprung_pitch_rad', 'load_transfer_ratio'),
+             fig=None):
+        """Plot outputs against time, one axes each (`Run.plot`)."""
+        return super().plot(names, fig)
+
+    def _title(self) -> str:
+        return (f'linear full vehicle, {len(self.vehicle.axles)} axles, '
+                f'{self.model.model.body.mass_kg:g} kg laden body')

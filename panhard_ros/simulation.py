@@ -18,10 +18,16 @@ from .engine.acceptance import InputLimits
 from .engine.actuators import ActuatorSettings
 from .engine.session import build_model
 from .excitation.scenarios import ExcitationSource, SCENARIOS, ScenarioSettings
-from .physics.parameters import load, ModelOptions, ParameterError, VehicleParameters
+from .excitation.wheelbase import wheel_inputs
+from .physics.full_vehicle import input_names
+from .physics.full_vehicle_parameters import (
+    full_vehicle_from_mapping, FullVehicleParameters, is_full_vehicle, ros_parameters,
+)
+from .physics.parameters import from_mapping, load_file, ModelOptions, ParameterError
+from .physics.parameters import VehicleParameters
 from .physics.roll_plane import full_inputs, N_EXCITATION_INPUTS, N_INPUTS
 from .resources import vehicle_config
-from .run import Run
+from .run import FullVehicleRun, Run
 
 MODEL_KINDS = ('linear', 'nonlinear')
 
@@ -32,8 +38,9 @@ class Vehicle(NamedTuple):
 
     Attributes
     ----------
-    parameters : VehicleParameters
-        Masses, inertias, geometry, suspension and tyres (SI, REP 103).
+    parameters : VehicleParameters or FullVehicleParameters
+        Masses, inertias, geometry, suspension and tyres (SI, REP 103): a roll plane's, or a
+        full vehicle's (its axles, bogies and payloads; `physics.full_vehicle_parameters`).
     options : ModelOptions
         The file's `model` section (kind, DOF, overturning moment): `simulate`'s linear model.
     name : str
@@ -54,7 +61,8 @@ def load_vehicle(name_or_path) -> Vehicle:
     ----------
     name_or_path : str or path-like
         A name in the package's config/ (`highway_bus`, `highway_bus_offset_payload`,
-        `heavy_truck`, `heavy_truck_offset_payload`; `.yaml` optional), or the path of a ROS 2
+        `heavy_truck`, `heavy_truck_offset_payload`, the full vehicles `three_axle_truck` and
+        `three_axle_truck_load_a` / `_b` / `_e`; `.yaml` optional), or the path of a ROS 2
         parameters file or a plain `{vehicle: ..., model: ...}` YAML.
 
     Returns
@@ -78,14 +86,20 @@ def load_vehicle(name_or_path) -> Vehicle:
 
     """
     path = vehicle_config(str(name_or_path))
-    parameters, options = load(path)
+    parameters, options = load_file(path, _either_vehicle)
     stem = path.stem
     return Vehicle(parameters, options, stem if path.parent.name == 'config' else str(path))
 
 
+def _either_vehicle(values):
+    """Return (parameters, options) of a roll-plane or a full-vehicle file's mapping."""
+    body = ros_parameters(values)
+    return full_vehicle_from_mapping(body) if is_full_vehicle(body) else from_mapping(values)
+
+
 def simulate(vehicle, scenario_or_inputs, *, model='linear', duration_s=None, step_s=1e-3,
              hold='foh', actuators=None, controller=None, period_s=0.01,
-             imu_mount_m=(0.0, 0.0, 0.0), seed=0) -> Run:
+             imu_mount_m=(0.0, 0.0, 0.0), seed=0, speed_m_per_s=None) -> Run:
     """
     Simulate a vehicle over a scenario or an input record, from rest, offline.
 
@@ -121,11 +135,17 @@ def simulate(vehicle, scenario_or_inputs, *, model='linear', duration_s=None, st
         Run's `imu_*` outputs.
     seed : int, optional
         The random road's seed (scenarios by name).
+    speed_m_per_s : float, optional
+        A full vehicle over a scenario: its speed, m/s, for the wheelbase delay of the
+        scenario's two tracks under the axles behind the front one (default: the scenario's
+        `pothole.speed_m_per_s` for a pothole, else its `road.speed_m_per_s`).
 
     Returns
     -------
     Run
-        n = duration_s / step_s + 1 steps from time 0 (rest under the first inputs).
+        n = duration_s / step_s + 1 steps from time 0 (rest under the first inputs); for a
+        full vehicle a `FullVehicleRun` (linear, open loop: `inputs` as (n, n_inputs) rows of
+        `physics.full_vehicle.input_names`, or a scenario under its front wheels).
 
     Examples
     --------
@@ -140,6 +160,15 @@ def simulate(vehicle, scenario_or_inputs, *, model='linear', duration_s=None, st
         vehicle = load_vehicle(vehicle)
     params, file_options = ((vehicle.parameters, vehicle.options) if isinstance(vehicle, Vehicle)
                             else (vehicle, ModelOptions()))
+    if isinstance(params, FullVehicleParameters):
+        if model != 'linear' or controller is not None or actuators is not None:
+            raise ValueError('a full vehicle runs linear and open loop for now (model, '
+                             "controller and actuators are the roll plane's)")
+        grid, u = _full_vehicle_inputs(params, scenario_or_inputs, duration_s, step_s, seed,
+                                       speed_m_per_s)
+        built = build_model(params, ModelOptions(), step_s, hold, 0.0)
+        x = built.record_runner().run(built.model.static_state(u[0]), u)
+        return FullVehicleRun(grid, x, u, built, imu_mount_m=imu_mount_m)
     options = _options(model, file_options)
     grid, u = _inputs(scenario_or_inputs, duration_s, step_s, seed)
     if controller is None:
@@ -173,6 +202,27 @@ def simulate(vehicle, scenario_or_inputs, *, model='linear', duration_s=None, st
     x0 = built.model.static_state(u[0])
     return Run(grid, np.vstack([x0, loop.states]), np.vstack([u[:1], loop.inputs]), built,
                imu_mount_m=imu_mount_m)
+
+
+def _full_vehicle_inputs(vehicle, given, duration_s, step_s, seed, speed_m_per_s):
+    """Return (grid, u) of a full vehicle: rows as given, or a scenario under its front."""
+    names = input_names(vehicle)
+    if isinstance(given, (str, ScenarioSettings)):
+        grid, u = _inputs(given, duration_s, step_s, seed)
+        settings = given if isinstance(given, ScenarioSettings) else ScenarioSettings(
+            scenario=given, duration_s=duration_s, seed=seed)
+        if speed_m_per_s is None:
+            speed_m_per_s = (settings.pothole_speed_m_per_s if settings.scenario == 'pothole'
+                             else settings.road_speed_m_per_s)
+        return grid, wheel_inputs(vehicle, grid, u[:, 0], u[:, 1], speed_m_per_s, u[:, 4],
+                                  left_rate_m_per_s=u[:, 2], right_rate_m_per_s=u[:, 3])
+    u = np.asarray(given, float)
+    if u.ndim != 2 or u.shape[1] != len(names):
+        raise ValueError(f'inputs have shape {np.shape(given)}: expected (samples, '
+                         f'{len(names)}), one row per step of {", ".join(names)}')
+    if duration_s is not None:
+        u = u[:int(round(duration_s / step_s)) + 1]
+    return np.arange(len(u)) * step_s, u
 
 
 def _options(model, file_options: ModelOptions) -> ModelOptions:

@@ -143,3 +143,71 @@ def test_the_docstring_examples_run():
     for module in (simulation, run_module):
         failed, _ = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
         assert failed == 0, module.__name__
+
+
+@pytest.fixture(scope='module')
+def truck():
+    return panhard_ros.load_vehicle('three_axle_truck_load_b')
+
+
+def test_a_full_vehicle_loads_by_name(truck):
+    from panhard_ros.physics.full_vehicle_parameters import FullVehicleParameters
+    assert isinstance(truck.parameters, FullVehicleParameters)
+    assert truck.name == 'three_axle_truck_load_b' and truck.parameters.payload_names == (
+        'ma', 'mb')
+
+
+def test_a_full_vehicle_run_is_the_modal_filter_over_the_delayed_tracks_to_the_bit(truck):
+    from panhard_ros.excitation.wheelbase import wheel_inputs
+    from panhard_ros.physics.full_vehicle import FullVehicleModel
+    from panhard_ros.physics.stepping import ModalFilter
+    run = panhard_ros.simulate(truck, 'lane_change_rough_road', duration_s=3.0,
+                               speed_m_per_s=15.0)
+    assert isinstance(run, run_module.FullVehicleRun)
+    grid, u5 = ExcitationSource(ScenarioSettings(
+        scenario='lane_change_rough_road', duration_s=3.0)).model_inputs(3.0, DT)
+    u = wheel_inputs(truck.parameters, grid, u5[:, 0], u5[:, 1], 15.0, u5[:, 4],
+                     left_rate_m_per_s=u5[:, 2], right_rate_m_per_s=u5[:, 3])
+    model = FullVehicleModel(truck.parameters)
+    x = ModalFilter(model.system.discretize(DT)).run(model.static_state(u[0]), u)
+    assert np.array_equal(run.states, x) and np.array_equal(run.inputs, u)
+    # The rear axles meet the road (6.848 m behind the front at 15 m/s) 0.457 s later.
+    delay = int(np.flatnonzero(run['road_rear2_left_m'])[0] - np.flatnonzero(
+        run['road_front_left_m'])[0])
+    assert delay == pytest.approx(6.848 / 15.0 / DT, abs=1.0)
+
+
+def test_a_full_vehicle_run_has_its_axles_and_wheels_labelled(truck):
+    from panhard_ros.physics.full_vehicle import input_names
+    u = np.zeros((501, len(input_names(truck.parameters))))
+    u[:, 0] = -0.02 * np.sin(np.linspace(0, np.pi, 501))   # the front left wheel dips
+    run = panhard_ros.simulate(truck, u)
+    assert run.input_names[0] == 'road_front_left_m'
+    table = run.to_pandas(['front_tyre_left', 'front_load_transfer_ratio',
+                           'load_transfer_ratio', 'front_left_in_contact'])
+    assert list(table.columns) == ['front_tyre_left', 'front_load_transfer_ratio',
+                                   'load_transfer_ratio', 'front_left_in_contact']
+    # The whole vehicle's LTR is its right tyres' against its left ones'.
+    left = sum(run[f'{a}_tyre_left'] for a in ('front', 'rear1', 'rear2'))
+    right = sum(run[f'{a}_tyre_right'] for a in ('front', 'rear1', 'rear2'))
+    assert run['load_transfer_ratio'] == pytest.approx((right - left) / (right + left))
+    figures = run.figures()
+    assert figures['min_tyre_force_front_left_n'] == run['front_tyre_left'].min()
+    assert figures['tyre_lift_offs_front_left'] == 0
+    assert figures['front_peak_abs_load_transfer_ratio'] == np.abs(
+        run['front_load_transfer_ratio']).max()
+
+    def swing(axle):   # its LTR's largest change from rest: the dipping wheel's axle most
+        ltr = run[f'{axle}_load_transfer_ratio']
+        return np.abs(ltr - ltr[0]).max()
+    assert swing('front') > swing('rear1') > 0.0
+    fig = run.plot()
+    assert fig.axes[1].get_ylabel() == 'sprung_pitch_deg'
+    assert repr(run).startswith('<FullVehicleRun 3 axles, 501 steps')
+
+
+def test_a_full_vehicle_refuses_what_it_does_not_have(truck):
+    with pytest.raises(ValueError, match='linear and open loop'):
+        panhard_ros.simulate(truck, 'lane_change', duration_s=1.0, model='nonlinear')
+    with pytest.raises(ValueError, match=r'expected \(samples, 14\)'):
+        panhard_ros.simulate(truck, np.zeros((10, 5)))

@@ -26,6 +26,8 @@ from .clocked import ClockedSimulation
 from .imu import ImuSettings, SPRUNG_KINEMATICS, StrapdownImu
 from ..analysis.metrics import LTR_WARNING_THRESHOLD, off_road
 from ..physics.drawing import body_point
+from ..physics.full_vehicle import FullVehicleModel
+from ..physics.full_vehicle_parameters import FullVehicleParameters
 from ..physics.kinetostatics import KinetostaticModel, RollCentreTable
 from ..physics.nonlinear import (
     compile_integrator,
@@ -34,7 +36,7 @@ from ..physics.nonlinear import (
     NonlinearStepper,
     RecordRunner,
 )
-from ..physics.parameters import from_flat, ModelOptions
+from ..physics.parameters import from_flat, ModelOptions, ParameterError
 from ..physics.parameters import ParameterSpec as P
 from ..physics.roll_plane import ANTI_ROLL_MOMENT, load_transfer_ratio, ROD_EXTENSION, ROD_FORCE
 from ..physics.roll_plane import RollPlaneModel
@@ -67,9 +69,9 @@ def setting(values, name):
 class BuiltModel(NamedTuple):
     """Everything a session steps with, built (and checked) before it is installed."""
 
-    model: object          # RollPlaneModel or NonlinearRollPlaneModel
+    model: object          # RollPlaneModel, NonlinearRollPlaneModel or FullVehicleModel
     discrete: object       # physics.discretize.DiscreteModel or NonlinearDiscretisation
-    table: RollCentreTable
+    table: Optional[RollCentreTable]   # the roll plane's roll centres (a full vehicle: None)
 
     @property
     def system(self):
@@ -117,10 +119,24 @@ def build_model(vehicle, options, step_s, hold, max_lateral_acceleration_m_per_s
     """
     Build a model (`options.kind`), its stepping and its roll-centre table; raise if any fails.
 
+    `vehicle` is a roll plane's VehicleParameters, or a FullVehicleParameters (the linear full
+    vehicle, no roll-centre table, no actuators).
+
     The linear model's step matrix, output map and static state must be finite, the nonlinear
     model's static state too, or the model is refused: a parameter change is validated by
     building all of it. `actuators` must suit the model (ActuatorSettings.check_model).
     """
+    if isinstance(vehicle, FullVehicleParameters):
+        if actuators is not None and actuators.enabled:
+            raise ParameterError('actuator.*: a full vehicle has no actuators yet')
+        if options.kind != 'linear':
+            raise ParameterError(f'model.kind = {options.kind!r}: the full vehicle is linear '
+                                 'for now')
+        model = FullVehicleModel(vehicle)
+        discrete = model.system.discretize(step_s, hold)
+        _check_finite((('discretised step matrix', discrete.step_matrix),
+                       ('static state', model.static_state()), ('output map', model.system.cd)))
+        return BuiltModel(model, discrete, None)
     if actuators is not None:
         actuators.check_model(options)
     max_force = vehicle.sprung_mass_kg * max_lateral_acceleration_m_per_s2
@@ -135,10 +151,14 @@ def build_model(vehicle, options, step_s, hold, max_lateral_acceleration_m_per_s
         discrete = discrete_model(model, step_s, hold)
         checks = (('discretised step matrix', discrete.step_matrix),
                   ('static state', model.static_state()), ('output map', model.system.cd))
+    _check_finite(checks)
+    return BuiltModel(model, discrete, table)
+
+
+def _check_finite(checks):
     for what, values in checks:
         if not np.all(np.isfinite(values)):
             raise ArithmeticError(f'the model for these parameters has a non-finite {what}')
-    return BuiltModel(model, discrete, table)
 
 
 def model_from_parameters(values, vehicle, options, step_s=None,

@@ -31,6 +31,7 @@ from typing import Dict, Tuple
 import numpy as np
 
 from .full_vehicle_parameters import FullVehicleParameters
+from .parameters import ModelOptions
 from .roll_plane import assemble, Element
 from .system import SecondOrderModel
 
@@ -91,6 +92,8 @@ class FullVehicleModel(SecondOrderModel):
     `static_force` (gravity), `elements` (name -> Element in these coordinates), `input_names`,
     and the state space `a`, `b`, `b0` of x = [q, q'].
     """
+
+    options = ModelOptions()   # the linear model; a full vehicle has no other options yet
 
     def __init__(self, vehicle: FullVehicleParameters):
         self.vehicle = vehicle

@@ -27,9 +27,13 @@ class Stepper:
         self.discrete = discrete
         self._matrix = discrete.step_matrix
         nx = discrete.ad.shape[0]
-        self._z = np.zeros(nx + 2 * N_INPUTS)
+        # The inputs' width: the roll plane's N_INPUTS (rows of excitation only are widened,
+        # `full_inputs`), or another model's (a full vehicle's), taken as they are.
+        self._nu = nu = discrete.b_current.shape[1]
+        self._widen = full_inputs if nu == N_INPUTS else _as_inputs
+        self._z = np.zeros(nx + 2 * nu)
         self._out = np.empty(nx)
-        self._vector = np.empty(nx + (self.LIFT_MAX_STEPS + 1) * N_INPUTS)
+        self._vector = np.empty(nx + (self.LIFT_MAX_STEPS + 1) * nu)
         self._lifted = {}
         self.reset(x0, u0)
 
@@ -41,18 +45,18 @@ class Stepper:
     @property
     def u(self) -> np.ndarray:
         """Return the input at the current state's time."""
-        return self._z[self._nx:self._nx + N_INPUTS]
+        return self._z[self._nx:self._nx + self._nu]
 
     @property
     def state_and_input(self) -> np.ndarray:
         """Return [x, u] (a view): what an output equation y = [C D] [x, u] + e multiplies."""
-        return self._z[:self._nx + N_INPUTS]
+        return self._z[:self._nx + self._nu]
 
     def reset(self, x0, u0=None):
         """Set the state and the input at its time."""
         self._nx = self.discrete.ad.shape[0]
         self._z[: self._nx] = x0
-        self._z[self._nx:self._nx + N_INPUTS] = 0.0 if u0 is None else full_inputs(u0)
+        self._z[self._nx:self._nx + self._nu] = 0.0 if u0 is None else self._widen(u0)
 
     def jump_to_input(self, u):
         """Keep the state, take the input u as its time's (a jump over skipped steps)."""
@@ -72,12 +76,12 @@ class Stepper:
 
     def step(self, u_next):
         """Advance one step to the time of input `u_next`; returns the new state (a view)."""
-        nx = self._nx
-        self._z[nx + N_INPUTS:] = full_inputs(u_next)
+        nx, nu = self._nx, self._nu
+        self._z[nx + nu:] = self._widen(u_next)
         np.dot(self._matrix, self._z, out=self._out)
         self._out += self.discrete.constant
         self._z[:nx] = self._out
-        self._z[nx:nx + N_INPUTS] = self._z[nx + N_INPUTS:]
+        self._z[nx:nx + nu] = self._z[nx + nu:]
         return self._z[:nx]
 
     LIFT_MAX_STEPS = 64
@@ -90,8 +94,8 @@ class Stepper:
         [Ad^n | G_0 ... G_n] on [x, u_0, ..., u_n] (G_j = Ad^(n-1-j) B0 + Ad^(n-j) B1), cached
         per n, in runs of at most LIFT_MAX_STEPS steps. It agrees with `step` to rounding.
         """
-        nx = self._nx
-        head = nx + N_INPUTS
+        nx, nu = self._nx, self._nu
+        head = nx + nu
         out = self._out
         for start in range(0, len(inputs), self.LIFT_MAX_STEPS):
             run = inputs[start:start + self.LIFT_MAX_STEPS]
@@ -99,13 +103,13 @@ class Stepper:
             matrix, constant = self._lifted_matrix(n)
             # [x, u_0] and the run's rows in one preallocated vector (rows of tuples, as the
             # node gives them, or an array): one product per run.
-            vector = self._vector[:head + n * N_INPUTS]
+            vector = self._vector[:head + n * nu]
             vector[:head] = self._z[:head]
-            vector[head:].reshape(n, N_INPUTS)[...] = run
+            vector[head:].reshape(n, nu)[...] = run
             np.dot(matrix, vector, out=out)
             out += constant
             self._z[:nx] = out
-            self._z[nx:head] = vector[-N_INPUTS:]
+            self._z[nx:head] = vector[-nu:]
         return self._z[:nx]
 
     def sample(self):
@@ -123,7 +127,8 @@ class Stepper:
         scratch = Stepper.__new__(Stepper)
         scratch.discrete, scratch._matrix, scratch._lifted = (self.discrete, self._matrix,
                                                               self._lifted)
-        scratch._nx, scratch._z = self._nx, self._z.copy()
+        scratch._nx, scratch._nu, scratch._z = self._nx, self._nu, self._z.copy()
+        scratch._widen = self._widen
         scratch._out, scratch._vector = np.empty_like(self._out), self._vector
         samples, done = [], 0
         for row in rows:
@@ -136,15 +141,15 @@ class Stepper:
     def _lifted_matrix(self, n):
         cached = self._lifted.get(n)
         if cached is None:
-            d = self.discrete
+            d, nu = self.discrete, self._nu
             nx = d.ad.shape[0]
             powers = [np.eye(nx)]
             for _ in range(n):
                 powers.append(d.ad @ powers[-1])
-            matrix = np.zeros((nx, nx + (n + 1) * N_INPUTS))
+            matrix = np.zeros((nx, nx + (n + 1) * nu))
             matrix[:, :nx] = powers[n]
             for j in range(n + 1):
-                block = matrix[:, nx + j * N_INPUTS:nx + (j + 1) * N_INPUTS]
+                block = matrix[:, nx + j * nu:nx + (j + 1) * nu]
                 if j < n:
                     block += powers[n - 1 - j] @ d.b_current
                 if j > 0:
@@ -173,7 +178,7 @@ class TeeStepper(Stepper):
 
     def advance(self, inputs):
         """Step as Stepper does, and note the rows."""
-        rows = np.array(inputs, dtype=float).reshape(-1, N_INPUTS)
+        rows = np.array(inputs, dtype=float).reshape(-1, self._nu)
         self.events.append(('rows', rows))
         return super().advance(rows)
 
@@ -243,6 +248,11 @@ class ModalFilter:
             xi_last = xi[-1]
             x[start + 1:stop + 1] = xi.view(float) @ self._rebuild
         return x
+
+
+def _as_inputs(u) -> np.ndarray:
+    """Return inputs as floats: a model's own, not the roll plane's."""
+    return np.asarray(u, dtype=float)
 
 
 def _interleave_columns(w):
