@@ -89,8 +89,10 @@ class FullVehicleModel(SecondOrderModel):
     M q'' + C q' + K q = B u + f0 of a full vehicle, with its output maps and state space.
 
     Attributes: `coordinate_names`, `mass`, `damping`, `stiffness`, `input_matrix`,
-    `static_force` (gravity), `elements` (name -> Element in these coordinates), `input_names`,
-    and the state space `a`, `b`, `b0` of x = [q, q'].
+    `static_force` (the loads beyond the design pose's: payloads, an offset cg), `weight_force`
+    (the whole weight), `preload_coordinates`, `elements` (name -> Element in these
+    coordinates), `input_names`, `full_coordinate_names` and `full_map` (every body's
+    coordinates from q), and the state space `a`, `b`, `b0` of x = [q, q'].
     """
 
     options = ModelOptions()   # the linear model; a full vehicle has no other options yet

@@ -282,9 +282,6 @@ def _validate_full_vehicle(v: FullVehicleParameters):
             raise ParameterError(
                 f'vehicle.sprung_cg_lateral_offset_m = {v.body.sprung_cg_lateral_offset_m} m '
                 f'lies outside axle.{name}.half_spring_track_m = {a.half_spring_track_m} m')
-    if not any(a.lateral_location == 'panhard_rod' for a in v.axles) and not any(
-            a.lateral_location == 'lateral_spring' for a in v.axles):
-        raise ParameterError('vehicle.axles: no axle locates the body laterally')
     carried = {}
     for name, bogie in zip(v.bogie_names, v.bogies):
         if len(bogie.axles) != 2:

@@ -63,6 +63,11 @@ def check_params_file(path):
     if not _node_entries(content):
         raise ParameterError(f'params file {path}: expected <node name or /**>: ros__parameters: '
                              f'{{...}} (under namespaces if any) at the top level')
+    if _sets_vehicle(content, 'axles'):
+        raise ParameterError(
+            f'params file {path} describes a full vehicle (vehicle.axles): the nodes run '
+            'roll-plane vehicles only for now; the full vehicle runs in the Python API '
+            '(panhard_ros.simulate) and in panhard-study (doc/full_vehicle.md)')
 
 
 def _node_entries(entry) -> bool:
@@ -92,14 +97,18 @@ def _file_content(path):
         return None   # check_params_file says what is wrong with it
 
 
-def _sets_vehicle(entry) -> bool:
-    """Return True if a params file's entry sets a vehicle.* parameter for some node."""
+def _sets_vehicle(entry, field=None) -> bool:
+    """Return True if a params file's entry sets a vehicle.* parameter (or vehicle.`field`)."""
     if not isinstance(entry, dict):
         return False
-    if isinstance(entry.get('ros__parameters'), dict):
-        return any(name == 'vehicle' or name.startswith('vehicle.')
-                   for name in entry['ros__parameters'])
-    return any(_sets_vehicle(value) for value in entry.values())
+    parameters = entry.get('ros__parameters')
+    if isinstance(parameters, dict):
+        if field is not None:
+            section = parameters.get('vehicle')
+            return f'vehicle.{field}' in parameters or (isinstance(section, dict)
+                                                        and field in section)
+        return any(name == 'vehicle' or name.startswith('vehicle.') for name in parameters)
+    return any(_sets_vehicle(value, field) for value in entry.values())
 
 
 def run_node(name, make_node, args=None, errors=(), done=None, failure=None, help_text=None):

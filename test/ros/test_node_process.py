@@ -145,6 +145,7 @@ def test_an_undeclared_name_in_a_params_file_stops_sim_node(tmp_path):
     (None, 'no such file'),
     ('/**:\n  ros__parameters: {vehicle: [1,\n', 'does not parse'),
     ('- just a list\n', 'ros__parameters'),
+    ((CONFIG.parent / 'three_axle_truck.yaml').read_text(), 'describes a full vehicle'),
 ])
 def test_a_params_file_that_is_missing_or_broken_exits_2_in_one_line(tmp_path, content,
                                                                      fragment):

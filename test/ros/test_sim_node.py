@@ -475,9 +475,17 @@ def test_a_full_input_queue_is_counted_and_reported(ros_context):
                         return s
             return None
 
-        rig.advance(now + 2.0)
-        assert rig.spin_until(lambda: reported() is not None, 15.0)
+        # The diagnostics come every simulated second; one published before the driver's
+        # subscription was matched (a loaded host) is lost, so the clock goes on until one is
+        # seen.
+        t = now + 2.0
+        for _ in range(30):
+            rig.advance(t)
+            if rig.spin_until(lambda: reported() is not None, 1.0):
+                break
+            t += 1.0
         status = reported()
+        assert status is not None
         assert status.level == DiagnosticStatus.WARN
         assert 'road_profile: input queue found full (input.queue_depth 5)' in status.message
     finally:
