@@ -45,6 +45,8 @@ INPUT_PARAMETERS = (
       1e-3, 1000.0),
     P('input.max_lateral_acceleration_m_per_s2', 2 * STANDARD_GRAVITY_M_PER_S2,
       'largest |lateral acceleration| accepted', 'm/s^2', 0.1, 100.0),
+    P('input.max_longitudinal_acceleration_m_per_s2', 2 * STANDARD_GRAVITY_M_PER_S2,
+      'largest |longitudinal acceleration| accepted (a full vehicle)', 'm/s^2', 0.1, 100.0),
 )
 
 
@@ -61,6 +63,8 @@ class InputLimits:
     max_road_elevation_m: float = _DEFAULTS['max_road_elevation_m']
     max_road_rate_m_per_s: float = _DEFAULTS['max_road_rate_m_per_s']
     max_lateral_acceleration_m_per_s2: float = _DEFAULTS['max_lateral_acceleration_m_per_s2']
+    max_longitudinal_acceleration_m_per_s2: float = _DEFAULTS[
+        'max_longitudinal_acceleration_m_per_s2']
     # The actuators' command limits: (parameter, bound) pairs, as a session's actuators have
     # them (engine.actuators.ActuatorSettings.command_limits).
     commands: tuple = tuple((spec.name, spec.default) for spec in _COMMAND_LIMIT_SPECS)

@@ -24,10 +24,11 @@ from .acceptance import (
 from .actuators import Actuation, ActuatorSettings, COMMAND_TOPICS, passive
 from .clocked import ClockedSimulation
 from .imu import ImuSettings, SPRUNG_KINEMATICS, StrapdownImu
+from .wheel_tracks import WheelTracksSimulation
 from ..analysis.metrics import LTR_WARNING_THRESHOLD, off_road
 from ..physics.drawing import body_point
 from ..physics.full_vehicle import FullVehicleModel
-from ..physics.full_vehicle_parameters import FullVehicleParameters
+from ..physics.full_vehicle_parameters import full_vehicle_from_flat, FullVehicleParameters
 from ..physics.kinetostatics import KinetostaticModel, RollCentreTable
 from ..physics.nonlinear import (
     compile_integrator,
@@ -43,6 +44,8 @@ from ..physics.roll_plane import RollPlaneModel
 from ..physics.stepping import discrete_model, ModalFilter, Stepper
 
 TOPICS = ('road_profile', 'lateral_acceleration')
+# A full vehicle's: the longitudinal acceleration as well (braking and driving pitch).
+FULL_VEHICLE_TOPICS = TOPICS + ('longitudinal_acceleration',)
 # The actuators' applied values among the outputs (`outputs`), from the inputs now.
 APPLIED_OUTPUTS = (('panhard_rod_force_n', ROD_FORCE), ('panhard_rod_extension_m', ROD_EXTENSION),
                    ('anti_roll_moment_n_m', ANTI_ROLL_MOMENT))
@@ -57,7 +60,14 @@ SESSION_PARAMETERS = (
     P('rollover.ltr_warning_threshold', LTR_WARNING_THRESHOLD,
       '|LTR| above which the rollover warning is raised', '', 0.0, 1.0),
 )
-_SESSION_SPECS = {spec.name: spec for spec in SESSION_PARAMETERS}
+# A full vehicle's: where its road comes from.
+FULL_VEHICLE_SESSION_PARAMETERS = (
+    P('input.road_speed_m_per_s', 0.0,
+      "a full vehicle's road: 0, a road_profile sample names every wheel; above 0, it names "
+      "the front axle's left and right, and each axle behind meets them its wheelbase over "
+      'this speed later', 'm/s', 0.0, 100.0, read_only=True),
+)
+_SESSION_SPECS = {spec.name: spec for spec in SESSION_PARAMETERS + FULL_VEHICLE_SESSION_PARAMETERS}
 
 
 def setting(values, name):
@@ -87,6 +97,28 @@ class BuiltModel(NamedTuple):
     def nonlinear(self) -> bool:
         """Return whether this is the nonlinear model."""
         return isinstance(self.model, NonlinearRollPlaneModel)
+
+    @property
+    def full_vehicle(self) -> bool:
+        """Return whether this is a full vehicle (several axles, pitch)."""
+        return isinstance(self.model, FullVehicleModel)
+
+    @property
+    def topics(self) -> tuple:
+        """Return the excitation's input topics: the road, the accelerations."""
+        return FULL_VEHICLE_TOPICS if self.full_vehicle else TOPICS
+
+    def clocked(self, stepper, now_s, max_substeps, actuation, road_speed_m_per_s=None):
+        """
+        Return the stepping to a clock of this model's stepper.
+
+        A roll plane's `ClockedSimulation`; a full vehicle's `WheelTracksSimulation`, the road
+        under every wheel, or with `road_speed_m_per_s` under the front wheels only.
+        """
+        if self.full_vehicle:
+            return WheelTracksSimulation(stepper, now_s, self.model.vehicle, max_substeps,
+                                         road_speed_m_per_s)
+        return ClockedSimulation(stepper, now_s, max_substeps, actuation)
 
     @property
     def options(self) -> ModelOptions:
@@ -184,20 +216,27 @@ def session_from_parameters(values, vehicle=None, options=None, *, step_s=None, 
     """
     Return the session sim_node runs for its parameters `values` (name -> value).
 
-    The vehicle and model from `vehicle.*` and `model.*` unless given; the input limits, the
-    most steps per tick, the actuators and the IMU from theirs (the defaults where absent). The
+    The vehicle and model from `vehicle.*` and `model.*` unless given (a full vehicle's, with
+    `vehicle.axles`, `axle.*`, `bogie.*`, `payload.*` and `input.road_speed_m_per_s`); the input
+    limits, the most steps per tick, the actuators and the IMU from theirs (the defaults where
+    absent). The
     node and the replay both build theirs here. ParameterError or ArithmeticError if the model
     cannot be built.
     """
     if vehicle is None or options is None:
-        from_values = from_flat(values)
+        from_values = (full_vehicle_from_flat(values) if 'vehicle.axles' in values
+                       else from_flat(values))
         vehicle = from_values[0] if vehicle is None else vehicle
         options = from_values[1] if options is None else options
     actuators = ActuatorSettings.from_parameters(values)
+    speed = None
+    if isinstance(vehicle, FullVehicleParameters):
+        speed = setting(values, 'input.road_speed_m_per_s') or None
     session = SimulationSession(
         model_from_parameters(values, vehicle, options, step_s, actuators),
         InputLimits.from_parameters(values), setting(values, 'integration.max_substeps_per_tick'),
-        time_s, stepper_class=stepper_class, keep_states=keep_states, actuators=actuators)
+        time_s, stepper_class=stepper_class, keep_states=keep_states, actuators=actuators,
+        road_speed_m_per_s=speed)
     imu = ImuSettings.from_parameters(values)
     if imu.rate_hz > 0.0:
         session.set_imu(StrapdownImu(imu))
@@ -209,24 +248,28 @@ class TickContacts:
     The linear model's tyre events as `tyre_contact` reports them, counted at the ticks given.
 
     Each tyre is on the road where its force is not below zero; a lift-off or a landing is a
-    change of that between two ticks, and the time off the road sums the ticks' spacing.
+    change of that between two ticks, and the time off the road sums the ticks' spacing. The
+    tyres are named by `wheels`: the roll plane's left and right, or a full vehicle's wheels.
     """
 
-    def __init__(self):
-        self.counts = {'lift_offs_left': 0, 'lift_offs_right': 0, 'landings_left': 0,
-                       'landings_right': 0, 'airborne_left_s': 0.0, 'airborne_right_s': 0.0,
-                       'switches_unresolved': 0}
-        self._on = (True, True)
+    def __init__(self, wheels=('left', 'right')):
+        self.wheels = tuple(wheels)
+        self.counts = {}
+        for kind in ('lift_offs', 'landings'):
+            self.counts.update({f'{kind}_{w}': 0 for w in self.wheels})
+        self.counts.update({f'airborne_{w}_s': 0.0 for w in self.wheels})
+        self.counts['switches_unresolved'] = 0
+        self._on = (True,) * len(self.wheels)
         self._time_s = None
 
     def update(self, time_s: float, on_road):
-        """Take the tyres' contacts (left, right) at a tick at time_s."""
-        for side, name in enumerate(('left', 'right')):
+        """Take the tyres' contacts (in `wheels` order) at a tick at time_s."""
+        for side, name in enumerate(self.wheels):
             if self._time_s is not None and not self._on[side]:
                 self.counts[f'airborne_{name}_s'] += time_s - self._time_s
             if bool(on_road[side]) != self._on[side]:
                 self.counts[f'{"landings" if on_road[side] else "lift_offs"}_{name}'] += 1
-        self._on = (bool(on_road[0]), bool(on_road[1]))
+        self._on = tuple(bool(on) for on in on_road)
         self._time_s = time_s
 
 
@@ -242,11 +285,14 @@ class SimulationSession:
 
     def __init__(self, built: BuiltModel, limits: InputLimits, max_substeps: int = 200,
                  time_s: float = 0.0, stepper_class=Stepper, keep_states=False,
-                 actuators: ActuatorSettings = None):
+                 actuators: ActuatorSettings = None, road_speed_m_per_s=None):
         self.actuators = passive() if actuators is None else actuators
         self.limits = limits
+        # A full vehicle's road under its front wheels only, at this speed (None: every wheel).
+        self.road_speed_m_per_s = road_speed_m_per_s
         # The input topics: the excitation's, then the enabled actuators' commands.
-        self.topics = TOPICS + tuple(COMMAND_TOPICS[name] for name in self.actuators.enabled)
+        self.topics = built.topics + tuple(COMMAND_TOPICS[name]
+                                           for name in self.actuators.enabled)
         self.command_topics = {COMMAND_TOPICS[name]: name for name in self.actuators.enabled}
         # The replay's: a linear model's stepper class, a nonlinear stepper keeping its states.
         self.stepper_class = stepper_class
@@ -262,7 +308,8 @@ class SimulationSession:
         self._max_substeps = int(max_substeps)
         self.imu: Optional[StrapdownImu] = None
         self.imu_samples = []   # (stamp ns, angular rate, specific force) since last taken
-        self._tick_contacts = TickContacts()
+        self._tick_contacts = TickContacts(
+            built.model.vehicle.wheel_names if built.full_vehicle else ('left', 'right'))
         self.install(built, keep_state=False, now_s=time_s)
 
     @property
@@ -279,6 +326,23 @@ class SimulationSession:
     def model(self) -> RollPlaneModel:
         """Return the model being stepped."""
         return self.built.model
+
+    @property
+    def gravity_m_per_s2(self) -> float:
+        """Return the vehicle's gravitational acceleration, m/s^2."""
+        return self.model.params.gravity_m_per_s2
+
+    @property
+    def road_wheels(self) -> tuple:
+        """
+        Return the wheels a road sample gives, in its order.
+
+        The roll plane's left and right; a full vehicle's every wheel, or with
+        `road_speed_m_per_s` the front axle's left and right (the others follow them).
+        """
+        if self.built.full_vehicle and self.road_speed_m_per_s is None:
+            return self.model.vehicle.wheel_names
+        return ('left', 'right')
 
     @property
     def max_substeps(self) -> int:
@@ -317,11 +381,14 @@ class SimulationSession:
             actuation = Actuation(self.actuators, built.discrete.dt_s)
         else:
             actuation = None
-        sim = ClockedSimulation(stepper, now_s, self._max_substeps, actuation)
+        sim = built.clocked(stepper, now_s, self._max_substeps, actuation,
+                            self.road_speed_m_per_s)
         self.sim = sim
         self._sample_imu()
         if old is not None:
             sim.road, sim.lateral = old.road, old.lateral
+            if built.full_vehicle:
+                sim.longitudinal = old.longitudinal
             sim.time_s = old.time_s
             self.reset()
 
@@ -345,7 +412,7 @@ class SimulationSession:
 
     def _read_imu(self, time_ns: int, state):
         kinematics = self.built.output_of_state(state)[self._kinematics]
-        rate, force = self.imu.read(kinematics, self.model.params.gravity_m_per_s2)
+        rate, force = self.imu.read(kinematics, self.gravity_m_per_s2)
         self.imu_samples.append((time_ns, rate, force))
 
     def take_imu_samples(self) -> list:
@@ -424,6 +491,8 @@ class SimulationSession:
     def _track(self, topic: str):
         if topic in self.command_topics:
             return self.sim.actuation.commands[self.command_topics[topic]]
+        if topic == 'longitudinal_acceleration':
+            return self.sim.longitudinal
         return self.sim.road if topic == 'road_profile' else self.sim.lateral
 
     # --- stepping -------------------------------------------------------------------------------
@@ -483,8 +552,10 @@ class SimulationSession:
     def count_tick_contacts(self, y: dict, time_s: float):
         """Count the linear model's tyre events at a tick from its outputs `y` (see outputs)."""
         if not self.built.nonlinear:
-            self._tick_contacts.update(time_s, (y['tyre_left_in_contact'],
-                                                y['tyre_right_in_contact']))
+            contacts = self._tick_contacts
+            names = ([f'{w}_in_contact' for w in contacts.wheels] if self.built.full_vehicle
+                     else ['tyre_left_in_contact', 'tyre_right_in_contact'])
+            contacts.update(time_s, [y[name] for name in names])
 
     # --- outputs --------------------------------------------------------------------------------
     def output_vector(self) -> np.ndarray:
@@ -503,6 +574,8 @@ class SimulationSession:
         range).
         """
         y = dict(zip(self.built.names, self.output_vector().tolist()))
+        if self.built.full_vehicle:
+            return self._full_vehicle_outputs(y)
         y['load_transfer_ratio'] = float(load_transfer_ratio(y['tyre_left'], y['tyre_right']))
         if not self.built.nonlinear:   # the linear model's contact: its force's sign
             y['tyre_left_in_contact'] = float(not off_road(y['tyre_left']))
@@ -517,4 +590,26 @@ class SimulationSession:
         u = self.sim.stepper.u
         for name, column in APPLIED_OUTPUTS:
             y[name] = float(u[column])
+        return y
+
+    def _full_vehicle_outputs(self, y: dict) -> dict:
+        """
+        Add a full vehicle's derived outputs: each axle's and the whole vehicle's LTR, contacts.
+
+        `<axle>_load_transfer_ratio`, `load_transfer_ratio` (its right tyres' load against its
+        left ones'), `<wheel>_in_contact` (the linear tyre's force above zero), `tyre_lift_off`
+        and `rolled_over` (the linear model does not roll over).
+        """
+        vehicle = self.model.vehicle
+        sides = {'left': 0.0, 'right': 0.0}
+        for axle in vehicle.axle_names:
+            left, right = y[f'{axle}_tyre_left'], y[f'{axle}_tyre_right']
+            y[f'{axle}_load_transfer_ratio'] = float(load_transfer_ratio(left, right))
+            sides['left'] += left
+            sides['right'] += right
+            y[f'{axle}_left_in_contact'] = float(not off_road(left))
+            y[f'{axle}_right_in_contact'] = float(not off_road(right))
+        y['load_transfer_ratio'] = float(load_transfer_ratio(sides['left'], sides['right']))
+        y['tyre_lift_off'] = not all(y[f'{w}_in_contact'] for w in vehicle.wheel_names)
+        y['rolled_over'] = False
         return y

@@ -16,14 +16,6 @@ from ..physics.full_vehicle import LONGITUDINAL_ACCELERATION_INPUT
 from ..physics.full_vehicle_parameters import FullVehicleParameters
 
 
-def axle_delays_s(vehicle: FullVehicleParameters, speed_m_per_s: float) -> np.ndarray:
-    """Return each axle's delay behind the front one, s (the front's is 0)."""
-    if not (np.isfinite(speed_m_per_s) and speed_m_per_s > 0.0):
-        raise ValueError(f'speed_m_per_s = {speed_m_per_s!r}: must be positive and finite')
-    x = np.array([a.x_m for a in vehicle.axles])
-    return (x[0] - x) / speed_m_per_s
-
-
 def track_at(times_s, values, at_s, rates=None):
     """
     Return (value, rate) of a piecewise-linear track at `at_s`: 0 before it starts, held after.
@@ -76,7 +68,7 @@ def wheel_inputs(vehicle: FullVehicleParameters, time_s, left_m, right_m, speed_
     index = {name: i for i, name in enumerate(names)}
     steps = np.diff(t)
     uniform = len(t) > 1 and np.allclose(steps, steps[0], rtol=1e-9, atol=0.0)
-    for axle, delay in zip(vehicle.axle_names, axle_delays_s(vehicle, speed_m_per_s)):
+    for axle, delay in zip(vehicle.axle_names, vehicle.axle_delays_s(speed_m_per_s)):
         whole = delay / steps[0] if uniform else 0.5
         shift = int(round(whole))
         for side, track, rates in (('left', left_m, left_rate_m_per_s),

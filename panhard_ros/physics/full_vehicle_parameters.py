@@ -213,9 +213,21 @@ class FullVehicleParameters:
         return tuple(f'{a}_{side}' for a in self.axle_names for side in ('left', 'right'))
 
     @property
+    def gravity_m_per_s2(self) -> float:
+        """Return the gravitational acceleration (the body's parameter), m/s^2."""
+        return self.body.gravity_m_per_s2
+
+    @property
     def wheelbase_m(self) -> float:
         """Return the distance from the first axle to the last."""
         return self.axles[0].x_m - self.axles[-1].x_m
+
+    def axle_delays_s(self, speed_m_per_s: float) -> tuple:
+        """Return each axle's delay behind the front one at a speed, s (the front's is 0)."""
+        if not (math.isfinite(speed_m_per_s) and speed_m_per_s > 0.0):
+            raise ValueError(f'speed_m_per_s = {speed_m_per_s!r}: must be positive and finite')
+        front = self.axles[0].x_m
+        return tuple((front - a.x_m) / speed_m_per_s for a in self.axles)
 
     def bogie_of(self, axle_name: str):
         """Return (bogie name, its parameters) carrying an axle, or None."""
@@ -385,6 +397,25 @@ def full_vehicle_from_mapping(body: Mapping[str, Any]):
         body=body_parameters, axle_names=lists['axles'], axles=parts['axles'],
         bogie_names=lists['bogies'], bogies=parts['bogies'], payload_names=lists['payloads'],
         payloads=parts['payloads']), options
+
+
+def full_vehicle_from_flat(values: Mapping[str, Any]):
+    """
+    Build (FullVehicleParameters, ModelOptions) from flat node parameters.
+
+    `vehicle.axles`, `vehicle.<field>`, `axle.<name>.<field>`, `bogie.<name>.<field>`,
+    `payload.<name>.<field>`, `model.<field>`, as a node holds a full-vehicle file's values;
+    other names are ignored.
+    """
+    nested = {'vehicle': {}, 'model': {}, 'axle': {}, 'bogie': {}, 'payload': {}}
+    for name, value in values.items():
+        section, _, rest = name.partition('.')
+        if section in ('vehicle', 'model') and rest:
+            nested[section][rest] = value
+        elif section in ('axle', 'bogie', 'payload') and '.' in rest:
+            item, _, key = rest.partition('.')
+            nested[section].setdefault(item, {})[key] = value
+    return full_vehicle_from_mapping(nested)
 
 
 def ros_parameters(values: Mapping[str, Any]) -> Mapping[str, Any]:

@@ -43,12 +43,31 @@ LATERAL_FIELDS = {
     'geometry_msgs/msg/AccelStamped': 'accel.linear.y',
     'sensor_msgs/msg/Imu': 'linear_acceleration.y',
 }
+# And a longitudinal_acceleration message a_x (m/s^2, + forward: a full vehicle's).
+LONGITUDINAL_FIELDS = {
+    'geometry_msgs/msg/AccelStamped': 'accel.linear.x',
+    'sensor_msgs/msg/Imu': 'linear_acceleration.x',
+}
+# The acceleration topics: where each type holds the value, and the limit on it.
+ACCELERATION_TOPICS = {
+    'lateral_acceleration': (LATERAL_FIELDS, 'input.max_lateral_acceleration_m_per_s2'),
+    'longitudinal_acceleration': (LONGITUDINAL_FIELDS,
+                                  'input.max_longitudinal_acceleration_m_per_s2'),
+}
 
 
-def lateral_columns(type_name: str) -> Tuple[Column]:
-    """Return the one column of a lateral_acceleration sample of `type_name`."""
-    return (Column(f'lateral_acceleration.{LATERAL_FIELDS[type_name]}', 'm/s^2',
-                   'input.max_lateral_acceleration_m_per_s2'),)
+def road_columns(wheels: Sequence[str]) -> Tuple[Column]:
+    """Return a road sample's columns for a JointState naming `wheels`: elevations, rates."""
+    return tuple(Column(f'road_profile.position[{w}]', 'm', 'input.max_road_elevation_m')
+                 for w in wheels) + tuple(
+        Column(f'road_profile.velocity[{w}]', 'm/s', 'input.max_road_rate_m_per_s')
+        for w in wheels)
+
+
+def lateral_columns(type_name: str, topic: str = 'lateral_acceleration') -> Tuple[Column]:
+    """Return the one column of an acceleration topic's sample of `type_name`."""
+    fields, limit = ACCELERATION_TOPICS[topic]
+    return (Column(f'{topic}.{fields[type_name]}', 'm/s^2', limit),)
 
 
 def command_column(actuator: str, kind: str) -> Column:
@@ -58,10 +77,10 @@ def command_column(actuator: str, kind: str) -> Column:
                   COMMAND_LIMITS[(actuator, kind)])
 
 
-def lateral_value(msg, type_name: str) -> float:
-    """Return a_y of a lateral_acceleration message of `type_name` (see LATERAL_FIELDS)."""
+def lateral_value(msg, type_name: str, topic: str = 'lateral_acceleration') -> float:
+    """Return the value of an acceleration topic's message of `type_name` (a_y, or a_x)."""
     value = msg
-    for name in LATERAL_FIELDS[type_name].split('.'):
+    for name in ACCELERATION_TOPICS[topic][0][type_name].split('.'):
         value = getattr(value, name)
     return value
 
@@ -76,79 +95,89 @@ def stamp_to_ns(stamp) -> int:
     return stamp.sec * NS_PER_S + stamp.nanosec
 
 
-def road_layout(names: Sequence[str], n_position: int, n_velocity: int):
+ROAD_WHEELS = ('left', 'right')   # a roll plane's road, and a full vehicle's front tracks
+
+
+def road_layout(names: Sequence[str], n_position: int, n_velocity: int, wheels=ROAD_WHEELS):
     """
-    Return (left index, right index, rates given) of a road_profile JointState's arrays.
+    Return (index of each of `wheels`..., rates given) of a road_profile JointState's arrays.
 
-    Raise `malformed` unless the names are left and right (any order), with two positions and
-    zero or two velocities.
+    Raise `malformed` unless the names are `wheels` (any order: left and right, or a full
+    vehicle's wheels), with one position each and no velocity or one each.
     """
-    names = list(names)
-    if sorted(names) != ['left', 'right']:
+    names, n = list(names), len(wheels)
+    if sorted(names) != sorted(wheels):
+        expected = ', '.join(f'"{w}"' for w in wheels)
         raise InputRejected(
-            'malformed', f'road_profile.name = {names!r}: expected ["left", "right"] in any order'
-        )
-    if n_position != 2:
+            'malformed', f'road_profile.name = {names!r}: expected [{expected}] in any order')
+    if n_position != n:
         raise InputRejected(
-            'malformed', f'road_profile.position has {n_position} values: expected 2')
-    if n_velocity not in (0, 2):
+            'malformed', f'road_profile.position has {n_position} values: expected {n}')
+    if n_velocity not in (0, n):
         raise InputRejected(
-            'malformed', f'road_profile.velocity has {n_velocity} values: expected 0 or 2')
-    return names.index('left'), names.index('right'), n_velocity == 2
+            'malformed', f'road_profile.velocity has {n_velocity} values: expected 0 or {n}')
+    return (*(names.index(w) for w in wheels), n_velocity == n)
 
 
-def road_batch(sec, nanosec, names, position, velocity) -> SampleBatch:
+def road_batch(sec, nanosec, names, position, velocity, wheels=ROAD_WHEELS) -> SampleBatch:
     """Road samples that share one layout: `names` for all, position and velocity (n, k)."""
     sec, nanosec = _ints(sec), _ints(nanosec)
-    n = len(sec)
+    n, k = len(sec), len(wheels)
+    columns = ROAD_COLUMNS if tuple(wheels) == ROAD_WHEELS else road_columns(wheels)
     position, velocity = np.asarray(position, float), np.asarray(velocity, float)
-    values = np.zeros((n, 4))
+    values = np.zeros((n, 2 * k))
     try:
-        il, ir, rates = road_layout(names, position.shape[1] if position.ndim == 2 else 0,
-                                    velocity.shape[1] if velocity.ndim == 2 else 0)
+        *index, rates = road_layout(names, position.shape[1] if position.ndim == 2 else 0,
+                                    velocity.shape[1] if velocity.ndim == 2 else 0, wheels)
     except InputRejected as exc:
         values[:] = math.nan
-        return SampleBatch('road_profile', ROAD_COLUMNS, sec, nanosec, values,
+        return SampleBatch('road_profile', columns, sec, nanosec, values,
                            np.zeros(n, bool), dict.fromkeys(range(n), exc.detail),
                            STAMP_FIELD)
-    values[:, 0], values[:, 1] = position[:, il], position[:, ir]
+    values[:, :k] = position[:, index]
     if rates:
-        values[:, 2], values[:, 3] = velocity[:, il], velocity[:, ir]
-    return SampleBatch('road_profile', ROAD_COLUMNS, sec, nanosec, values,
+        values[:, k:] = velocity[:, index]
+    return SampleBatch('road_profile', columns, sec, nanosec, values,
                        np.full(n, rates), {}, STAMP_FIELD)
 
 
-def road_batch_from_messages(msgs) -> SampleBatch:
-    """Road samples from JointState messages (or objects with their attributes)."""
+def road_batch_from_messages(msgs, wheels=ROAD_WHEELS) -> SampleBatch:
+    """Road samples from JointState messages (or objects with their attributes) naming `wheels`."""
     rows, faults, has_rate = [], {}, []
+    k = len(wheels)
+    columns = ROAD_COLUMNS if tuple(wheels) == ROAD_WHEELS else road_columns(wheels)
     for i, msg in enumerate(msgs):
         try:
-            il, ir, rates = road_layout(msg.name, len(msg.position), len(msg.velocity))
+            *index, rates = road_layout(msg.name, len(msg.position), len(msg.velocity), wheels)
         except InputRejected as exc:
             faults[i] = exc.detail
-            rows.append((math.nan,) * 4)
+            rows.append((math.nan,) * (2 * k))
             has_rate.append(False)
             continue
         p, v = msg.position, msg.velocity
-        rows.append((p[il], p[ir], v[il], v[ir]) if rates else (p[il], p[ir], 0.0, 0.0))
+        rows.append(tuple(p[j] for j in index)
+                    + (tuple(v[j] for j in index) if rates else (0.0,) * k))
         has_rate.append(rates)
-    return SampleBatch('road_profile', ROAD_COLUMNS, *_stamps(msgs),
-                       np.array(rows, float).reshape(len(rows), 4), np.array(has_rate, bool),
+    return SampleBatch('road_profile', columns, *_stamps(msgs),
+                       np.array(rows, float).reshape(len(rows), 2 * k), np.array(has_rate, bool),
                        faults, STAMP_FIELD)
 
 
-def lateral_batch(sec, nanosec, values, type_name: str) -> SampleBatch:
-    """Lateral accelerations (m/s^2) of messages of `type_name`, with their stamps."""
+def lateral_batch(sec, nanosec, values, type_name: str,
+                  topic: str = 'lateral_acceleration') -> SampleBatch:
+    """Accelerations (m/s^2) of an acceleration topic's messages of `type_name`, stamped."""
     sec = _ints(sec)
-    return SampleBatch('lateral_acceleration', lateral_columns(type_name), sec, _ints(nanosec),
+    return SampleBatch(topic, lateral_columns(type_name, topic), sec, _ints(nanosec),
                        np.asarray(values, float).reshape(len(sec), 1),
                        np.zeros(len(sec), bool), {}, STAMP_FIELD)
 
 
-def lateral_batch_from_messages(msgs, type_name: str) -> SampleBatch:
-    """Lateral-acceleration samples from messages of `type_name` (see LATERAL_FIELDS)."""
+def lateral_batch_from_messages(msgs, type_name: str,
+                                topic: str = 'lateral_acceleration') -> SampleBatch:
+    """Acceleration samples from messages of `type_name` (see ACCELERATION_TOPICS)."""
     sec, nanosec = _stamps(msgs)
-    return lateral_batch(sec, nanosec, [lateral_value(m, type_name) for m in msgs], type_name)
+    return lateral_batch(sec, nanosec, [lateral_value(m, type_name, topic) for m in msgs],
+                         type_name, topic)
 
 
 def _command_fault(topic: str, names, count: int, field: str, kind: str) -> Optional[str]:
@@ -194,18 +223,18 @@ def command_batch_from_messages(topic: str, msgs, kind: str) -> SampleBatch:
 
 
 def batch_from_messages(topic: str, msgs, type_name: Optional[str] = None,
-                        command_kind: Optional[str] = None) -> SampleBatch:
+                        command_kind: Optional[str] = None, wheels=ROAD_WHEELS) -> SampleBatch:
     """
     Return a batch of `topic`'s messages.
 
-    Road_profile, lateral_acceleration of `type_name`, or an actuator's command topic giving
-    `command_kind` (force, length or moment).
+    Road_profile (naming `wheels`), lateral or longitudinal_acceleration of `type_name`, or an
+    actuator's command topic giving `command_kind` (force, length or moment).
     """
     if topic == 'road_profile':
-        return road_batch_from_messages(msgs)
+        return road_batch_from_messages(msgs, wheels)
     if topic in ACTUATOR_OF_TOPIC:
         return command_batch_from_messages(topic, msgs, command_kind)
-    return lateral_batch_from_messages(msgs, type_name)
+    return lateral_batch_from_messages(msgs, type_name, topic)
 
 
 def _ints(values):
@@ -231,7 +260,7 @@ def session_batch(session, topic: str, msgs, type_name: Optional[str] = None) ->
     """Return the batch of `topic`'s messages (lateral: of `type_name`) as `session` reads it."""
     actuator = session.command_topics.get(topic)
     kind = session.actuators.command_kind(actuator) if actuator is not None else None
-    return batch_from_messages(topic, msgs, type_name, kind)
+    return batch_from_messages(topic, msgs, type_name, kind, session.road_wheels)
 
 
 def offer_message(session, topic: str, msg, type_name: Optional[str], now_s: float):

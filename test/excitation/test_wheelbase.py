@@ -1,7 +1,7 @@
 """The wheelbase delay: what the front wheels meet reaches each axle behind x / v later."""
 
 import numpy as np
-from panhard_ros.excitation.wheelbase import axle_delays_s, track_at, wheel_inputs
+from panhard_ros.excitation.wheelbase import track_at, wheel_inputs
 from panhard_ros.physics.full_vehicle import FullVehicleModel
 from panhard_ros.physics.full_vehicle_parameters import load_full_vehicle
 from panhard_ros.physics.stepping import ModalFilter
@@ -33,7 +33,7 @@ def test_a_whole_number_of_steps_moves_the_samples_themselves():
     front, rear1, rear2 = (u[:, vehicle_index(vehicle, n)] for n in names)
     assert np.array_equal(front, left)
     assert np.array_equal(rear2[409:], left[:-409]) and not rear2[:409].any()
-    delays = axle_delays_s(vehicle, speed)
+    delays = vehicle.axle_delays_s(speed)
     assert delays[2] == pytest.approx(0.409, rel=1e-12)
     # rear1 is 5.5/6.848 of that: between samples, the track's own linear interpolant.
     steps = delays[1] / DT
@@ -80,4 +80,4 @@ def test_the_slope_is_the_rate_unless_rates_are_given():
 
 def test_a_speed_must_be_positive():
     with pytest.raises(ValueError, match='speed_m_per_s = 0.0'):
-        axle_delays_s(truck(), 0.0)
+        truck().axle_delays_s(0.0)
