@@ -4,14 +4,15 @@ panhard_ros: roll dynamics of Panhard-rod beam-axle vehicles, for ROS 2 and for 
 The Python API (imported when first used, so that a node's start-up does not pay for it):
 
 - `load_vehicle(name_or_path)`: a shipped vehicle or a parameters file;
-- `simulate(vehicle, scenario_or_inputs, ...)`: a `Run` of any model, open or closed loop;
+- `simulate(vehicle, scenario_or_inputs, ...)`: a `Run` of any model, open or closed loop (a
+  full vehicle's: a `FullVehicleRun`);
 - `replay(path, ...)`: a `ReplayResult` of an MCAP recording re-simulated; `Replay` for its
   chunked form.
 """
 
 _API = {
     'load_vehicle': 'simulation', 'simulate': 'simulation', 'Vehicle': 'simulation',
-    'Run': 'run', 'replay': 'replay_engine', 'Replay': 'replay_engine',
+    'Run': 'run', 'FullVehicleRun': 'run', 'replay': 'replay_engine', 'Replay': 'replay_engine',
     'ReplayResult': 'replay_engine', 'ReplayError': 'replay_engine',
 }
 __all__ = sorted(_API)

@@ -278,7 +278,17 @@ class FullVehicleRun(Run):
     against its left ones'), `<axle>_load_transfer_ratio`, `<wheel>_in_contact` (a tyre force
     above zero, `analysis.metrics.off_road`) and `tyre_lift_off` (any wheel off the road).
     `figures()` are `analysis.metrics.RunMetrics`' of the body and the whole vehicle's tyres, with
-    each axle's peak |LTR| and each wheel's smallest force and lift-offs beside them.
+    each axle's peak |LTR| and each wheel's smallest force and lift-offs beside them. Its
+    parameters are `Run`'s; `inputs` are the full vehicle's (`input_names`).
+
+    Examples
+    --------
+    >>> import panhard_ros
+    >>> truck = panhard_ros.load_vehicle('three_axle_truck')
+    >>> run = panhard_ros.simulate(truck, 'pothole', duration_s=2.0)
+    >>> run['front_load_transfer_ratio'].shape, run.input_names[:2]
+    ((2001,), ('road_front_left_m', 'road_front_right_m'))
+
     """
 
     @property
