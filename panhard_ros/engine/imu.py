@@ -125,6 +125,43 @@ def strapdown_reading(kinematics, mount_m, gravity_m_per_s2):
     return angular_rate, specific_force
 
 
+# A full vehicle's (physics.full_vehicle's names), in the order `body_reading` takes them, and
+# the input it also reads: the vehicle's longitudinal acceleration (the body has no x motion).
+BODY_KINEMATICS = ('sprung_roll_rad', 'sprung_pitch_rad', 'sprung_vroll_rate_rad_per_s',
+                   'sprung_vpitch_rate_rad_per_s', 'sprung_ay_m_per_s2', 'sprung_az_m_per_s2',
+                   'sprung_aroll_rad_per_s2', 'sprung_apitch_rad_per_s2')
+LONGITUDINAL_INPUT = 'longitudinal_acceleration_m_per_s2'
+
+
+def body_reading(kinematics, longitudinal_m_per_s2, mount_m, gravity_m_per_s2):
+    """
+    Return (angular rate, specific force) in body axes of an IMU on a body in roll and pitch.
+
+    `kinematics` are BODY_KINEMATICS (the roll phi, the pitch theta, their rates and
+    accelerations, the cg's inertial y and z accelerations), `longitudinal_m_per_s2` the cg's
+    x acceleration. The body's attitude is R = Ry(theta) Rx(phi) (no yaw; + pitch is nose down,
+    REP 103), so that its rates are (phi', theta' cos phi, -theta' sin phi) in body axes; the
+    point's acceleration is the cg's plus alpha x r + omega x (omega x r) in road axes, and the
+    specific force that less gravity, turned into body axes. With no pitch it is
+    `strapdown_reading`'s.
+    """
+    roll, pitch, roll_rate, pitch_rate, ay, az, aroll, apitch = kinematics
+    cr, sr, cp, sp = np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch)
+    zero = np.zeros_like(roll)
+    # R = Ry(pitch) Rx(roll), body to road axes: its columns are the body's axes.
+    rotation = np.array([[cp, sp * sr, sp * cr], [zero, cr, -sr], [-sp, cp * sr, cp * cr]])
+    r = np.einsum('ij...,j->i...', rotation, np.asarray(mount_m, float))
+    omega = np.array([roll_rate * cp, pitch_rate, -roll_rate * sp])
+    alpha = np.array([aroll * cp - roll_rate * pitch_rate * sp, apitch,
+                      -aroll * sp - roll_rate * pitch_rate * cp])
+    accel = (np.array([longitudinal_m_per_s2 + zero, ay + zero, az + zero])
+             + np.cross(alpha, r, axis=0) + np.cross(omega, np.cross(omega, r, axis=0), axis=0))
+    accel[2] = accel[2] + gravity_m_per_s2
+    specific_force = np.einsum('ji...,j...->i...', rotation, accel)
+    angular_rate = np.array([roll_rate + zero, pitch_rate * cr, -pitch_rate * sr])
+    return angular_rate, specific_force
+
+
 def roll_plane_reading(angular_rate, specific_force) -> tuple:
     """
     Return what a reading says of the roll plane: (roll rate, specific force y, z), body axes.
@@ -160,13 +197,18 @@ class StrapdownImu:
             self._block = (block, rows)
         return rows[index % NOISE_BLOCK]
 
-    def read(self, kinematics, gravity_m_per_s2: float):
+    def read(self, kinematics, gravity_m_per_s2: float, longitudinal_m_per_s2=None):
         """
         Return the next sample's (angular rate, specific force), body axes, errors included.
 
-        `kinematics` are SPRUNG_KINEMATICS now; the sample index advances by one.
+        `kinematics` are SPRUNG_KINEMATICS now (a roll plane), or BODY_KINEMATICS with the
+        longitudinal acceleration (a full vehicle); the sample index advances by one.
         """
-        rate, force = strapdown_reading(kinematics, self.settings.mount_m, gravity_m_per_s2)
+        if longitudinal_m_per_s2 is None:
+            rate, force = strapdown_reading(kinematics, self.settings.mount_m, gravity_m_per_s2)
+        else:
+            rate, force = body_reading(kinematics, longitudinal_m_per_s2, self.settings.mount_m,
+                                       gravity_m_per_s2)
         rate = rate + self.gyroscope_bias_rad_per_s
         force = force + self.accelerometer_bias_m_per_s2
         if self._noisy:

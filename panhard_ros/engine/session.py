@@ -23,7 +23,8 @@ from .acceptance import (
 )
 from .actuators import Actuation, ActuatorSettings, COMMAND_TOPICS, passive
 from .clocked import ClockedSimulation
-from .imu import ImuSettings, SPRUNG_KINEMATICS, StrapdownImu
+from .imu import BODY_KINEMATICS, ImuSettings, LONGITUDINAL_INPUT, SPRUNG_KINEMATICS
+from .imu import StrapdownImu
 from .wheel_tracks import WheelTracksSimulation
 from ..analysis.metrics import LTR_WARNING_THRESHOLD, off_road
 from ..physics.drawing import body_point
@@ -365,7 +366,11 @@ class SimulationSession:
         was_nonlinear = self.sim is not None and self.built.nonlinear
         self.built = built
         names = built.names
-        self._kinematics = [names.index(name) for name in SPRUNG_KINEMATICS]
+        self._kinematics = [names.index(name) for name in (
+            BODY_KINEMATICS if built.full_vehicle else SPRUNG_KINEMATICS)]
+        # A full vehicle's IMU reads its longitudinal acceleration too: where it is in [x, u].
+        self._longitudinal = (built.model.n_states + built.model.input_names.index(
+            LONGITUDINAL_INPUT) if built.full_vehicle else None)
         old = self.sim
         if (keep_state and old is not None and old.stepper.x.shape[0] == built.model.n_states
                 and built.nonlinear == was_nonlinear):
@@ -412,7 +417,8 @@ class SimulationSession:
 
     def _read_imu(self, time_ns: int, state):
         kinematics = self.built.output_of_state(state)[self._kinematics]
-        rate, force = self.imu.read(kinematics, self.gravity_m_per_s2)
+        longitudinal = None if self._longitudinal is None else state[self._longitudinal]
+        rate, force = self.imu.read(kinematics, self.gravity_m_per_s2, longitudinal)
         self.imu_samples.append((time_ns, rate, force))
 
     def take_imu_samples(self) -> list:

@@ -290,7 +290,8 @@ class FullVehicleModel(SecondOrderModel):
         """
         Output maps y = C x + D u + e: positions, velocities, accelerations and forces.
 
-        Positions in the road frame (m, rad; the body's at its cg with the payloads);
+        Positions in the road frame (m, rad; the body's at its cg with the payloads; a bogie's
+        beam its pitch, with its rate and acceleration);
         accelerations inertial (a_y added to the lateral ones); forces in N, each the element's
         whole force: springs, dampers and tyres + in compression, `<axle>_tyre_lateral` the
         road's lateral force on the axle's tyres (+ left), `<axle>_panhard_rod` the rod's axial
@@ -319,6 +320,7 @@ class FullVehicleModel(SecondOrderModel):
                      'pitch_rad': 'vpitch_rate_rad_per_s'}
         acc_axes = {'y_m': 'ay_m_per_s2', 'z_m': 'az_m_per_s2', 'roll_rad': 'aroll_rad_per_s2',
                     'pitch_rad': 'apitch_rad_per_s2'}
+        bodies += [(b, ('pitch_rad',), (0.0,)) for b in v.bogie_names]
         for body, axes, rest in bodies:
             for axis, r in zip(axes, rest):
                 j = t[self._index[f'{body}_{axis}']]

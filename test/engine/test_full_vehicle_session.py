@@ -125,10 +125,13 @@ def test_the_imu_reads_the_full_vehicles_body(truck):
     samples = session.take_imu_samples()
     assert len(samples) == 51   # 100 Hz from the first tick on
     _, rate, force = samples[0]
-    # At rest in the turn (a_y = 1 m/s^2): the specific force is gravity and the turn's.
-    assert np.hypot(force[1], force[2]) == pytest.approx(np.hypot(1.0, vehicle.gravity_m_per_s2),
-                                                         rel=1e-9)
-    assert rate[0] == pytest.approx(0.0, abs=1e-12)
+    # At rest in a braking turn (a_y = 1, a_x = -2 m/s^2): the specific force is gravity's
+    # reaction, the turn's and the braking's, in the body's axes (pitched and rolled).
+    assert np.linalg.norm(force) == pytest.approx(
+        np.linalg.norm([-2.0, 1.0, vehicle.gravity_m_per_s2]), rel=1e-9)
+    assert not np.any(np.abs(rate) > 1e-12)
+    # Then the road moves the body: the gyroscopes read its pitch rate (about y) too.
+    assert np.abs(np.array([s[1][1] for s in samples])).max() > 1e-4
 
 
 def flat(mapping, prefix=''):

@@ -187,3 +187,27 @@ def test_sampling_the_imu_leaves_the_trajectory_to_the_bit(built):
         assert len(session.take_imu_samples()) == (int(rate_hz) + 1 if rate_hz else 0)
     np.testing.assert_array_equal(finals[0], finals[1])
     np.testing.assert_array_equal(finals[0], finals[2])
+
+
+def test_a_body_in_roll_and_pitch_reads_as_the_roll_plane_without_pitch():
+    from panhard_ros.engine.imu import body_reading, strapdown_reading
+    mount = np.array([0.3, 0.4, -0.5])
+    roll_plane = strapdown_reading((0.05, 0.3, 1.2, 9.0, 0.7), mount, 9.81)
+    body = body_reading((0.05, 0.0, 0.3, 0.0, 1.2, 9.0, 0.7, 0.0), 0.0, mount, 9.81)
+    assert np.array_equal(np.array(roll_plane), np.array(body))
+
+
+def test_a_pitched_body_at_rest_reads_gravity_and_braking_in_its_axes():
+    from panhard_ros.engine.imu import body_reading
+    g, pitch = 9.81, 0.02
+    rate, force = body_reading((0.0, pitch, 0, 0, 0, 0, 0, 0), -3.0, np.zeros(3), g)
+    # Nose down (+ pitch): gravity's reaction tips back along x; braking (-3) reads -3 on x.
+    assert force == pytest.approx([-3.0 * np.cos(pitch) - g * np.sin(pitch), 0.0,
+                                   -3.0 * np.sin(pitch) + g * np.cos(pitch)])
+    assert not rate.any()
+    # A pitch rate on a rolled body: its body-axis components.
+    rate, _ = body_reading((0.1, 0.0, 0.0, 0.5, 0, 0, 0, 0), 0.0, np.zeros(3), g)
+    assert rate == pytest.approx([0.0, 0.5 * np.cos(0.1), -0.5 * np.sin(0.1)])
+    # An IMU ahead of the cg on a pitching body: the centripetal and the tangential terms.
+    rate, force = body_reading((0.0, 0.0, 0.0, 2.0, 0, 0, 0, 4.0), 0.0, np.array([1.5, 0, 0]), g)
+    assert force == pytest.approx([-2.0 ** 2 * 1.5, 0.0, g - 4.0 * 1.5])

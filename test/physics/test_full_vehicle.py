@@ -320,3 +320,60 @@ def test_the_truck_has_the_modes_of_a_body_on_three_axles():
     body = [m.dominant_motion for m in modes[:4]]
     assert sorted(body) == ['sprung_lateral', 'sprung_pitch', 'sprung_roll', 'sprung_vertical']
     assert all(m.damped_frequency_hz > 8.0 for m in modes[4:])
+
+
+def undamped(vehicle):
+    axles = tuple(replace(a, damping_n_s_per_m=0.0, tyre_vertical_damping_n_s_per_m=0.0,
+                          tyre_lateral_damping_n_s_per_m=0.0, lateral_damping_n_s_per_m=0.0)
+                  for a in vehicle.axles)
+    return replace(vehicle, axles=axles)
+
+
+def test_the_undamped_truck_keeps_its_energy():
+    model = FullVehicleModel(undamped(truck('e')))
+    x0 = model.static_state()
+    kick = np.zeros_like(x0)
+    kick[model.n_coordinates:] = 0.05   # every coordinate set moving from rest
+    x = ModalFilter(model.system.discretize(DT)).run(x0 + kick,
+                                                     np.zeros((20001, len(model.input_names))))
+    energy = model.energy(x)
+    assert energy[0] > 0.0
+    assert np.abs(energy - energy[0]).max() <= 1e-9 * energy[0]
+
+
+def mirrored(vehicle):
+    """Return the vehicle mirrored in its centre plane (payloads across, rods on the far side)."""
+    side = {'left': 'right', 'right': 'left'}
+    axles = tuple(replace(a, rod_axle_end_side=side[a.rod_axle_end_side]) for a in vehicle.axles)
+    payloads = tuple(replace(p, y_m=-p.y_m) for p in vehicle.payloads)
+    b = vehicle.body
+    body = replace(b, sprung_cg_lateral_offset_m=-b.sprung_cg_lateral_offset_m,
+                   sprung_roll_pitch_product_kg_m2=-b.sprung_roll_pitch_product_kg_m2)
+    return replace(vehicle, body=body, axles=axles, payloads=payloads)
+
+
+@pytest.mark.parametrize('rods', [False, True])
+def test_a_mirrored_vehicle_on_the_mirrored_road_mirrors_its_motion(rods):
+    vehicle = truck('e')
+    if rods:   # every axle on a Panhard rod instead of lateral springs, inclined
+        vehicle = replace(vehicle, axles=tuple(replace(a, lateral_location='panhard_rod',
+                                                       rod_installation_angle_rad=0.03)
+                                               for a in vehicle.axles))
+    model, image = FullVehicleModel(vehicle), FullVehicleModel(mirrored(vehicle))
+    u = np.zeros((3000, len(model.input_names)))
+    u[:, model.input_names.index('road_front_left_m')] = 0.02 * np.sin(np.arange(3000) * 0.01)
+    u[:, model.input_names.index('lateral_acceleration_m_per_s2')] = 1.0
+    swap = [model.input_names.index(n.replace('left', '#').replace('right', 'left')
+                                    .replace('#', 'right')) for n in model.input_names]
+    u_image = u[:, swap]
+    u_image[:, model.input_names.index('lateral_acceleration_m_per_s2')] *= -1.0
+    y, rest = responses(model, u)
+    y_image, rest_image = responses(image, u_image)
+    names = model.system.output_names
+    for name, sign in (('sprung_y_m', -1), ('sprung_roll_rad', -1), ('sprung_z_m', 1),
+                       ('sprung_pitch_rad', 1), ('front_tyre_left', 1)):
+        other = name.replace('left', 'right') if 'left' in name else name
+        i, j = names.index(name), image.system.output_names.index(other)
+        motion = y[:, i] - rest[i]
+        assert np.abs((y_image[:, j] - rest_image[j]) - sign * motion).max() <= 1e-9 * np.abs(
+            motion).max(), name

@@ -95,3 +95,43 @@ def test_the_urdf_follows_the_parameters():
     assert kinematics.parent_joint['panhard_rod'].origin.xyz == pytest.approx([0, -0.3, 0.1])
     rod = next(link for link in kinematics.robot.links if link.name == 'panhard_rod')
     assert rod.visual.geometry.length == pytest.approx(narrow.rod_length_m)
+
+
+def test_a_full_vehicles_urdf_puts_its_body_axles_and_wheels_where_the_model_has_them():
+    import numpy as np
+    from panhard_ros.physics.full_vehicle import FullVehicleModel
+    from panhard_ros.physics.full_vehicle_parameters import load_full_vehicle
+    from panhard_ros.ros.robot_model import (
+        full_vehicle_joint_names, full_vehicle_joint_positions, full_vehicle_urdf,
+    )
+    from panhard_ros.physics.stepping import ModalFilter
+    vehicle = load_full_vehicle(vehicle_config('three_axle_truck_load_e'))[0]
+    model = FullVehicleModel(vehicle)
+    kinematics = Kinematics(full_vehicle_urdf(model))
+    names = full_vehicle_joint_names(vehicle)
+    assert sorted(kinematics.moving_joints()) == sorted(names)
+    # A one-sided road: the body rolls and pitches, the axles move.
+    n = 1500
+    u = np.zeros((n, len(model.input_names)))
+    u[:, model.input_names.index('road_front_left_m')] = 0.05 * np.sin(
+        np.linspace(0, np.pi, n))
+    x = ModalFilter(model.system.discretize(1e-3)).run(model.static_state(), u)
+    out = model.system.output(x[::100], u[::100])
+    for row in out:
+        y = dict(zip(model.system.output_names, row))
+        pose = kinematics.pose('sprung_mass', dict(zip(names, full_vehicle_joint_positions(
+            vehicle, y))))
+        xc = model.body.cg_m[0]
+        assert pose[:3, 3] == pytest.approx([xc, y['sprung_y_m'], y['sprung_z_m']], abs=1e-12)
+        # The attitude is Ry(pitch) Rx(roll): its body y axis and x axis.
+        roll, pitch = y['sprung_roll_rad'], y['sprung_pitch_rad']
+        assert pose[:3, 0] == pytest.approx([math.cos(pitch), 0.0, -math.sin(pitch)], abs=1e-12)
+        assert pose[:3, 1] == pytest.approx([math.sin(pitch) * math.sin(roll), math.cos(roll),
+                                             math.cos(pitch) * math.sin(roll)], abs=1e-12)
+        positions = dict(zip(names, full_vehicle_joint_positions(vehicle, y)))
+        for axle, a in zip(vehicle.axle_names, vehicle.axles):
+            wheel = kinematics.pose(f'{axle}_wheel_left', positions)[:3, 3]
+            r = y[f'{axle}_roll_rad']
+            assert wheel == pytest.approx([a.x_m, y[f'{axle}_y_m'] + a.half_tyre_track_m
+                                           * math.cos(r), y[f'{axle}_z_m']
+                                           + a.half_tyre_track_m * math.sin(r)], abs=1e-12)
