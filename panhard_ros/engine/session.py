@@ -29,7 +29,7 @@ from .wheel_tracks import WheelTracksSimulation
 from ..analysis.metrics import LTR_WARNING_THRESHOLD, off_road
 from ..physics.drawing import body_point
 from ..physics.full_vehicle import FullVehicleModel
-from ..physics.full_vehicle_parameters import full_vehicle_from_flat, FullVehicleParameters
+from ..physics.full_vehicle_parameters import FullVehicleParameters, vehicle_from_flat
 from ..physics.kinetostatics import KinetostaticModel, RollCentreTable
 from ..physics.nonlinear import (
     compile_integrator,
@@ -38,7 +38,7 @@ from ..physics.nonlinear import (
     NonlinearStepper,
     RecordRunner,
 )
-from ..physics.parameters import from_flat, ModelOptions, ParameterError
+from ..physics.parameters import ModelOptions, ParameterError
 from ..physics.parameters import ParameterSpec as P
 from ..physics.roll_plane import ANTI_ROLL_MOMENT, load_transfer_ratio, ROD_EXTENSION, ROD_FORCE
 from ..physics.roll_plane import RollPlaneModel
@@ -225,8 +225,7 @@ def session_from_parameters(values, vehicle=None, options=None, *, step_s=None, 
     cannot be built.
     """
     if vehicle is None or options is None:
-        from_values = (full_vehicle_from_flat(values) if 'vehicle.axles' in values
-                       else from_flat(values))
+        from_values = vehicle_from_flat(values)
         vehicle = from_values[0] if vehicle is None else vehicle
         options = from_values[1] if options is None else options
     actuators = ActuatorSettings.from_parameters(values)
@@ -604,11 +603,15 @@ class SimulationSession:
 
         `<axle>_load_transfer_ratio`, `load_transfer_ratio` (its right tyres' load against its
         left ones'), `<wheel>_in_contact` (the linear tyre's force above zero), `tyre_lift_off`
-        and `rolled_over` (the linear model does not roll over).
+        and `rolled_over` (the linear model does not roll over); `<axle>_roll_centre_y_m` /
+        `_z_m`, its geometric roll centre (`AxleParameters.roll_centre_offset_m`) moving with
+        the axle, in the road frame (`roll_centre_table_clipped`: False, there is no table).
         """
         vehicle = self.model.vehicle
         sides = {'left': 0.0, 'right': 0.0}
-        for axle in vehicle.axle_names:
+        for axle, parameters in zip(vehicle.axle_names, vehicle.axles):
+            rc = body_point(y, axle, parameters.roll_centre_offset_m)
+            y[f'{axle}_roll_centre_y_m'], y[f'{axle}_roll_centre_z_m'] = rc
             left, right = y[f'{axle}_tyre_left'], y[f'{axle}_tyre_right']
             y[f'{axle}_load_transfer_ratio'] = float(load_transfer_ratio(left, right))
             sides['left'] += left
@@ -618,4 +621,5 @@ class SimulationSession:
         y['load_transfer_ratio'] = float(load_transfer_ratio(sides['left'], sides['right']))
         y['tyre_lift_off'] = not all(y[f'{w}_in_contact'] for w in vehicle.wheel_names)
         y['rolled_over'] = False
+        y['roll_centre_table_clipped'] = False
         return y

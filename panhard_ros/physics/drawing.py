@@ -39,7 +39,8 @@ def body_point(y, body, offset_m):
     Return (y, z) in the road frame of the point `offset_m` (y, z) from a body's cg, body axes.
 
     `y` holds the named outputs (scalars, or arrays over a run: the points over it); `body` is
-    'sprung' or 'unsprung'. The body's cg plus the offset turned by the body's roll.
+    the prefix of its outputs: 'sprung' or 'unsprung', or a full vehicle's axle. The body's cg
+    plus the offset turned by the body's roll.
     """
     roll = y[f'{body}_roll_rad']
     dy, dz = offset_m

@@ -26,8 +26,8 @@ from typing import Any, Mapping, Tuple
 
 from .parameters import _coerce as coerce_section
 from .parameters import (
-    load_file, ModelOptions, PanhardRodGeometry, ParameterError, ParameterSpec, setting, validate,
-    VehicleParameters,
+    from_flat, load_file, ModelOptions, names_list, PanhardRodGeometry, ParameterError,
+    ParameterSpec, schema_specs, setting, validate, VehicleParameters,
 )
 
 _POS = {'low': 0.0, 'low_open': True}
@@ -142,6 +142,23 @@ class AxleParameters(PanhardRodGeometry):
         s = self.axle_end_sign
         return -s * self.rod_length_m * (1.0 - math.cos(self.rod_installation_angle_rad))
 
+    @property
+    def roll_centre_offset_m(self) -> Tuple[float, float]:
+        """
+        Return the axle's geometric roll centre (y, z) from its cg, axle axes, reference pose.
+
+        Where the line of its lateral link crosses the body's centre plane: a Panhard rod's
+        line (through E, inclined at the installation angle), a lateral spring's horizontal
+        line at its height. (The roll plane's roll centre is the kinetostatic one, under load;
+        for a level rod at rest the two are the same point.)
+        """
+        y0, z = self.centre_y_m, self.rod_above_unsprung_cg_m
+        if self.lateral_location == 'panhard_rod':
+            s, a0 = self.axle_end_sign, self.rod_installation_angle_rad
+            # E at y0 + s e; along the rod, y changes by -s cos(a0) and z by sin(a0).
+            z += (y0 + s * self.rod_axle_half_track_m) / (s * math.cos(a0)) * math.sin(a0)
+        return 0.0 - y0, z
+
     @classmethod
     def from_roll_plane(cls, p: VehicleParameters, x_m: float = 0.0) -> 'AxleParameters':
         """Return the axle of a roll-plane vehicle, at `x_m` (its rigid Panhard rod)."""
@@ -180,7 +197,7 @@ class BogieParameters:
         'user', **_POS)
 
     def __post_init__(self):
-        object.__setattr__(self, 'axles', _names('axles', self.axles))
+        object.__setattr__(self, 'axles', names_list('axles', self.axles))
         for f in fields(self):
             if f.name != 'axles':   # (a list of names, not of numbers)
                 ParameterSpec.from_row(f.name, {'default': f.default, **f.metadata}).check(
@@ -337,15 +354,6 @@ def is_full_vehicle(body: Mapping[str, Any]) -> bool:
     return isinstance(vehicle, Mapping) and 'axles' in vehicle
 
 
-def _names(section: str, value) -> tuple:
-    if value is None:
-        return ()
-    if isinstance(value, str) or not hasattr(value, '__iter__') or not all(
-            isinstance(v, str) for v in value):
-        raise ParameterError(f'{section} = {value!r}: expected a list of names')
-    return tuple(value)
-
-
 def full_vehicle_from_mapping(body: Mapping[str, Any]):
     """
     Build (FullVehicleParameters, ModelOptions) from a full-vehicle file's parameters.
@@ -354,7 +362,7 @@ def full_vehicle_from_mapping(body: Mapping[str, Any]):
     `bogie`, `payload` and `model` sections.
     """
     vehicle = dict(body.get('vehicle') or {})
-    lists = {key: _names(f'vehicle.{key}', vehicle.pop(key, ()))
+    lists = {key: names_list(f'vehicle.{key}', vehicle.pop(key, ()))
              for key in ('axles', 'bogies', 'payloads')}
     parts = {}
     for key, section in (('axles', 'axle'), ('bogies', 'bogie'), ('payloads', 'payload')):
@@ -416,6 +424,77 @@ def full_vehicle_from_flat(values: Mapping[str, Any]):
             item, _, key = rest.partition('.')
             nested[section].setdefault(item, {})[key] = value
     return full_vehicle_from_mapping(nested)
+
+
+def vehicle_from_flat(values: Mapping[str, Any]):
+    """
+    Build (vehicle, ModelOptions) from flat node (or recorded) parameters, either kind.
+
+    A full vehicle's (`vehicle.axles` among them: `full_vehicle_from_flat`), else a roll
+    plane's (`parameters.from_flat`): every node, the session and the replay build theirs here.
+    """
+    return (full_vehicle_from_flat(values) if 'vehicle.axles' in values
+            else from_flat(values))
+
+
+LIST_FIELDS = {'axles': 'axle', 'bogies': 'bogie', 'payloads': 'payload'}
+
+
+def section_specs() -> list:
+    """Return every full-vehicle ParameterSpec once, a section's named `axle.<name>.*` (docs)."""
+    return [*flat_specs({}), *(_fixed(section, spec) for section in LIST_FIELDS.values()
+                               for spec in schema_specs(_SECTIONS[section], f'{section}.<name>'))]
+
+
+def _fixed(section: str, spec: ParameterSpec) -> ParameterSpec:
+    """Return a section's spec as a node declares it: what shapes the model is read-only."""
+    field_name = spec.name.rsplit('.', 1)[1]
+    if section == 'axle' and field_name == 'lateral_location':
+        return replace(spec, read_only=True)
+    if section == 'bogie' and field_name == 'axles':
+        return replace(spec, read_only=True, names=True)
+    return spec
+
+
+def flat_specs(values: Mapping[str, Any]) -> list:
+    """
+    Return the ParameterSpecs of a full vehicle's flat parameters, for the parts `values` list.
+
+    `values` holds at least `vehicle.axles` (and `vehicle.bogies`, `vehicle.payloads` if any,
+    each axle's `lateral_location` if not the default), as a node's overrides do: the names
+    decide which parameters there are, so they and the locations are read-only. An axle has
+    the fields of its lateral location only; `model.kind` is the one model option.
+    """
+    specs = [ParameterSpec(f'vehicle.{key}', (), f'the {section}s, each with its section '
+                           f'{section}.<name>.*' + (', front to back' if key == 'axles' else ''),
+                           read_only=True, names=True)
+             for key, section in LIST_FIELDS.items()]
+    specs += schema_specs(BodyParameters, 'vehicle')
+    lists = {key: names_list(f'vehicle.{key}', values.get(f'vehicle.{key}'))
+             for key in LIST_FIELDS}
+    for key, section in LIST_FIELDS.items():
+        for name in lists[key]:
+            _check_name(key, name)
+            prefix = f'{section}.{name}'
+            location = values.get(f'{prefix}.lateral_location', AxleParameters.lateral_location)
+            for spec in schema_specs(_SECTIONS[section], prefix):
+                field_name = spec.name[len(prefix) + 1:]
+                if section != 'axle' or not any(field_name in only and kind != location
+                                                for kind, only in LOCATION_FIELDS.items()):
+                    specs.append(_fixed(section, spec))
+    kind = next(s for s in schema_specs(ModelOptions, 'model') if s.name == 'model.kind')
+    return specs + [replace(kind, read_only=True)]
+
+
+def flat_parameters(section: Mapping[str, Any], prefix: str = '') -> dict:
+    """Return a parameters file's nested mapping as a node holds it: {'axle.front.x_m': ...}."""
+    flat = {}
+    for key, value in section.items():
+        if isinstance(value, Mapping):
+            flat.update(flat_parameters(value, f'{prefix}{key}.'))
+        else:
+            flat[f'{prefix}{key}'] = value
+    return flat
 
 
 def ros_parameters(values: Mapping[str, Any]) -> Mapping[str, Any]:

@@ -378,7 +378,8 @@ class ParameterSpec:
 
     The vehicle, model and scenario specs come from their dataclasses' `schema`; the nodes' own
     settings are written as specs. `low`/`high` bound numbers (`low_open`: strictly above low),
-    `choices` lists the allowed values; the unit is SI unless `unit` says otherwise.
+    `choices` lists the allowed values; the unit is SI unless `unit` says otherwise; `names`
+    makes a tuple default a list of names (a full vehicle's `vehicle.axles`), not of numbers.
     """
 
     name: str
@@ -391,6 +392,7 @@ class ParameterSpec:
     choices: Any = None
     read_only: bool = False
     source: str = ''
+    names: bool = False
 
     @classmethod
     def from_row(cls, name, row, read_only=False) -> 'ParameterSpec':
@@ -408,7 +410,7 @@ class ParameterSpec:
         if self.choices is not None:
             return ', '.join(str(c) for c in self.choices)
         if self.kind is tuple:
-            return 'list of numbers'
+            return 'list of names' if self.names else 'list of numbers'
         if self.low is None and self.high is None:
             return 'any'
         if self.high is None:
@@ -422,7 +424,8 @@ class ParameterSpec:
         if isinstance(self.default, float):
             return f'{self.default:g}'
         if isinstance(self.default, tuple):
-            return '[' + ', '.join(f'{v:g}' for v in self.default) + ']'
+            return '[' + ', '.join(str(v) if self.names else f'{v:g}'
+                                   for v in self.default) + ']'
         return str(self.default) if self.default != '' else '(empty)'
 
     def check(self, value) -> None:
@@ -437,6 +440,8 @@ class ParameterSpec:
         elif isinstance(self.default, bool):
             if not isinstance(value, bool):
                 raise ParameterError(f'{self.name} = {value!r}: expected true or false')
+        elif self.names:
+            names_list(self.name, value)
         elif isinstance(self.default, tuple):
             for v in _numbers(self.name, value):
                 _check_number(self.name, v, {'low': None, 'high': None, 'low_open': False,
@@ -467,6 +472,16 @@ def checked_values(specs, values) -> dict:
         spec.check(value)
         checked[spec.name.split('.', 1)[1]] = spec.kind(value)
     return checked
+
+
+def names_list(name, value) -> tuple:
+    """Return a list-of-names parameter as a tuple of str (None, a ROS unset list: empty)."""
+    if value is None:
+        return ()
+    if isinstance(value, str) or not hasattr(value, '__iter__') or not all(
+            isinstance(v, str) for v in value):
+        raise ParameterError(f'{name} = {value!r}: expected a list of names')
+    return tuple(value)
 
 
 def _numbers(name, value) -> tuple:

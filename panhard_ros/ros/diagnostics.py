@@ -67,7 +67,7 @@ class SimulationDiagnostics:
             ('steps_skipped', sim.steps_skipped),
             ('paused', session.paused),
             ('model_kind', 'nonlinear' if session.built.nonlinear else 'linear'),
-            ('model_dof', 5 if session.built.nonlinear else session.model.options.dof),
+            ('model_dof', model_dof(session)),
             ('recording', recording.summary()),
             ('imu.samples', session.imu.samples if session.imu is not None else 0),
         ]
@@ -171,13 +171,23 @@ class SimulationDiagnostics:
             message = f'|LTR| = {abs(ltr):.3f} > {threshold:g}: rollover warning'
         else:
             level, message = DiagnosticStatus.OK, f'|LTR| = {abs(ltr):.3f}'
+        axles = session.model.vehicle.axle_names if session.built.full_vehicle else ()
         arr.status.append(messages.diagnostic_status(
             f'{hw}: rollover', hw, level, message,
             [('load_transfer_ratio', ltr), ('warning_threshold', threshold),
-             ('rolled_over', outputs['rolled_over'])]))
+             ('rolled_over', outputs['rolled_over'])]
+            + [(f'{axle}_load_transfer_ratio', outputs[f'{axle}_load_transfer_ratio'])
+               for axle in axles]))
         self.wall_s, self.clock_s = wall, now_s
         self.steps, self.overruns, self.rejected = sim.steps_total, sim.overruns, rejected_total
         return arr
+
+
+def model_dof(session) -> int:
+    """Return the degrees of freedom of the session's model (the roll plane's options')."""
+    if session.built.full_vehicle:
+        return session.model.n_coordinates
+    return 5 if session.built.nonlinear else session.model.options.dof
 
 
 def publishers_of(node, entry):

@@ -141,13 +141,13 @@ def odometry_prototype(frame_id: str, child_frame_id: str) -> Odometry:
     return msg
 
 
-def odometry_values(y, prefix):
-    """ODOMETRY_FIELDS of one body: pose in the road frame, twist in the body frame."""
+def odometry_values(y, prefix, x_m=0.0):
+    """ODOMETRY_FIELDS of one body (cg at `x_m`): pose in the road frame, twist in body axes."""
     roll = y[f'{prefix}_roll_rad']
     qx, _, _, qw = quaternion_about_x(roll)
     vy, vz = y[f'{prefix}_vy_m_per_s'], y[f'{prefix}_vz_m_per_s']
     c, s = math.cos(roll), math.sin(roll)
-    return (0.0, y[f'{prefix}_y_m'], y[f'{prefix}_z_m'], qx, 0.0, 0.0, qw,
+    return (x_m, y[f'{prefix}_y_m'], y[f'{prefix}_z_m'], qx, 0.0, 0.0, qw,
             0.0, c * vy + s * vz, -s * vy + c * vz, y[f'{prefix}_vroll_rate_rad_per_s'], 0.0, 0.0)
 
 
@@ -171,9 +171,9 @@ def point_prototype(frame_id: str) -> PointStamped:
     return msg
 
 
-def point_values(y_m: float, z_m: float):
-    """POINT_FIELDS of a point in the road's y-z plane."""
-    return (0.0, float(y_m), float(z_m))
+def point_values(y_m: float, z_m: float, x_m: float = 0.0):
+    """POINT_FIELDS of a point in the road frame (the roll plane's at x = 0)."""
+    return (float(x_m), float(y_m), float(z_m))
 
 
 def forces_prototype() -> JointState:

@@ -50,8 +50,13 @@ def params_files(argv):
     return [ros[i + 1] for i, arg in enumerate(ros[:-1]) if arg == '--params-file']
 
 
-def check_params_file(path):
-    """Raise ParameterError naming `path` unless it exists and is a ROS 2 parameters file."""
+def check_params_file(path, full_vehicle=False):
+    """
+    Raise ParameterError naming `path` unless it exists and is a ROS 2 parameters file.
+
+    A full vehicle's file (`vehicle.axles`) is refused unless the node takes one
+    (`full_vehicle`).
+    """
     file = Path(path)
     if not file.is_file():
         raise ParameterError(f'params file {path}: no such file')
@@ -63,11 +68,10 @@ def check_params_file(path):
     if not _node_entries(content):
         raise ParameterError(f'params file {path}: expected <node name or /**>: ros__parameters: '
                              f'{{...}} (under namespaces if any) at the top level')
-    if _sets_vehicle(content, 'axles'):
+    if not full_vehicle and _sets_vehicle(content, 'axles'):
         raise ParameterError(
-            f'params file {path} describes a full vehicle (vehicle.axles): the nodes run '
-            'roll-plane vehicles only for now; the full vehicle runs in the Python API '
-            '(panhard_ros.simulate) and in panhard-study (doc/full_vehicle.md)')
+            f'params file {path} describes a full vehicle (vehicle.axles): this node takes '
+            'roll-plane vehicles only; sim_node runs a full vehicle (doc/full_vehicle.md)')
 
 
 def _node_entries(entry) -> bool:
@@ -111,7 +115,8 @@ def _sets_vehicle(entry, field=None) -> bool:
     return any(_sets_vehicle(value, field) for value in entry.values())
 
 
-def run_node(name, make_node, args=None, errors=(), done=None, failure=None, help_text=None):
+def run_node(name, make_node, args=None, errors=(), done=None, failure=None, help_text=None,
+             full_vehicle=False):
     """
     Create a node with `make_node()` and spin it; return the process exit code.
 
@@ -119,7 +124,8 @@ def run_node(name, make_node, args=None, errors=(), done=None, failure=None, hel
     parameters (ParameterError, rclpy's ParameterException and `errors`), including a params
     file that is missing or does not parse, print one line naming them and give 2;
     SIGINT/SIGTERM, or `done(node)` becoming true, give a clean 0; `failure(node)` returning a
-    message (the node has stopped on an unexpected error) gives 1.
+    message (the node has stopped on an unexpected error) gives 1. A full vehicle's params
+    file is refused unless `full_vehicle`.
     """
     argv = sys.argv if args is None else args
     if help_text is not None and wants_help(argv):
@@ -127,7 +133,7 @@ def run_node(name, make_node, args=None, errors=(), done=None, failure=None, hel
         return 0
     try:
         for path in params_files(argv):
-            check_params_file(path)
+            check_params_file(path, full_vehicle)
         rclpy.init(args=args)
     except ParameterError as exc:
         print(f'{name}: invalid parameters: {exc}', file=sys.stderr)

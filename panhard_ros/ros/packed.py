@@ -40,9 +40,11 @@ _PRIMITIVE_SIZES = {'boolean': 1, 'octet': 1, 'byte': 1, 'char': 1, 'uint8': 1, 
 _ENCAPSULATION = 4   # the CDR header; alignment counts from its end
 
 
-def _content_mask(msg, length: int) -> bytearray:
+def _content_mask(msg, length: int):
     """
-    Return a mask of `msg`'s serialised bytes that carry data (1) rather than padding (0).
+    Return (mask, end): which of `msg`'s serialised bytes carry data (1), not padding (0).
+
+    `end` is where its content ends (rclpy's buffer may hold bytes past it).
 
     Walks the message's fields in CDR order: primitives aligned to their size, strings and
     sequences as a 4-byte length and their elements, fixed arrays element by element.
@@ -84,42 +86,26 @@ def _content_mask(msg, length: int) -> bytearray:
                 walk(getattr(value, name), field_kind)
 
     walk(msg, type(msg).__name__)
-    return mask
+    return mask, position
 
 
 def serialize(msg) -> bytes:
     """
     Serialise `msg` as rclpy does, without bytes past its content and with its padding zeroed.
 
-    The content's end is the shortest prefix that deserialises (Fast CDR refuses a buffer that
-    ends inside a field): one decode where nothing follows the content, else a bisection.
+    The content's end is the fields' walk's (`_content_mask`), checked by one decode: Fast CDR
+    refuses a buffer that ends inside a field.
     """
-    data = np.frombuffer(_serialize_content(msg), np.uint8)
-    return (data * np.frombuffer(_content_mask(msg, len(data)), np.uint8)).tobytes()
-
-
-def _serialize_content(msg) -> bytes:
-    """Return rclpy's serialisation of `msg` cut to its content (see `serialize`)."""
     data = serialize_message(msg)
-    kind = type(msg)
-
-    def complete(n):
-        try:
-            deserialize_message(data[:n], kind)
-        except RMWError:
-            return False
-        return True
-
-    if not complete(len(data) - 1):
-        return data   # the usual case: nothing past the content, one decode
-    low, high = 4, len(data) - 1   # complete(high) holds
-    while low < high:
-        mid = (low + high) // 2
-        if complete(mid):
-            high = mid
-        else:
-            low = mid + 1
-    return data[:high]
+    mask, end = _content_mask(msg, len(data))
+    data = data[:end]
+    try:
+        deserialize_message(data, type(msg))
+    except RMWError as exc:
+        raise ValueError(f'{type(msg).__name__}: its serialised content is not {end} bytes '
+                         'long') from exc
+    content = np.frombuffer(data, np.uint8) * np.frombuffer(mask[:end], np.uint8)
+    return content.tobytes()
 
 
 def _sentinel(index):

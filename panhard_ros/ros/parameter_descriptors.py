@@ -20,7 +20,13 @@ def descriptor(spec) -> ParameterDescriptor:
     if spec.low_open:
         text += f'; must be > {spec.low:g}'
     d = ParameterDescriptor(name=spec.name, description=text, read_only=spec.read_only)
-    if spec.kind is tuple:
+    if spec.names:
+        # A list of names (a full vehicle's axles): a string array, typed dynamically for the
+        # reason below (an empty list is a byte array to rclpy).
+        d.type = ParameterType.PARAMETER_STRING_ARRAY
+        d.dynamic_typing = True
+        d.additional_constraints = 'a list of names (string array)'
+    elif spec.kind is tuple:
         # A list of numbers, empty by default. rclpy types an empty default a byte array and
         # would then refuse every list of numbers (ros2/rclpy#912), so the parameter is
         # dynamically typed, as joint_state_publisher's source_list is; the value is checked as
@@ -62,7 +68,7 @@ def declare(node, specs):
             overrides[spec.name] = as_declared_type(spec, overrides[spec.name])
         default = list(spec.default) if spec.kind is tuple else spec.default
         node.declare_parameter(spec.name, default, descriptor(spec))
-        if spec.kind is tuple:
+        if spec.kind is tuple:   # (lists of numbers and of names)
             value = node.get_parameter(spec.name)
             typed = as_declared_type(spec, value)
             if typed.type_ != value.type_:
@@ -76,6 +82,11 @@ def as_declared_type(spec, parameter: Parameter) -> Parameter:
     if spec is None:
         return parameter
     kind, value = parameter.type_, parameter.value
+    if spec.names:
+        if kind == Parameter.Type.NOT_SET or (kind == Parameter.Type.BYTE_ARRAY
+                                              and not len(value)):
+            return Parameter(parameter.name, Parameter.Type.STRING_ARRAY, [])
+        return parameter
     if spec.kind is float and kind == Parameter.Type.INTEGER:
         return Parameter(parameter.name, Parameter.Type.DOUBLE, float(value))
     if spec.kind is tuple:

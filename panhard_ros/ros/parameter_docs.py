@@ -9,6 +9,8 @@ from pathlib import Path
 import sys
 
 from . import controller_node, excitation_node, sim_node
+from ..engine.session import FULL_VEHICLE_SESSION_PARAMETERS
+from ..physics.full_vehicle_parameters import section_specs
 
 HEADER = """# Parameters
 
@@ -55,6 +57,17 @@ def document() -> str:
         '## sim_node: the node',
         '',
         table(sim_node.NODE_PARAMETERS),
+        '',
+        '## sim_node: a full vehicle',
+        '',
+        'A params file that lists `vehicle.axles` describes a full vehicle '
+        "([full_vehicle.md](full_vehicle.md); the\nseeds' truck: "
+        '`config/three_axle_truck.yaml`): sim_node then declares these instead of the roll '
+        "plane's\nvehicle and model parameters, a section `axle.<name>.*` for each axle listed "
+        '(of its `lateral_location`\nonly), `bogie.<name>.*` and `payload.<name>.*` likewise, '
+        "beside the node's own above and this one:",
+        '',
+        table([*section_specs(), *FULL_VEHICLE_SESSION_PARAMETERS]),
         '',
         '## excitation_node',
         '',

@@ -1,5 +1,8 @@
 """
-sim_node: the roll-plane model integrated in real time (or on /clock) from subscribed inputs.
+sim_node: a vehicle's model integrated in real time (or on /clock) from subscribed inputs.
+
+A roll-plane vehicle by default (the thesis's); a full vehicle (several axles, pitch) with a
+params file that lists `vehicle.axles`: its topics are `ros.full_vehicle_messages`'.
 
 Inputs (sensor-data QoS): `road_profile` (sensor_msgs/JointState, names left/right, position m,
 velocity m/s or empty) and `lateral_acceleration` (geometry_msgs/AccelStamped, or sensor_msgs/Imu
@@ -43,23 +46,24 @@ from visualization_msgs.msg import MarkerArray
 from . import messages
 from .diagnostics import SimulationDiagnostics
 from .direct_inputs import DirectInputs
+from .full_vehicle_messages import FullVehicleOutputs
 from .message_batches import session_batch, stamp_to_s
 from .node_main import run_node, vehicle_source
 from .packed import PackedMessage, serialize
 from .parameter_descriptors import declare, help_lines, refuse_undeclared
-from .robot_model import joint_positions, urdf
+from .robot_model import full_vehicle_urdf, joint_positions, urdf
 from .session_recorder import SessionRecorder
 from ..engine.acceptance import INPUT_PARAMETERS, InputLimits
 from ..engine.actuators import ACTUATOR_PARAMETERS, ActuatorSettings, COMMAND_TOPICS
 from ..engine.clocked import ns_to_s, s_to_ns
 from ..engine.imu import IMU_PARAMETERS, ImuSettings
 from ..engine.lockstep import LOCKSTEP_PARAMETERS, LockstepGate, period_steps
-from ..engine.session import model_from_parameters, SESSION_PARAMETERS
-from ..engine.session import session_from_parameters
+from ..engine.session import FULL_VEHICLE_SESSION_PARAMETERS, model_from_parameters
+from ..engine.session import session_from_parameters, SESSION_PARAMETERS
 from ..physics.drawing import roll_plane_drawing, spring_compressions
+from ..physics.full_vehicle_parameters import flat_specs, vehicle_from_flat
 from ..physics.kinetostatics import ConvergenceError
 from ..physics.parameters import (
-    from_flat,
     ModelOptions,
     ParameterError,
     schema_specs,
@@ -81,8 +85,9 @@ NODE_PARAMETERS = (
       read_only=True),
     P('diagnostics_period_s', 1.0, 'period of /diagnostics', 's', 0.1, 60.0, read_only=True),
     P('input.lateral_acceleration_type', 'accel_stamped',
-      'message type on lateral_acceleration: accel_stamped (geometry_msgs/AccelStamped) or imu '
-      '(sensor_msgs/Imu)', choices=('accel_stamped', 'imu'), read_only=True),
+      "message type on lateral_acceleration (and a full vehicle's longitudinal_acceleration): "
+      'accel_stamped (geometry_msgs/AccelStamped) or imu (sensor_msgs/Imu)',
+      choices=('accel_stamped', 'imu'), read_only=True),
     P('input.queue_depth', 1000,
       'messages each input subscription holds until the node takes them (sensor-data QoS, best '
       'effort); beyond it the oldest are dropped: 1000 holds input.max_age_s at 2 kHz',
@@ -108,11 +113,22 @@ NODE_PARAMETERS = (
 )
 PARAMETERS = (*schema_specs(VehicleParameters, 'vehicle'), *schema_specs(ModelOptions, 'model'),
               *NODE_PARAMETERS)
-_NODE_SPECS = {spec.name: spec for spec in NODE_PARAMETERS}
+# A full vehicle's node settings: the roll plane's and where its road comes from.
+FULL_VEHICLE_NODE_PARAMETERS = (*NODE_PARAMETERS, *FULL_VEHICLE_SESSION_PARAMETERS)
 # The force tables' lists (pairs of double arrays).
 _TABLE_PARAMETERS = frozenset(spec.name for spec in PARAMETERS if spec.kind is tuple)
 
-_REBUILD_PREFIXES = ('vehicle.', 'model.')
+_REBUILD_PREFIXES = ('vehicle.', 'model.', 'axle.', 'bogie.', 'payload.')
+
+
+def full_vehicle_parameters(overrides) -> tuple:
+    """
+    Return the specs sim_node declares for a full vehicle, from its overrides (name -> value).
+
+    The vehicle's (`physics.full_vehicle_parameters.flat_specs`: `vehicle.axles` and the other
+    lists name the sections there are), then FULL_VEHICLE_NODE_PARAMETERS.
+    """
+    return (*flat_specs(overrides), *FULL_VEHICLE_NODE_PARAMETERS)
 
 
 def tighten_timer_slack(slack_ns: int = 1000) -> bool:
@@ -131,14 +147,20 @@ def tighten_timer_slack(slack_ns: int = 1000) -> bool:
 
 
 class SimNode(Node):
-    """Roll-plane simulation node (see the module docstring and the README for the interface)."""
+    """The simulation node (see the module docstring and the README for the interface)."""
 
     def __init__(self, vehicle_source=None, **kwargs):
         """Start the node; `vehicle_source` names where its parameters came from (a file)."""
         super().__init__('sim_node', **kwargs)
         self.failure = None   # the stepping thread's unexpected error, if it stopped on one
         self.finished = False   # lockstep: lockstep.end_time_s reached
-        declare(self, PARAMETERS)
+        overrides = {name: p.value for name, p in self._parameter_overrides.items()}
+        if 'vehicle.axles' in overrides:
+            specs, node_specs = full_vehicle_parameters(overrides), FULL_VEHICLE_NODE_PARAMETERS
+        else:
+            specs, node_specs = PARAMETERS, NODE_PARAMETERS
+        self._node_specs = {spec.name: spec for spec in node_specs}
+        declare(self, specs)
         refuse_undeclared(self)
         self._load_settings()
         self._lockstep_ns = None   # lockstep: the simulation time, the node's clock
@@ -162,6 +184,11 @@ class SimNode(Node):
                                                time_s=self._now_s())
         self._imu = ImuSettings.from_parameters(self._settings)
         self._outputs = self.session.outputs()
+        frame = self._settings['frame_id']
+        imu_prototype = messages.imu_prototype(self._imu.frame_id, *self._imu.covariances())
+        # A full vehicle's topics (None: the roll plane's, below).
+        self._full_vehicle = (FullVehicleOutputs(self.session.model, frame, imu_prototype)
+                              if self.session.built.full_vehicle else None)
 
         reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
         # Outputs without rclpy's default QoS-event handlers: each handler joins every executor
@@ -183,6 +210,8 @@ class SimNode(Node):
         }
         if self._actuators.enabled:
             outputs['actuators'] = (JointState, 'actuators')
+        if self._full_vehicle is not None:
+            outputs = {**self._full_vehicle.topics, 'diagnostics': outputs['diagnostics']}
         # The IMU's samples of a tick go out together: its queue holds two ticks' worth.
         per_tick = math.ceil(self._imu.rate_hz / self._settings['publish_rate_hz'])
         qos = {'imu': QoSProfile(depth=max(10, 2 * per_tick),
@@ -194,7 +223,6 @@ class SimNode(Node):
             for key, (kind, topic) in outputs.items()
         }
         # The per-tick outputs are packed into serialised templates (see ros.packed).
-        frame = self._settings['frame_id']
         self._packed = {
             'sprung_odom': PackedMessage(messages.odometry_prototype(frame, 'sprung_mass'),
                                          messages.ODOMETRY_FIELDS),
@@ -212,13 +240,13 @@ class SimNode(Node):
                                           messages.TYRE_CONTACT_FIELDS),
             'joint_states': PackedMessage(messages.joint_states_prototype(),
                                           messages.JOINT_STATE_FIELDS),
-            'imu': PackedMessage(messages.imu_prototype(self._imu.frame_id,
-                                                        *self._imu.covariances()),
-                                 messages.IMU_FIELDS),
+            'imu': PackedMessage(imu_prototype, messages.IMU_FIELDS),
             'actuators': PackedMessage(messages.actuators_prototype(), messages.ACTUATOR_FIELDS),
             'suspension': PackedMessage(messages.suspension_prototype(),
                                         messages.SUSPENSION_FIELDS),
-        }
+        } if self._full_vehicle is None else {
+            key: PackedMessage(prototype, fields)
+            for key, (prototype, fields) in self._full_vehicle.prototypes.items()}
         # The robot model, latched as robot_state_publisher expects: a late subscriber gets it.
         self._pub['robot_description'] = self.create_publisher(
             String, 'robot_description',
@@ -239,9 +267,10 @@ class SimNode(Node):
                                        reliability=ReliabilityPolicy.RELIABLE)
         commands = [(COMMAND_TOPICS[name], JointState, COMMAND_TOPICS[name], self._command_qos)
                     for name in self._actuators.enabled]
+        excitation = [('road_profile', JointState)] + [
+            (topic, lateral_type) for topic in self.session.built.topics[1:]]
         self._inputs = DirectInputs(self, [
-            ('road_profile', JointState, 'road_profile', self._input_qos),
-            ('lateral_acceleration', lateral_type, 'lateral_acceleration', self._input_qos),
+            *((topic, kind, topic, self._input_qos) for topic, kind in excitation),
             *commands,
         ])
         self._gate = None
@@ -285,7 +314,7 @@ class SimNode(Node):
             overridden = any(n.startswith('vehicle.') for n in self._parameter_overrides)
             vehicle_source = 'parameter overrides' if overridden else 'defaults'
         self.get_logger().info(
-            f'vehicle from {vehicle_source}; {describe_model(options)}, step '
+            f'vehicle from {vehicle_source}; {describe_model(options, self.session)}, step '
             f'{self._settings["integration.step_s"] * 1e3:g} ms '
             f'({self._settings["integration.hold"]}), publishing at {publish_hz:g} Hz in frame '
             f'"{self._settings["frame_id"]}"'
@@ -299,26 +328,17 @@ class SimNode(Node):
 
     # --- parameters ---------------------------------------------------------------------------
     def _load_settings(self):
-        self._settings = {name: self.get_parameter(name).value for name in _NODE_SPECS}
+        self._settings = {name: self.get_parameter(name).value for name in self._node_specs}
         for name, value in self._settings.items():
-            _NODE_SPECS[name].check(value)
+            self._node_specs[name].check(value)
 
     def _vehicle_from_parameters(self, overrides=None):
-        overrides = overrides or {}
-        sections = []
-        for prefix in ('vehicle', 'model'):
-            values = {k: p.value for k, p in self.get_parameters_by_prefix(prefix).items()}
-            values.update(
-                {
-                    k[len(prefix) + 1:]: v
-                    for k, v in overrides.items()
-                    if k.startswith(prefix + '.')
-                }
-            )
-            sections.append(values)
-        return from_flat({f'{prefix}.{key}': value
-                          for prefix, values in zip(('vehicle', 'model'), sections)
-                          for key, value in values.items()})
+        """Return (vehicle, options) of the parameters with `overrides` (name -> value)."""
+        values = {name: parameter.value for name, parameter in self._parameters.items()
+                  if name.startswith(_REBUILD_PREFIXES)}
+        values.update({name: value for name, value in (overrides or {}).items()
+                       if name.startswith(_REBUILD_PREFIXES)})
+        return vehicle_from_flat(values)
 
     def _validate_parameters(self, params):
         """
@@ -332,8 +352,8 @@ class SimNode(Node):
         overrides = {p.name: p.value for p in params}
         try:
             for name, value in overrides.items():
-                if name in _NODE_SPECS:
-                    _NODE_SPECS[name].check(value)
+                if name in self._node_specs:
+                    self._node_specs[name].check(value)
             if any(n.startswith(_REBUILD_PREFIXES) for n in overrides):
                 self._pending = (overrides, self._prepare(*self._vehicle_from_parameters(
                     overrides)))
@@ -386,8 +406,11 @@ class SimNode(Node):
     # --- model --------------------------------------------------------------------------------
     def _publish_robot_description(self):
         """Publish the URDF of the current vehicle (latched; again after each rebuild)."""
-        text = urdf(self.session.model.params, self._settings['frame_id'],
-                    self._imu if self._imu.rate_hz > 0.0 else None)
+        imu = self._imu if self._imu.rate_hz > 0.0 else None
+        if self._full_vehicle is not None:
+            text = full_vehicle_urdf(self.session.model, self._settings['frame_id'], imu)
+        else:
+            text = urdf(self.session.model.params, self._settings['frame_id'], imu)
         self._publish_message('robot_description', String(data=text), self._now_ns())
 
     def _prepare(self, vehicle, options):
@@ -660,7 +683,6 @@ class SimNode(Node):
         session = self.session
         y = self._outputs = session.outputs()   # LTR and lift-off feed /diagnostics too
         stamp_s = ns_to_s(stamp_ns)
-        rc = (y['roll_centre_y_m'], y['roll_centre_z_m'])
         lift_off = y['tyre_lift_off']
         session.count_tick_contacts(y, stamp_s)
         self._lift_offs += lift_off
@@ -673,6 +695,17 @@ class SimNode(Node):
         # First what a rollover warning or a controller acts on (the forces, the load transfer,
         # the body's state, the IMU and the springs), then the rest: each publish with a
         # subscriber (or recording) costs 60-85 us, so the order is the outputs' latency.
+        if self._full_vehicle is not None:
+            first, then = self._full_vehicle.values(
+                y, self._settings['rollover.ltr_warning_threshold'], session.contact_counts())
+        else:
+            first, then = self._roll_plane_values(y, lift_off)
+        self._publish_ticks(first, then, y, stamp_ns, now_ns, self.recording.active)
+
+    def _roll_plane_values(self, y, lift_off):
+        """Return (first, then): the roll plane's (key, value function, arguments) of a tick."""
+        session = self.session
+        rc = (y['roll_centre_y_m'], y['roll_centre_z_m'])
         first = [
             ('forces', messages.forces_values, (y,)),
             ('load_transfer', messages.load_transfer_values,
@@ -691,7 +724,12 @@ class SimNode(Node):
         ]
         if session.sim.actuation is not None:
             then.append(('actuators', messages.actuators_values, (session.sim.stepper.u,)))
-        recording = self.recording.active
+        return first, then
+
+    def _publish_ticks(self, first, then, y, stamp_ns, now_ns, recording):
+        """Publish a tick's outputs: `first`, the IMU's samples, `then`, the markers."""
+        session = self.session
+        stamp_s = ns_to_s(stamp_ns)
         pub = self._pub
         if self._tick_count % self._count_subscribers_every == 0:
             self._subscribed = {key: p.get_subscription_count() > 0 for key, p in pub.items()}
@@ -706,7 +744,7 @@ class SimNode(Node):
         self._publish_values(then, stamp_ns, now_ns, recording)
         self._tick_count += 1
         if (self._markers_every and self._tick_count % self._markers_every == 0
-                and (recording or self._subscribed['markers'])):
+                and self._full_vehicle is None and (recording or self._subscribed['markers'])):
             drawing = roll_plane_drawing(self.session.model, y, self.session.sim.stepper.u)
             self._publish_message('markers', messages.roll_plane_markers(
                 self._settings['frame_id'], stamp_s, drawing), now_ns)
@@ -768,8 +806,15 @@ class SimNode(Node):
         self._publish_message('diagnostics', report, now_ns)
 
 
-def describe_model(options) -> str:
-    """Say which model the options choose, for the start-up log."""
+def describe_model(options, session=None) -> str:
+    """Say which model the options (and the `session`'s vehicle) choose, for the start-up log."""
+    if session is not None and session.built.full_vehicle:
+        vehicle = session.model.vehicle
+        road = (f'the road under every wheel ({", ".join(vehicle.wheel_names)})'
+                if session.road_speed_m_per_s is None else
+                f'the front tracks at {session.road_speed_m_per_s:g} m/s')
+        return (f'linear full vehicle on {len(vehicle.axles)} axles '
+                f'({", ".join(vehicle.axle_names)}), {session.model.n_coordinates} DOF, {road}')
     if options.kind == 'nonlinear':
         return 'nonlinear 5-DOF rigid-rod model (tyres leave the road; rollover is terminal)'
     moment = 'with' if options.overturning_moment else 'without'
@@ -789,6 +834,10 @@ def help_text() -> str:
         'and /diagnostics; with actuator.* on, takes panhard_rod_command and anti_roll_command',
         '(sensor_msgs/JointState);',
         'services ~/reset and ~/pause. Shipped vehicles: share/panhard_ros/config/*.yaml.',
+        'A params file listing vehicle.axles runs a full vehicle (several axles, pitch): it',
+        'declares vehicle.*, axle.<name>.*, bogie.<name>.* and payload.<name>.* instead of the',
+        'roll-plane vehicle below, takes longitudinal_acceleration too and publishes each',
+        "axle's topics (doc/parameters.md, doc/ros_interface.md).",
         'Exit codes: 0 on SIGINT/SIGTERM, 2 on bad parameters, 1 if the simulation fails.',
         '',
         'parameters (default unit, range or choices: description; others may be set at run time):',
@@ -801,7 +850,7 @@ def main(args=None):
     source = vehicle_source(sys.argv if args is None else args)
     return run_node('sim_node', lambda: SimNode(vehicle_source=source), args,
                     errors=(ValueError, ConvergenceError), done=lambda node: node.finished,
-                    failure=lambda node: node.failure, help_text=help_text)
+                    failure=lambda node: node.failure, help_text=help_text, full_vehicle=True)
 
 
 if __name__ == '__main__':

@@ -134,24 +134,13 @@ def test_the_imu_reads_the_full_vehicles_body(truck):
     assert np.abs(np.array([s[1][1] for s in samples])).max() > 1e-4
 
 
-def flat(mapping, prefix=''):
-    """Return a nested parameters mapping as a node holds it: dotted names."""
-    out = {}
-    for key, value in mapping.items():
-        if isinstance(value, dict):
-            out.update(flat(value, f'{prefix}{key}.'))
-        else:
-            out[f'{prefix}{key}'] = value
-    return out
-
-
 def test_the_session_from_node_parameters_is_the_files(truck):
     import yaml
     from panhard_ros.engine.session import session_from_parameters
-    from panhard_ros.physics.full_vehicle_parameters import ros_parameters
+    from panhard_ros.physics.full_vehicle_parameters import flat_parameters, ros_parameters
     vehicle, built = truck
     text = config_path('three_axle_truck_load_b.yaml').read_text()
-    values = flat(ros_parameters(yaml.safe_load(text)))
+    values = flat_parameters(ros_parameters(yaml.safe_load(text)))
     assert values['axle.rear2.x_m'] == -3.091 and values['vehicle.axles'][0] == 'front'
     session = session_from_parameters({**values, 'imu.rate_hz': 0.0})
     assert session.model.vehicle == vehicle

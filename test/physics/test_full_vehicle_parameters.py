@@ -1,12 +1,16 @@
 """Full-vehicle files: what they hold, and each bad value named with its section."""
 
-from dataclasses import fields
+from dataclasses import fields, replace
+from pathlib import Path
 
+import numpy as np
 from panhard_ros.physics.full_vehicle_parameters import (
-    AxleParameters, BodyParameters, BogieParameters, full_vehicle_from_mapping, is_full_vehicle,
-    load_full_vehicle, LOCATION_FIELDS, PayloadParameters, ros_parameters,
+    AxleParameters, BodyParameters, BogieParameters, flat_parameters, flat_specs,
+    full_vehicle_from_mapping, is_full_vehicle, load_full_vehicle, LOCATION_FIELDS,
+    PayloadParameters, ros_parameters, vehicle_from_flat,
 )
-from panhard_ros.physics.parameters import load, ParameterError
+from panhard_ros.physics.kinetostatics import KinetostaticModel, RollCentreTable
+from panhard_ros.physics.parameters import load, ParameterError, VehicleParameters
 from panhard_ros.resources import config_path
 import pytest
 import yaml
@@ -128,3 +132,70 @@ def test_a_roll_plane_loader_refuses_a_full_vehicle():
     with pytest.raises(ParameterError, match=r"vehicle.axles = \['front', 'rear1', 'rear2'\]: "
                                              'these are the parameters of a full vehicle'):
         load(config_path('three_axle_truck.yaml'))
+
+
+def flat(path):
+    """Return a params file's values as flat node parameters (name -> value)."""
+    return flat_parameters(ros_parameters(yaml.safe_load(Path(path).read_text())))
+
+
+def test_the_flat_specs_are_the_files_parameters_and_build_its_vehicle():
+    values = flat(config_path('three_axle_truck_load_b.yaml'))
+    specs = {spec.name: spec for spec in flat_specs(values)}
+    assert set(values) <= set(specs)
+    # A lateral-spring axle has no rod fields; what shapes the model is read-only.
+    assert 'axle.front.rod_axle_half_track_m' not in specs
+    assert 'axle.front.lateral_stiffness_n_per_m' in specs
+    for name in ('vehicle.axles', 'vehicle.bogies', 'vehicle.payloads',
+                 'axle.front.lateral_location', 'bogie.tandem.axles', 'model.kind'):
+        assert specs[name].read_only, name
+    assert specs['vehicle.axles'].names and specs['vehicle.axles'].allowed() == 'list of names'
+    for name, value in values.items():
+        specs[name].check(value)
+    vehicle, options = vehicle_from_flat(values)
+    assert (vehicle, options) == load_full_vehicle(config_path('three_axle_truck_load_b.yaml'))
+    # A rod-located axle has the rod's fields instead.
+    rod = flat_specs({'vehicle.axles': ['solo'], 'axle.solo.lateral_location': 'panhard_rod'})
+    names = {spec.name for spec in rod}
+    assert 'axle.solo.rod_axle_half_track_m' in names
+    assert 'axle.solo.lateral_stiffness_n_per_m' not in names
+
+
+def test_a_list_of_names_is_checked_as_one():
+    spec = next(s for s in flat_specs({'vehicle.axles': ['a']}) if s.name == 'vehicle.axles')
+    spec.check(['front', 'rear'])
+    spec.check(None)   # a params file's [] (rcl: no value)
+    for bad in ('front', ['front', 2], 3.0):
+        with pytest.raises(ParameterError, match='vehicle.axles'):
+            spec.check(bad)
+    with pytest.raises(ParameterError, match="'Front' is not a name"):
+        flat_specs({'vehicle.axles': ['Front']})
+
+
+def test_vehicle_from_flat_builds_either_kind():
+    assert vehicle_from_flat({'vehicle.sprung_mass_kg': 9000.0})[0] == replace(
+        VehicleParameters(), sprung_mass_kg=9000.0)
+    vehicle, _ = vehicle_from_flat(flat(config_path('three_axle_truck.yaml')))
+    assert vehicle.axle_names == ('front', 'rear1', 'rear2')
+
+
+@pytest.mark.parametrize('angle_rad', [0.0, 0.1, -0.2])
+@pytest.mark.parametrize('side', ['right', 'left'])
+def test_the_geometric_roll_centre_is_on_the_rods_line_at_the_centre_plane(angle_rad, side):
+    """On the rod's line through E and S, at the body's centre plane; level: E's height."""
+    p = replace(VehicleParameters(), rod_installation_angle_rad=angle_rad,
+                rod_axle_end_side=side)
+    axle = AxleParameters.from_roll_plane(p)
+    dy, dz = axle.roll_centre_offset_m
+    assert axle.centre_y_m + dy == pytest.approx(0.0, abs=1e-15)   # the centre plane
+    s = axle.axle_end_sign
+    e = np.array([s * axle.rod_axle_half_track_m, axle.rod_above_unsprung_cg_m])
+    direction = np.array([-s * np.cos(angle_rad), np.sin(angle_rad)])
+    along = np.array([dy, dz]) - e
+    assert direction[0] * along[1] - direction[1] * along[0] == pytest.approx(0.0, abs=1e-15)
+    if angle_rad == 0.0:
+        # The roll plane's kinetostatic roll centre at rest, for a level rod: the same point.
+        table = RollCentreTable(KinetostaticModel(p), 1e4, nodes_per_side=4)
+        assert table(0.0)[:2] == pytest.approx((dy, dz), abs=1e-12)
+    spring = replace(axle, lateral_location='lateral_spring')
+    assert spring.roll_centre_offset_m == (0.0, axle.rod_above_unsprung_cg_m)

@@ -23,3 +23,24 @@ def test_quaternion_about_x_and_stamps():
     exact_ns = round(Fraction(wall_s) * 10**9)   # the float's exact value, in ns
     assert msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec == exact_ns
     assert stamp_to_s(msg.header.stamp) == wall_s
+
+
+@pytest.mark.parametrize('roll,pitch', [(0.0, 0.0), (0.3, -0.2), (-1.2, 0.7)])
+def test_the_full_vehicles_body_odometry_is_its_attitude_and_body_rates(roll, pitch):
+    """Ry(pitch) Rx(roll) as a quaternion; twist: R^T v and the IMU's body rates."""
+    import numpy as np
+    from panhard_ros.engine.imu import body_reading
+    from panhard_ros.ros.full_vehicle_messages import body_odometry_values
+    from scipy.spatial.transform import Rotation
+    y = {'sprung_roll_rad': roll, 'sprung_pitch_rad': pitch, 'sprung_y_m': 0.1,
+         'sprung_z_m': 1.2, 'sprung_vy_m_per_s': 0.4, 'sprung_vz_m_per_s': -0.3,
+         'sprung_vroll_rate_rad_per_s': 0.5, 'sprung_vpitch_rate_rad_per_s': -0.8}
+    values = body_odometry_values(y, -0.25)
+    rotation = Rotation.from_euler('YX', [pitch, roll])   # intrinsic: Ry(pitch) Rx(roll)
+    np.testing.assert_allclose(Rotation.from_quat(values[3:7]).as_matrix(),
+                               rotation.as_matrix(), atol=1e-15)
+    assert values[:3] == (-0.25, 0.1, 1.2)
+    np.testing.assert_allclose(values[7:10], rotation.inv().apply([0.0, 0.4, -0.3]),
+                               atol=1e-15)
+    rate, _ = body_reading((roll, pitch, 0.5, -0.8, 0.0, 0.0, 0.0, 0.0), 0.0, (0, 0, 0), 9.81)
+    np.testing.assert_allclose(values[10:], rate, atol=1e-15)

@@ -149,10 +149,12 @@ def test_an_undeclared_name_in_a_params_file_stops_sim_node(tmp_path):
 ])
 def test_a_params_file_that_is_missing_or_broken_exits_2_in_one_line(tmp_path, content,
                                                                      fragment):
+    # (A full vehicle's file is sim_node's to run: controller_node's roll-plane LQR refuses it.)
     path = tmp_path / 'vehicle.yaml'
     if content is not None:
         path.write_text(content)
-    result = run_module('panhard_ros.ros.sim_node', '--ros-args', '--params-file', str(path))
+    module = 'controller_node' if fragment == 'describes a full vehicle' else 'sim_node'
+    result = run_module(f'panhard_ros.ros.{module}', '--ros-args', '--params-file', str(path))
     assert result.returncode == 2, result
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and str(path) in lines[0] and fragment in lines[0], result.stderr
@@ -185,6 +187,25 @@ def test_start_up_line_names_the_vehicle_file_and_the_model(tmp_path):
     line = next((line for line in (out + err).splitlines() if 'vehicle from' in line), err)
     assert f'vehicle from {CONFIG};' in line and '9-DOF' in line, (out, err, proc.returncode)
     assert str(others) not in line
+
+
+def test_sim_node_runs_the_three_axle_truck_from_its_file_and_stops_cleanly():
+    truck = CONFIG.parent / 'three_axle_truck_load_b.yaml'
+    proc = start('--params-file', str(truck), '-r', '__ns:=/truck_process')
+    try:
+        for topic in ('sprung', 'front', 'rear2'):
+            odometry = wait_for_message(f'/truck_process/{topic}/odometry')
+            assert odometry is not None, topic
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=5)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, err
+    line = next((line for line in (out + err).splitlines() if 'vehicle from' in line), err)
+    assert f'vehicle from {truck};' in line and 'full vehicle on 3 axles' in line, line
+    assert odometry.child_frame_id == 'rear2_axle'
+    assert odometry.pose.pose.position.x == -3.091   # the axle's x (config), m
 
 
 @pytest.mark.parametrize('overrides,fragment', [
