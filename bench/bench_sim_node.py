@@ -3,7 +3,10 @@ Benchmark sim_node in real time: real-time factor, step rate, CPU and input-to-o
 
 sim_node runs as its own process (1 kHz integration, 100 Hz publishing, the built-in bus) for
 --duration seconds while this script publishes a 0.3 g / 0.3 Hz lane change and the road at
-100 Hz: once with the linear model, once with the nonlinear one (--models).
+100 Hz: once with the linear model, once with the nonlinear one, once with the seeds' three-axle
+truck as a full vehicle (--models: linear, nonlinear, truck; the truck takes the road under its
+front wheels at 60 km/h, the axles behind after their wheelbase delay; its CPU is set against the
+linear roll plane's of the same run).
 Latency probes: at random times (0.05-0.15 s apart) the left road elevation toggles by 5 mm; the
 tyre force responds through its direct feedthrough (k_t times the step), so the first `forces`
 message whose tyre_left has jumped is the first output that reflects that input. Baselines in the
@@ -61,6 +64,15 @@ except BaseException:
 # are checked as multiples of the bare node measured in the same run.
 CPU_TARGETS = {'linear': 0.10, 'nonlinear': 0.12}
 BARE_WHEN_SET = 0.067
+# The full vehicle's (issue 24): its CPU at most this multiple of the linear roll plane's.
+TRUCK_CPU_RATIO = 1.3
+# Each run: its params file, its extra parameters, the `forces` entry the probes toggle.
+RUNS = {
+    'linear': ('config/highway_bus.yaml', ('model.kind:=linear',), 'tyre_left'),
+    'nonlinear': ('config/highway_bus.yaml', ('model.kind:=nonlinear',), 'tyre_left'),
+    'truck': ('config/three_axle_truck_load_b.yaml', ('input.road_speed_m_per_s:=16.6667',),
+              'front_tyre_left'),
+}
 
 
 def cpu_seconds(pid):
@@ -95,8 +107,9 @@ def main():
     parser.add_argument('--subscribe-all', action='store_true',
                         help='subscribe to every output, as a full graph would (each is then '
                              "packed and sent); by default only forces, the probes' topic")
-    parser.add_argument('--models', default='linear,nonlinear',
-                        help='model.kind of each sim_node run, in order (comma separated)')
+    parser.add_argument('--models', default='linear,nonlinear,truck',
+                        help='the sim_node runs, in order (comma separated): linear, nonlinear '
+                             '(the bus), truck (the full vehicle)')
     args = parser.parse_args()
     os.environ.setdefault('ROS_DOMAIN_ID', str(150 + os.getpid() % 50))
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
@@ -109,6 +122,7 @@ def main():
     from std_msgs.msg import Float64
 
     sys.path.insert(0, str(ROOT))
+    from panhard_ros.physics.full_vehicle_parameters import load_full_vehicle
     from panhard_ros.physics.parameters import VehicleParameters
     from panhard_ros.ros.message_batches import stamp_to_s
     from panhard_ros.ros.messages import s_to_stamp
@@ -144,13 +158,15 @@ def main():
 
     road_pub = node.create_publisher(JointState, 'road_profile', qos_profile_sensor_data)
     ay_pub = node.create_publisher(AccelStamped, 'lateral_acceleration', qos_profile_sensor_data)
-    forces = []  # (receive wall time, stamp, tyre_left)
-    node.create_subscription(
-        JointState,
-        'forces',
-        lambda m: forces.append((time.perf_counter(), stamp_to_s(m.header.stamp), m.effort[4])),
-        reliable,
-    )
+    forces = []  # (receive wall time, stamp, the probed tyre's force)
+    probed = {'name': 'tyre_left', 'index': None}
+
+    def on_forces(m):
+        if probed['index'] is None:
+            probed['index'] = list(m.name).index(probed['name'])
+        forces.append((time.perf_counter(), stamp_to_s(m.header.stamp),
+                       m.effort[probed['index']]))
+    node.create_subscription(JointState, 'forces', on_forces, reliable)
     if args.subscribe_all:
         from geometry_msgs.msg import PointStamped
         from nav_msgs.msg import Odometry
@@ -162,7 +178,6 @@ def main():
                             (JointState, 'joint_states'), (JointState, 'suspension'),
                             (JointState, 'tyre_contact'), (Imu, 'imu')):
             node.create_subscription(kind, topic, lambda m: None, reliable)
-    k_t = VehicleParameters().tyre_vertical_stiffness_n_per_m
     step_m = 0.005
 
     def stream(pid, duration):
@@ -199,10 +214,17 @@ def main():
         return probes, time.perf_counter() - wall0, cpu_seconds(pid) - cpu0
 
     def sim_node_run(kind):
-        """Run sim_node with model.kind `kind` under the stream; return its figures."""
+        """Run sim_node's run `kind` (RUNS) under the stream; return its figures."""
+        config, extra, probed['name'] = RUNS[kind]
+        probed['index'] = None
+        if kind == 'truck':
+            vehicle, _ = load_full_vehicle(ROOT / config)
+            k_t = vehicle.axles[0].tyre_vertical_stiffness_n_per_m
+        else:
+            k_t = VehicleParameters().tyre_vertical_stiffness_n_per_m
         sim = subprocess.Popen(
             [sys.executable, '-m', 'panhard_ros.ros.sim_node', '--ros-args', '--params-file',
-             str(ROOT / 'config/highway_bus.yaml'), '-p', f'model.kind:={kind}',
+             str(ROOT / config), *(a for value in extra for a in ('-p', value)),
              '--log-level', 'warn'],
             env=env,
         )
@@ -265,9 +287,22 @@ def main():
         f'p99 {ping_p99 * 1e3:.3f} ms ({len(rtts)} pings); bare rclpy node on the same input '
         f'stream: {100 * bare_share:.1f} % of one core'
     )
+    linear_cpu = next((r['cpu'] for r in runs if r['kind'] == 'linear'), None)
     for r in runs:
         latencies, rtf, cpu = r['latencies'], r['rtf'], r['cpu']
         lat_p99 = percentile(latencies, 99)
+        if r['kind'] == 'truck':
+            print(f'sim_node, the three-axle truck (full vehicle, 14 DOF): {r["wall"]:.1f} s '
+                  f'wall, {r["messages"]} force messages')
+            ratio = cpu / linear_cpu if linear_cpu else float('nan')
+            print(f'  real-time factor: {rtf:.5f} (|RTF - 1| = {abs(rtf - 1) * 100:.3f} %, '
+                  f'target <= 0.5 % -> {"met" if abs(rtf - 1) <= 0.005 else "NOT met"}); '
+                  f'publish rate {r["messages"] / r["wall"]:.1f} Hz')
+            print(f'  CPU: {100 * cpu:.1f} % of one core, {ratio:.2f} x the linear roll '
+                  f'plane node in this run (target <= {TRUCK_CPU_RATIO:g} x -> '
+                  f'{"met" if ratio <= TRUCK_CPU_RATIO else "NOT met"}); input -> output '
+                  f'p99 {lat_p99 * 1e3:.3f} ms')
+            continue
         cpu_target = CPU_TARGETS[r['kind']]
         print(f'sim_node, model.kind {r["kind"]}: {r["wall"]:.1f} s wall, {r["messages"]} force '
               f'messages, {r["probes"]} probes, {len(latencies)} detected')

@@ -327,8 +327,7 @@ class FullVehicleRun(Run):
         return super().__getitem__(name)
 
     def _side_sums(self):
-        v = self.vehicle
-        return tuple(sum(self[f'{a}_tyre_{side}'] for a in v.axle_names)
+        return tuple(sum(self[name] for name in self.vehicle.tyre_outputs(side))
                      for side in ('left', 'right'))
 
     def _derived(self, name):

@@ -20,10 +20,8 @@ from .engine.session import build_model
 from .excitation.scenarios import ExcitationSource, SCENARIOS, ScenarioSettings
 from .excitation.wheelbase import wheel_inputs
 from .physics.full_vehicle import input_names
-from .physics.full_vehicle_parameters import (
-    full_vehicle_from_mapping, FullVehicleParameters, is_full_vehicle, ros_parameters,
-)
-from .physics.parameters import from_mapping, load_file, ModelOptions, ParameterError
+from .physics.full_vehicle_parameters import FullVehicleParameters, load_vehicle_file
+from .physics.parameters import ModelOptions, ParameterError
 from .physics.parameters import VehicleParameters
 from .physics.roll_plane import full_inputs, N_EXCITATION_INPUTS, N_INPUTS
 from .resources import vehicle_config
@@ -86,15 +84,9 @@ def load_vehicle(name_or_path) -> Vehicle:
 
     """
     path = vehicle_config(str(name_or_path))
-    parameters, options = load_file(path, _either_vehicle)
+    parameters, options = load_vehicle_file(path)
     stem = path.stem
     return Vehicle(parameters, options, stem if path.parent.name == 'config' else str(path))
-
-
-def _either_vehicle(values):
-    """Return (parameters, options) of a roll-plane or a full-vehicle file's mapping."""
-    body = ros_parameters(values)
-    return full_vehicle_from_mapping(body) if is_full_vehicle(body) else from_mapping(values)
 
 
 def simulate(vehicle, scenario_or_inputs, *, model='linear', duration_s=None, step_s=1e-3,

@@ -52,12 +52,16 @@ def lateral_acceleration_phasor(amplitude_m_per_s2: float, frequency_hz):
 
 
 def transfer_matrix(model: RollPlaneModel, frequency_hz):
-    """Output-per-input transfer functions, shape (n_freq, n_outputs, 5), and the output names."""
+    """
+    Output-per-input transfer functions, shape (n_freq, n_outputs, n_inputs), and the names.
+
+    Of any linear model (a roll plane's or a full vehicle's `system`).
+    """
     system = model.system
     names = list(system.output_names)
     f = np.atleast_1d(np.asarray(frequency_hz, dtype=float))
     eye = np.eye(system.n_states)
-    h = np.empty((len(f), len(names), N_INPUTS), dtype=complex)
+    h = np.empty((len(f), len(names), system.b.shape[1]), dtype=complex)
     for i, fi in enumerate(f):
         x = np.linalg.solve(2j * np.pi * fi * eye - system.a, system.b)
         h[i] = system.c @ x + system.d

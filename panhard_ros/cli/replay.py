@@ -107,13 +107,20 @@ def _print_summary(args, summary, out):
                 f'{summary[f"{prefix}_crest_factor"]:.2f}, '
                 f'{summary[f"{prefix}_vdv_m_per_s1_75"]:.3f} m/s^1.75, '
                 f'{summary[f"{prefix}_mtvv_m_per_s2"]:.3f} m/s^2')
-    rc_y, rc_z = summary['roll_centre_y_range_m'], summary['roll_centre_z_range_m']
+    rc_y, rc_z = summary.get('roll_centre_y_range_m'), summary.get('roll_centre_z_range_m')
+    peak = '_peak_abs_load_transfer_ratio'   # a full vehicle's, per axle
+    axles = [key[:-len(peak)] for key in summary
+             if key.endswith(peak) and key != peak.lstrip('_')]
+    wheels = [key[len('min_tyre_force_'):-len('_n')] for key in summary
+              if key.startswith('min_tyre_force_') and key != 'min_tyre_force_n']
 
     def deviation(dev):
         if dev is None:
             return 'not possible (the recording does not log the clock readings the node ran at)'
+        pitch = (f', pitch {dev["sprung_pitch_rad"]:.3g} rad' if 'sprung_pitch_rad' in dev
+                 else '')
         return (f'y {dev["sprung_y_m"]:.3g} m, z {dev["sprung_z_m"]:.3g} m, roll '
-                f'{dev["sprung_roll_rad"]:.3g} rad ({dev["states_compared"]} states)')
+                f'{dev["sprung_roll_rad"]:.3g} rad{pitch} ({dev["states_compared"]} states)')
     rows = [
         ('sprung roll rms / peak', f'{summary["sprung_roll_rms_deg"]:.3f} / '
          f'{summary["sprung_roll_peak_deg"]:.3f} deg'),
@@ -128,8 +135,16 @@ def _print_summary(args, summary, out):
         ('peak |LTR|, time above threshold',
          f'{summary["peak_abs_load_transfer_ratio"]:.3f}, '
          f'{summary["time_above_ltr_threshold_s"]:.2f} s (> {summary["ltr_threshold"]:g})'),
-        ('roll centre y / z range', f'{rc_y[0]:.3f}..{rc_y[1]:.3f} / '
-         f'{rc_z[0]:.3f}..{rc_z[1]:.3f} m (from the axle cg)'),
+        *([] if rc_y is None else [
+            ('roll centre y / z range', f'{rc_y[0]:.3f}..{rc_y[1]:.3f} / '
+             f'{rc_z[0]:.3f}..{rc_z[1]:.3f} m (from the axle cg)')]),
+        *([] if not axles else [
+            ('peak |LTR| per axle', ', '.join(
+                f'{axle} {summary[f"{axle}_peak_abs_load_transfer_ratio"]:.3f}'
+                for axle in axles)),
+            ('least tyre force per wheel', ', '.join(
+                f'{wheel} {summary[f"min_tyre_force_{wheel}_n"] / 1e3:.1f} kN'
+                for wheel in wheels))]),
         *([] if summary['tyre_contact_events'] is None else [
             ('tyre lift-offs left / right, time off the road',
              f'{events["lift_offs_left"]} / {events["lift_offs_right"]}, '

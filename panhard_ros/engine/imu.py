@@ -172,6 +172,18 @@ def roll_plane_reading(angular_rate, specific_force) -> tuple:
     return angular_rate[0], specific_force[1], specific_force[2]
 
 
+def compared_reading(angular_rate, specific_force, full_vehicle=False) -> tuple:
+    """
+    Return what the replay compares of a reading: the roll plane's three, a full vehicle's six.
+
+    The roll plane's `roll_plane_reading`; a full vehicle's rates and specific force on all
+    three axes (it pitches, and its braking reads on x).
+    """
+    if full_vehicle:
+        return (*angular_rate, *specific_force)
+    return roll_plane_reading(angular_rate, specific_force)
+
+
 class StrapdownImu:
     """The IMU of `settings`: its biases, and readings with their errors, sample by sample."""
 

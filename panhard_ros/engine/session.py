@@ -26,7 +26,7 @@ from .clocked import ClockedSimulation
 from .imu import BODY_KINEMATICS, ImuSettings, LONGITUDINAL_INPUT, SPRUNG_KINEMATICS
 from .imu import StrapdownImu
 from .wheel_tracks import WheelTracksSimulation
-from ..analysis.metrics import LTR_WARNING_THRESHOLD, off_road
+from ..analysis.metrics import LTR_WARNING_THRESHOLD, off_road, OUTPUTS
 from ..physics.drawing import body_point
 from ..physics.full_vehicle import FullVehicleModel
 from ..physics.full_vehicle_parameters import FullVehicleParameters, vehicle_from_flat
@@ -137,6 +137,25 @@ class BuiltModel(NamedTuple):
         if self.nonlinear:
             return self.system.output_of(*state)   # the tyres' contact as the state has it
         return self.system.output_of(state)
+
+    def metric_outputs(self, x, u) -> np.ndarray:
+        """
+        Return the one metric set's outputs (`analysis.metrics.OUTPUTS`) of rows of x and u.
+
+        A full vehicle's `tyre_left` and `tyre_right` are the sums of its left and of its
+        right tyres (the whole vehicle's LTR and lift-off figures), its body's motion the rest.
+        """
+        if not self.full_vehicle:
+            return self.system.output(x, u, outputs=OUTPUTS)
+        vehicle = self.model.vehicle
+        sides = {side: vehicle.tyre_outputs(side) for side in ('left', 'right')}
+        names = [name for name in OUTPUTS if name not in ('tyre_left', 'tyre_right')]
+        y = self.system.output(x, u, outputs=names + [*sides['left'], *sides['right']])
+        k, n = len(names), len(vehicle.axles)
+        columns = dict(zip(names, y[:, :k].T))
+        columns['tyre_left'] = y[:, k:k + n].sum(axis=1)
+        columns['tyre_right'] = y[:, k + n:].sum(axis=1)
+        return np.column_stack([columns[name] for name in OUTPUTS])
 
     def state_of_sample(self, sample) -> np.ndarray:
         """Return the state of a stepper's sample (`advance_sampled`): x without u."""
@@ -608,17 +627,16 @@ class SimulationSession:
         the axle, in the road frame (`roll_centre_table_clipped`: False, there is no table).
         """
         vehicle = self.model.vehicle
-        sides = {'left': 0.0, 'right': 0.0}
         for axle, parameters in zip(vehicle.axle_names, vehicle.axles):
             rc = body_point(y, axle, parameters.roll_centre_offset_m)
             y[f'{axle}_roll_centre_y_m'], y[f'{axle}_roll_centre_z_m'] = rc
             left, right = y[f'{axle}_tyre_left'], y[f'{axle}_tyre_right']
             y[f'{axle}_load_transfer_ratio'] = float(load_transfer_ratio(left, right))
-            sides['left'] += left
-            sides['right'] += right
             y[f'{axle}_left_in_contact'] = float(not off_road(left))
             y[f'{axle}_right_in_contact'] = float(not off_road(right))
-        y['load_transfer_ratio'] = float(load_transfer_ratio(sides['left'], sides['right']))
+        left, right = (sum(y[name] for name in vehicle.tyre_outputs(side))
+                       for side in ('left', 'right'))
+        y['load_transfer_ratio'] = float(load_transfer_ratio(left, right))
         y['tyre_lift_off'] = not all(y[f'{w}_in_contact'] for w in vehicle.wheel_names)
         y['rolled_over'] = False
         y['roll_centre_table_clipped'] = False

@@ -18,7 +18,7 @@ the roll plane's tracks do. Samples stay as long as the rearmost axle still need
 
 import numpy as np
 
-from .clocked import ClockedSimulation, SampleTrack
+from .clocked import ClockedSimulation, SampleTrack, track_on_grid
 from ..physics.full_vehicle_parameters import FullVehicleParameters
 from ..physics.stepping import Stepper
 
@@ -92,3 +92,38 @@ class WheelTracksSimulation(ClockedSimulation):
         self.road.forget_before(time_s - self.road_memory_s)
         self.lateral.forget_before(time_s)
         self.longitudinal.forget_before(time_s)
+
+
+def wheel_inputs_on_grid(grid, vehicle: FullVehicleParameters, speed_m_per_s, road, lateral,
+                         longitudinal) -> np.ndarray:
+    """
+    Return a full vehicle's input rows at many times, as `WheelTracksSimulation` makes them.
+
+    `road`, `lateral` and `longitudinal` are each (times, values) of a track's samples, in the
+    simulation's track layout; `speed_m_per_s` None: the road under every wheel, else the
+    front's with each axle's delay. The same rules as `_input_rows` (`track_on_grid`'s).
+    """
+    grid = np.asarray(grid, float)
+    n = len(vehicle.wheel_names)
+    u = np.zeros((len(grid), 2 * n + 2))
+
+    def on_grid(times, values, at):
+        if not len(times):
+            width = np.shape(values)[1] if np.ndim(values) == 2 else 1
+            return np.zeros((len(at), width)), np.zeros((len(at), width))
+        return track_on_grid(at, times, values)
+
+    if speed_m_per_s is None:
+        value, slope = on_grid(*road, grid)
+        u[:, :n] = value[:, :n]
+        u[:, n:2 * n] = np.where(value[:, 2 * n:2 * n + 1] == 1.0, value[:, n:2 * n],
+                                 slope[:, :n])
+    else:
+        for axle, delay in enumerate(vehicle.axle_delays_s(speed_m_per_s)):
+            value, slope = on_grid(*road, grid - delay)
+            u[:, 2 * axle:2 * axle + 2] = value[:, :2]
+            u[:, n + 2 * axle:n + 2 * axle + 2] = np.where(value[:, 4:5] == 1.0, value[:, 2:4],
+                                                           slope[:, :2])
+    u[:, 2 * n] = on_grid(*lateral, grid)[0][:, 0]
+    u[:, 2 * n + 1] = on_grid(*longitudinal, grid)[0][:, 0]
+    return u

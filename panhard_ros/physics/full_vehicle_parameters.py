@@ -26,7 +26,8 @@ from typing import Any, Mapping, Tuple
 
 from .parameters import _coerce as coerce_section
 from .parameters import (
-    from_flat, load_file, ModelOptions, names_list, PanhardRodGeometry, ParameterError,
+    from_flat, from_mapping, load_file, ModelOptions, names_list, PanhardRodGeometry,
+    ParameterError,
     ParameterSpec, schema_specs, setting, validate, VehicleParameters,
 )
 
@@ -228,6 +229,10 @@ class FullVehicleParameters:
     def wheel_names(self) -> Tuple[str, ...]:
         """Return every wheel's name, axle by axle, left then right: `front_left`, ..."""
         return tuple(f'{a}_{side}' for a in self.axle_names for side in ('left', 'right'))
+
+    def tyre_outputs(self, side: str) -> Tuple[str, ...]:
+        """Return the vertical tyre forces' output names of one side, axle by axle."""
+        return tuple(f'{a}_tyre_{side}' for a in self.axle_names)
 
     @property
     def gravity_m_per_s2(self) -> float:
@@ -435,6 +440,17 @@ def vehicle_from_flat(values: Mapping[str, Any]):
     """
     return (full_vehicle_from_flat(values) if 'vehicle.axles' in values
             else from_flat(values))
+
+
+def vehicle_from_mapping(values: Mapping[str, Any]):
+    """Build (vehicle, ModelOptions) of a roll-plane or a full-vehicle file's mapping."""
+    body = ros_parameters(values)
+    return full_vehicle_from_mapping(body) if is_full_vehicle(body) else from_mapping(values)
+
+
+def load_vehicle_file(path):
+    """Load (vehicle, ModelOptions) from a roll-plane or a full-vehicle file; errors name it."""
+    return load_file(path, vehicle_from_mapping)
 
 
 LIST_FIELDS = {'axles': 'axle', 'bogies': 'bogie', 'payloads': 'payload'}

@@ -20,18 +20,21 @@ from ..engine.clocked import NS_PER_S
 from ..recording import metadata as keys
 from ..recording.cdr import decode_block
 from ..ros.message_batches import (
+    ACCELERATION_TOPICS,
     batch_from_messages,
     command_batch,
     COMMAND_FIELDS,
+    FULL_VEHICLE_READING_FIELDS,
     lateral_batch,
-    LATERAL_FIELDS,
     message_reading,
     READING_FIELDS,
     road_batch,
+    ROAD_WHEELS,
     stamp_to_ns,
 )
 
-DEFAULT_TOPICS = {'road_profile': '/road_profile', 'lateral_acceleration': '/lateral_acceleration'}
+DEFAULT_TOPICS = {'road_profile': '/road_profile', 'lateral_acceleration': '/lateral_acceleration',
+                  'longitudinal_acceleration': '/longitudinal_acceleration'}
 
 
 def recorded_parameters(report) -> dict:
@@ -59,8 +62,8 @@ def resolve_topics(topics, road=None, lateral=None, odometry=None, imu=None) -> 
     Return the replay's topics by role: as given, else the recording's, else the defaults.
 
     `topics` are the recording's (`recorded_topics`).
-    Roles: road_profile, lateral_acceleration, odometry, imu. The IMU defaults to `imu` beside
-    the odometry (its namespace).
+    Roles: road_profile, lateral_acceleration, longitudinal_acceleration (a full vehicle's),
+    odometry, imu. The IMU defaults to `imu` beside the odometry (its namespace).
     """
     odometry = odometry or topics.get('sprung_odom', '/sprung/odometry')
     if not imu:
@@ -69,6 +72,8 @@ def resolve_topics(topics, road=None, lateral=None, odometry=None, imu=None) -> 
     return {'road_profile': road or topics.get('road_profile', DEFAULT_TOPICS['road_profile']),
             'lateral_acceleration': lateral or topics.get('lateral_acceleration',
                                                           DEFAULT_TOPICS['lateral_acceleration']),
+            'longitudinal_acceleration': topics.get(
+                'longitudinal_acceleration', DEFAULT_TOPICS['longitudinal_acceleration']),
             'odometry': odometry, 'imu': imu}
 
 
@@ -78,7 +83,7 @@ class Ticks(NamedTuple):
     rows: np.ndarray
     log_ns: np.ndarray
     stamp_ns: np.ndarray
-    states: np.ndarray   # (n, 3): y (m), z (m), roll (rad)
+    states: np.ndarray   # (n, 3): y (m), z (m), roll (rad); a full vehicle's pitch (rad) too
 
 
 class RecordingDecoder:
@@ -86,11 +91,16 @@ class RecordingDecoder:
     A recording's message blocks decoded for the replay, one block at a time.
 
     The inputs come as a SampleBatch each (with their rows and log times), the recorded sprung
-    odometry as Ticks.
+    odometry as Ticks. A road sample names `road_wheels` (the session's); a `full_vehicle`'s
+    odometry gives the pitch too and its IMU every axis.
     """
 
-    def __init__(self, roles, factory, command_kinds):
+    def __init__(self, roles, factory, command_kinds, road_wheels=ROAD_WHEELS,
+                 full_vehicle=False):
         self.roles, self.factory, self.command_kinds = roles, factory, command_kinds
+        self.road_wheels, self.full_vehicle = tuple(road_wheels), full_vehicle
+        self.states = len(ODOMETRY_FIELDS) if full_vehicle else 3
+        self.readings = len(FULL_VEHICLE_READING_FIELDS if full_vehicle else READING_FIELDS)
         self.schemas, self.channels = {}, {}
         self.topics = {}
         self.topics_seen = set()
@@ -120,8 +130,8 @@ class RecordingDecoder:
         ids = np.unique(block.channel)
         self.topics_seen.update(self.topics.get(int(c), '?') for c in ids)
         inputs, ticks = {}, Ticks(np.empty(0, np.int64), np.empty(0, np.int64),
-                                  np.empty(0, np.int64), np.empty((0, 3)))
-        imu = (np.empty(0, np.int64), np.empty((0, 3)))
+                                  np.empty(0, np.int64), np.empty((0, self.states)))
+        imu = (np.empty(0, np.int64), np.empty((0, self.readings)))
         by_role = {}
         for channel in ids:
             if int(channel) in self.channels:
@@ -134,7 +144,8 @@ class RecordingDecoder:
                 mine = np.flatnonzero(block.channel[rows] == channel)
                 decoded = decode_block(block, rows[mine], type_name, generic)
                 parts.extend(_parts(role, type_name, decoded, rows,
-                                    self.command_kinds.get(role)))
+                                    self.command_kinds.get(role), self.road_wheels,
+                                    self.full_vehicle))
             if role in ('odometry', 'imu'):
                 order = np.argsort(np.concatenate([p[0] for p in parts]), kind='stable')
                 stamp_ns = np.concatenate([p[1] for p in parts])[order]
@@ -149,7 +160,8 @@ class RecordingDecoder:
 
 
 # The fields of the recorded sprung odometry the replay compares with (of pose.pose).
-ODOMETRY_FIELDS = ('position.y', 'position.z', 'orientation.x', 'orientation.w')
+ODOMETRY_FIELDS = ('position.y', 'position.z', 'orientation.x', 'orientation.w',
+                   'orientation.y')
 
 
 def _pose_field(msg, name):
@@ -157,37 +169,50 @@ def _pose_field(msg, name):
     return getattr(getattr(msg.pose.pose, part), axis)
 
 
-def _recorded_states(y, z, qx, qw):
-    """Return recorded (y, z, roll) rows from the odometry's position and quaternion (roll)."""
-    return np.column_stack([y, z, 2 * np.arctan2(qx, qw)])
+def _recorded_states(y, z, qx, qw, qy=None):
+    """
+    Return recorded (y, z, roll[, pitch]) rows from the odometry's position and quaternion.
+
+    The roll plane's rotation about x; a full vehicle's Ry(pitch) Rx(roll), whose quaternion
+    (cos(p/2) sin(r/2), sin(p/2) cos(r/2), ., cos(p/2) cos(r/2)) gives both as half-angles.
+    """
+    states = [y, z, 2 * np.arctan2(qx, qw)]
+    if qy is not None:
+        states.append(2 * np.arctan2(qy, qw))
+    return np.column_stack(states)
 
 
-def _parts(role, type_name, decoded, rows, command_kind=None):
+def _parts(role, type_name, decoded, rows, command_kind=None, road_wheels=ROAD_WHEELS,
+           full_vehicle=False):
     """
     Pieces of a role's batch: (positions among `rows`, SampleBatch or stamps and states).
 
-    An actuator's command topic gives commands of `command_kind`.
+    An actuator's command topic gives commands of `command_kind`; a road sample names
+    `road_wheels`; a `full_vehicle`'s odometry and IMU give every angle and axis.
     """
+    pose_fields = ODOMETRY_FIELDS if full_vehicle else ODOMETRY_FIELDS[:4]
+    reading_fields = FULL_VEHICLE_READING_FIELDS if full_vehicle else READING_FIELDS
     parts = []
     for group in decoded.groups:
         where = np.searchsorted(rows, group.rows)
         if role == 'road_profile':
             batch = road_batch(group.sec, group.nanosec, group.template.name,
-                               group.runs['position'], group.runs['velocity'])
+                               group.runs['position'], group.runs['velocity'], road_wheels)
         elif role in ACTUATOR_OF_TOPIC:
             field = COMMAND_FIELDS[command_kind][0]
             batch = command_batch(role, command_kind, group.sec, group.nanosec,
                                   group.template.name, group.runs[field])
-        elif role == 'lateral_acceleration' and type_name in LATERAL_FIELDS:
+        elif role in ACCELERATION_TOPICS and type_name in ACCELERATION_TOPICS[role][0]:
             batch = lateral_batch(group.sec, group.nanosec,
-                                  group.field(LATERAL_FIELDS[type_name]), type_name)
+                                  group.field(ACCELERATION_TOPICS[role][0][type_name]),
+                                  type_name, role)
         elif role == 'imu':
             parts.append((where, group.sec * NS_PER_S + group.nanosec, np.column_stack(
-                [group.field(name) for name in READING_FIELDS])))
+                [group.field(name) for name in reading_fields])))
             continue
         else:
             parts.append((where, group.sec * NS_PER_S + group.nanosec, _recorded_states(
-                *(group.field(f'pose.pose.{name}') for name in ODOMETRY_FIELDS))))
+                *(group.field(f'pose.pose.{name}') for name in pose_fields))))
             continue
         parts.append((where, batch))
     if decoded.singles:
@@ -195,12 +220,14 @@ def _parts(role, type_name, decoded, rows, command_kind=None):
         msgs = [msg for _, msg in decoded.singles]
         if role == 'imu':
             stamp_ns = np.array([stamp_to_ns(m.header.stamp) for m in msgs], np.int64)
-            readings = np.array([message_reading(m) for m in msgs]).reshape(-1, 3)
+            readings = np.array([message_reading(m, full_vehicle) for m in msgs]).reshape(
+                -1, len(reading_fields))
             parts.append((where, stamp_ns, readings))
         elif role == 'odometry':
             stamp_ns = np.array([stamp_to_ns(m.header.stamp) for m in msgs], np.int64)
-            fields = np.array([[_pose_field(m, name) for name in ODOMETRY_FIELDS] for m in msgs])
+            fields = np.array([[_pose_field(m, name) for name in pose_fields] for m in msgs])
             parts.append((where, stamp_ns, _recorded_states(*fields.T)))
         else:
-            parts.append((where, batch_from_messages(role, msgs, type_name, command_kind)))
+            parts.append((where, batch_from_messages(role, msgs, type_name, command_kind,
+                                                     road_wheels)))
     return parts

@@ -15,40 +15,46 @@ import math
 import numpy as np
 import yaml
 
-from ..analysis.metrics import OUTPUTS
 from ..engine.acceptance import ACTUATOR_OF_TOPIC, InputLimits, RoadSample
 from ..engine.actuators import Actuation
 from ..engine.clocked import inputs_on_grid, NS_PER_S, ns_to_s, s_to_ns, SampleHistory
-from ..engine.imu import roll_plane_reading
+from ..engine.imu import compared_reading
 from ..engine.session import model_from_parameters, setting
-from ..physics.parameters import from_flat
+from ..engine.wheel_tracks import wheel_inputs_on_grid
+from ..physics.full_vehicle_parameters import vehicle_from_flat
 from ..physics.roll_plane import N_EXCITATION_INPUTS, N_INPUTS
 from ..physics.stepping import ModalFilter
 from ..recording import metadata as keys
 
 
 class Deviation:
-    """The largest differences of a re-simulation from the recorded sprung odometry."""
+    """
+    The largest differences of a re-simulation from the recorded sprung odometry.
+
+    The body's y, z and roll (KEYS); a full vehicle's pitch too (`full_vehicle`).
+    """
 
     KEYS = ('sprung_y_m', 'sprung_z_m', 'sprung_roll_rad')
+    FULL_VEHICLE_KEYS = KEYS + ('sprung_pitch_rad',)
 
-    def __init__(self):
-        self.largest = dict.fromkeys(self.KEYS, 0.0)
-        self.peak = dict.fromkeys(self.KEYS, 0.0)
+    def __init__(self, full_vehicle=False):
+        self.keys = self.FULL_VEHICLE_KEYS if full_vehicle else self.KEYS
+        self.largest = dict.fromkeys(self.keys, 0.0)
+        self.peak = dict.fromkeys(self.keys, 0.0)
         self.compared = 0
 
     def add(self, recorded, y, names):
-        """Compare one recorded (y, z, roll) with the re-simulated outputs `y` (of `names`)."""
-        for key, r in zip(self.KEYS, recorded):
+        """Compare one recorded state (`keys`) with the re-simulated outputs `y` (`names`)."""
+        for key, r in zip(self.keys, recorded):
             self.largest[key] = max(self.largest[key], abs(r - y[names.index(key)]))
             self.peak[key] = max(self.peak[key], abs(r))
         self.compared += 1
 
     def add_rows(self, recorded, y, names):
-        """Compare recorded (y, z, roll) rows with rows of re-simulated outputs (of `names`)."""
+        """Compare recorded rows (`keys`) with rows of re-simulated outputs (of `names`)."""
         if not len(recorded):
             return
-        for i, key in enumerate(self.KEYS):
+        for i, key in enumerate(self.keys):
             r = recorded[:, i]
             self.largest[key] = max(self.largest[key],
                                     float(np.abs(r - y[:, names.index(key)]).max()))
@@ -59,7 +65,7 @@ class Deviation:
         """Return the largest deviations, absolute and relative to the recorded peaks."""
         out = {k: float(v) for k, v in self.largest.items()}
         out.update({f'{k}_relative': float(self.largest[k] / self.peak[k]) if self.peak[k]
-                    else 0.0 for k in self.KEYS})
+                    else 0.0 for k in self.keys})
         out['states_compared'] = self.compared
         return out
 
@@ -69,11 +75,13 @@ class ImuDeviation:
     The re-made IMU samples against the recorded `imu` messages, matched by stamp.
 
     Each side's samples come in stamp order; one older than the other side's newest that found
-    no match never will, and is counted as unmatched.
+    no match never will, and is counted as unmatched. A reading is `compared_reading`'s: its
+    first `rates` values angular rates, the rest specific forces.
     """
 
-    def __init__(self):
-        self.pending = ({}, {})   # re-made, recorded: stamp ns -> (rate x, force y, force z)
+    def __init__(self, rates=1):
+        self.rates = rates
+        self.pending = ({}, {})   # re-made, recorded: stamp ns -> (rates..., forces...)
         self.unmatched = [0, 0]
         self.compared = 0
         self.rate_rad_per_s = self.force_m_per_s2 = 0.0
@@ -87,9 +95,9 @@ class ImuDeviation:
                 mine[stamp] = reading
                 continue
             self.compared += 1
-            self.rate_rad_per_s = max(self.rate_rad_per_s, abs(reading[0] - match[0]))
-            self.force_m_per_s2 = max(self.force_m_per_s2, abs(reading[1] - match[1]),
-                                      abs(reading[2] - match[2]))
+            gaps = [abs(a - b) for a, b in zip(reading, match)]
+            self.rate_rad_per_s = max(self.rate_rad_per_s, *gaps[:self.rates])
+            self.force_m_per_s2 = max(self.force_m_per_s2, *gaps[self.rates:])
         if len(stamps_ns):
             newest = stamps_ns[-1]
             for stamp in [t for t in other if t < newest]:
@@ -120,10 +128,11 @@ class AsRun:
 
     def __init__(self, session, step_s, sink):
         self.session = session
-        self.imu = ImuDeviation()
+        self.full_vehicle = session.built.full_vehicle
+        self.imu = ImuDeviation(3 if self.full_vehicle else 1)
         self.imu_recorded = False
         self.step_s, self.sink = step_s, sink
-        self.deviation = Deviation()
+        self.deviation = Deviation(self.full_vehicle)
         self.tick_mismatches = 0
         self.applied = Counter()   # the recorded events applied, by kind
         # closed: [x0 (None: go on from the last), u0, rows, times, states (nonlinear)]
@@ -141,7 +150,8 @@ class AsRun:
         samples = session.take_imu_samples()
         if samples and self.imu_recorded:
             self.imu.add(0, [t for t, _, _ in samples],
-                         [roll_plane_reading(rate, force) for _, rate, force in samples])
+                         [compared_reading(rate, force, self.full_vehicle)
+                          for _, rate, force in samples])
         self.deviation.add(recorded, session.output_vector(), session.built.names)
         self._take_stepper_notes()
 
@@ -155,12 +165,13 @@ class AsRun:
         the counters, the tracks, the IMU's samples and the stepper's notes end as the tick by
         tick path leaves them. It declines (and the caller goes tick by tick) where a block
         holds what only the session's own path handles: the first tick, a pause, the actuators,
-        an overrun, a sample that replaces one of the same stamp.
+        an overrun, a sample that replaces one of the same stamp, a full vehicle's tracks.
         """
         session = self.session
         sim = session.sim
         n = len(ticks.rows)
         if (not n or not session.started or session.paused or sim.actuation is not None
+                or self.full_vehicle
                 or set(checked) - {'road_profile', 'lateral_acceleration'}):
             return False
         now_s = ticks.log_ns.astype(float) * 1e-9   # int(log_ns) * 1e-9, element by element
@@ -245,7 +256,7 @@ class AsRun:
         samples = session.take_imu_samples()
         if samples and self.imu_recorded:
             self.imu.add(0, [s for s, _, _ in samples],
-                         [roll_plane_reading(rate, force) for _, rate, force in samples])
+                         [compared_reading(rate, force) for _, rate, force in samples])
         self.deviation.add_rows(ticks.states, y, session.built.names)
         # The tracks as the ticks leave them: the samples applied before the last tick, the used
         # ones forgotten, then those after it.
@@ -271,7 +282,7 @@ class AsRun:
             self._take_stepper_notes()
         elif name == keys.PARAMETERS_RECORD:
             params = yaml.safe_load(values[keys.PARAMETERS_YAML])
-            vehicle, options = from_flat(params)
+            vehicle, options = vehicle_from_flat(params)
             built = model_from_parameters(params, vehicle, options, self.step_s,
                                           session.actuators)
             self.run(final=True)   # what came before, with the model it ran on
@@ -326,8 +337,7 @@ class AsRun:
                 x = self._modal.run(self._x_last if x0 is None else x0,
                                     np.vstack([u0, rows]))[1:]
             self._x_last = x[-1]
-            self.sink.add(ns_to_s(times), rows, x, built.system.output(x, rows, outputs=OUTPUTS),
-                          built)
+            self.sink.add(ns_to_s(times), rows, x, built.metric_outputs(x, rows), built)
         self._segments = []
 
 
@@ -336,19 +346,24 @@ class AsStamped:
     The recording re-simulated as an ideal run would have gone: every sample at its stamp.
 
     The samples are those the session accepted (the same checks); the step grid is the node's
-    (its first state's stamp plus k steps, in integer ns).
+    (its first state's stamp plus k steps, in integer ns). A full vehicle's road is under every
+    wheel, or with `road_speed_m_per_s` under the front (`engine.wheel_tracks`).
     """
 
-    def __init__(self, built, dt, sink, actuators):
+    def __init__(self, built, dt, sink, actuators, road_speed_m_per_s=None):
         self.built, self.dt, self.sink = built, dt, sink
         self.model, self.modal = built.model, built.record_runner()
         self.dt_ns = int(round(dt * NS_PER_S))
-        self.samples = {'road_profile': SampleHistory(len(RoadSample._fields)),
-                        'lateral_acceleration': SampleHistory(1)}
+        self.road_speed_m_per_s = road_speed_m_per_s
+        road_width = len(RoadSample._fields)
+        if built.full_vehicle and road_speed_m_per_s is None:
+            road_width = 2 * len(built.model.vehicle.wheel_names) + 1
+        self.samples = {topic: SampleHistory(road_width if topic == 'road_profile' else 1)
+                        for topic in built.topics}
         # The actuators follow their commands along the grid, each step from its start.
         self.actuation = (Actuation(actuators, dt) if actuators.enabled
                           else None)
-        self.deviation = Deviation()
+        self.deviation = Deviation(built.full_vehicle)
         self.t0_ns = None
         self.k = 0
         self.x = None
@@ -382,9 +397,9 @@ class AsStamped:
 
     @property
     def latest_s(self):
-        """Return the latest stamp on both inputs (the grid can be filled up to it)."""
+        """Return the latest stamp every input given so far has (the grid is known to it)."""
         ends = [h.last_time for h in self.samples.values() if len(h)]
-        return min(ends) if len(ends) == 2 else (ends[0] if ends else -math.inf)
+        return min(ends) if ends else -math.inf
 
     def advance(self, until_s):
         """Simulate the grid up to `until_s`, into the sink."""
@@ -396,8 +411,12 @@ class AsStamped:
         if k_end <= k0:
             return
         grid = ns_to_s(self.t0_ns + self.dt_ns * np.arange(k0, k_end + 1, dtype=np.int64))
-        road, lateral = self.samples['road_profile'], self.samples['lateral_acceleration']
-        u = inputs_on_grid(grid, road.times_s, road.values, lateral.times_s, lateral.values)
+        tracks = {topic: (h.times_s, h.values) for topic, h in self.samples.items()}
+        if self.built.full_vehicle:
+            u = wheel_inputs_on_grid(grid, self.model.vehicle, self.road_speed_m_per_s,
+                                     *(tracks[topic] for topic in self.built.topics))
+        else:
+            u = inputs_on_grid(grid, *tracks['road_profile'], *tracks['lateral_acceleration'])
         if self.actuation is not None:
             u[0, N_EXCITATION_INPUTS:] = self.actuation.applied
             for j in range(1, len(grid)):
@@ -407,12 +426,14 @@ class AsStamped:
         x = self.modal.run(self.x, u)
         self.x, self.k = x[-1], k_end
         x, u, grid = x[1:], u[1:], grid[1:]
-        y = self.model.system.output(x, u, outputs=OUTPUTS)
         matched = [k for k in range(k0 + 1, k_end + 1) if k in self.recorded]
         if matched:
+            rows = np.array(matched) - (k0 + 1)
+            keys = self.deviation.keys
             self.deviation.add_rows(np.array([self.recorded.pop(k) for k in matched]),
-                                    y[np.array(matched) - (k0 + 1)], OUTPUTS)
-        self.sink.add(grid, u, x, y, self.built)
+                                    self.model.system.output(x[rows], u[rows], outputs=keys),
+                                    keys)
+        self.sink.add(grid, u, x, self.built.metric_outputs(x, u), self.built)
         for history in self.samples.values():   # keep what grid times >= grid[-1] need
             history.forget_before(grid[-1])
 

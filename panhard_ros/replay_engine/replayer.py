@@ -21,15 +21,14 @@ from mcap.records import Metadata
 from .decoding import recorded_parameters, recorded_topics, RecordingDecoder, resolve_topics
 from .engines import AsRun, AsStamped, replay_block
 from .report import (Chunk, Collector, Discard, plot_psd, plot_timeseries, predicted_psd,
-                     read_timeseries, TimeseriesCsv, write_psd_csv)
+                     read_timeseries, roll_centres, TimeseriesCsv, write_psd_csv)
 from ..analysis.metrics import OUTPUTS
 from ..engine.clocked import ns_to_s
 from ..engine.session import session_from_parameters, setting
-from ..physics import parameters
+from ..physics.full_vehicle_parameters import load_vehicle_file, vehicle_from_flat
 from ..physics.stepping import TeeStepper
 from ..recording import metadata as keys
 from ..recording.reader import check_mcap, iter_records, MessageBlock, ReadReport
-from ..run import Run
 
 PROGRESS_MIN_BYTES = 20_000_000   # progress lines for files that take more than a second
 
@@ -122,9 +121,9 @@ class Replay:
                 break
         recorded = recorded_parameters(report)
         if self.params:
-            vehicle, options = parameters.load(self.params)
+            vehicle, options = load_vehicle_file(self.params)
         else:
-            vehicle, options = parameters.from_flat(recorded)
+            vehicle, options = vehicle_from_flat(recorded)
         dt = self.step_s or setting(recorded, 'integration.step_s')
         first_record = (report.metadata.get(keys.PARAMETERS_RECORD) or [{}])[0]
         topics = recorded_topics(first_record)
@@ -138,18 +137,18 @@ class Replay:
         session = session_from_parameters(recorded, vehicle, options, step_s=dt,
                                           stepper_class=TeeStepper, keep_states=True)
         threshold = setting(recorded, 'rollover.ltr_warning_threshold')
-        sink = Collector(dt, vehicle, session.built.table, threshold, keep)
+        sink = Collector(dt, session.built, threshold, keep)
         as_run = (AsRun(session, dt, sink if mode == 'as_run' else Discard)
                   if as_run_possible else None)
         as_stamped = AsStamped(session.built, dt, sink if mode == 'as_stamped' else Discard,
-                               session.actuators)
-        roles = {self.topics['road_profile']: 'road_profile',
-                 self.topics['lateral_acceleration']: 'lateral_acceleration',
-                 self.topics['odometry']: 'odometry', self.topics['imu']: 'imu'}
+                               session.actuators, session.road_speed_m_per_s)
+        roles = {self.topics[topic]: topic for topic in session.built.topics}
+        roles.update({self.topics['odometry']: 'odometry', self.topics['imu']: 'imu'})
         roles.update({topics.get(topic, f'/{topic}'): topic for topic in session.command_topics})
         kinds = {topic: session.actuators.command_kind(actuator)
                  for topic, actuator in session.command_topics.items()}
-        reading = RecordingDecoder(roles, DecoderFactory(), kinds)
+        reading = RecordingDecoder(roles, DecoderFactory(), kinds, session.road_wheels,
+                                   session.built.full_vehicle)
         parameter_records = 0
         progress_next = 0.1
         for item in _chain(head, records):
@@ -201,13 +200,12 @@ class Replay:
         yield from sink.take()
         self._result = ReplayResult(self._summary(report, recorded, options, dt, mode, session,
                                                   sink, as_run, as_stamped),
-                                    predicted_psd(sink.welch, session.model,
-                                                  session.built.nonlinear),
+                                    predicted_psd(sink.welch, session.built),
                                     as_run, as_stamped, threshold)
 
     def _summary(self, report, recorded, options, dt, mode, session, sink, as_run, as_stamped):
         """Return summary.json's figures and facts (units in the key names)."""
-        figures = sink.metrics.figures()
+        figures = sink.figures()
         deviation = (as_run if mode == 'as_run' else as_stamped).deviation.summary()
         summary = {
             'file': str(self.path), 'messages_read': report.messages, 'torn': report.torn,
@@ -215,7 +213,9 @@ class Replay:
             'read_error': report.error,
             'rejected_inputs': {k: dict(v) for k, v in session.rejected.items() if v},
             'late_inputs': dict(session.late),
-            'simulated_duration_s': as_stamped.k * dt, 'step_s': dt, 'model_dof': options.dof,
+            'simulated_duration_s': as_stamped.k * dt, 'step_s': dt,
+            'model_dof': (session.model.n_coordinates if session.built.full_vehicle
+                          else options.dof),
             'model_kind': options.kind,
             'psd_predicted_by': (
                 "the linear 5-DOF model with the overturning moment (the nonlinear model's "
@@ -334,10 +334,10 @@ class ReplayResult:
 
 
 def _whole_chunk(run):
-    y = run.outputs(OUTPUTS)
-    rc = run.model.table.centres(-run.model.model.params.sprung_mass_kg
-                                 * run['sprung_ay_m_per_s2'])
-    return Chunk(run, run.time_s + run.origin_s, y, run['load_transfer_ratio'], rc)
+    y = (run.model.metric_outputs(run.states, run.inputs) if run.model.full_vehicle
+         else run.outputs(OUTPUTS))
+    return Chunk(run, run.time_s + run.origin_s, y, run['load_transfer_ratio'],
+                 roll_centres(run.model, y))
 
 
 def replay(path, *, keep=True, **options) -> ReplayResult:
@@ -376,7 +376,7 @@ def replay(path, *, keep=True, **options) -> ReplayResult:
             segments.append([])
         segments[-1].append(chunk.run)
     result = runner.result
-    result.runs = [Run.concatenate(segment) for segment in segments]
+    result.runs = [type(segment[0]).concatenate(segment) for segment in segments]
     result.run = result.runs[0] if len(result.runs) == 1 else None
     return result
 

@@ -9,15 +9,16 @@ on as `Run` chunks. `TimeseriesCsv` writes timeseries.csv (100 Hz) chunk by chun
 """
 
 import csv
+import math
 
 import numpy as np
 
 from ..analysis.frequency_response import transfer_matrix
-from ..analysis.metrics import OUTPUTS, RunMetrics
+from ..analysis.metrics import lift_offs, off_road, OUTPUTS, RunMetrics
 from ..analysis.ride import StreamingWelch
 from ..physics.nonlinear import small_motion_limit
-from ..physics.roll_plane import N_INPUTS
-from ..run import Run
+from ..physics.roll_plane import LATERAL_ACCELERATION, load_transfer_ratio, N_INPUTS
+from ..run import FullVehicleRun, Run
 
 PSD_SIGNALS = ('sprung_roll_rad', 'sprung_ay_m_per_s2', 'sprung_az_m_per_s2')
 # Titles and units of the PSD plots: (title, PSD unit).
@@ -53,11 +54,18 @@ class Collector:
     before it (the idle time before the excitation) are left out.
     """
 
-    def __init__(self, dt_s, vehicle, table, ltr_threshold, keep_chunks=True):
+    def __init__(self, dt_s, built, ltr_threshold, keep_chunks=True):
         fs = 1.0 / dt_s
         self.dt_s = dt_s
-        self.metrics = RunMetrics(dt_s, ltr_threshold, table.centres, vehicle.sprung_mass_kg)
-        self.welch = StreamingWelch(N_INPUTS + len(PSD_SIGNALS), fs, segment=int(round(8.0 * fs)))
+        self.full_vehicle = built.full_vehicle
+        if self.full_vehicle:   # the whole vehicle's figures, each axle's and wheel's beside
+            self.metrics = RunMetrics(dt_s, ltr_threshold)
+            self.wheels = WheelFigures(built.model.vehicle)
+        else:
+            self.metrics = RunMetrics(dt_s, ltr_threshold, built.table.centres,
+                                      built.model.params.sprung_mass_kg)
+        self.welch = StreamingWelch(n_inputs(built) + len(PSD_SIGNALS), fs,
+                                    segment=int(round(8.0 * fs)))
         self.origin_s = None
         self.keep_chunks = keep_chunks
         self.pending = []
@@ -77,16 +85,89 @@ class Collector:
             return
         self.welch.add(np.hstack([u, y[:, [_INDEX[n] for n in PSD_SIGNALS]]]))
         ltr, rc = self.metrics.add(y)
+        if self.full_vehicle:
+            self.wheels.add(built, x, u)
+            rc = roll_centres(built, y)
         if self.keep_chunks:
-            run = Run(grid_s - self.origin_s, x, u, built, origin_s=self.origin_s)
+            run = (FullVehicleRun if self.full_vehicle else Run)(
+                grid_s - self.origin_s, x, u, built, origin_s=self.origin_s)
             for i, name in enumerate(OUTPUTS):   # already evaluated: the Run need not again
-                run._cache[name] = y[:, i]
+                if name in built.names:   # (a full vehicle's tyre_left: the side's sum)
+                    run._cache[name] = y[:, i]
             self.pending.append(Chunk(run, grid_s, y, ltr, rc))
+
+    def figures(self) -> dict:
+        """Return what the steps come to: RunMetrics' figures, a full vehicle's per wheel."""
+        figures = self.metrics.figures()
+        if self.full_vehicle:
+            figures.update(self.wheels.figures())
+        return figures
 
     def take(self) -> list:
         """Return the chunks since the last call."""
         chunks, self.pending = self.pending, []
         return chunks
+
+
+class WheelFigures:
+    """A full vehicle's figures per axle and wheel, step by step (`FullVehicleRun.figures`')."""
+
+    def __init__(self, vehicle):
+        self.vehicle = vehicle
+        self.tyres = [f'{axle}_tyre_{side}' for axle in vehicle.axle_names
+                      for side in ('left', 'right')]
+        self.ltr_peak = dict.fromkeys(vehicle.axle_names, 0.0)
+        self.min_force = dict.fromkeys(vehicle.wheel_names, math.inf)
+        self.lift_offs = dict.fromkeys(vehicle.wheel_names, 0)
+        self._off = np.zeros(len(self.tyres), bool)
+
+    def add(self, built, x, u):
+        """Take consecutive steps' states and inputs."""
+        forces = built.system.output(x, u, outputs=self.tyres)
+        for i, axle in enumerate(self.vehicle.axle_names):
+            ltr = load_transfer_ratio(forces[:, 2 * i], forces[:, 2 * i + 1])
+            self.ltr_peak[axle] = max(self.ltr_peak[axle], float(np.abs(ltr).max()))
+        off = off_road(forces)
+        for j, wheel in enumerate(self.vehicle.wheel_names):
+            self.min_force[wheel] = min(self.min_force[wheel], float(forces[:, j].min()))
+            self.lift_offs[wheel] += lift_offs(off[:, j:j + 1], self._off[j:j + 1])
+        self._off = off[-1]
+
+    def figures(self) -> dict:
+        """Return each axle's peak |LTR|, each wheel's smallest force (N) and lift-offs."""
+        out = {f'{axle}_peak_abs_load_transfer_ratio': peak
+               for axle, peak in self.ltr_peak.items()}
+        out.update({f'min_tyre_force_{wheel}_n': force for wheel, force in self.min_force.items()})
+        out.update({f'tyre_lift_offs_{wheel}': n for wheel, n in self.lift_offs.items()})
+        return out
+
+
+def n_inputs(built) -> int:
+    """Return how many inputs a model takes (a roll plane's N_INPUTS, a full vehicle's)."""
+    return len(built.model.input_names) if built.full_vehicle else N_INPUTS
+
+
+def roll_centres(built, y):
+    """
+    Return (n, 2) roll centres (y, z) from the axle's cg for OUTPUTS rows `y`.
+
+    The roll plane's kinetostatic one at the sprung mass's lateral load; a full vehicle's front
+    axle's geometric one (`AxleParameters.roll_centre_offset_m`, fixed on the axle).
+    """
+    if built.full_vehicle:
+        return np.tile(built.model.vehicle.axles[0].roll_centre_offset_m, (len(y), 1))
+    return built.table.centres(-built.model.params.sprung_mass_kg
+                               * y[:, _INDEX['sprung_ay_m_per_s2']])
+
+
+def csv_inputs(built) -> tuple:
+    """Return the input columns of timeseries.csv's road_left_m, road_right_m and a_y."""
+    if built.full_vehicle:   # the front wheels' road
+        names = built.model.input_names
+        return (names.index(f'road_{built.model.vehicle.axle_names[0]}_left_m'),
+                names.index(f'road_{built.model.vehicle.axle_names[0]}_right_m'),
+                names.index('lateral_acceleration_m_per_s2'))
+    return 0, 1, LATERAL_ACCELERATION
 
 
 class Discard:
@@ -112,8 +193,9 @@ class TimeseriesCsv:
         self.steps += len(chunk.stamp_s)
         j = slice(start, None, self.decimate)
         u, y, rc = chunk.run.inputs, chunk.outputs, chunk.roll_centres
+        left, right, lateral = csv_inputs(chunk.run.model)
         table = np.column_stack([
-            chunk.run.time_s[j], u[j, 0], u[j, 1], u[j, 4],
+            chunk.run.time_s[j], u[j, left], u[j, right], u[j, lateral],
             y[j, _INDEX['sprung_roll_rad']], y[j, _INDEX['sprung_y_m']],
             y[j, _INDEX['sprung_ay_m_per_s2']], y[j, _INDEX['sprung_az_m_per_s2']],
             chunk.load_transfer_ratio[j], rc[j, 0], rc[j, 1], chunk.stamp_s[j]])
@@ -125,7 +207,7 @@ class TimeseriesCsv:
         self._file.close()
 
 
-def predicted_psd(welch: StreamingWelch, model, nonlinear: bool, max_frequency_hz=30.0):
+def predicted_psd(welch: StreamingWelch, built, max_frequency_hz=30.0):
     """
     Return psd.csv's rows: each PSD_SIGNAL's measured and predicted spectrum, per frequency.
 
@@ -136,18 +218,19 @@ def predicted_psd(welch: StreamingWelch, model, nonlinear: bool, max_frequency_h
     s = welch.csd()
     freq = welch.frequency_hz
     keep = (freq > 0) & (freq <= max_frequency_hz)
-    linear = small_motion_limit(model.params) if nonlinear else model
+    model, n = built.model, n_inputs(built)
+    linear = small_motion_limit(model.params) if built.nonlinear else model
     h, hnames = transfer_matrix(linear, freq[keep])
     predicted = {}
     for name in PSD_SIGNALS:
         hi = h[:, hnames.index(name), :]
-        predicted[name] = np.einsum('fi,fij,fj->f', hi, s[keep][:, :N_INPUTS, :N_INPUTS],
+        predicted[name] = np.einsum('fi,fij,fj->f', hi, s[keep][:, :n, :n],
                                     np.conj(hi)).real
     rows = []
     for j, f in enumerate(freq[keep]):
         row = {'frequency_hz': f}
         for i, name in enumerate(PSD_SIGNALS):
-            row[f'{name}_measured_psd'] = s[keep][j, N_INPUTS + i, N_INPUTS + i].real
+            row[f'{name}_measured_psd'] = s[keep][j, n + i, n + i].real
             row[f'{name}_predicted_psd'] = predicted[name][j]
         rows.append(row)
     return rows

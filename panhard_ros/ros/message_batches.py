@@ -19,7 +19,7 @@ import numpy as np
 from ..engine.acceptance import ACTUATOR_OF_TOPIC, Column, InputRejected, SampleBatch
 from ..engine.actuators import COMMAND_LIMITS, COMMAND_TOPICS
 from ..engine.clocked import NS_PER_S
-from ..engine.imu import roll_plane_reading
+from ..engine.imu import compared_reading
 
 # Where an input message's stamp is (the std_msgs/Header of every input type).
 STAMP_FIELD = 'header.stamp'
@@ -248,12 +248,16 @@ def _stamps(msgs):
 
 # The fields of a sensor_msgs/Imu message that a roll-plane reading holds (roll_plane_reading).
 READING_FIELDS = ('angular_velocity.x', 'linear_acceleration.y', 'linear_acceleration.z')
+# A full vehicle's: every axis (`engine.imu.compared_reading`).
+FULL_VEHICLE_READING_FIELDS = ('angular_velocity.x', 'angular_velocity.y', 'angular_velocity.z',
+                               'linear_acceleration.x', 'linear_acceleration.y',
+                               'linear_acceleration.z')
 
 
-def message_reading(msg) -> tuple:
-    """Return a sensor_msgs/Imu message's `roll_plane_reading` (any object of its fields)."""
+def message_reading(msg, full_vehicle=False) -> tuple:
+    """Return a sensor_msgs/Imu message's `compared_reading` (any object of its fields)."""
     rate, force = msg.angular_velocity, msg.linear_acceleration
-    return roll_plane_reading((rate.x, rate.y, rate.z), (force.x, force.y, force.z))
+    return compared_reading((rate.x, rate.y, rate.z), (force.x, force.y, force.z), full_vehicle)
 
 
 def session_batch(session, topic: str, msgs, type_name: Optional[str] = None) -> SampleBatch:

@@ -17,6 +17,7 @@ import logging
 import numpy as np
 
 from . import messages
+from .full_vehicle_messages import body_odometry_values
 from .message_batches import session_batch
 from .packed import PackedMessage, serialize
 from .session_recorder import SessionRecorder
@@ -25,24 +26,30 @@ from ..engine.session import session_from_parameters
 from ..recording.writer import qos_yaml
 
 ROAD_TOPIC, LATERAL_TOPIC = '/road_profile', '/lateral_acceleration'
+LONGITUDINAL_TOPIC = '/longitudinal_acceleration'
 
 
 def node_parameters(overrides=(), vehicle=None) -> dict:
     """
     Return sim_node's parameters (name -> value): every declared default, then `overrides`.
 
-    `vehicle` (a VehicleParameters) sets every `vehicle.*` value.
+    `vehicle` (a VehicleParameters) sets every `vehicle.*` value. Overrides that list
+    `vehicle.axles` (a full vehicle's file, `flat_parameters`) declare a full vehicle's.
     """
-    from .sim_node import PARAMETERS
-    values = {spec.name: spec.default for spec in PARAMETERS}
+    from .sim_node import full_vehicle_parameters, PARAMETERS
+    overrides = dict(overrides)
+    specs = (full_vehicle_parameters(overrides) if 'vehicle.axles' in overrides
+             else PARAMETERS)
+    values = {spec.name: list(spec.default) if spec.names else spec.default for spec in specs}
     if vehicle is not None:
         values.update({f'vehicle.{k}': v for k, v in dataclasses.asdict(vehicle).items()})
-    values.update(dict(overrides))
+    values.update(overrides)
     return values
 
 
 def record_offline(path, samples, duration_s, *, overrides=(), vehicle=None,
-                   tick_period_s=0.01, start_s=100.0, namespace='', node='sim_node', lag_s=0.0):
+                   tick_period_s=0.01, start_s=100.0, namespace='', node='sim_node', lag_s=0.0,
+                   longitudinal_m_per_s2=None):
     """
     Record `samples` through sim_node's session, as the node would, to the MCAP file `path`.
 
@@ -67,6 +74,10 @@ def record_offline(path, samples, duration_s, *, overrides=(), vehicle=None,
     lag_s : float, optional
         How long after its stamp a sample arrives, s: a lag longer than the tick period makes
         late samples (the steps before them held the previous one).
+    longitudinal_m_per_s2 : array_like, optional
+        A full vehicle's longitudinal acceleration at the samples' times (m/s^2), recorded on
+        `/longitudinal_acceleration`. A full vehicle's road is the samples' left and right
+        track under the front wheels (with `input.road_speed_m_per_s`) or under every axle's.
 
     Returns
     -------
@@ -88,16 +99,34 @@ def record_offline(path, samples, duration_s, *, overrides=(), vehicle=None,
               ('imu', f'{prefix}/imu', Imu, reliable),
               ('road_profile', ROAD_TOPIC, JointState, sensor),
               ('lateral_acceleration', LATERAL_TOPIC, AccelStamped, sensor)]
+    full_vehicle = session.built.full_vehicle
+    if full_vehicle and longitudinal_m_per_s2 is not None:
+        topics.append(('longitudinal_acceleration', LONGITUDINAL_TOPIC, AccelStamped, sensor))
     recorder = SessionRecorder(values, topics, logging.getLogger(__name__))
     odometry = PackedMessage(messages.odometry_prototype(frame, 'sprung_mass'),
                              messages.ODOMETRY_FIELDS)
+    if full_vehicle:
+        body_x_m = float(session.model.body.cg_m[0])
+
+        def odometry_values(y):
+            return body_odometry_values(y, body_x_m)
+    else:
+        def odometry_values(y):
+            return messages.odometry_values(y, 'sprung')
     imu_packed = PackedMessage(messages.imu_prototype(imu.frame_id, *imu.covariances()),
                                messages.IMU_FIELDS)
     start_ns = int(round(start_s * 1e9))
     recorder.parameters(f'{prefix}/{node}', start_ns, values)
     stamps_ns = start_ns + np.rint(np.asarray(samples.time_s) * 1e9).astype(np.int64)
-    road = _road_messages(samples, stamps_ns, JointState)
-    lateral = _lateral_messages(samples, stamps_ns, AccelStamped)
+    road = _road_messages(samples, stamps_ns, JointState, session.road_wheels)
+    lateral = _acceleration_messages(samples.lateral_acceleration_m_per_s2, stamps_ns,
+                                     AccelStamped, 'y')
+    inputs = [('road_profile', road, None),
+              ('lateral_acceleration', lateral, 'geometry_msgs/msg/AccelStamped')]
+    if len(topics) > 4:
+        inputs.append(('longitudinal_acceleration', _acceleration_messages(
+            longitudinal_m_per_s2, stamps_ns, AccelStamped, 'x'),
+            'geometry_msgs/msg/AccelStamped'))
     period_ns = int(round(tick_period_s * 1e9))
     lag_ns = int(round(lag_s * 1e9))
     ticks = int(round(duration_s / tick_period_s))
@@ -106,9 +135,7 @@ def record_offline(path, samples, duration_s, *, overrides=(), vehicle=None,
         for k in range(ticks + 1):
             now_ns = start_ns + k * period_ns
             due = int(np.searchsorted(stamps_ns, now_ns - lag_ns, side='right'))
-            for key, msgs, type_name in (('road_profile', road, None),
-                                         ('lateral_acceleration', lateral,
-                                          'geometry_msgs/msg/AccelStamped')):
+            for key, msgs, type_name in inputs:
                 batch = msgs[taken:due]
                 if not batch:
                     continue
@@ -119,8 +146,8 @@ def record_offline(path, samples, duration_s, *, overrides=(), vehicle=None,
             taken = due
             session.tick(now_ns * 1e-9)
             y = session.outputs()
-            recorder.published('sprung_odom', odometry.pack(
-                session.sim.time_ns, messages.odometry_values(y, 'sprung')), now_ns)
+            recorder.published('sprung_odom', odometry.pack(session.sim.time_ns,
+                                                            odometry_values(y)), now_ns)
             for sample_ns, rate, force in session.take_imu_samples():
                 recorder.published('imu', imu_packed.pack(
                     sample_ns, (*rate.tolist(), *force.tolist())), now_ns)
@@ -130,25 +157,27 @@ def record_offline(path, samples, duration_s, *, overrides=(), vehicle=None,
     return session
 
 
-def _road_messages(samples, stamps_ns, joint_state):
+def _road_messages(samples, stamps_ns, joint_state, wheels):
+    """Return the road messages: a wheel `..._left` gets the left track, the others the right."""
     out = []
     rates = samples.left_rate_m_per_s is not None
+    left = [w.endswith('left') for w in wheels]
     for i, stamp in enumerate(stamps_ns.tolist()):
-        msg = joint_state(name=['left', 'right'],
-                          position=[float(samples.left_m[i]), float(samples.right_m[i])])
+        heights = (float(samples.left_m[i]), float(samples.right_m[i]))
+        msg = joint_state(name=list(wheels), position=[heights[not on] for on in left])
         if rates:
-            msg.velocity = [float(samples.left_rate_m_per_s[i]),
-                            float(samples.right_rate_m_per_s[i])]
+            given = (float(samples.left_rate_m_per_s[i]), float(samples.right_rate_m_per_s[i]))
+            msg.velocity = [given[not on] for on in left]
         messages.ns_to_stamp(stamp, msg.header.stamp)
         out.append((msg, serialize(msg)))
     return out
 
 
-def _lateral_messages(samples, stamps_ns, accel_stamped):
+def _acceleration_messages(values, stamps_ns, accel_stamped, axis):
     out = []
     for i, stamp in enumerate(stamps_ns.tolist()):
         msg = accel_stamped()
-        msg.accel.linear.y = float(samples.lateral_acceleration_m_per_s2[i])
+        setattr(msg.accel.linear, axis, float(values[i]))
         messages.ns_to_stamp(stamp, msg.header.stamp)
         out.append((msg, serialize(msg)))
     return out

@@ -94,3 +94,26 @@ def test_an_overrun_jumps_to_the_clock_as_the_roll_plane_does(truck):
     assert taken == 5 and sim.overruns == 1 and sim.steps_skipped == 15
     assert sim.time_s == pytest.approx(T0 + 0.020)
     assert sim.inputs_at(sim.time_s)[-1] == -2.0   # braking held from its sample on
+
+
+@pytest.mark.parametrize('speed', [None, 60 / 3.6])
+def test_the_grid_form_is_the_simulations_rows_to_the_bit(truck, speed):
+    """wheel_inputs_on_grid (the replay as stamped) gives the rows the clocked steps took."""
+    from panhard_ros.engine.wheel_tracks import wheel_inputs_on_grid
+    vehicle, model = truck
+    stepper = TeeStepper(model.system.discretize(DT), model.static_state())
+    sim = WheelTracksSimulation(stepper, T0, vehicle, speed_m_per_s=speed)
+    width = 2 * len(vehicle.wheel_names) + 1 if speed is None else 5
+    times, values = samples(150, width - 1, 4)
+    # Rates given for the first 70 samples only: the slope stands in after them.
+    road = np.column_stack([values, (np.arange(150) < 70).astype(float)])
+    sim.road.extend(times, road)
+    lat_times, lateral = samples(90, 1, 5)
+    sim.lateral.extend(lat_times, 100.0 * lateral)
+    lon_times, longitudinal = samples(110, 1, 6)
+    sim.longitudinal.extend(lon_times, -50.0 * longitudinal)
+    rows = run_ticks(sim, 1.4)
+    u = wheel_inputs_on_grid(grid_of(rows), vehicle, speed, (times, road),
+                             (lat_times, 100.0 * lateral), (lon_times, -50.0 * longitudinal))
+    assert np.array_equal(u, rows)
+    assert u[:, -1].any() and u[:, -2].any()

@@ -286,3 +286,35 @@ def test_a_field_of_the_other_lateral_location_is_refused_naming_it(ros_context)
         SimNode(context=ros_context, parameter_overrides=[
             Parameter(k, value=v) for k, v in truck_overrides(
                 **{'axle.front.rod_axle_half_track_m': 0.4})])
+
+
+def test_a_recording_of_the_truck_replays_as_run_to_the_bit(ros_context, tmp_path):
+    """Road per wheel, a_y, a_x and the IMU recorded by sim_node: the replay's state is its."""
+    import panhard_ros
+    path = tmp_path / 'truck.mcap'
+    h = TruckHarness(ros_context, overrides={'recording.path': str(path), 'imu.rate_hz': 200.0,
+                                             'imu.mount_x_m': 2.0})
+    try:
+        t0 = h.start()
+        samples = np.round(t0 + 0.02 * np.arange(1, 101), 9)
+        for k, t in enumerate(samples):
+            h.deliver(lambda: h.wheels(t, road_at(t - t0)), 'road_profile')
+            h.deliver(lambda: h.lateral(t, 1.5 * np.sin(3.0 * (t - t0))), 'lateral_acceleration')
+            h.deliver(lambda: h.longitudinal(t, -1.0 * np.sin(2.0 * (t - t0))),
+                      'longitudinal_acceleration')
+            h.advance(t - (0.007 if k % 3 else 0.0))
+        h.advance(samples[-1])
+        ticks = h.node._tick_count
+    finally:
+        h.close()   # closes the recording
+    result = panhard_ros.replay(path)
+    summary = result.summary()
+    assert summary['replayed'] == 'as_run' and summary['tick_mismatches_as_run'] == 0
+    dev = result.deviation_as_run
+    assert dev['states_compared'] == ticks
+    assert dev['sprung_y_m'] == 0.0 and dev['sprung_z_m'] == 0.0, dev
+    assert dev['sprung_roll_rad_relative'] < 1e-15 and dev['sprung_pitch_rad_relative'] < 1e-15
+    imu = result.imu_deviation
+    assert imu['samples_compared'] > 300 and imu['remade_unmatched'] == 0
+    assert imu['angular_velocity_rad_per_s'] == 0.0 and imu['specific_force_m_per_s2'] == 0.0
+    assert set(summary) >= {f'min_tyre_force_{w}_n' for w in WHEELS}
