@@ -26,7 +26,7 @@ test: $(STAMP)
 	$(BIN)/python -m pytest $(PYTEST_ARGS)
 
 check: $(STAMP)
-	$(BIN)/python -m pytest -m '$(CHECK_MARKERS)' -n 2 $(PYTEST_ARGS)
+	$(BIN)/python -m pytest -m '$(CHECK_MARKERS)' -n 2 --dist loadscope $(PYTEST_ARGS)
 
 reproduce: $(STAMP)
 	$(BIN)/python -m panhard_ros.cli.reproduce --out out/reproduce

@@ -10,7 +10,10 @@ stops them with SIGINT (which closes the recordings), runs the replay analysis (
 each recording into OUT/report/ and OUT/nonlinear/report/, prints their summaries, and compares the
 two runs (roll, LTR, tyre forces, lift-offs) in a table and in OUT/comparison.png. `--models`
 runs one of them only. The default is the lane change on the thesis's rough road, 30 s, on the
-built-in highway bus.
+built-in highway bus. `--vehicle three_axle_truck` (or its loads, `_load_a`, `_b`, `_e`) runs the
+seeds' truck as a full vehicle (linear): the scenario's two tracks under its front wheels at the
+scenario's speed, each axle behind meeting them its wheelbase later, or with `-p
+pothole.wheels:=V` (I, III) the pothole under those wheels at once.
 """
 
 import argparse
@@ -24,8 +27,9 @@ import sys
 import time
 
 from . import replay
-from ..excitation.scenarios import SCENARIOS
-from ..physics import parameters
+from ..excitation.scenarios import from_ros_names, SCENARIOS
+from ..physics.full_vehicle_parameters import FullVehicleParameters, load_vehicle_file
+from ..physics.parameters import ParameterError
 from ..resources import vehicle_config
 
 PRINT_EVERY_S = 5.0
@@ -57,27 +61,48 @@ def main(argv=None):
     parser.add_argument('--duration', type=float, default=30.0, help='scenario length, s')
     parser.add_argument('--vehicle', default='highway_bus',
                         help='a file name in config/ (highway_bus, highway_bus_offset_payload, '
-                             'heavy_truck, heavy_truck_offset_payload) or a parameters file')
+                             'heavy_truck, heavy_truck_offset_payload; the full vehicles '
+                             'three_axle_truck, three_axle_truck_load_a, _b, _e) or a '
+                             'parameters file')
     parser.add_argument('--seed', type=int, default=0, help='random road seed')
     parser.add_argument('-p', dest='settings', action='append', default=[],
                         metavar='NAME:=VALUE',
                         help='a further excitation_node parameter, e.g. -p road.class:=medium '
                              '(repeatable; excitation_node --help lists them)')
     parser.add_argument('--out', type=Path, default=Path('out/demo'), help='output folder')
-    parser.add_argument('--models', default='linear,nonlinear',
-                        help='model.kind of the sim_nodes: linear, nonlinear or both')
+    parser.add_argument('--models', default=None,
+                        help='model.kind of the sim_nodes: linear, nonlinear or both (default: '
+                             'both; a full vehicle: linear)')
     args = parser.parse_args(argv)
-    kinds = args.models.split(',')
-    if not kinds or any(k not in NAMESPACES for k in kinds) or len(set(kinds)) < len(kinds):
-        parser.error(f'--models {args.models}: linear, nonlinear or linear,nonlinear')
     if not args.duration > 0:
         parser.error(f'--duration {args.duration}: must be > 0')
     try:
         vehicle_file = vehicle_config(args.vehicle)
-        parameters.load(vehicle_file)
-    except (FileNotFoundError, parameters.ParameterError) as exc:
+        vehicle, _ = load_vehicle_file(vehicle_file)
+    except (FileNotFoundError, ParameterError) as exc:
         print(f'panhard-demo: --vehicle {args.vehicle}: {exc}', file=sys.stderr)
         return 2
+    full = isinstance(vehicle, FullVehicleParameters)
+    kinds = (args.models or ('linear' if full else 'linear,nonlinear')).split(',')
+    if not kinds or any(k not in NAMESPACES for k in kinds) or len(set(kinds)) < len(kinds):
+        parser.error(f'--models {args.models}: linear, nonlinear or linear,nonlinear')
+    if full and kinds != ['linear']:
+        parser.error(f'--models {args.models}: the full vehicle ({args.vehicle}) is linear '
+                     'for now')
+    settings = [f'scenario:={args.scenario}', f'duration_s:={args.duration!r}',
+                f'seed:={args.seed}', *args.settings]
+    try:
+        scenario = scenario_settings(settings)
+    except (ParameterError, ValueError) as exc:
+        print(f'panhard-demo: {exc}', file=sys.stderr)
+        return 2
+    road = []   # a full vehicle's: where its road comes from
+    if full and scenario.pothole_wheels != 'track':
+        settings.append(f'axles:=[{",".join(vehicle.axle_names)}]')
+    elif full:
+        speed = (scenario.pothole_speed_m_per_s if scenario.road_kind == 'pothole'
+                 else scenario.road_speed_m_per_s)
+        road = ['-p', f'input.road_speed_m_per_s:={speed!r}']
 
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
@@ -101,7 +126,7 @@ def main(argv=None):
                   '-r', 'lateral_acceleration:=/lateral_acceleration'])
         sims[kind] = subprocess.Popen(
             [sys.executable, '-m', 'panhard_ros.ros.sim_node', '--ros-args', '--params-file',
-             str(vehicle_file), '-p', f'model.kind:={kind}',
+             str(vehicle_file), '-p', f'model.kind:={kind}', *road,
              '-p', f'recording.path:={recording_dir.resolve()}', *where,
              '--log-level', 'warn'], env=env)
     rclpy.init()
@@ -142,8 +167,6 @@ def main(argv=None):
         if watcher.count_subscribers('road_profile') < len(sims):
             print('panhard-demo: sim_node did not subscribe within 60 s', file=sys.stderr)
             return 1
-        settings = [f'scenario:={args.scenario}', f'duration_s:={args.duration!r}',
-                    f'seed:={args.seed}', *args.settings]
         # Each sim_node must have matched before the first sample: one that matches later
         # loses what was sent before.
         matched = [f'min_subscribers:={len(sims)}']
@@ -152,8 +175,13 @@ def main(argv=None):
              *[a for s in settings + matched for a in ('-p', s)], '--log-level', 'warn'],
             env=env)
         print(f'excitation_node (pid {excitation.pid}): {" ".join(settings)}\n')
-        print(f'{"t s":>5} {"model":>9} {"roll deg":>9} {"lat mm":>7} {"LTR":>6} '
-              f'{"tyre L/R kN":>13} {"rod kN":>7}')
+        front = vehicle.axle_names[0] if full else None
+        if full:
+            print(f'{"t s":>5} {"roll deg":>9} {"pitch deg":>9} {"lat mm":>7} {"LTR":>6} '
+                  f'{f"{front} tyres L/R kN":>22}')
+        else:
+            print(f'{"t s":>5} {"model":>9} {"roll deg":>9} {"lat mm":>7} {"LTR":>6} '
+                  f'{"tyre L/R kN":>13} {"rod kN":>7}')
         wanted = {(kind, topic) for kind in kinds
                   for topic in ('sprung/odometry', 'load_transfer', 'forces')}
         start, next_print = time.monotonic(), PRINT_EVERY_S
@@ -164,11 +192,20 @@ def main(argv=None):
                 next_print += PRINT_EVERY_S
                 for kind in kinds:
                     pose = latest[kind, 'sprung/odometry'].pose.pose
-                    roll = math.degrees(2 * math.atan2(pose.orientation.x, pose.orientation.w))
+                    q = pose.orientation
+                    roll = math.degrees(2 * math.atan2(q.x, q.w))
                     forces = latest[kind, 'forces']
                     f = dict(zip(forces.name, forces.effort))
+                    ltr = latest[kind, 'load_transfer'].position[0]
+                    if full:   # Ry(pitch) Rx(roll): the pitch from its half-angle
+                        print(f'{elapsed:5.0f} {roll:9.3f} '
+                              f'{math.degrees(2 * math.atan2(q.y, q.w)):9.3f} '
+                              f'{pose.position.y * 1e3:7.1f} {ltr:6.3f} '
+                              f'{f[f"{front}_tyre_left"] / 1e3:11.1f}/'
+                              f'{f[f"{front}_tyre_right"] / 1e3:6.1f}')
+                        continue
                     print(f'{elapsed:5.0f} {kind:>9} {roll:9.3f} {pose.position.y * 1e3:7.1f} '
-                          f'{latest[kind, "load_transfer"].position[0]:6.3f} '
+                          f'{ltr:6.3f} '
                           f'{f["tyre_left"] / 1e3:6.1f}/{f["tyre_right"] / 1e3:6.1f} '
                           f'{f["panhard_rod"] / 1e3:7.1f}')
             if failed():
@@ -227,6 +264,21 @@ def main(argv=None):
     if len(results) == 2:
         _compare(results, {kind: folders[kind] / 'report' for kind in results}, args.out)
     return 0
+
+
+def scenario_settings(settings):
+    """Return the ScenarioSettings of excitation_node's `name:=value` settings (ROS names)."""
+    import yaml
+    from ..ros.excitation_node import NODE_PARAMETERS
+    own = {spec.name for spec in NODE_PARAMETERS}
+    values = {}
+    for setting in settings:
+        name, sep, value = setting.partition(':=')
+        if not sep:
+            raise ValueError(f'-p {setting}: expected NAME:=VALUE')
+        if name not in own:
+            values[name] = yaml.safe_load(value)
+    return from_ros_names(values)
 
 
 def _compare(recordings, reports, out):

@@ -142,22 +142,37 @@ def body_reading(kinematics, longitudinal_m_per_s2, mount_m, gravity_m_per_s2):
     x acceleration. The body's attitude is R = Ry(theta) Rx(phi) (no yaw; + pitch is nose down,
     REP 103), so that its rates are (phi', theta' cos phi, -theta' sin phi) in body axes; the
     point's acceleration is the cg's plus alpha x r + omega x (omega x r) in road axes, and the
-    specific force that less gravity, turned into body axes. With no pitch it is
-    `strapdown_reading`'s.
+    specific force that less gravity, turned into body axes. With no pitch (nor its rates) and
+    no longitudinal acceleration it is `strapdown_reading`'s, which it then returns.
     """
     roll, pitch, roll_rate, pitch_rate, ay, az, aroll, apitch = kinematics
+    if not (np.any(pitch) or np.any(pitch_rate) or np.any(apitch)
+            or np.any(longitudinal_m_per_s2)):
+        return strapdown_reading((roll, roll_rate, ay, az, aroll), mount_m, gravity_m_per_s2)
     cr, sr, cp, sp = np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch)
-    zero = np.zeros_like(roll)
-    # R = Ry(pitch) Rx(roll), body to road axes: its columns are the body's axes.
-    rotation = np.array([[cp, sp * sr, sp * cr], [zero, cr, -sr], [-sp, cp * sr, cp * cr]])
-    r = np.einsum('ij...,j->i...', rotation, np.asarray(mount_m, float))
-    omega = np.array([roll_rate * cp, pitch_rate, -roll_rate * sp])
-    alpha = np.array([aroll * cp - roll_rate * pitch_rate * sp, apitch,
-                      -aroll * sp - roll_rate * pitch_rate * cp])
-    accel = (np.array([longitudinal_m_per_s2 + zero, ay + zero, az + zero])
-             + np.cross(alpha, r, axis=0) + np.cross(omega, np.cross(omega, r, axis=0), axis=0))
-    accel[2] = accel[2] + gravity_m_per_s2
-    specific_force = np.einsum('ji...,j...->i...', rotation, accel)
+    mx, my, mz = (float(v) for v in mount_m)
+    zero = 0.0 * roll
+    # R = Ry(pitch) Rx(roll), body to road axes (its columns are the body's axes), element by
+    # element: scalars (the node's samples) and arrays (a run's) alike, without small-array
+    # numpy calls. r = R m is the lever in road axes.
+    r00, r01, r02 = cp, sp * sr, sp * cr
+    r10, r11, r12 = zero, cr, -sr
+    r20, r21, r22 = -sp, cp * sr, cp * cr
+    rx = r00 * mx + r01 * my + r02 * mz
+    ry = r10 * mx + r11 * my + r12 * mz
+    rz = r20 * mx + r21 * my + r22 * mz
+    wx, wy, wz = roll_rate * cp, pitch_rate, -roll_rate * sp
+    bx, by, bz = (aroll * cp - roll_rate * pitch_rate * sp, apitch,
+                  -aroll * sp - roll_rate * pitch_rate * cp)
+    # alpha x r, omega x r and omega x (omega x r).
+    cx, cy, cz = by * rz - bz * ry, bz * rx - bx * rz, bx * ry - by * rx
+    vx, vy, vz = wy * rz - wz * ry, wz * rx - wx * rz, wx * ry - wy * rx
+    dx, dy, dz = wy * vz - wz * vy, wz * vx - wx * vz, wx * vy - wy * vx
+    ax = longitudinal_m_per_s2 + zero + cx + dx
+    ay = ay + zero + cy + dy
+    az = az + zero + cz + dz + gravity_m_per_s2
+    specific_force = np.array([r00 * ax + r10 * ay + r20 * az, r01 * ax + r11 * ay + r21 * az,
+                               r02 * ax + r12 * ay + r22 * az])
     angular_rate = np.array([roll_rate + zero, pitch_rate * cr, -pitch_rate * sr])
     return angular_rate, specific_force
 

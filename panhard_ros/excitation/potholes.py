@@ -40,13 +40,18 @@ SEED_POTHOLES = {
 }
 
 
-def pattern_wheels(vehicle: FullVehicleParameters, pattern: str) -> tuple:
-    """Return the wheels (`front_left`, ...) a seeds' excitation pattern (I, III, V) moves."""
+def pattern_wheels(vehicle, pattern: str) -> tuple:
+    """
+    Return the wheels (`front_left`, ...) a seeds' excitation pattern (I, III, V) moves.
+
+    `vehicle` is a FullVehicleParameters or its axles' names, front to back.
+    """
     if pattern not in PATTERNS:
         raise ValueError(f'pattern = {pattern!r}: must be one of {", ".join(PATTERNS)}')
-    front, behind = vehicle.axle_names[0], vehicle.axle_names[1:]
+    axles = tuple(getattr(vehicle, 'axle_names', vehicle))
+    front, behind = axles[0], axles[1:]
     if pattern == 'I':
-        return vehicle.wheel_names
+        return tuple(f'{a}_{side}' for a in axles for side in ('left', 'right'))
     if not behind:
         raise ValueError(f'pattern {pattern}: a one-axle vehicle has no wheels behind its front')
     if pattern == 'III':

@@ -119,6 +119,13 @@ class ScenarioSettings:
     pothole_side: str = setting(
         'left', '', 'track(s) the pothole is under: left, right or both',
         f'{SEEDS} (eccentric: one side)', choices=('left', 'right', 'both'))
+    pothole_wheels: str = setting(
+        'track', '', "the wheels that meet the pothole: track (under pothole.side's track, the "
+        "roll plane's or a full vehicle's front tracks), or a full vehicle's wheels at once by "
+        "the seeds' patterns: I every wheel, III every wheel behind the front axle, V the left "
+        "front and the left wheels behind it (excitation_node's axles name them)",
+        f'{SEEDS} (seed 002, Table 2: excitations I, III, V)',
+        choices=('track', 'I', 'III', 'V'))
     pothole_start_s: float = setting(
         1.0, 's', 'time the tyre reaches the pothole', 'assumed', low=0.0)
     pothole_repeat_s: float = setting(
@@ -143,6 +150,10 @@ class ScenarioSettings:
                 f'pothole_repeat_s = {self.pothole_repeat_s} s is shorter than one pothole '
                 f'(pothole_length_m / pothole_speed_m_per_s = '
                 f'{self.pothole_length_m / self.pothole_speed_m_per_s:.4g} s)')
+        if road_kind != 'pothole' and self.pothole_wheels != 'track':
+            raise ParameterError(
+                f'pothole_wheels = {self.pothole_wheels!r}: a pattern of the pothole scenario '
+                f'(scenario = {self.scenario!r})')
         if road_kind == 'csv' and not self.csv_path:
             raise ParameterError("csv_path = '': the csv scenario needs a file")
 
@@ -305,6 +316,24 @@ class ExcitationSource:
                        None if rates[1] is None else np.asarray(rates[1], float),
                        np.asarray(lateral, float))
 
+    def wheel_samples(self, k0: int, k1: int, axles):
+        """
+        Return (samples, wheels, heights, rates): a pothole pattern's road under every wheel.
+
+        `axles` are a full vehicle's, front to back; `wheels` every wheel's name
+        (`<axle>_left`, `<axle>_right`), `heights` and `rates` (n, wheels) the road under each
+        (m, m/s): the pothole's half-sine dip under the wheels of `pothole.wheels` at once
+        (`excitation.potholes.pattern_wheels`), level elsewhere. `samples` are `samples`'.
+        """
+        from .potholes import pattern_wheels
+        s = self.settings
+        samples = self.samples(k0, k1)
+        wheels = tuple(f'{a}_{side}' for a in axles for side in ('left', 'right'))
+        moved = pattern_wheels(tuple(axles), s.pothole_wheels)
+        dip, _, rate, _ = self._potholes(samples.time_s, 'both')
+        on = np.array([w in moved for w in wheels])
+        return samples, wheels, np.outer(dip, on), np.outer(rate, on)
+
     def model_inputs(self, duration_s: float, step_s: float):
         """
         Return (grid, u): the model's inputs every `step_s` from 0 to `duration_s`.
@@ -324,7 +353,7 @@ class ExcitationSource:
         return grid, inputs_on_grid(grid, samples.time_s, road, samples.time_s,
                                     samples.lateral_acceleration_m_per_s2[:, None])
 
-    def _potholes(self, t):
+    def _potholes(self, t, side=None):
         s = self.settings
         start = s.pothole_start_s
         if s.pothole_repeat_s > 0:
@@ -332,7 +361,7 @@ class ExcitationSource:
             n = np.floor(np.maximum(t - start, 0.0) / s.pothole_repeat_s)
             t = t - n * s.pothole_repeat_s
         return deterministic.pothole(t, s.pothole_depth_m, s.pothole_length_m,
-                                     s.pothole_speed_m_per_s, start, s.pothole_side)
+                                     s.pothole_speed_m_per_s, start, side or s.pothole_side)
 
     def describe(self) -> str:
         """Say in one line what the scenario is, with the settings that matter."""
@@ -347,8 +376,10 @@ class ExcitationSource:
                          'record')
         elif s.road_kind == 'pothole':
             every = f' every {s.pothole_repeat_s:g} s' if s.pothole_repeat_s else ''
+            where = (s.pothole_side if s.pothole_wheels == 'track'
+                     else f'pattern {s.pothole_wheels}')
             parts.append(f'{s.pothole_depth_m * 1e3:g} mm x {s.pothole_length_m * 1e3:g} mm '
-                         f'pothole ({s.pothole_side}) at {s.pothole_speed_m_per_s:g} m/s from '
+                         f'pothole ({where}) at {s.pothole_speed_m_per_s:g} m/s from '
                          f'{s.pothole_start_s:g} s{every}')
         elif s.road_kind == 'csv':
             parts.append(f'{s.csv_path} ({len(self._csv[0])} rows'

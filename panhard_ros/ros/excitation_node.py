@@ -11,12 +11,15 @@ first, or the first match_settle_s after both topics have a subscriber) and t_k 
 clock: a scenario knows its future, and sim_node then always holds the sample after its step time
 and interpolates to it, as the offline replay does, instead of holding the last value until a
 late sample arrives (a timer tick can be several ms late on a loaded host). The scenarios and
-their parameters are in `excitation.scenarios`; `excitation_node --help` lists them.
+their parameters are in `excitation.scenarios`; `excitation_node --help` lists them. With
+`axles` (a full vehicle's, as its vehicle.axles lists them) the pothole's seeds' patterns
+(`pothole.wheels` I, III, V) come wheel by wheel: road_profile names every wheel.
 """
 
 import sys
 
 from geometry_msgs.msg import AccelStamped
+import numpy as np
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import JointState
@@ -24,12 +27,14 @@ from sensor_msgs.msg import JointState
 from . import messages
 from .node_main import run_node
 from .parameter_descriptors import declare, help_lines, refuse_undeclared
+from ..excitation.potholes import pattern_wheels
 from ..excitation.scenarios import (
     ExcitationSource,
     from_ros_names,
     SCENARIOS,
     settings_schema,
 )
+from ..physics.full_vehicle_parameters import NAME_PATTERN
 from ..physics.parameters import ParameterError
 from ..physics.parameters import ParameterSpec as P
 
@@ -54,6 +59,11 @@ NODE_PARAMETERS = (
       f'{LOOKAHEAD_S:g} s before it, whatever the subscribers (a sim_node in lockstep with '
       'lockstep.inputs_start_s the same waits for them); 0: start as wait_for_subscribers says',
       's', 0.0, 1e9, read_only=True),
+    P('axles', (), "a full vehicle's axles, front to back (its file's vehicle.axles): "
+      'road_profile then names every wheel (<axle>_left, <axle>_right) and the pothole meets '
+      'the wheels of pothole.wheels at once; empty: the two tracks, left and right (a roll '
+      "plane, or a full vehicle's front tracks with sim_node's input.road_speed_m_per_s)",
+      read_only=True, names=True),
     P('match_settle_s', 0.25,
       'with wait_for_subscribers, wait this long on the node clock between the match and the '
       'first sample: a subscriber can match the publisher a few ms after the publisher matched '
@@ -85,6 +95,7 @@ class ExcitationNode(Node):
             self.source = ExcitationSource(self.settings)
         except ValueError as exc:
             raise ParameterError(f'csv.path: {exc}') from exc
+        self.axles = wheel_axles(self.get_parameter('axles').value, self.settings)
         self._frames = {spec.name: self.get_parameter(spec.name).value
                         for spec in FRAME_PARAMETERS}
         self._road_pub = self.create_publisher(JointState, 'road_profile',
@@ -97,12 +108,14 @@ class ExcitationNode(Node):
         self.finished = False
         self._total = self.source.sample_count
         self._road_msg, self._lateral_msg = JointState(), AccelStamped()
-        self._road_msg.name = ['left', 'right']
+        self._road_msg.name = (['left', 'right'] if not self.axles else
+                               list(self.source.wheel_samples(0, 0, self.axles)[1]))
         self._road_msg.header.frame_id = self._frames['road_frame_id']
         self._lateral_msg.header.frame_id = self._frames['acceleration_frame_id']
         self.tick_period_s = 1.0 / min(self.source.rate_hz, TICK_RATE_HZ)
         self.create_timer(self.tick_period_s, self._on_tick)
-        self.get_logger().info(f'scenario {self.source.describe()}')
+        wheels = f', wheel by wheel on axles {", ".join(self.axles)}' if self.axles else ''
+        self.get_logger().info(f'scenario {self.source.describe()}{wheels}')
 
     def _on_tick(self):
         if self.finished:
@@ -154,19 +167,54 @@ class ExcitationNode(Node):
                     f'scenario finished: {self.published} samples over {last_s:g} s')
 
     def _publish(self, k0, k1):
-        s = self.source.samples(k0, k1)
+        if self.axles:
+            s, _, heights, wheel_rates = self.source.wheel_samples(k0, k1, self.axles)
+            positions, velocities = heights.tolist(), wheel_rates.tolist()
+        else:
+            s = self.source.samples(k0, k1)
+            positions = np.column_stack([s.left_m, s.right_m]).tolist()
+            velocities = (np.column_stack([s.left_rate_m_per_s, s.right_rate_m_per_s]).tolist()
+                          if s.left_rate_m_per_s is not None else [[]] * (k1 - k0))
         road, lateral = self._road_msg, self._lateral_msg
-        rates = s.left_rate_m_per_s is not None
         for i in range(k1 - k0):
             stamp = self.start_time_s + float(s.time_s[i])
             messages.s_to_stamp(stamp, road.header.stamp)
-            road.position = [float(s.left_m[i]), float(s.right_m[i])]
-            road.velocity = ([float(s.left_rate_m_per_s[i]), float(s.right_rate_m_per_s[i])]
-                             if rates else [])
+            road.position = positions[i]
+            road.velocity = velocities[i]
             self._road_pub.publish(road)
             lateral.header.stamp = road.header.stamp
             lateral.accel.linear.y = float(s.lateral_acceleration_m_per_s2[i])
             self._lateral_pub.publish(lateral)
+
+
+def wheel_axles(axles, settings) -> tuple:
+    """
+    Return the `axles` parameter checked against the scenario; ParameterError says why not.
+
+    Axles go with a pothole's pattern (`pothole.wheels` I, III, V) and a pattern with axles: a
+    road that every axle travels is the front tracks' (sim_node delays it to the axles behind).
+    """
+    axles = tuple(axles or ())
+    pattern = settings.pothole_wheels
+    for name in axles:
+        if not NAME_PATTERN.match(name) or axles.count(name) > 1:
+            raise ParameterError(f'axles = {list(axles)}: {name!r} is not a name (lower case, '
+                                 'digits and _, from a letter) or is repeated')
+    if axles and pattern == 'track':
+        raise ParameterError(
+            f'axles = {list(axles)}: a road wheel by wheel is a pothole pattern (scenario '
+            'pothole, pothole.wheels I, III or V); for a road every axle travels, leave axles '
+            'empty and give sim_node input.road_speed_m_per_s (it delays the front tracks)')
+    if pattern != 'track' and not axles:
+        raise ParameterError(f"pothole.wheels = {pattern!r}: name the full vehicle's axles "
+                             '(axles, as its vehicle.axles)')
+    if axles:
+        try:
+            pattern_wheels(axles, pattern)
+        except ValueError as exc:
+            raise ParameterError(f'pothole.wheels = {pattern!r} on axles = {list(axles)}: '
+                                 f'{exc}') from exc
+    return axles
 
 
 def help_text() -> str:

@@ -76,6 +76,49 @@ def test_demo_runs_records_replays_and_reports(tmp_path, args, samples):
 
 
 @pytest.mark.ros
+@pytest.mark.parametrize('args, names', [
+    (['--scenario', 'random_road'], ['left', 'right']),
+    (['--scenario', 'pothole', '-p', 'pothole.wheels:=V', '-p', 'pothole.length_m:=2.0'],
+     ['front_left', 'front_right', 'rear1_left', 'rear1_right', 'rear2_left', 'rear2_right']),
+], ids=['front-tracks-with-the-wheelbase-delay', 'seeds-pattern-v'])
+def test_demo_runs_the_three_axle_truck(tmp_path, args, names):
+    """--vehicle three_axle_truck_load_b: sim_node's full vehicle, recorded and replayed."""
+    from panhard_ros.replay_engine.decoding import recorded_parameters
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    result = subprocess.run([sys.executable, '-m', 'panhard_ros.cli.demo', '--duration', '2',
+                             '--vehicle', 'three_axle_truck_load_b', *args,
+                             '--out', str(tmp_path)],
+                            env=env, capture_output=True, text=True, timeout=120, cwd=ROOT)
+    out = result.stdout
+    printed = out + result.stderr
+    assert result.returncode == 0, printed
+    assert 'pitch deg' in out and 'front tyres L/R kN' in out, printed
+    assert 'sim_node linear exit code 0' in out and 'rejected inputs: none' in out, printed
+    assert 'nonlinear' not in {p.name for p in tmp_path.iterdir()}
+    recordings = list((tmp_path / 'recording').glob('*.mcap'))
+    assert len(recordings) == 1
+    last = last_messages(recordings[0])
+    assert list(last['/road_profile'].name) == names
+    summary = json.loads((tmp_path / 'report' / 'summary.json').read_text())
+    assert summary['replayed'] == 'as_run' and summary['model_dof'] == 14, summary
+    deviation = summary['max_deviation_as_run']
+    assert deviation['sprung_y_m'] == 0.0 and deviation['sprung_pitch_rad_relative'] <= 1e-12
+    assert 'rear2_peak_abs_load_transfer_ratio' in summary
+    # The front tracks at the random road's speed (110 km/h), or the pattern wheel by wheel.
+    recorded = recorded_parameters(_report(recordings[0]))
+    assert recorded['input.road_speed_m_per_s'] == (0.0 if len(names) == 6 else 110 / 3.6)
+
+
+def _report(path):
+    """Return the recording's read report (its metadata), read through."""
+    from panhard_ros.recording.reader import iter_records, ReadReport
+    report = ReadReport()
+    for _ in iter_records(path, report):
+        pass
+    return report
+
+
+@pytest.mark.ros
 def test_demo_replayed_as_run_is_exact_under_load(tmp_path):
     """
     Three demo runs beside two busy processes: the replay as run is exact in every one.

@@ -226,3 +226,24 @@ def test_pothole_rate_follows_the_dip_unless_set():
     assert source(scenario='pothole', sample_rate_hz=250.0).rate_hz == 250.0
     assert source(scenario='random_road').rate_hz == 200.0
     assert math.isclose(source(scenario='lane_change', sample_rate_hz=50.0).rate_hz, 50.0)
+
+
+def test_a_seeds_pattern_dips_its_wheels_at_once():
+    """pothole.wheels V: the front left and the left wheels behind it; the others level."""
+    settings = ScenarioSettings(scenario='pothole', pothole_wheels='V', pothole_start_s=0.2)
+    source = ExcitationSource(settings)
+    n = source.count_until(0.5)
+    samples, wheels, heights, rates = source.wheel_samples(0, n, ('front', 'rear1', 'rear2'))
+    assert wheels == ('front_left', 'front_right', 'rear1_left', 'rear1_right', 'rear2_left',
+                      'rear2_right')
+    both = ExcitationSource(ScenarioSettings(scenario='pothole', pothole_side='both',
+                                             pothole_start_s=0.2)).samples(0, n)
+    for j, wheel in enumerate(wheels):
+        expected = both.left_m if wheel.endswith('left') else np.zeros(n)
+        np.testing.assert_array_equal(heights[:, j], expected)
+        np.testing.assert_array_equal(rates[:, j], both.left_rate_m_per_s
+                                      if wheel.endswith('left') else np.zeros(n))
+    assert heights.min() == pytest.approx(-settings.pothole_depth_m, rel=0.01)   # sampled
+    assert 'pattern V' in source.describe()
+    with pytest.raises(ParameterError, match="pothole_wheels = 'III'"):
+        ScenarioSettings(scenario='lane_change', pothole_wheels='III')

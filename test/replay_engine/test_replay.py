@@ -31,9 +31,22 @@ def recordings(tmp_path_factory):
     return made
 
 
+@pytest.fixture(scope='module')
+def replayed(recordings):
+    """Return each recording's replay (the defaults), made once for the module's tests."""
+    made = {}
+
+    def get(kind):
+        if kind not in made:
+            made[kind] = panhard_ros.replay(recordings[kind])
+        return made[kind]
+    return get
+
+
 @pytest.mark.parametrize('kind', ['linear', 'nonlinear'])
-def test_the_summary_is_the_commands_summary_json_value_for_value(recordings, kind, tmp_path):
-    result = panhard_ros.replay(recordings[kind])
+def test_the_summary_is_the_commands_summary_json_value_for_value(recordings, replayed, kind,
+                                                                  tmp_path):
+    result = replayed(kind)
     assert replay_cli.main([str(recordings[kind]), '--out', str(tmp_path / 'cli')]) == 0
     assert result.summary() == json.loads((tmp_path / 'cli' / 'summary.json').read_text())
     result.write(tmp_path / 'api')
@@ -44,8 +57,8 @@ def test_the_summary_is_the_commands_summary_json_value_for_value(recordings, ki
 
 
 @pytest.mark.parametrize('kind', ['linear', 'nonlinear'])
-def test_as_run_reproduces_the_sessions_states_to_the_bit(recordings, kind):
-    result = panhard_ros.replay(recordings[kind])
+def test_as_run_reproduces_the_sessions_states_to_the_bit(replayed, kind):
+    result = replayed(kind)
     dev = result.deviation_as_run
     assert dev['sprung_y_m'] == 0.0 and dev['sprung_z_m'] == 0.0, dev
     # The roll comes back through the recorded quaternion: within an ulp of the angle.
@@ -60,8 +73,8 @@ def test_as_run_reproduces_the_sessions_states_to_the_bit(recordings, kind):
         assert result.summary()['tyre_contact_events']['switches_unresolved'] == 0
 
 
-def test_the_run_holds_every_step_from_the_first_input_sample(recordings):
-    result = panhard_ros.replay(recordings['linear'])
+def test_the_run_holds_every_step_from_the_first_input_sample(replayed):
+    result = replayed('linear')
     run = result.run
     assert len(run) == round(result.summary()['reported_duration_s'] / run.step_s)
     assert run.origin_s == result.summary()['time_origin_stamp_s']
@@ -73,8 +86,8 @@ def test_the_run_holds_every_step_from_the_first_input_sample(recordings):
     assert frame.shape == (len(run), 3) and frame.index.name == 'time_s'
 
 
-def test_the_chunked_form_gives_the_same_steps_and_figures(recordings):
-    whole = panhard_ros.replay(recordings['nonlinear'])
+def test_the_chunked_form_gives_the_same_steps_and_figures(recordings, replayed):
+    whole = replayed('nonlinear')
     replay = Replay(recordings['nonlinear'], window_s=1.0)
     chunks = list(replay.chunks())
     assert len(chunks) >= 2   # as run: 4096 steps at most a chunk

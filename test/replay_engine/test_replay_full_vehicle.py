@@ -42,10 +42,22 @@ def recordings(tmp_path_factory):
     return made
 
 
+@pytest.fixture(scope='module')
+def replayed(recordings):
+    """Return each recording's replay, made once for the module's tests."""
+    made = {}
+
+    def get(kind):
+        if kind not in made:
+            made[kind] = panhard_ros.replay(recordings[kind])
+        return made[kind]
+    return get
+
+
 @pytest.mark.parametrize('kind', ['wheels', 'front'])
-def test_a_full_vehicle_recording_replays_as_run_to_the_bit(recordings, kind):
+def test_a_full_vehicle_recording_replays_as_run_to_the_bit(recordings, replayed, kind):
     session = recordings[f'{kind}_session']
-    result = panhard_ros.replay(recordings[kind])
+    result = replayed(kind)
     dev = result.deviation_as_run
     assert dev['sprung_y_m'] == 0.0 and dev['sprung_z_m'] == 0.0, dev
     # Roll and pitch come back through the recorded quaternion: within an ulp of the angles.
@@ -80,15 +92,15 @@ def test_samples_taken_at_their_stamps_replay_as_stamped_as_run(tmp_path, speed)
         assert result.deviation_as_stamped[f'{key}_relative'] < 1e-9, key
 
 
-def test_the_imu_of_a_full_vehicle_is_remade_on_every_axis_to_the_bit(recordings):
-    imu = panhard_ros.replay(recordings['wheels']).imu_deviation
+def test_the_imu_of_a_full_vehicle_is_remade_on_every_axis_to_the_bit(replayed):
+    imu = replayed('wheels').imu_deviation
     assert imu['samples_compared'] == 1201, imu
     assert imu['angular_velocity_rad_per_s'] == 0.0 and imu['specific_force_m_per_s2'] == 0.0
     assert imu['remade_unmatched'] == imu['recorded_unmatched'] == 0
 
 
-def test_the_summary_has_each_axle_and_wheel_and_the_report_writes(recordings, tmp_path):
-    result = panhard_ros.replay(recordings['front'])
+def test_the_summary_has_each_axle_and_wheel_and_the_report_writes(replayed, tmp_path):
+    result = replayed('front')
     summary = result.summary()
     assert summary['model_dof'] == 14 and summary['replayed'] == 'as_run'
     for axle in ('front', 'rear1', 'rear2'):

@@ -142,6 +142,48 @@ def test_sim_node_takes_every_sample_of_the_excitation_node(ros_context):
         sim.destroy_node()
 
 
+def test_a_seeds_pattern_dips_its_wheels_of_the_truck_in_sim_node(ros_context):
+    """Pattern V (left front and left rear wheels) on the truck: its left tyres unload."""
+    from panhard_ros.physics.full_vehicle_parameters import flat_parameters, ros_parameters
+    import yaml
+    axles = ['front', 'rear1', 'rear2']
+    node = ExcitationNode(context=ros_context, parameter_overrides=[
+        Parameter('use_sim_time', value=True), Parameter('match_settle_s', value=0.0),
+        Parameter('scenario', value='pothole'), Parameter('pothole.wheels', value='V'),
+        Parameter('pothole.start_s', value=0.5), Parameter('pothole.length_m', value=2.0),
+        Parameter('axles', value=axles)])
+    truck = ros_parameters(yaml.safe_load(
+        (ROOT / 'config' / 'three_axle_truck.yaml').read_text()))
+    sim = SimNode(context=ros_context, parameter_overrides=[
+        Parameter('use_sim_time', value=True),
+        Parameter('integration.max_substeps_per_tick', value=100000),
+        *(Parameter(k, value=v) for k, v in flat_parameters(truck).items())])
+    driver = ClockDriver(ros_context, [node, sim])
+    try:
+        assert driver.spin_until(lambda: node.count_subscribers('road_profile') >= 2
+                                 and sim.count_publishers('/clock') > 0)
+        t0 = 20.0
+        tyres = []
+        for k in range(120):
+            t = t0 + 0.01 * k
+            driver.tick(node, t, also=lambda: sim.session.sim.time_s >= t - 0.0011)
+            y = sim.outputs()
+            tyres.append([y[f'{a}_tyre_{side}'] for a in axles for side in ('left', 'right')])
+        assert driver.spin_until(lambda: sim.session.accepted['road_profile'] == node.published)
+        assert sum(sim.session.rejected['road_profile'].values()) == 0
+    finally:
+        driver.close()
+        node.destroy_node()
+        sim.destroy_node()
+    assert driver.road[0].name == [f'{a}_{side}' for a in axles for side in ('left', 'right')]
+    dips = np.array([m.position for m in driver.road]).min(axis=0)
+    np.testing.assert_allclose(dips, [-0.025, 0.0, -0.025, 0.0, -0.025, 0.0], atol=1e-4)
+    tyres = np.array(tyres)
+    # Each axle's left tyre unloads the more (the right ones through the body's heave and roll).
+    drop = tyres[10] - tyres.min(axis=0)   # from rest, N
+    assert all(drop[0::2] > drop[1::2] + 1000.0) and drop[0] > 3 * drop[1], drop
+
+
 def test_the_scenario_waits_for_its_subscribers(ros_context):
     """No sample goes out before DDS has matched a subscriber on both topics and settled."""
     node = ExcitationNode(context=ros_context)
@@ -200,6 +242,8 @@ def test_help_lists_every_scenario_and_parameter():
     ('pothole.depth_m:=-0.1', 'pothole.depth_m'),
     ('duration_s:=-5', 'duration_s'),
     ('match_settle_s:=-1.0', 'match_settle_s'),
+    ('pothole.wheels:=V', "pothole.wheels = 'V'"),
+    ('axles:=[front,rear]', 'a road wheel by wheel is a pothole pattern'),
 ])
 def test_invalid_parameter_exits_2_naming_it(override, fragment):
     out = run('--ros-args', '-p', override)
