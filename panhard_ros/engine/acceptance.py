@@ -47,6 +47,8 @@ INPUT_PARAMETERS = (
       'largest |lateral acceleration| accepted', 'm/s^2', 0.1, 100.0),
     P('input.max_longitudinal_acceleration_m_per_s2', 2 * STANDARD_GRAVITY_M_PER_S2,
       'largest |longitudinal acceleration| accepted (a full vehicle)', 'm/s^2', 0.1, 100.0),
+    P('input.max_road_speed_m_per_s', 60.0,
+      "largest speed accepted on road_speed (a full vehicle's, >= 0)", 'm/s', 0.1, 1000.0),
 )
 
 
@@ -65,6 +67,7 @@ class InputLimits:
     max_lateral_acceleration_m_per_s2: float = _DEFAULTS['max_lateral_acceleration_m_per_s2']
     max_longitudinal_acceleration_m_per_s2: float = _DEFAULTS[
         'max_longitudinal_acceleration_m_per_s2']
+    max_road_speed_m_per_s: float = _DEFAULTS['max_road_speed_m_per_s']
     # The actuators' command limits: (parameter, bound) pairs, as a session's actuators have
     # them (engine.actuators.ActuatorSettings.command_limits).
     commands: tuple = tuple((spec.name, spec.default) for spec in _COMMAND_LIMIT_SPECS)
@@ -83,11 +86,12 @@ class InputLimits:
 
 
 class Column(NamedTuple):
-    """One value of a sample: its field in messages, its unit and the limit on its size."""
+    """One value of a sample: its field in messages, its unit and the limits on its size."""
 
     field: str
     unit: str
-    limit: str   # the parameter that bounds it (InputLimits.bound)
+    limit: str   # the parameter that bounds |value| (InputLimits.bound)
+    low: Optional[float] = None   # the least value, if the sign matters (a speed: 0)
 
 
 # The actuator of each command input.
@@ -208,6 +212,9 @@ class CheckedBatch(NamedTuple):
             v = float(batch.values[i, self.column[i]])
             if reason == 'non_finite':
                 return InputRejected(reason, f'{column.field} = {v!r}')
+            if column.low is not None and v < column.low:
+                return InputRejected(reason, f'{column.field} = {v!r} {column.unit}: below '
+                                             f'{column.low:g}')
             limit = self.limits.bound(column.limit)
             return InputRejected(reason, f'{column.field} = {v!r} {column.unit}: |value| > '
                                          f'{column.limit} = {limit}')
@@ -227,6 +234,14 @@ def _bounds(columns, limits) -> np.ndarray:
     return np.array([limits.bound(column.limit) for column in columns])
 
 
+@lru_cache(maxsize=64)
+def _lows(columns):
+    """Return the least value of each column (-inf: any), or None if no column has one."""
+    if all(column.low is None for column in columns):
+        return None
+    return np.array([-np.inf if column.low is None else column.low for column in columns])
+
+
 def check_batch(batch: SampleBatch, now_s, latest_s: Optional[float],
                 limits: InputLimits) -> CheckedBatch:
     """
@@ -244,6 +259,9 @@ def check_batch(batch: SampleBatch, now_s, latest_s: Optional[float],
         time_s = np.where(time_s == 0.0, now_s, time_s)
     values = batch.values
     within = np.abs(values) <= _bounds(batch.columns, limits)   # NaN: False
+    lows = _lows(batch.columns)
+    if lows is not None:
+        within &= values >= lows
     stamp_ok = batch.nanosec.astype(np.uint64) < NS_PER_S
     oldest, newest = now_s - limits.max_age_s, now_s + limits.max_age_s
     passed = stamp_ok & within.all(axis=1) & (time_s >= oldest) & (time_s <= newest)

@@ -309,9 +309,11 @@ class SimulationSession:
         self.limits = limits
         # A full vehicle's road under its front wheels only, at this speed (None: every wheel).
         self.road_speed_m_per_s = road_speed_m_per_s
-        # The input topics: the excitation's, then the enabled actuators' commands.
-        self.topics = built.topics + tuple(COMMAND_TOPICS[name]
-                                           for name in self.actuators.enabled)
+        # The input topics: the excitation's (a full vehicle's road under its front wheels: its
+        # speed too), then the enabled actuators' commands.
+        speed = ('road_speed',) if built.full_vehicle and road_speed_m_per_s is not None else ()
+        self.topics = built.topics + speed + tuple(COMMAND_TOPICS[name]
+                                                   for name in self.actuators.enabled)
         self.command_topics = {COMMAND_TOPICS[name]: name for name in self.actuators.enabled}
         # The replay's: a linear model's stepper class, a nonlinear stepper keeping its states.
         self.stepper_class = stepper_class
@@ -411,7 +413,7 @@ class SimulationSession:
         if old is not None:
             sim.road, sim.lateral = old.road, old.lateral
             if built.full_vehicle:
-                sim.longitudinal = old.longitudinal
+                sim.longitudinal, sim.speed = old.longitudinal, old.speed
             sim.time_s = old.time_s
             self.reset()
 
@@ -517,6 +519,8 @@ class SimulationSession:
             return self.sim.actuation.commands[self.command_topics[topic]]
         if topic == 'longitudinal_acceleration':
             return self.sim.longitudinal
+        if topic == 'road_speed':
+            return self.sim.speed
         return self.sim.road if topic == 'road_profile' else self.sim.lateral
 
     # --- stepping -------------------------------------------------------------------------------

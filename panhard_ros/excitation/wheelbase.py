@@ -4,13 +4,15 @@ The wheelbase delay: the front axle's two tracks under every axle behind it, lat
 A vehicle driving at speed v over a road meets under an axle a distance d behind the front one
 what its front wheels met d / v earlier. The tracks are piecewise linear between their samples
 (the first-order hold the discretisation assumes), level (0) before the first sample and held
-after the last; each axle's inputs are those tracks at t - d / v, their rates the slopes there
-(the given rates delayed, if the tracks come with them). On a uniform grid a delay of a whole
-number of steps moves the samples themselves, bit for bit; any other is interpolated.
+after the last, as sim_node's tracks are; each axle's inputs are those tracks at t - d / v,
+their rates the slopes there (the given rates delayed, if the tracks come with them). On a
+uniform grid a delay of a whole number of steps moves the samples themselves, bit for bit; any
+other is interpolated.
 """
 
 import numpy as np
 
+from ..engine.clocked import track_on_grid
 from ..physics.full_vehicle import input_names, LATERAL_ACCELERATION_INPUT
 from ..physics.full_vehicle import LONGITUDINAL_ACCELERATION_INPUT
 from ..physics.full_vehicle_parameters import FullVehicleParameters
@@ -20,19 +22,15 @@ def track_at(times_s, values, at_s, rates=None):
     """
     Return (value, rate) of a piecewise-linear track at `at_s`: 0 before it starts, held after.
 
-    `rates` (optional, one per sample) are interpolated the same way instead of the slopes.
+    The node's track rule (`engine.clocked.track_on_grid`): the rate is the segment's slope (0
+    from the last sample on), or `rates` (one per sample) interpolated as the values are.
     """
-    times_s, values = np.asarray(times_s, float), np.asarray(values, float)
-    at_s = np.asarray(at_s, float)
-    value = np.interp(at_s, times_s, values, left=0.0, right=values[-1])
-    if rates is not None:
-        rate = np.interp(at_s, times_s, np.asarray(rates, float), left=0.0, right=0.0)
-    else:
-        slopes = np.diff(values) / np.diff(times_s)
-        i = np.searchsorted(times_s, at_s, side='right') - 1
-        inside = (i >= 0) & (i < len(slopes))
-        rate = np.where(inside, slopes[np.clip(i, 0, len(slopes) - 1)], 0.0)
-    return value, rate
+    values = np.asarray(values, float)
+    if rates is None:
+        value, slope = track_on_grid(at_s, times_s, values)
+        return value[:, 0], slope[:, 0]
+    value, _ = track_on_grid(at_s, times_s, np.column_stack([values, np.asarray(rates, float)]))
+    return value[:, 0], value[:, 1]
 
 
 def wheel_inputs(vehicle: FullVehicleParameters, time_s, left_m, right_m, speed_m_per_s,

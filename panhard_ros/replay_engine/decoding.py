@@ -20,7 +20,6 @@ from ..engine.clocked import NS_PER_S
 from ..recording import metadata as keys
 from ..recording.cdr import decode_block
 from ..ros.message_batches import (
-    ACCELERATION_TOPICS,
     batch_from_messages,
     command_batch,
     COMMAND_FIELDS,
@@ -30,11 +29,13 @@ from ..ros.message_batches import (
     READING_FIELDS,
     road_batch,
     ROAD_WHEELS,
+    SCALAR_TOPICS,
     stamp_to_ns,
 )
 
 DEFAULT_TOPICS = {'road_profile': '/road_profile', 'lateral_acceleration': '/lateral_acceleration',
-                  'longitudinal_acceleration': '/longitudinal_acceleration'}
+                  'longitudinal_acceleration': '/longitudinal_acceleration',
+                  'road_speed': '/road_speed'}
 
 
 def recorded_parameters(report) -> dict:
@@ -62,8 +63,8 @@ def resolve_topics(topics, road=None, lateral=None, odometry=None, imu=None) -> 
     Return the replay's topics by role: as given, else the recording's, else the defaults.
 
     `topics` are the recording's (`recorded_topics`).
-    Roles: road_profile, lateral_acceleration, longitudinal_acceleration (a full vehicle's),
-    odometry, imu. The IMU defaults to `imu` beside the odometry (its namespace).
+    Roles: road_profile, lateral_acceleration, longitudinal_acceleration and road_speed (a full
+    vehicle's), odometry, imu. The IMU defaults to `imu` beside the odometry (its namespace).
     """
     odometry = odometry or topics.get('sprung_odom', '/sprung/odometry')
     if not imu:
@@ -72,8 +73,8 @@ def resolve_topics(topics, road=None, lateral=None, odometry=None, imu=None) -> 
     return {'road_profile': road or topics.get('road_profile', DEFAULT_TOPICS['road_profile']),
             'lateral_acceleration': lateral or topics.get('lateral_acceleration',
                                                           DEFAULT_TOPICS['lateral_acceleration']),
-            'longitudinal_acceleration': topics.get(
-                'longitudinal_acceleration', DEFAULT_TOPICS['longitudinal_acceleration']),
+            **{topic: topics.get(topic, DEFAULT_TOPICS[topic])
+               for topic in ('longitudinal_acceleration', 'road_speed')},
             'odometry': odometry, 'imu': imu}
 
 
@@ -202,9 +203,9 @@ def _parts(role, type_name, decoded, rows, command_kind=None, road_wheels=ROAD_W
             field = COMMAND_FIELDS[command_kind][0]
             batch = command_batch(role, command_kind, group.sec, group.nanosec,
                                   group.template.name, group.runs[field])
-        elif role in ACCELERATION_TOPICS and type_name in ACCELERATION_TOPICS[role][0]:
+        elif role in SCALAR_TOPICS and type_name in SCALAR_TOPICS[role].fields:
             batch = lateral_batch(group.sec, group.nanosec,
-                                  group.field(ACCELERATION_TOPICS[role][0][type_name]),
+                                  group.field(SCALAR_TOPICS[role].fields[type_name]),
                                   type_name, role)
         elif role == 'imu':
             parts.append((where, group.sec * NS_PER_S + group.nanosec, np.column_stack(

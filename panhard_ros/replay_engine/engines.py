@@ -20,7 +20,7 @@ from ..engine.actuators import Actuation
 from ..engine.clocked import inputs_on_grid, NS_PER_S, ns_to_s, s_to_ns, SampleHistory
 from ..engine.imu import compared_reading
 from ..engine.session import model_from_parameters, setting
-from ..engine.wheel_tracks import wheel_inputs_on_grid
+from ..engine.wheel_tracks import road_memory_s, wheel_inputs_on_grid
 from ..physics.full_vehicle_parameters import vehicle_from_flat
 from ..physics.roll_plane import N_EXCITATION_INPUTS, N_INPUTS
 from ..physics.stepping import ModalFilter
@@ -350,7 +350,7 @@ class AsStamped:
     wheel, or with `road_speed_m_per_s` under the front (`engine.wheel_tracks`).
     """
 
-    def __init__(self, built, dt, sink, actuators, road_speed_m_per_s=None):
+    def __init__(self, built, dt, sink, actuators, road_speed_m_per_s=None, topics=None):
         self.built, self.dt, self.sink = built, dt, sink
         self.model, self.modal = built.model, built.record_runner()
         self.dt_ns = int(round(dt * NS_PER_S))
@@ -359,7 +359,7 @@ class AsStamped:
         if built.full_vehicle and road_speed_m_per_s is None:
             road_width = 2 * len(built.model.vehicle.wheel_names) + 1
         self.samples = {topic: SampleHistory(road_width if topic == 'road_profile' else 1)
-                        for topic in built.topics}
+                        for topic in (topics or built.topics) if topic not in ACTUATOR_OF_TOPIC}
         # The actuators follow their commands along the grid, each step from its start.
         self.actuation = (Actuation(actuators, dt) if actuators.enabled
                           else None)
@@ -414,7 +414,8 @@ class AsStamped:
         tracks = {topic: (h.times_s, h.values) for topic, h in self.samples.items()}
         if self.built.full_vehicle:
             u = wheel_inputs_on_grid(grid, self.model.vehicle, self.road_speed_m_per_s,
-                                     *(tracks[topic] for topic in self.built.topics))
+                                     *(tracks[topic] for topic in self.built.topics),
+                                     speed=tracks.get('road_speed'))
         else:
             u = inputs_on_grid(grid, *tracks['road_profile'], *tracks['lateral_acceleration'])
         if self.actuation is not None:
@@ -434,8 +435,15 @@ class AsStamped:
                                     self.model.system.output(x[rows], u[rows], outputs=keys),
                                     keys)
         self.sink.add(grid, u, x, self.built.metric_outputs(x, u), self.built)
-        for history in self.samples.values():   # keep what grid times >= grid[-1] need
-            history.forget_before(grid[-1])
+        # Keep what grid times >= grid[-1] need: a full vehicle's road (and speed) under its
+        # front wheels as far back as its rear axle meets them.
+        memory = 0.0
+        if self.built.full_vehicle and self.road_speed_m_per_s is not None:
+            memory = road_memory_s(self.model.vehicle, self.road_speed_m_per_s,
+                                   tracks.get('road_speed'), float(grid[-1]))
+        for topic, history in self.samples.items():
+            history.forget_before(grid[-1] - (memory if topic in ('road_profile', 'road_speed')
+                                              else 0.0))
 
 
 def _known_interpolant(times, values, known, at_s):

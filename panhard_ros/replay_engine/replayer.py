@@ -141,8 +141,9 @@ class Replay:
         as_run = (AsRun(session, dt, sink if mode == 'as_run' else Discard)
                   if as_run_possible else None)
         as_stamped = AsStamped(session.built, dt, sink if mode == 'as_stamped' else Discard,
-                               session.actuators, session.road_speed_m_per_s)
-        roles = {self.topics[topic]: topic for topic in session.built.topics}
+                               session.actuators, session.road_speed_m_per_s, session.topics)
+        roles = {self.topics[topic]: topic for topic in session.topics
+                 if topic not in session.command_topics}
         roles.update({self.topics['odometry']: 'odometry', self.topics['imu']: 'imu'})
         roles.update({topics.get(topic, f'/{topic}'): topic for topic in session.command_topics})
         kinds = {topic: session.actuators.command_kind(actuator)

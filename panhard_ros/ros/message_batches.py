@@ -12,7 +12,7 @@ messages offered (`session_batch`, `offer_message`).
 """
 
 import math
-from typing import Optional, Sequence, Tuple
+from typing import NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -48,11 +48,25 @@ LONGITUDINAL_FIELDS = {
     'geometry_msgs/msg/AccelStamped': 'accel.linear.x',
     'sensor_msgs/msg/Imu': 'linear_acceleration.x',
 }
-# The acceleration topics: where each type holds the value, and the limit on it.
-ACCELERATION_TOPICS = {
-    'lateral_acceleration': (LATERAL_FIELDS, 'input.max_lateral_acceleration_m_per_s2'),
-    'longitudinal_acceleration': (LONGITUDINAL_FIELDS,
-                                  'input.max_longitudinal_acceleration_m_per_s2'),
+# And a road_speed message the vehicle's speed (m/s, forward, >= 0: a full vehicle's, its road
+# under the front wheels).
+SPEED_FIELDS = {'geometry_msgs/msg/TwistStamped': 'twist.linear.x'}
+
+
+class ScalarTopic(NamedTuple):
+    """An input of one value: where each message type holds it, its limit, unit and least."""
+
+    fields: dict
+    limit: str
+    unit: str = 'm/s^2'
+    low: Optional[float] = None
+
+
+SCALAR_TOPICS = {
+    'lateral_acceleration': ScalarTopic(LATERAL_FIELDS, 'input.max_lateral_acceleration_m_per_s2'),
+    'longitudinal_acceleration': ScalarTopic(LONGITUDINAL_FIELDS,
+                                             'input.max_longitudinal_acceleration_m_per_s2'),
+    'road_speed': ScalarTopic(SPEED_FIELDS, 'input.max_road_speed_m_per_s', 'm/s', 0.0),
 }
 
 
@@ -65,9 +79,9 @@ def road_columns(wheels: Sequence[str]) -> Tuple[Column]:
 
 
 def lateral_columns(type_name: str, topic: str = 'lateral_acceleration') -> Tuple[Column]:
-    """Return the one column of an acceleration topic's sample of `type_name`."""
-    fields, limit = ACCELERATION_TOPICS[topic]
-    return (Column(f'{topic}.{fields[type_name]}', 'm/s^2', limit),)
+    """Return the one column of a one-value topic's sample of `type_name` (SCALAR_TOPICS)."""
+    spec = SCALAR_TOPICS[topic]
+    return (Column(f'{topic}.{spec.fields[type_name]}', spec.unit, spec.limit, spec.low),)
 
 
 def command_column(actuator: str, kind: str) -> Column:
@@ -78,9 +92,9 @@ def command_column(actuator: str, kind: str) -> Column:
 
 
 def lateral_value(msg, type_name: str, topic: str = 'lateral_acceleration') -> float:
-    """Return the value of an acceleration topic's message of `type_name` (a_y, or a_x)."""
+    """Return the value of a one-value topic's message of `type_name` (a_y, a_x, speed)."""
     value = msg
-    for name in ACCELERATION_TOPICS[topic][0][type_name].split('.'):
+    for name in SCALAR_TOPICS[topic].fields[type_name].split('.'):
         value = getattr(value, name)
     return value
 
@@ -165,7 +179,7 @@ def road_batch_from_messages(msgs, wheels=ROAD_WHEELS) -> SampleBatch:
 
 def lateral_batch(sec, nanosec, values, type_name: str,
                   topic: str = 'lateral_acceleration') -> SampleBatch:
-    """Accelerations (m/s^2) of an acceleration topic's messages of `type_name`, stamped."""
+    """Return a one-value topic's samples of `type_name` (SCALAR_TOPICS) from stamps, values."""
     sec = _ints(sec)
     return SampleBatch(topic, lateral_columns(type_name, topic), sec, _ints(nanosec),
                        np.asarray(values, float).reshape(len(sec), 1),
@@ -174,7 +188,7 @@ def lateral_batch(sec, nanosec, values, type_name: str,
 
 def lateral_batch_from_messages(msgs, type_name: str,
                                 topic: str = 'lateral_acceleration') -> SampleBatch:
-    """Acceleration samples from messages of `type_name` (see ACCELERATION_TOPICS)."""
+    """Return a one-value topic's samples from messages of `type_name` (SCALAR_TOPICS)."""
     sec, nanosec = _stamps(msgs)
     return lateral_batch(sec, nanosec, [lateral_value(m, type_name, topic) for m in msgs],
                          type_name, topic)

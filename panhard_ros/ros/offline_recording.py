@@ -27,6 +27,7 @@ from ..recording.writer import qos_yaml
 
 ROAD_TOPIC, LATERAL_TOPIC = '/road_profile', '/lateral_acceleration'
 LONGITUDINAL_TOPIC = '/longitudinal_acceleration'
+SPEED_TOPIC = '/road_speed'
 
 
 def node_parameters(overrides=(), vehicle=None) -> dict:
@@ -49,7 +50,7 @@ def node_parameters(overrides=(), vehicle=None) -> dict:
 
 def record_offline(path, samples, duration_s, *, overrides=(), vehicle=None,
                    tick_period_s=0.01, start_s=100.0, namespace='', node='sim_node', lag_s=0.0,
-                   longitudinal_m_per_s2=None):
+                   longitudinal_m_per_s2=None, speed_m_per_s=None):
     """
     Record `samples` through sim_node's session, as the node would, to the MCAP file `path`.
 
@@ -78,6 +79,9 @@ def record_offline(path, samples, duration_s, *, overrides=(), vehicle=None,
         A full vehicle's longitudinal acceleration at the samples' times (m/s^2), recorded on
         `/longitudinal_acceleration`. A full vehicle's road is the samples' left and right
         track under the front wheels (with `input.road_speed_m_per_s`) or under every axle's.
+    speed_m_per_s : array_like, optional
+        With the road under the front wheels, the vehicle's speed at the samples' times (m/s),
+        recorded on `/road_speed` (geometry_msgs/TwistStamped).
 
     Returns
     -------
@@ -100,8 +104,11 @@ def record_offline(path, samples, duration_s, *, overrides=(), vehicle=None,
               ('road_profile', ROAD_TOPIC, JointState, sensor),
               ('lateral_acceleration', LATERAL_TOPIC, AccelStamped, sensor)]
     full_vehicle = session.built.full_vehicle
+    from geometry_msgs.msg import TwistStamped
     if full_vehicle and longitudinal_m_per_s2 is not None:
         topics.append(('longitudinal_acceleration', LONGITUDINAL_TOPIC, AccelStamped, sensor))
+    if 'road_speed' in session.topics and speed_m_per_s is not None:
+        topics.append(('road_speed', SPEED_TOPIC, TwistStamped, sensor))
     recorder = SessionRecorder(values, topics, logging.getLogger(__name__))
     odometry = PackedMessage(messages.odometry_prototype(frame, 'sprung_mass'),
                              messages.ODOMETRY_FIELDS)
@@ -123,10 +130,14 @@ def record_offline(path, samples, duration_s, *, overrides=(), vehicle=None,
                                      AccelStamped, 'y')
     inputs = [('road_profile', road, None),
               ('lateral_acceleration', lateral, 'geometry_msgs/msg/AccelStamped')]
-    if len(topics) > 4:
+    recorded = {key for key, *_ in topics}
+    if 'longitudinal_acceleration' in recorded:
         inputs.append(('longitudinal_acceleration', _acceleration_messages(
             longitudinal_m_per_s2, stamps_ns, AccelStamped, 'x'),
             'geometry_msgs/msg/AccelStamped'))
+    if 'road_speed' in recorded:
+        inputs.append(('road_speed', _speed_messages(speed_m_per_s, stamps_ns, TwistStamped),
+                       'geometry_msgs/msg/TwistStamped'))
     period_ns = int(round(tick_period_s * 1e9))
     lag_ns = int(round(lag_s * 1e9))
     ticks = int(round(duration_s / tick_period_s))
@@ -168,6 +179,16 @@ def _road_messages(samples, stamps_ns, joint_state, wheels):
         if rates:
             given = (float(samples.left_rate_m_per_s[i]), float(samples.right_rate_m_per_s[i]))
             msg.velocity = [given[not on] for on in left]
+        messages.ns_to_stamp(stamp, msg.header.stamp)
+        out.append((msg, serialize(msg)))
+    return out
+
+
+def _speed_messages(values, stamps_ns, twist_stamped):
+    out = []
+    for i, stamp in enumerate(stamps_ns.tolist()):
+        msg = twist_stamped()
+        msg.twist.linear.x = float(values[i])
         messages.ns_to_stamp(stamp, msg.header.stamp)
         out.append((msg, serialize(msg)))
     return out

@@ -27,7 +27,7 @@ import time
 import traceback
 
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import AccelStamped, PointStamped
+from geometry_msgs.msg import AccelStamped, PointStamped, TwistStamped
 from nav_msgs.msg import Odometry
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
@@ -267,8 +267,9 @@ class SimNode(Node):
                                        reliability=ReliabilityPolicy.RELIABLE)
         commands = [(COMMAND_TOPICS[name], JointState, COMMAND_TOPICS[name], self._command_qos)
                     for name in self._actuators.enabled]
-        excitation = [('road_profile', JointState)] + [
-            (topic, lateral_type) for topic in self.session.built.topics[1:]]
+        kinds = {'road_profile': JointState, 'road_speed': TwistStamped}
+        excitation = [(topic, kinds.get(topic, lateral_type)) for topic in self.session.topics
+                      if topic not in self.session.command_topics]
         self._inputs = DirectInputs(self, [
             *((topic, kind, topic, self._input_qos) for topic, kind in excitation),
             *commands,

@@ -152,3 +152,24 @@ def test_the_session_from_node_parameters_is_the_files(truck):
     for each in (session, direct):
         drive(each, each.road_wheels, 0.3)
     assert np.array_equal(session.sim.stepper.x, direct.sim.stepper.x)
+
+
+def test_the_front_tracks_take_a_speed_topic_refusing_a_negative_speed(truck):
+    vehicle, built = truck
+    session = SimulationSession(built, InputLimits(), time_s=100.0, road_speed_m_per_s=16.7)
+    assert session.topics == ('road_profile', 'lateral_acceleration',
+                              'longitudinal_acceleration', 'road_speed')
+    assert 'road_speed' not in SimulationSession(built, InputLimits()).topics
+    session.tick(100.0)
+
+    def speed(t, v):
+        return SimpleNamespace(header=SimpleNamespace(stamp=stamp(t)),
+                               twist=SimpleNamespace(linear=SimpleNamespace(x=v)))
+    kind = 'geometry_msgs/msg/TwistStamped'
+    assert offer_message(session, 'road_speed', speed(100.01, 12.0), kind, 100.01) is None
+    refused = offer_message(session, 'road_speed', speed(100.02, -1.0), kind, 100.02)
+    assert refused.reason == 'out_of_range' and 'road_speed.twist.linear.x = -1.0' in str(
+        refused) and 'below 0' in str(refused)
+    too_fast = offer_message(session, 'road_speed', speed(100.03, 70.0), kind, 100.03)
+    assert too_fast.reason == 'out_of_range' and 'input.max_road_speed_m_per_s' in str(too_fast)
+    assert session.accepted['road_speed'] == 1 and session.sim.speed.last_time == 100.01

@@ -117,3 +117,66 @@ def test_the_grid_form_is_the_simulations_rows_to_the_bit(truck, speed):
                              (lat_times, 100.0 * lateral), (lon_times, -50.0 * longitudinal))
     assert np.array_equal(u, rows)
     assert u[:, -1].any() and u[:, -2].any()
+
+
+def test_the_distance_track_integrates_the_speeds_interpolant_and_inverts_it():
+    from panhard_ros.engine.wheel_tracks import DistanceTrack
+    track = DistanceTrack(10.0)
+    track.extend([1.0, 2.0, 4.0, 5.0, 6.0], [[10.0], [20.0], [20.0], [0.0], [0.0]])
+    # Before the first sample the parameter's 10 m/s; a ramp 10 -> 20 m/s: 15 m; 40 m at 20 m/s;
+    # a stop from 20 m/s over 1 s: 10 m; standing still.
+    for t, d in ((0.5, -5.0), (1.0, 0.0), (1.5, 5.0 + 0.5 * 10.0 * 0.25), (2.0, 15.0),
+                 (4.0, 55.0), (4.5, 55.0 + 10.0 - 0.5 * 20.0 * 0.25), (5.0, 65.0), (7.0, 65.0)):
+        assert track.distance_at(t) == pytest.approx(d, abs=1e-12), t
+        if t <= 5.0:
+            assert track.time_at(d) == pytest.approx(t, abs=1e-12), t
+    assert track.time_at(65.0) == 5.0   # the first time it got there (then it stood)
+    # A later sample at the same stamp replaces the latest, its distance from the one before.
+    track.extend([6.0], [[10.0]])
+    track.extend([7.0], [[10.0]])
+    assert track.distance_at(7.0) == pytest.approx(65.0 + 0.5 * 10.0 + 10.0)
+    track.forget_before(4.5)
+    assert track.distance_at(4.5) == pytest.approx(55.0 + 10.0 - 0.5 * 20.0 * 0.25)
+
+
+def test_a_speed_that_changes_moves_the_road_under_each_axle_by_its_distance(truck):
+    """At a constant speed the distance path is the delay's; braking, the rear meets it later."""
+    vehicle, model = truck
+    speed = 60 / 3.6
+    rows = {}
+    for case in ('constant', 'samples', 'braking'):
+        stepper = TeeStepper(model.system.discretize(DT), model.static_state())
+        sim = WheelTracksSimulation(stepper, T0, vehicle, speed_m_per_s=speed)
+        times, tracks = samples(170, 2, 7)
+        sim.road.extend(times, np.column_stack([tracks, np.zeros((170, 2)), np.zeros(170)]))
+        if case == 'samples':   # the same speed, given
+            sim.speed.extend(times, np.full((170, 1), speed))
+        elif case == 'braking':   # from 60 km/h down to 30 km/h over the run
+            sim.speed.extend(times, speed * (1.0 - 0.5 * (times - T0)[:, None] / 1.7))
+        rows[case] = run_ticks(sim, 1.6)
+    np.testing.assert_allclose(rows['samples'], rows['constant'], rtol=0, atol=1e-12)
+    rear = model.input_names.index('road_rear2_left_m')
+    front = model.input_names.index('road_front_left_m')
+    assert np.array_equal(rows['braking'][:, front], rows['constant'][:, front])
+    # Where the rear axle meets a given road height: later when braking (it travels slower).
+    grid = grid_of(rows['braking'])
+    k = np.argmax(np.abs(rows['braking'][:, rear] - rows['constant'][:, rear]))
+    assert abs(rows['braking'][k, rear] - rows['constant'][k, rear]) > 1e-4
+    assert grid[-1] > T0 + 1.5
+
+
+def test_the_grid_form_follows_the_speed_samples_to_the_bit(truck):
+    from panhard_ros.engine.wheel_tracks import wheel_inputs_on_grid
+    vehicle, model = truck
+    speed = 60 / 3.6
+    stepper = TeeStepper(model.system.discretize(DT), model.static_state())
+    sim = WheelTracksSimulation(stepper, T0, vehicle, speed_m_per_s=speed)
+    times, tracks = samples(160, 4, 8)
+    road = np.column_stack([tracks, np.ones(160)])
+    sim.road.extend(times, road)
+    speeds = speed * (1.0 + 0.3 * np.sin(3.0 * (times - T0)))[:, None]
+    sim.speed.extend(times, speeds)
+    rows = run_ticks(sim, 1.5)
+    u = wheel_inputs_on_grid(grid_of(rows), vehicle, speed, (times, road), (times[:0], []),
+                             (times[:0], []), speed=(times, speeds))
+    assert np.array_equal(u, rows)

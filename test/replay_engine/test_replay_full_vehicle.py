@@ -118,3 +118,26 @@ def test_the_summary_has_each_axle_and_wheel_and_the_report_writes(replayed, tmp
     assert (tmp_path / 'report' / 'psd.csv').is_file()
     rows = result.psd_rows
     assert rows and all(np.isfinite(r['sprung_roll_rad_predicted_psd']) for r in rows)
+
+
+def test_a_speed_that_changes_replays_as_run_to_the_bit_and_as_stamped(tmp_path):
+    """road_speed samples (braking from 60 to 30 km/h): both ways, the distance's delays."""
+    samples = truck_samples(3.0)
+    speed = 60 / 3.6 * (1.0 - 0.5 * samples.time_s / 3.0)
+    path = tmp_path / 'braking.mcap'
+    session = record_offline(path, samples, 3.0, lag_s=0.0, speed_m_per_s=speed,
+                             overrides=truck_overrides(**{'input.road_speed_m_per_s': 60 / 3.6}))
+    assert session.accepted['road_speed'] == len(samples.time_s)
+    result = panhard_ros.replay(path)
+    dev = result.deviation_as_run
+    assert dev['sprung_y_m'] == 0.0 and dev['sprung_z_m'] == 0.0, dev
+    for key in ('sprung_y_m', 'sprung_z_m', 'sprung_roll_rad', 'sprung_pitch_rad'):
+        assert result.deviation_as_stamped[f'{key}_relative'] < 1e-9, key
+    # The rear axle met the road later than at a constant 60 km/h: the runs differ.
+    constant = tmp_path / 'constant.mcap'
+    record_offline(constant, samples, 3.0, lag_s=0.0,
+                   overrides=truck_overrides(**{'input.road_speed_m_per_s': 60 / 3.6}))
+    other = panhard_ros.replay(constant).run
+    rear = 'road_rear2_left_m'
+    assert np.abs(result.run[rear] - other[rear]).max() > 1e-3
+    assert np.array_equal(result.run['road_front_left_m'], other['road_front_left_m'])

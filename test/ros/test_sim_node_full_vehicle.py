@@ -318,3 +318,35 @@ def test_a_recording_of_the_truck_replays_as_run_to_the_bit(ros_context, tmp_pat
     assert imu['samples_compared'] > 300 and imu['remade_unmatched'] == 0
     assert imu['angular_velocity_rad_per_s'] == 0.0 and imu['specific_force_m_per_s2'] == 0.0
     assert set(summary) >= {f'min_tyre_force_{w}_n' for w in WHEELS}
+
+
+def test_a_speed_on_road_speed_sets_when_each_axle_meets_the_front_tracks(ros_context):
+    """road_speed (TwistStamped) at 5 m/s: the rear1 axle meets a step 5548 mm / 5 m/s later."""
+    from geometry_msgs.msg import TwistStamped
+    h = TruckHarness(ros_context, overrides={'input.road_speed_m_per_s': 10.0})
+    speed_pub = h.driver.create_publisher(TwistStamped, 'road_speed', qos_profile_sensor_data)
+
+    def speed(t, v):
+        msg = TwistStamped()
+        msg.twist.linear.x = float(v)
+        messages.s_to_stamp(t, msg.header.stamp)
+        speed_pub.publish(msg)
+    try:
+        assert h.spin_until(lambda: speed_pub.get_subscription_count() > 0)
+        t0 = h.start()
+        h.advance(t0 + 0.05)
+        for t in (t0 + 0.06, t0 + 3.0):
+            h.deliver(lambda: speed(t, 5.0), 'road_speed')
+        h.deliver(lambda: speed(t0 + 3.01, -2.0), 'road_speed')   # refused: below 0
+        assert h.node.session.rejected['road_speed']['out_of_range'] == 1
+        h.deliver(lambda: h.road(t0 + 0.1, 0.0, 0.0), 'road_profile')
+        h.deliver(lambda: h.road(t0 + 0.11, 0.02, 0.02), 'road_profile')
+        h.deliver(lambda: h.road(t0 + 3.0, 0.02, 0.02), 'road_profile')
+        rear1 = h.node.session.model.input_names.index('road_rear1_left_m')
+        delay = (3.757 + 1.791) / 5.0
+        h.advance(t0 + 0.1 + delay - 0.01)
+        assert h.node.session.sim.stepper.u[rear1] == 0.0
+        h.advance(t0 + 0.11 + delay + 0.01)
+        assert h.node.session.sim.stepper.u[rear1] == pytest.approx(0.02, abs=1e-9)
+    finally:
+        h.close()
