@@ -16,10 +16,11 @@ from .control.closed_loop import default_actuators, simulate_inputs
 from .control.roll_lqr import RollController
 from .engine.acceptance import InputLimits
 from .engine.actuators import ActuatorSettings
+from .engine.clocked import track_on_grid
 from .engine.session import build_model
 from .excitation.scenarios import ExcitationSource, SCENARIOS, ScenarioSettings
 from .excitation.wheelbase import wheel_inputs
-from .physics.full_vehicle import input_names
+from .physics.full_vehicle import input_names, LATERAL_ACCELERATION_INPUT
 from .physics.full_vehicle_parameters import FullVehicleParameters, load_vehicle_file
 from .physics.parameters import ModelOptions, ParameterError
 from .physics.parameters import VehicleParameters
@@ -137,7 +138,8 @@ def simulate(vehicle, scenario_or_inputs, *, model='linear', duration_s=None, st
     Run
         n = duration_s / step_s + 1 steps from time 0 (rest under the first inputs); for a
         full vehicle a `FullVehicleRun` (linear, open loop: `inputs` as (n, n_inputs) rows of
-        `physics.full_vehicle.input_names`, or a scenario under its front wheels).
+        `physics.full_vehicle.input_names`, or a scenario under its front wheels; a pothole
+        with the seeds' `pothole_wheels` I, III or V under those wheels at once).
 
     Examples
     --------
@@ -203,6 +205,17 @@ def _full_vehicle_inputs(vehicle, given, duration_s, step_s, seed, speed_m_per_s
         grid, u = _inputs(given, duration_s, step_s, seed)
         settings = given if isinstance(given, ScenarioSettings) else ScenarioSettings(
             scenario=given, duration_s=duration_s, seed=seed)
+        if settings.pothole_wheels != 'track':
+            # The seeds' patterns: the pothole under those wheels at once, none behind another.
+            source = ExcitationSource(settings)
+            count = source.count_until(grid[-1])
+            samples, wheels, heights, rates = source.wheel_samples(0, count, vehicle.axle_names)
+            value, _ = track_on_grid(grid, samples.time_s, np.hstack([
+                heights, rates, samples.lateral_acceleration_m_per_s2[:, None]]))
+            rows = np.zeros((len(grid), len(names)))
+            rows[:, :2 * len(wheels)] = value[:, :2 * len(wheels)]
+            rows[:, names.index(LATERAL_ACCELERATION_INPUT)] = value[:, -1]
+            return grid, rows
         if speed_m_per_s is None:
             speed_m_per_s = (settings.pothole_speed_m_per_s if settings.scenario == 'pothole'
                              else settings.road_speed_m_per_s)

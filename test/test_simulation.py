@@ -177,6 +177,20 @@ def test_a_full_vehicle_run_is_the_modal_filter_over_the_delayed_tracks_to_the_b
     assert delay == pytest.approx(6.848 / 15.0 / DT, abs=1.0)
 
 
+def test_a_seeds_pattern_puts_the_pothole_under_its_wheels_at_once(truck):
+    settings = ScenarioSettings(scenario='pothole', pothole_wheels='III', duration_s=2.0,
+                                pothole_length_m=1.0)
+    run = panhard_ros.simulate(truck, settings, duration_s=2.0)
+    dip = ExcitationSource(settings).samples(0, 1).left_m   # (level at t = 0)
+    assert dip[0] == 0.0
+    for wheel in ('rear1_left', 'rear1_right', 'rear2_left', 'rear2_right'):
+        assert run[f'road_{wheel}_m'].min() == pytest.approx(-0.025, rel=0.01), wheel
+        assert np.array_equal(run[f'road_{wheel}_m'], run['road_rear1_left_m'])
+    assert not run['road_front_left_m'].any() and not run['road_front_right_m'].any()
+    assert run['road_rate_rear2_right_m_per_s'].min() < 0 < run[
+        'road_rate_rear2_right_m_per_s'].max()
+
+
 def test_a_full_vehicle_run_has_its_axles_and_wheels_labelled(truck):
     from panhard_ros.physics.full_vehicle import input_names
     u = np.zeros((501, len(input_names(truck.parameters))))
