@@ -162,8 +162,12 @@ def main():
     probed = {'name': 'tyre_left', 'index': None}
 
     def on_forces(m):
+        # (A late message of the run before, of another vehicle, is not this run's.)
+        names = list(m.name)
+        if probed['name'] not in names:
+            return
         if probed['index'] is None:
-            probed['index'] = list(m.name).index(probed['name'])
+            probed['index'] = names.index(probed['name'])
         forces.append((time.perf_counter(), stamp_to_s(m.header.stamp),
                        m.effort[probed['index']]))
     node.create_subscription(JointState, 'forces', on_forces, reliable)
@@ -228,14 +232,18 @@ def main():
              '--log-level', 'warn'],
             env=env,
         )
-        forces.clear()
-        end = time.monotonic() + 60   # a first nonlinear start compiles its kernel
-        while (road_pub.get_subscription_count() == 0 or not forces) and time.monotonic() < end:
-            rclpy.spin_once(node, timeout_sec=0.05)
-        first_force = len(forces)
-        probes, wall, cpu = stream(sim.pid, args.duration)
-        sim.send_signal(2)
-        sim.wait(timeout=10)
+        try:
+            forces.clear()
+            end = time.monotonic() + 60   # a first nonlinear start compiles its kernel
+            while ((road_pub.get_subscription_count() == 0 or not forces)
+                   and time.monotonic() < end):
+                rclpy.spin_once(node, timeout_sec=0.05)
+            if not forces:
+                raise SystemExit(f'sim_node ({kind}) published no forces within 60 s')
+            first_force = len(forces)
+            probes, wall, cpu = stream(sim.pid, args.duration)
+        finally:
+            stop(sim)   # never left running (it would hold this script's output open)
         end = time.monotonic() + 10   # until DDS has seen it go (not for ever: another may stay)
         while road_pub.get_subscription_count() > 0 and time.monotonic() < end:
             rclpy.spin_once(node, timeout_sec=0.05)

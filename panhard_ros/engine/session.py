@@ -47,6 +47,8 @@ from ..physics.stepping import discrete_model, ModalFilter, Stepper
 TOPICS = ('road_profile', 'lateral_acceleration')
 # A full vehicle's: the longitudinal acceleration as well (braking and driving pitch).
 FULL_VEHICLE_TOPICS = TOPICS + ('longitudinal_acceleration',)
+# The body's pitch among a full vehicle's outputs (zero for one axle, which has no pitch).
+PITCH_OUTPUTS = ('sprung_pitch_rad', 'sprung_vpitch_rate_rad_per_s', 'sprung_apitch_rad_per_s2')
 # The actuators' applied values among the outputs (`outputs`), from the inputs now.
 APPLIED_OUTPUTS = (('panhard_rod_force_n', ROD_FORCE), ('panhard_rod_extension_m', ROD_EXTENSION),
                    ('anti_roll_moment_n_m', ANTI_ROLL_MOMENT))
@@ -386,8 +388,11 @@ class SimulationSession:
         was_nonlinear = self.sim is not None and self.built.nonlinear
         self.built = built
         names = built.names
-        self._kinematics = [names.index(name) for name in (
+        # Where the IMU's kinematics are among the outputs (a one-axle full vehicle does not
+        # pitch: its pitch terms are zero, read from past the outputs' end).
+        self._kinematics = [names.index(name) if name in names else len(names) for name in (
             BODY_KINEMATICS if built.full_vehicle else SPRUNG_KINEMATICS)]
+        self._unpitched = len(names) in self._kinematics
         # A full vehicle's IMU reads its longitudinal acceleration too: where it is in [x, u].
         self._longitudinal = (built.model.n_states + built.model.input_names.index(
             LONGITUDINAL_INPUT) if built.full_vehicle else None)
@@ -436,7 +441,8 @@ class SimulationSession:
         self.sim.on_sample = self._read_imu if every else None
 
     def _read_imu(self, time_ns: int, state):
-        kinematics = self.built.output_of_state(state)[self._kinematics]
+        y = self.built.output_of_state(state)
+        kinematics = (np.append(y, 0.0) if self._unpitched else y)[self._kinematics]
         longitudinal = None if self._longitudinal is None else state[self._longitudinal]
         rate, force = self.imu.read(kinematics, self.gravity_m_per_s2, longitudinal)
         self.imu_samples.append((time_ns, rate, force))
@@ -631,6 +637,8 @@ class SimulationSession:
         the axle, in the road frame (`roll_centre_table_clipped`: False, there is no table).
         """
         vehicle = self.model.vehicle
+        for name in PITCH_OUTPUTS:   # (one axle: the body does not pitch)
+            y.setdefault(name, 0.0)
         for axle, parameters in zip(vehicle.axle_names, vehicle.axles):
             rc = body_point(y, axle, parameters.roll_centre_offset_m)
             y[f'{axle}_roll_centre_y_m'], y[f'{axle}_roll_centre_z_m'] = rc

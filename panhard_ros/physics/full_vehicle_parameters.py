@@ -279,10 +279,13 @@ class FullVehicleParameters:
         return cls(body=body, axle_names=(name,), axles=(axle,))
 
 
-def _check_name(kind, name):
+def _check_name(kind, name, listed=()):
+    """Raise ParameterError unless `name` is a name, once in `listed` (vehicle.`kind`)."""
     if not isinstance(name, str) or not NAME_PATTERN.match(name):
         raise ParameterError(f'vehicle.{kind}: {name!r} is not a name (lower case letters, '
                              'digits and _, starting with a letter)')
+    if list(listed).count(name) > 1:
+        raise ParameterError(f'vehicle.{kind} = {list(listed)}: a name is repeated')
 
 
 def _validate_full_vehicle(v: FullVehicleParameters):
@@ -375,9 +378,7 @@ def full_vehicle_from_mapping(body: Mapping[str, Any]):
         if not isinstance(given, Mapping):
             raise ParameterError(f'{section}: expected a mapping, got {given!r}')
         for name in lists[key]:
-            _check_name(key, name)
-            if lists[key].count(name) > 1:
-                raise ParameterError(f'vehicle.{key} = {list(lists[key])}: a name is repeated')
+            _check_name(key, name, lists[key])
             if name not in given:
                 raise ParameterError(f'{section}.{name}: listed in vehicle.{key} but has no '
                                      'section of its own')
@@ -490,7 +491,7 @@ def flat_specs(values: Mapping[str, Any]) -> list:
              for key in LIST_FIELDS}
     for key, section in LIST_FIELDS.items():
         for name in lists[key]:
-            _check_name(key, name)
+            _check_name(key, name, lists[key])
             prefix = f'{section}.{name}'
             location = values.get(f'{prefix}.lateral_location', AxleParameters.lateral_location)
             for spec in schema_specs(_SECTIONS[section], prefix):

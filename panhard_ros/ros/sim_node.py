@@ -814,7 +814,8 @@ def describe_model(options, session=None) -> str:
         road = (f'the road under every wheel ({", ".join(vehicle.wheel_names)})'
                 if session.road_speed_m_per_s is None else
                 f'the front tracks at {session.road_speed_m_per_s:g} m/s')
-        return (f'linear full vehicle on {len(vehicle.axles)} axles '
+        count = len(vehicle.axles)
+        return (f'linear full vehicle on {count} axle{"s" if count != 1 else ""} '
                 f'({", ".join(vehicle.axle_names)}), {session.model.n_coordinates} DOF, {road}')
     if options.kind == 'nonlinear':
         return 'nonlinear 5-DOF rigid-rod model (tyres leave the road; rollover is terminal)'

@@ -170,6 +170,8 @@ def test_a_list_of_names_is_checked_as_one():
             spec.check(bad)
     with pytest.raises(ParameterError, match="'Front' is not a name"):
         flat_specs({'vehicle.axles': ['Front']})
+    with pytest.raises(ParameterError, match=r"vehicle.axles = \['a', 'a'\]: a name is repeated"):
+        flat_specs({'vehicle.axles': ['a', 'a']})
 
 
 def test_vehicle_from_flat_builds_either_kind():

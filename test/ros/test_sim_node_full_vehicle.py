@@ -350,3 +350,24 @@ def test_a_speed_on_road_speed_sets_when_each_axle_meets_the_front_tracks(ros_co
         assert h.node.session.sim.stepper.u[rear1] == pytest.approx(0.02, abs=1e-9)
     finally:
         h.close()
+
+
+def test_a_one_axle_full_vehicle_runs_without_pitch(ros_context):
+    """vehicle.axles:=[solo] and every default: no pitch coordinate, the IMU and odometry level."""
+    h = Harness(ros_context, overrides=[('vehicle.axles', ['solo']), ('imu.rate_hz', 100.0)])
+    got = []
+    h.driver.create_subscription(Imu, 'imu', got.append, 100)
+    try:
+        t0 = h.start()
+        h.deliver(lambda: h.road(t0 + 0.001, 0.0, 0.0, names=('solo_left', 'solo_right')),
+                  'road_profile')
+        h.deliver(lambda: h.lateral(t0 + 0.001, 2.0), 'lateral_acceleration')
+        for k in range(1, 11):
+            h.advance(t0 + 0.1 * k)
+        y = h.node.outputs()
+        assert 'sprung_pitch_rad' not in h.node.session.built.names
+        assert y['sprung_pitch_rad'] == 0.0 and y['sprung_roll_rad'] > 0.001
+        assert h.spin_until(lambda: len(got) > 20)
+        assert all(m.angular_velocity.y == 0.0 for m in got)
+    finally:
+        h.close()
