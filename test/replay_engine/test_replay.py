@@ -31,18 +31,6 @@ def recordings(tmp_path_factory):
     return made
 
 
-@pytest.fixture(scope='module')
-def replayed(recordings):
-    """Return each recording's replay (the defaults), made once for the module's tests."""
-    made = {}
-
-    def get(kind):
-        if kind not in made:
-            made[kind] = panhard_ros.replay(recordings[kind])
-        return made[kind]
-    return get
-
-
 @pytest.mark.parametrize('kind', ['linear', 'nonlinear'])
 def test_the_summary_is_the_commands_summary_json_value_for_value(recordings, replayed, kind,
                                                                   tmp_path):

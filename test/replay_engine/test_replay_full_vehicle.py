@@ -42,18 +42,6 @@ def recordings(tmp_path_factory):
     return made
 
 
-@pytest.fixture(scope='module')
-def replayed(recordings):
-    """Return each recording's replay, made once for the module's tests."""
-    made = {}
-
-    def get(kind):
-        if kind not in made:
-            made[kind] = panhard_ros.replay(recordings[kind])
-        return made[kind]
-    return get
-
-
 @pytest.mark.parametrize('kind', ['wheels', 'front'])
 def test_a_full_vehicle_recording_replays_as_run_to_the_bit(recordings, replayed, kind):
     session = recordings[f'{kind}_session']
