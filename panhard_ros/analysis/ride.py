@@ -109,16 +109,28 @@ class WeightedSignal:
 
 
 class StreamingWelch:
-    """Welch cross-spectral densities of several channels, accumulated segment by segment."""
+    """
+    Welch cross-spectral densities of several channels, accumulated segment by segment.
 
-    def __init__(self, n_channels: int, fs_hz: float, segment: int = 8192):
+    `max_frequency_hz` keeps the bins up to it only (all by default): the cross-spectra cost
+    channels^2 per bin and segment.
+    """
+
+    def __init__(self, n_channels: int, fs_hz: float, segment: int = 8192,
+                 max_frequency_hz: float = None):
         self.fs = fs_hz
         self.segment = segment
         self.window = signal.get_window('hann', segment)
         self.scale = 1.0 / (fs_hz * np.sum(self.window ** 2))
-        self.frequency_hz = np.fft.rfftfreq(segment, 1.0 / fs_hz)
+        frequency_hz = np.fft.rfftfreq(segment, 1.0 / fs_hz)
+        self._bins = len(frequency_hz) if max_frequency_hz is None else int(
+            np.count_nonzero(frequency_hz <= max_frequency_hz))
+        self.frequency_hz = frequency_hz[:self._bins]
+        # One-sided: every bin's power doubled but the mean's and the Nyquist frequency's.
+        below_nyquist = np.arange(self._bins) < segment // 2 + segment % 2
+        self._one_sided = np.where((self.frequency_hz > 0) & below_nyquist, 2.0, 1.0)
         self._buffer = np.zeros((0, n_channels))
-        self._sum = np.zeros((len(self.frequency_hz), n_channels, n_channels), dtype=complex)
+        self._sum = np.zeros((self._bins, n_channels, n_channels), dtype=complex)
         self.segments = 0
 
     def add(self, x):
@@ -128,8 +140,8 @@ class StreamingWelch:
         while len(self._buffer) >= self.segment:
             seg = self._buffer[:self.segment]
             seg = (seg - seg.mean(axis=0)) * self.window[:, None]
-            f = np.fft.rfft(seg, axis=0)
-            self._sum += np.einsum('fi,fj->fij', f, np.conj(f))
+            f = np.fft.rfft(seg, axis=0)[:self._bins]
+            self._sum += f[:, :, None] * np.conj(f)[:, None, :]   # the outer products
             self.segments += 1
             self._buffer = self._buffer[step:]
 
@@ -137,6 +149,4 @@ class StreamingWelch:
         """One-sided cross-spectral density matrix per frequency (unit^2/Hz)."""
         if not self.segments:
             return np.zeros_like(self._sum)
-        s = self._sum * self.scale / self.segments
-        s[1:-1] *= 2.0
-        return s
+        return self._sum * (self.scale / self.segments) * self._one_sided[:, None, None]

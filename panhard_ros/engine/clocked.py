@@ -54,6 +54,16 @@ def whole_steps(period_s: float, step_s: float) -> int:
     return whole if whole >= 1 and abs(steps - whole) <= 1e-6 * steps else 0
 
 
+def steps_due(now_s, time_s, dt_s):
+    """
+    Return the whole steps of `dt_s` from `time_s` that fit before `now_s` (<= 0: none).
+
+    The clock's rule (`ClockedSimulation.advance_to`); floats, or arrays element by element.
+    """
+    steps = (now_s - time_s) / dt_s + 1e-9
+    return math.floor(steps) if isinstance(steps, float) else np.floor(steps).astype(np.int64)
+
+
 def s_to_ns(time_s: float) -> int:
     """Integer nanoseconds of a time in seconds (`ns_to_s` gives the same float back)."""
     sec = math.floor(time_s)
@@ -354,8 +364,7 @@ class ClockedSimulation:
 
     def advance_to(self, now_s: float) -> int:
         """Take the steps that fit before `now_s` (at most max_substeps); return the count."""
-        dt = self.dt_s
-        due = math.floor((now_s - self.time_s) / dt + 1e-9)
+        due = steps_due(float(now_s), self.time_s, self.dt_s)
         if due <= 0:
             return 0
         taken = min(due, self.max_substeps)

@@ -191,6 +191,8 @@ def compared_reading(angular_rate, specific_force, full_vehicle=False) -> tuple:
     """
     Return what the replay compares of a reading: the roll plane's three, a full vehicle's six.
 
+    One reading's axes, or rows of several readings' (arrays of 3 rows) alike.
+
     The roll plane's `roll_plane_reading`; a full vehicle's rates and specific force on all
     three axes (it pitches, and its braking reads on x).
     """
@@ -236,11 +238,28 @@ class StrapdownImu:
         else:
             rate, force = body_reading(kinematics, longitudinal_m_per_s2, self.settings.mount_m,
                                        gravity_m_per_s2)
+        return self._with_errors(rate, force)
+
+    def read_rows(self, kinematics, gravity_m_per_s2: float):
+        """
+        Return the next samples' angular rates and specific forces, rows of 3, as `read` does.
+
+        `kinematics` are rows of SPRUNG_KINEMATICS (a roll plane: its reading is element by
+        element, the same bits for a row or many); the sample index advances by their count.
+        """
+        kinematics = np.asarray(kinematics, dtype=float)
+        rate, force = strapdown_reading(kinematics.T, self.settings.mount_m, gravity_m_per_s2)
+        return self._with_errors(rate.T, force.T)
+
+    def _with_errors(self, rate, force):
+        """Add the biases and the noise of the next samples (rows, or one sample's 3)."""
         rate = rate + self.gyroscope_bias_rad_per_s
         force = force + self.accelerometer_bias_m_per_s2
+        count = len(rate) if rate.ndim == 2 else 1
         if self._noisy:
-            draws = self.noise(self.samples)
-            rate = rate + draws[:3] * self.settings.gyroscope_noise_rad_per_s
-            force = force + draws[3:] * self.settings.accelerometer_noise_m_per_s2
-        self.samples += 1
+            indices = range(self.samples, self.samples + count)
+            draws = np.array([self.noise(i) for i in indices]).reshape(rate.shape[:-1] + (6,))
+            rate = rate + draws[..., :3] * self.settings.gyroscope_noise_rad_per_s
+            force = force + draws[..., 3:] * self.settings.accelerometer_noise_m_per_s2
+        self.samples += count
         return rate, force

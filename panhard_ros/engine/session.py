@@ -447,6 +447,15 @@ class SimulationSession:
         rate, force = self.imu.read(kinematics, self.gravity_m_per_s2, longitudinal)
         self.imu_samples.append((time_ns, rate, force))
 
+    def read_imu_rows(self, times_ns, y):
+        """
+        Read the IMU at several samples of a roll plane, as `_read_imu` reads each one.
+
+        `y` are rows of the outputs at the samples' states (`BuiltModel.output_of_state`).
+        """
+        rates, forces = self.imu.read_rows(y[:, self._kinematics], self.gravity_m_per_s2)
+        self.imu_samples.extend(zip(times_ns, rates, forces))
+
     def take_imu_samples(self) -> list:
         """Return the IMU's (stamp ns, angular rate, specific force) since the last call."""
         samples, self.imu_samples = self.imu_samples, []

@@ -15,6 +15,8 @@ of S over E. Tyres are rigid and there is no damping.
 
 from bisect import bisect_right
 from dataclasses import dataclass
+import functools
+import math
 
 import numpy as np
 
@@ -122,21 +124,42 @@ class KinetostaticModel:
         )
 
     def _residual(self, z, force, psi):
-        theta, alpha, rod = z
-        offset = self.params.sprung_cg_lateral_offset_m
-        _, s_joint, u, cg, tops, bottoms = self._points(theta, alpha, psi, offset)
-        total = np.array([force, -self._weight]) + rod * u
-        moment = _cross(s_joint - cg, rod * u)
-        for top, bottom, free in zip(tops, bottoms, self._free_length):
-            d = top - bottom
-            length = np.linalg.norm(d)
-            f = self.params.spring_rate_n_per_m * (free - length) * d / length
-            total = total + f
-            moment += _cross(top - cg, f)
+        """
+        Return the force and moment balance at (theta, alpha, R), scaled (`_points`' geometry).
+
+        In plain floats: the Newton iteration and its Jacobian evaluate it thousands of times
+        for a roll-centre table, and small numpy arrays would cost most of that time.
+        """
+        theta, alpha, rod = (float(v) for v in z)
+        p, s = self.params, self._s
+        cpsi, spsi = math.cos(psi), math.sin(psi)
+        a, b = s * p.rod_axle_half_track_m, p.rod_above_unsprung_cg_m
+        ux, uy = -s * math.cos(alpha), math.sin(alpha)
+        jx = cpsi * a - spsi * b + p.rod_length_m * ux   # the rod's body joint S
+        jy = spsi * a + cpsi * b + p.rod_length_m * uy
+        ct, st = math.cos(theta), math.sin(theta)
+
+        def on_body(x, y):   # S + R(theta) (x, y), rounded as `_points` rounds it
+            return jx + (ct * x - st * y), jy + (st * x + ct * y)
+
+        cgx, cgy = on_body(s * p.rod_body_half_track_m + p.sprung_cg_lateral_offset_m,
+                           p.sprung_cg_above_rod_m)
+        total_x, total_y = force + rod * ux, -self._weight + rod * uy
+        moment = (jx - cgx) * (rod * uy) - (jy - cgy) * (rod * ux)
+        for sign, free in zip((1.0, -1.0), self._free_length.tolist()):
+            topx, topy = on_body(s * p.rod_body_half_track_m + sign * p.half_spring_track_m,
+                                 self._d1)
+            dx = topx - cpsi * sign * p.half_spring_track_m
+            dy = topy - spsi * sign * p.half_spring_track_m
+            length = math.sqrt(dx * dx + dy * dy)
+            k = p.spring_rate_n_per_m * (free - length)
+            fx, fy = k * dx / length, k * dy / length
+            total_x += fx
+            total_y += fy
+            moment += (topx - cgx) * fy - (topy - cgy) * fx
         scale = self._weight
-        return np.array(
-            [total[0] / scale, total[1] / scale, moment / (scale * self.params.rod_length_m)]
-        )
+        return np.array([total_x / scale, total_y / scale,
+                         moment / (scale * self.params.rod_length_m)])
 
     def _jacobian(self, z, force, psi, step=1e-7):
         jac = np.empty((3, 3))
@@ -249,7 +272,7 @@ class RollCentreTable:
     the last force with an equilibrium (beyond it the suspension cannot hold the load), so its
     range [`min_force_n`, `max_force_n`] may be narrower than asked. Cubic interpolation between
     nodes; `max_error_m` is the largest deviation from a direct solve at the midpoints between
-    nodes, measured when the table is built. Outside the range the end values are held and
+    nodes, measured when first asked for. Outside the range the end values are held and
     `clipped` is true.
     """
 
@@ -280,9 +303,16 @@ class RollCentreTable:
         # The same cubic pieces as plain floats, for the node's one evaluation per tick.
         self._breaks = forces.tolist()
         self._pieces = self._spline.c.transpose(1, 2, 0).tolist()   # [piece][y or z][power]
+        self._model = model
+
+    @functools.cached_property
+    def max_error_m(self) -> float:
+        """Return the largest deviation from a direct solve at the midpoints between nodes, m."""
+        forces = np.array(self._breaks)
         mid = 0.5 * (forces[1:] + forces[:-1])
-        direct = np.array([(st.roll_centre_y_m, st.roll_centre_z_m) for st in model.sweep(mid)])
-        self.max_error_m = float(np.max(np.abs(self._spline(mid) - direct)))
+        direct = np.array([(st.roll_centre_y_m, st.roll_centre_z_m)
+                           for st in self._model.sweep(mid)])
+        return float(np.max(np.abs(self._spline(mid) - direct)))
 
     def centres(self, forces_n):
         """Return an n x 2 array of roll centres for n forces, end values held beyond."""

@@ -94,23 +94,30 @@ class Stepper:
         [Ad^n | G_0 ... G_n] on [x, u_0, ..., u_n] (G_j = Ad^(n-1-j) B0 + Ad^(n-j) B1), cached
         per n, in runs of at most LIFT_MAX_STEPS steps. It agrees with `step` to rounding.
         """
+        inputs = self._taken(inputs)
+        for start in range(0, len(inputs), self.LIFT_MAX_STEPS):
+            self._run(inputs[start:start + self.LIFT_MAX_STEPS])
+        return self._z[:self._nx]
+
+    def _taken(self, inputs):
+        """Return the rows an advance takes (a TeeStepper notes them here)."""
+        return inputs
+
+    def _run(self, run):
+        """Take the steps of `run` (at most LIFT_MAX_STEPS rows) in one lifted product."""
         nx, nu = self._nx, self._nu
         head = nx + nu
-        out = self._out
-        for start in range(0, len(inputs), self.LIFT_MAX_STEPS):
-            run = inputs[start:start + self.LIFT_MAX_STEPS]
-            n = len(run)
-            matrix, constant = self._lifted_matrix(n)
-            # [x, u_0] and the run's rows in one preallocated vector (rows of tuples, as the
-            # node gives them, or an array): one product per run.
-            vector = self._vector[:head + n * nu]
-            vector[:head] = self._z[:head]
-            vector[head:].reshape(n, nu)[...] = run
-            np.dot(matrix, vector, out=out)
-            out += constant
-            self._z[:nx] = out
-            self._z[nx:head] = vector[-nu:]
-        return self._z[:nx]
+        n = len(run)
+        matrix, constant = self._lifted.get(n) or self._lifted_matrix(n)
+        # [x, u_0] and the run's rows in one preallocated vector (rows of tuples, as the node
+        # gives them, or an array): one product per run.
+        z, vector, out = self._z, self._vector[:head + n * nu], self._out
+        vector[:head] = z[:head]
+        vector[head:].reshape(n, nu)[...] = run
+        np.dot(matrix, vector, out=out)
+        out += constant
+        z[:nx] = out
+        z[nx:head] = vector[-nu:]
 
     def sample(self):
         """Return the current [x, u] as `advance_sampled` gives a sample."""
@@ -120,10 +127,20 @@ class Stepper:
         """
         Advance as `advance` does; return [x, u] after each of `rows` (indices into `inputs`).
 
-        The samples come from a second stepper that starts where this one does and steps in runs
-        ending at each sampled row, so the trajectory is the same bits whether or not it is
-        sampled (the runs of `advance` round differently from shorter ones).
+        The trajectory is the same bits whether or not it is sampled: where every sampled row
+        ends one of `advance`'s runs (an IMU read at the tick's end) the samples are taken on
+        the way; elsewhere they come from a second stepper that starts where this one does and
+        steps in runs ending at each sampled row (shorter runs round differently).
         """
+        n, run = len(inputs), self.LIFT_MAX_STEPS
+        if all(row == n - 1 or (row + 1) % run == 0 for row in rows):
+            inputs = self._taken(inputs)
+            wanted, samples = set(rows), []
+            for start in range(0, n, run):
+                self._run(inputs[start:start + run])
+                if min(start + run, n) - 1 in wanted:
+                    samples.append(self.state_and_input.copy())
+            return samples
         scratch = Stepper.__new__(Stepper)
         scratch.discrete, scratch._matrix, scratch._lifted = (self.discrete, self._matrix,
                                                               self._lifted)
@@ -137,6 +154,27 @@ class Stepper:
             samples.append(scratch.state_and_input.copy())
         self.advance(inputs)
         return samples
+
+    def advance_ticks(self, inputs, counts, system):
+        """
+        Advance tick by tick, as `advance` one tick at a time; return [x, u] and y after each.
+
+        Tick j takes the next `counts[j]` rows of `inputs` (0: none); its outputs are
+        `system.output_of` its [x, u], as the node evaluates them at its tick. The replay steps
+        a block of recorded ticks so, without a Python call per step.
+        """
+        inputs = self._taken(inputs)
+        head, run = self._nx + self._nu, self.LIFT_MAX_STEPS
+        states = np.empty((len(counts), head))
+        y = np.empty((len(counts), len(system.e)))
+        z, output_of, done = self._z, system.output_of, 0
+        for j, count in enumerate(counts.tolist()):
+            for start in range(done, done + count, run):
+                self._run(inputs[start:min(start + run, done + count)])
+            done += count
+            states[j] = z[:head]
+            y[j] = output_of(z[:head])
+        return states, y
 
     def _lifted_matrix(self, n):
         cached = self._lifted.get(n)
@@ -176,11 +214,11 @@ class TeeStepper(Stepper):
         super().reset(x0, u0)
         self.events.append(('reset', self.x.copy(), self.u.copy()))
 
-    def advance(self, inputs):
-        """Step as Stepper does, and note the rows."""
+    def _taken(self, inputs):
+        """Note the rows an advance takes."""
         rows = np.array(inputs, dtype=float).reshape(-1, self._nu)
         self.events.append(('rows', rows))
-        return super().advance(rows)
+        return rows
 
 
 class ModalFilter:

@@ -86,6 +86,18 @@ class MessageBlock(NamedTuple):
         start = int(self.start[i])
         return self.data[start:start + int(self.length[i])]
 
+    @classmethod
+    def join(cls, blocks) -> 'MessageBlock':
+        """Return consecutive blocks as one (their payloads copied into one buffer)."""
+        if len(blocks) == 1:
+            return blocks[0]
+        offsets = np.cumsum([0] + [len(b.data) for b in blocks[:-1]])
+        return cls(b''.join(b.data for b in blocks),
+                   *(np.concatenate([getattr(b, name) for b in blocks])
+                     for name in ('channel', 'log_time_ns', 'publish_time_ns')),
+                   np.concatenate([b.start + offset for b, offset in zip(blocks, offsets)]),
+                   np.concatenate([b.length for b in blocks]))
+
     def rows(self, i: np.ndarray) -> 'MessageBlock':
         """Return the messages at indices (or mask) `i`."""
         return MessageBlock(self.data, self.channel[i], self.log_time_ns[i],
@@ -94,6 +106,8 @@ class MessageBlock(NamedTuple):
 
 def rows_of(view: np.ndarray, starts: np.ndarray, size: int) -> np.ndarray:
     """Return the bytes view[start:start + size] for each of `starts`, as rows of a copy."""
+    if size <= 16:   # a record's field: an index per byte costs less than a window view's setup
+        return view[np.asarray(starts)[:, None] + np.arange(size)]
     return np.lib.stride_tricks.sliding_window_view(view, size)[starts]
 
 

@@ -17,7 +17,8 @@ import yaml
 
 from ..engine.acceptance import ACTUATOR_OF_TOPIC, InputLimits, RoadSample
 from ..engine.actuators import Actuation
-from ..engine.clocked import inputs_on_grid, NS_PER_S, ns_to_s, s_to_ns, SampleHistory
+from ..engine.clocked import (
+    inputs_on_grid, NS_PER_S, ns_to_s, s_to_ns, SampleHistory, steps_due)
 from ..engine.imu import compared_reading
 from ..engine.session import model_from_parameters, setting
 from ..engine.wheel_tracks import road_memory_s, wheel_inputs_on_grid
@@ -81,36 +82,44 @@ class ImuDeviation:
 
     def __init__(self, rates=1):
         self.rates = rates
-        self.pending = ({}, {})   # re-made, recorded: stamp ns -> (rates..., forces...)
+        # Re-made, recorded: (stamps ns, readings (rates..., forces...)) waiting for a match.
+        self.pending = [(np.empty(0, np.int64), None), (np.empty(0, np.int64), None)]
         self.unmatched = [0, 0]
         self.compared = 0
         self.rate_rad_per_s = self.force_m_per_s2 = 0.0
 
     def add(self, side, stamps_ns, readings):
-        """Take samples of one side (0: re-made, 1: recorded): stamps (ns), rows of 3."""
+        """Take samples of one side (0: re-made, 1: recorded): stamps (ns), reading rows."""
+        stamps = np.asarray(stamps_ns, np.int64).reshape(-1)
+        if not len(stamps):
+            return
+        readings = np.asarray(readings, float).reshape(len(stamps), -1)
         mine, other = self.pending[side], self.pending[1 - side]
-        for stamp, reading in zip(stamps_ns, readings):
-            match = other.pop(stamp, None)
-            if match is None:
-                mine[stamp] = reading
-                continue
-            self.compared += 1
-            gaps = [abs(a - b) for a, b in zip(reading, match)]
-            self.rate_rad_per_s = max(self.rate_rad_per_s, *gaps[:self.rates])
-            self.force_m_per_s2 = max(self.force_m_per_s2, *gaps[self.rates:])
-        if len(stamps_ns):
-            newest = stamps_ns[-1]
-            for stamp in [t for t in other if t < newest]:
-                del other[stamp]
-                self.unmatched[1 - side] += 1
+        _, new, old = np.intersect1d(stamps, other[0], return_indices=True)
+        if len(new):
+            gaps = np.abs(readings[new] - other[1][old])
+            self.compared += len(new)
+            self.rate_rad_per_s = max(self.rate_rad_per_s, float(gaps[:, :self.rates].max()))
+            self.force_m_per_s2 = max(self.force_m_per_s2, float(gaps[:, self.rates:].max()))
+        waiting = np.ones(len(other[0]), bool)
+        waiting[old] = False
+        stale = waiting & (other[0] < stamps[-1])   # older than this side's newest: never
+        self.unmatched[1 - side] += int(np.count_nonzero(stale))
+        waiting &= ~stale
+        self.pending[1 - side] = (other[0][waiting],
+                                  None if other[1] is None else other[1][waiting])
+        left = np.ones(len(stamps), bool)
+        left[new] = False
+        self.pending[side] = (np.concatenate([mine[0], stamps[left]]), readings[left] if
+                              mine[1] is None else np.vstack([mine[1], readings[left]]))
 
     def summary(self):
         """Return the largest differences and the counts."""
         return {'angular_velocity_rad_per_s': self.rate_rad_per_s,
                 'specific_force_m_per_s2': self.force_m_per_s2,
                 'samples_compared': self.compared,
-                'remade_unmatched': self.unmatched[0] + len(self.pending[0]),
-                'recorded_unmatched': self.unmatched[1] + len(self.pending[1])}
+                'remade_unmatched': self.unmatched[0] + len(self.pending[0][0]),
+                'recorded_unmatched': self.unmatched[1] + len(self.pending[1][0])}
 
 
 class AsRun:
@@ -147,11 +156,7 @@ class AsRun:
         session.tick(now_s)
         if session.sim.time_ns != stamp_ns:
             self.tick_mismatches += 1
-        samples = session.take_imu_samples()
-        if samples and self.imu_recorded:
-            self.imu.add(0, [t for t, _, _ in samples],
-                         [compared_reading(rate, force, self.full_vehicle)
-                          for _, rate, force in samples])
+        self._compare_imu()
         self.deviation.add(recorded, session.output_vector(), session.built.names)
         self._take_stepper_notes()
 
@@ -174,17 +179,10 @@ class AsRun:
                 or self.full_vehicle
                 or set(checked) - {'road_profile', 'lateral_acceleration'}):
             return False
-        now_s = ticks.log_ns.astype(float) * 1e-9   # int(log_ns) * 1e-9, element by element
-        origin, dt_ns, dt = sim._origin_ns, sim.dt_ns, sim.dt_s
-        k = sim._steps_since_origin
-        before = np.empty(n + 1, np.int64)   # steps since the origin before each tick, and after
-        for j, now in enumerate(now_s.tolist()):
-            before[j] = k
-            due = math.floor((now - ns_to_s(origin + k * dt_ns)) / dt + 1e-9)
-            if due > sim.max_substeps:
-                return False
-            k += max(due, 0)
-        before[n] = k
+        origin, dt_ns = sim._origin_ns, sim.dt_ns
+        before = _steps_before_ticks(sim, ticks.log_ns.astype(float) * 1e-9)
+        if before is None:
+            return False
         tracks = {'road_profile': sim.road, 'lateral_acceleration': sim.lateral}
         known = {}
         for topic, track in tracks.items():
@@ -230,33 +228,10 @@ class AsRun:
             if late:
                 session.late[topic] += late
         # The ticks, each as the node stepped it.
-        stepper, every = sim.stepper, sim.sample_every
-        on_sample = sim.on_sample if every else None
-        output_of = session.built.system
-        y = np.empty((n, len(session.built.names)))
-        first_row = 0
-        for j in range(n):
-            first, taken = int(before[j]) + 1, int(before[j + 1] - before[j])
-            rows_j = u[first_row:first_row + taken]
-            first_row += taken
-            if taken:
-                sampled = (range(-(-first // every) * every, first + taken, every)
-                           if on_sample is not None else ())
-                if sampled:
-                    states = stepper.advance_sampled(rows_j, [s - first for s in sampled])
-                    for s, state in zip(sampled, states):
-                        on_sample(origin + s * dt_ns, state)
-                else:
-                    stepper.advance(rows_j)
-                sim.steps_total += taken
-                sim._steps_since_origin += taken
-            y[j] = stepper.output_vector(output_of)
+        y = self._step_ticks(before, u)
         stamps = origin + before[1:] * dt_ns
         self.tick_mismatches += int(np.count_nonzero(stamps != ticks.stamp_ns))
-        samples = session.take_imu_samples()
-        if samples and self.imu_recorded:
-            self.imu.add(0, [s for s, _, _ in samples],
-                         [compared_reading(rate, force) for _, rate, force in samples])
+        self._compare_imu()
         self.deviation.add_rows(ticks.states, y, session.built.names)
         # The tracks as the ticks leave them: the samples applied before the last tick, the used
         # ones forgotten, then those after it.
@@ -268,6 +243,62 @@ class AsRun:
             track.extend(times[~inside], values[~inside])
         self._take_stepper_notes()
         return True
+
+    def _compare_imu(self):
+        """Compare the IMU samples the session made since the last call with the recorded."""
+        samples = self.session.take_imu_samples()
+        if samples and self.imu_recorded:
+            rates = np.array([rate for _, rate, _ in samples]).T
+            forces = np.array([force for _, _, force in samples]).T
+            self.imu.add(0, [stamp for stamp, _, _ in samples], np.column_stack(
+                compared_reading(rates, forces, self.full_vehicle)))
+
+    def _step_ticks(self, before, u):
+        """
+        Take each tick's steps, the IMU's samples on the way; return the outputs at each tick.
+
+        `before` are the steps since the origin before each tick, and after the last; `u` the
+        steps' inputs. A linear stepper whose IMU samples fall at tick ends (or that has none)
+        takes the block in one call, the IMU read for all its samples together.
+        """
+        session = self.session
+        sim = session.sim
+        stepper, every = sim.stepper, sim.sample_every
+        on_sample = sim.on_sample if every else None
+        counts = np.diff(before)
+        sampled = None
+        if on_sample is not None:
+            # A tick samples at its end alone where the multiples of `every` it steps over are
+            # just its end (or none).
+            over = before[1:] // every - before[:-1] // every
+            at_end = (before[1:] % every == 0) & (counts > 0)
+            if np.array_equal(over, at_end.astype(over.dtype)):
+                sampled = np.flatnonzero(at_end)
+        if hasattr(stepper, 'advance_ticks') and (on_sample is None or sampled is not None):
+            _, y = stepper.advance_ticks(u, counts, session.built.system)
+            if on_sample is not None and len(sampled):
+                session.read_imu_rows((sim._origin_ns + before[1:][sampled] * sim.dt_ns).tolist(),
+                                      y[sampled])
+        else:
+            y = np.empty((len(counts), len(session.built.names)))
+            first_row, origin, dt_ns = 0, sim._origin_ns, sim.dt_ns
+            for j in range(len(counts)):
+                first, taken = int(before[j]) + 1, int(counts[j])
+                rows_j = u[first_row:first_row + taken]
+                first_row += taken
+                if taken:
+                    steps = (range(-(-first // every) * every, first + taken, every)
+                             if on_sample is not None else ())
+                    if steps:
+                        states = stepper.advance_sampled(rows_j, [s - first for s in steps])
+                        for s, state in zip(steps, states):
+                            on_sample(origin + s * dt_ns, state)
+                    else:
+                        stepper.advance(rows_j)
+                y[j] = stepper.output_vector(session.built.system)
+        sim.steps_total += int(before[-1] - before[0])
+        sim._steps_since_origin = int(before[-1])
+        return y
 
     def metadata(self, name, values):
         """Apply a recorded event (reset, pause, resume) or a parameter change, in its place."""
@@ -325,9 +356,12 @@ class AsRun:
         if self._open is not None and (final or sum(map(len, self._open[2]))
                                        >= ModalFilter.CHUNK):
             self._close()
+        segments, self._segments = self._segments, []
+        if not self.sink.reports:
+            return
         built = self.session.built
         nx = built.model.n_states
-        for x0, u0, rows, times, states in self._segments:
+        for x0, u0, rows, times, states in segments:
             rows, times = np.vstack(rows), np.concatenate(times)
             if states:
                 x = np.vstack(states)
@@ -338,7 +372,6 @@ class AsRun:
                                     np.vstack([u0, rows]))[1:]
             self._x_last = x[-1]
             self.sink.add(ns_to_s(times), rows, x, built.metric_outputs(x, rows), built)
-        self._segments = []
 
 
 class AsStamped:
@@ -367,7 +400,10 @@ class AsStamped:
         self.t0_ns = None
         self.k = 0
         self.x = None
-        self.recorded = {}   # grid index -> recorded (y, z, roll)
+        # The recorded states not yet compared: their grid indices and (y, z, roll) rows.
+        self.recorded_k = np.empty(0, np.int64)
+        self._recorded = np.empty((0, len(self.deviation.keys)))
+        self.last_recorded_k = None   # the latest grid index a recorded state has had
 
     def add(self, checked):
         """Take the samples a session accepted (of a CheckedBatch)."""
@@ -388,7 +424,9 @@ class AsStamped:
         if self.t0_ns is None:
             self.t0_ns = int(stamps_ns[0])
         k = np.rint((np.asarray(stamps_ns) - self.t0_ns) / self.dt_ns).astype(np.int64)
-        self.recorded.update(zip(k.tolist(), map(tuple, np.asarray(states).tolist())))
+        self.recorded_k = np.concatenate([self.recorded_k, k])
+        self._recorded = np.vstack([self._recorded, np.asarray(states, float)])
+        self.last_recorded_k = max(int(k.max()), self.last_recorded_k or int(k.max()))
 
     def start_at(self, time_s):
         """Start the grid at a sample's stamp, unless a recorded state has started it."""
@@ -406,7 +444,7 @@ class AsStamped:
         if self.t0_ns is None:
             return
         t0 = ns_to_s(self.t0_ns)
-        k_end = int(math.floor((until_s - t0) / self.dt + 1e-9))
+        k_end = steps_due(float(until_s), t0, self.dt)
         k0 = self.k
         if k_end <= k0:
             return
@@ -427,14 +465,22 @@ class AsStamped:
         x = self.modal.run(self.x, u)
         self.x, self.k = x[-1], k_end
         x, u, grid = x[1:], u[1:], grid[1:]
-        matched = [k for k in range(k0 + 1, k_end + 1) if k in self.recorded]
-        if matched:
-            rows = np.array(matched) - (k0 + 1)
+        # The recorded states on this stretch of grid (of one index, the latest recorded).
+        inside = (self.recorded_k > k0) & (self.recorded_k <= k_end)
+        if inside.any():
+            matched = np.flatnonzero(inside)
+            k = self.recorded_k[matched]
+            _, last = np.unique(k[::-1], return_index=True)
+            matched = matched[len(k) - 1 - last]
             keys = self.deviation.keys
-            self.deviation.add_rows(np.array([self.recorded.pop(k) for k in matched]),
+            rows = self.recorded_k[matched] - (k0 + 1)
+            self.deviation.add_rows(self._recorded[matched],
                                     self.model.system.output(x[rows], u[rows], outputs=keys),
                                     keys)
-        self.sink.add(grid, u, x, self.built.metric_outputs(x, u), self.built)
+        ahead = self.recorded_k > k_end   # those behind the grid's start are never compared
+        self.recorded_k, self._recorded = self.recorded_k[ahead], self._recorded[ahead]
+        if self.sink.reports:
+            self.sink.add(grid, u, x, self.built.metric_outputs(x, u), self.built)
         # Keep what grid times >= grid[-1] need: a full vehicle's road (and speed) under its
         # front wheels as far back as its rear axle meets them.
         memory = 0.0
@@ -444,6 +490,27 @@ class AsStamped:
         for topic, history in self.samples.items():
             history.forget_before(grid[-1] - (memory if topic in ('road_profile', 'road_speed')
                                               else 0.0))
+
+
+def _steps_before_ticks(sim, now_s):
+    """
+    Return the steps since the grid's origin before each tick at `now_s`, and after the last.
+
+    `ClockedSimulation.advance_to`'s recurrence k' = k + max(due(now, t(k)), 0), solved for all
+    ticks at once: from a guess, each pass settles at least the next tick, and the ticks of a
+    block settle in a pass or two. None where a tick would overrun (more than max_substeps).
+    """
+    origin, dt_ns, dt, k0 = sim._origin_ns, sim.dt_ns, sim.dt_s, sim._steps_since_origin
+    before = np.full(len(now_s) + 1, k0, np.int64)
+    before[1:] += np.maximum.accumulate(np.maximum(steps_due(now_s, ns_to_s(origin + k0 * dt_ns),
+                                                             dt), 0))
+    for _ in range(len(now_s) + 2):
+        due = steps_due(now_s, ns_to_s(origin + before[:-1] * dt_ns), dt)
+        settled = np.concatenate([[k0], k0 + np.cumsum(np.maximum(due, 0))])
+        if np.array_equal(settled, before):
+            break
+        before = settled
+    return None if np.any(due > sim.max_substeps) else before
 
 
 def _known_interpolant(times, values, known, at_s):
@@ -506,7 +573,7 @@ def replay_block(session, as_run, as_stamped, sink, inputs, ticks, imu):
         return
     if not as_run.ticks_at_once(checked, ticks):
         _tick_by_tick(session, as_run, checked, ticks)
-    as_run.imu.add(1, imu[0].tolist(), imu[1].tolist())
+    as_run.imu.add(1, *imu)
 
 
 def _tick_by_tick(session, as_run, checked, ticks):

@@ -152,7 +152,10 @@ class Replay:
                                    session.built.full_vehicle)
         parameter_records = 0
         progress_next = 0.1
-        for item in _chain(head, records):
+        # Blocks are joined once the session has started (its first tick goes tick by tick,
+        # and takes its block with it).
+        for item in _joined(_chain(head, records), lambda: session.started,
+                            self.window_s):
             if isinstance(item, Metadata):   # in its place among the messages
                 parameter_records += item.name == keys.PARAMETERS_RECORD
                 if as_run is not None and (item.name != keys.PARAMETERS_RECORD
@@ -193,8 +196,9 @@ class Replay:
                 f'{self.path}: no input samples on {self.topics["road_profile"]} or '
                 f'{self.topics["lateral_acceleration"]}{detail} (topics in the file: {seen}; '
                 '--road-topic and --lateral-topic choose others)')
-        last = max([as_stamped.latest_s] + [ns_to_s(as_stamped.t0_ns) + k * dt
-                                            for k in as_stamped.recorded])
+        last = as_stamped.latest_s
+        if as_stamped.last_recorded_k is not None:
+            last = max(last, ns_to_s(as_stamped.t0_ns) + as_stamped.last_recorded_k * dt)
         as_stamped.advance(last)
         if as_run is not None:
             as_run.run(final=True)
@@ -400,3 +404,29 @@ def _recording_file(path: Path) -> Path:
 def _chain(first, rest):
     yield from first
     yield from rest
+
+
+JOIN_MESSAGES = 20_000   # messages decoded and stepped together (a recorder's chunks are small)
+
+
+def _joined(items, ready, window_s):
+    """
+    Yield the records, consecutive message blocks joined once ready().
+
+    A joined block holds about JOIN_MESSAGES messages, or `window_s` of log time: the chunked
+    form's chunks come as often as they did a recorder's chunk at a time.
+    """
+    blocks, count = [], 0
+    for item in items:
+        joining = isinstance(item, MessageBlock) and ready()
+        if joining:
+            blocks.append(item)
+            count += len(item)
+        if blocks and (not joining or count >= JOIN_MESSAGES or (
+                blocks[-1].log_time_ns[-1] - blocks[0].log_time_ns[0]) * 1e-9 >= window_s):
+            yield MessageBlock.join(blocks)
+            blocks, count = [], 0
+        if not joining:
+            yield item
+    if blocks:
+        yield MessageBlock.join(blocks)

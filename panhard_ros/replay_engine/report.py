@@ -21,6 +21,7 @@ from ..physics.roll_plane import LATERAL_ACCELERATION, load_transfer_ratio, N_IN
 from ..run import FullVehicleRun, Run
 
 PSD_SIGNALS = ('sprung_roll_rad', 'sprung_ay_m_per_s2', 'sprung_az_m_per_s2')
+PSD_MAX_FREQUENCY_HZ = 30.0   # psd.csv's range: the vehicle's modes and a little beyond
 # Titles and units of the PSD plots: (title, PSD unit).
 PSD_LABELS = {
     'sprung_roll_rad': ('sprung roll angle', 'rad^2/Hz'),
@@ -54,6 +55,8 @@ class Collector:
     before it (the idle time before the excitation) are left out.
     """
 
+    reports = True
+
     def __init__(self, dt_s, built, ltr_threshold, keep_chunks=True):
         fs = 1.0 / dt_s
         self.dt_s = dt_s
@@ -65,7 +68,8 @@ class Collector:
             self.metrics = RunMetrics(dt_s, ltr_threshold, built.table.centres,
                                       built.model.params.sprung_mass_kg)
         self.welch = StreamingWelch(n_inputs(built) + len(PSD_SIGNALS), fs,
-                                    segment=int(round(8.0 * fs)))
+                                    segment=int(round(8.0 * fs)),
+                                    max_frequency_hz=PSD_MAX_FREQUENCY_HZ)
         self.origin_s = None
         self.keep_chunks = keep_chunks
         self.pending = []
@@ -173,6 +177,8 @@ def csv_inputs(built) -> tuple:
 class Discard:
     """The sink of the engine whose steps are not reported (only its deviation is)."""
 
+    reports = False   # nothing to make for it
+
     @staticmethod
     def add(grid_s, u, x, y, built):
         """Drop them."""
@@ -207,7 +213,7 @@ class TimeseriesCsv:
         self._file.close()
 
 
-def predicted_psd(welch: StreamingWelch, built, max_frequency_hz=30.0):
+def predicted_psd(welch: StreamingWelch, built, max_frequency_hz=PSD_MAX_FREQUENCY_HZ):
     """
     Return psd.csv's rows: each PSD_SIGNAL's measured and predicted spectrum, per frequency.
 

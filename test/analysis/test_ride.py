@@ -72,3 +72,9 @@ def test_streaming_welch_matches_scipy():
     f, p = signal.welch(x[:, 0], fs=fs, nperseg=1024, detrend='constant')
     np.testing.assert_allclose(w.frequency_hz, f)
     np.testing.assert_allclose(w.csd()[:, 0, 0].real, p, rtol=1e-9)
+    # Up to a frequency: those bins, the same figures.
+    low = StreamingWelch(2, fs, segment=1024, max_frequency_hz=30.0)
+    low.add(x)
+    kept = f <= 30.0
+    np.testing.assert_allclose(low.frequency_hz, f[kept])
+    np.testing.assert_allclose(low.csd(), w.csd()[kept], rtol=1e-12)

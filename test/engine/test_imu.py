@@ -164,6 +164,25 @@ def test_its_errors_come_from_the_seed_and_the_sample_index_alone():
     assert noisy.covariances() == pytest.approx((0.002 ** 2 + 0.01 ** 2, 0.05 ** 2 + 0.1 ** 2))
 
 
+def test_a_batch_of_samples_reads_as_the_samples_one_at_a_time():
+    """`read_rows` (the replay's block of ticks) gives `read`'s bits, noise blocks crossed."""
+    noisy = settings(accelerometer_noise_m_per_s2=0.05, gyroscope_noise_rad_per_s=0.002,
+                     accelerometer_bias_m_per_s2=0.1, gyroscope_bias_rad_per_s=0.01, seed=3,
+                     mount_y_m=0.4, mount_z_m=-0.7)
+    rng = np.random.default_rng(5)
+    kinematics = rng.normal(size=(NOISE_BLOCK + 300, 5)) * [0.1, 0.5, 3.0, 2.0, 4.0]
+    one, many = StrapdownImu(noisy), StrapdownImu(noisy)
+    singles = [one.read(row, G) for row in kinematics]
+    rates, forces = [], []
+    for start, stop in ((0, 1), (1, 1000), (1000, len(kinematics))):
+        rate, force = many.read_rows(kinematics[start:stop], G)
+        rates.append(rate)
+        forces.append(force)
+    np.testing.assert_array_equal(np.vstack(rates), np.array([r for r, _ in singles]))
+    np.testing.assert_array_equal(np.vstack(forces), np.array([f for _, f in singles]))
+    assert one.samples == many.samples == len(kinematics)
+
+
 def test_a_session_keeps_its_imu_through_a_rebuild():
     built = build_model(VehicleParameters(), ModelOptions(), STEP_S, 'foh', 2 * 9.80665)
     session = session_with(built, settings())

@@ -45,6 +45,31 @@ def test_advance_equals_step_loop(dof, hold):
         np.testing.assert_array_equal(rows.state_and_input[-N_INPUTS:], single.u)
 
 
+def test_ticks_at_once_and_sampled_at_tick_ends_are_the_steps_tick_by_tick():
+    """`advance_ticks` and samples at run ends give `advance`'s bits, the outputs too."""
+    model = RollPlaneModel(VehicleParameters(), ModelOptions(dof=5))
+    d = discrete_model(model, 1e-3)
+    rng = np.random.default_rng(3)
+    u = full_inputs(np.cumsum(rng.normal(size=(700, 5)) * [1e-4, 1e-4, 1e-3, 1e-3, 0.05],
+                              axis=0))
+    counts = np.array([10, 10, 0, 3, 64, 65, 130, 10, 1, 200, 10])
+    x0 = model.static_state(u[0])
+    by_tick, at_once, sampled = (Stepper(d, x0, u[0]) for _ in range(3))
+    states, y = at_once.advance_ticks(u[1:1 + counts.sum()], counts, model.system)
+    k = 1
+    for j, n in enumerate(counts):
+        by_tick.advance(u[k:k + n])
+        if n:
+            # A sample at the tick's end and at each run's: taken on the way (no second stepper).
+            rows = sorted({n - 1, *range(Stepper.LIFT_MAX_STEPS - 1, n, Stepper.LIFT_MAX_STEPS)})
+            samples = sampled.advance_sampled(u[k:k + n], rows)
+            np.testing.assert_array_equal(samples[-1], by_tick.state_and_input)
+        k += n
+        np.testing.assert_array_equal(states[j], by_tick.state_and_input)
+        np.testing.assert_array_equal(y[j], by_tick.output_vector(model.system))
+        np.testing.assert_array_equal(sampled.state_and_input, by_tick.state_and_input)
+
+
 def test_cache_blocks_join_without_a_seam():
     """The internal blocks (CHUNK samples) carry the modal state exactly: any block size agrees."""
     model = RollPlaneModel(VehicleParameters(), ModelOptions(dof=9))

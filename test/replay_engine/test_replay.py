@@ -128,10 +128,10 @@ def test_a_block_stepped_at_once_is_the_blocks_ticks_one_by_one(tmp_path, monkey
     at_once = AsRun.ticks_at_once
     monkeypatch.setattr(AsRun, 'ticks_at_once',
                         lambda self, c, t: taken.append(at_once(self, c, t)) or taken[-1])
-    fast = panhard_ros.replay(path)
+    fast = panhard_ros.replay(path, window_s=0.5)   # blocks of half a second
     assert sum(taken) >= len(taken) - 1 > 5   # all but the first block
     monkeypatch.setattr(AsRun, 'ticks_at_once', lambda self, c, t: False)
-    slow = panhard_ros.replay(path)
+    slow = panhard_ros.replay(path, window_s=0.5)
     assert fast.summary() == slow.summary()
     assert fast.run.states.tobytes() == slow.run.states.tobytes()
     assert fast.deviation_as_run['sprung_y_m'] == 0.0 and fast.imu_deviation[
