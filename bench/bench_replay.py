@@ -9,8 +9,10 @@ Benchmark the offline re-simulation and panhard-replay on long recordings with 1
    wall second and peak resident memory. These hold inputs only, so they replay as stamped.
 3. As run, on recordings of sim_node's session (`--session-minutes`, 10 and 60 by default: the
    demo's scenario at 100 Hz inputs, 100 Hz ticks and IMU, written by the node's session and
-   recorder without a node), end to end with both deviations, memory flat in the length; the
-   first once more with every block stepped tick by tick (the baseline, same run).
+   recorder without a node), end to end in a process of its own with both deviations, memory
+   flat in the length: the library's `panhard_ros.replay(path, keep=False).summary()`, and the
+   command line, which also writes timeseries.csv and draws the plots; the first once more
+   with every block stepped tick by tick (the baseline, same run).
 4. As run, on recordings sim_node itself made (in this process, driven on /clock with 100 Hz
    inputs, publishing and recording everything at 100 Hz): a short one (--short-seconds) and a
    long one (--run-seconds); the replay re-runs each tick through the node's own session. Besides
@@ -18,7 +20,7 @@ Benchmark the offline re-simulation and panhard-replay on long recordings with 1
    over its extra wall time (the short one, in the same run, is the baseline).
 
     .venv/bin/python bench/bench_replay.py [--minutes 10] [--long-minutes 60] [--run-seconds 120]
-        [--session-minutes 10 60]
+        [--session-minutes 10 60] [--repeat 3]
 """
 
 import argparse
@@ -150,12 +152,17 @@ def sim_node_recording(path, seconds):
 # address space (getrusage's maxrss would count the benchmark's, copied at the fork, too).
 REPLAY = """
 import sys
-from panhard_ros.cli import replay
 if '--tick-by-tick' in sys.argv:   # the baseline: every block stepped tick by tick
     sys.argv.remove('--tick-by-tick')
     from panhard_ros.replay_engine.engines import AsRun
     AsRun.ticks_at_once = lambda self, checked, ticks: False
-status = replay.main(sys.argv[1:])
+if '--library' in sys.argv:
+    import panhard_ros
+    summary = panhard_ros.replay(sys.argv[1], keep=False).summary()
+    status = 0 if {'max_deviation_as_run', 'max_deviation_as_stamped'} <= set(summary) else 1
+else:
+    from panhard_ros.cli import replay
+    status = replay.main(sys.argv[1:])
 with open('/proc/self/status') as f:
     print(next(line for line in f if line.startswith('VmHWM')).split()[1], file=sys.stderr)
 sys.exit(status)
@@ -177,14 +184,18 @@ def session_recording(path, minutes):
     record_offline(path, source.samples(0, source.count_until(seconds)), seconds)
 
 
-def end_to_end(path, minutes, *extra):
+def end_to_end(path, minutes, *extra, repeat=1):
+    """Replay in a process of its own, `repeat` times: the fastest (the least disturbed) run."""
     out = Path(path).with_suffix('')
-    start = time.perf_counter()
-    proc = subprocess.run([sys.executable, '-c', REPLAY, str(path), '--out', str(out), *extra],
-                          env=dict(os.environ, PYTHONPATH=str(ROOT)), stdout=subprocess.DEVNULL,
-                          stderr=subprocess.PIPE, text=True)
-    wall = time.perf_counter() - start
-    assert proc.returncode == 0, f'replay failed on {path}: {proc.stderr}'
+    walls = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        proc = subprocess.run([sys.executable, '-c', REPLAY, str(path), '--out', str(out),
+                               *extra], env=dict(os.environ, PYTHONPATH=str(ROOT)),
+                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        walls.append(time.perf_counter() - start)
+        assert proc.returncode == 0, f'replay failed on {path}: {proc.stderr}'
+    wall = min(walls)
     peak_kb = int(proc.stderr.strip().splitlines()[-1])
     return {'minutes': minutes, 'wall_s': wall, 'speed': minutes * 60.0 / wall,
             'peak_rss_mb': peak_kb / 1024.0, 'file_mb': Path(path).stat().st_size / 1e6}
@@ -200,6 +211,8 @@ def main():
                     help='length of the short sim_node recording (the start-up baseline)')
     ap.add_argument('--session-minutes', type=float, nargs='+', default=[10.0, 60.0],
                     help="lengths of the recordings of sim_node's session replayed as run")
+    ap.add_argument('--repeat', type=int, default=3,
+                    help="runs of the first session recording's replays (the fastest is quoted)")
     ap.add_argument('--core-only', action='store_true', help='skip the end-to-end replays')
     args = ap.parse_args()
     c = core(args.minutes)
@@ -230,15 +243,22 @@ def main():
             start = time.perf_counter()
             session_recording(path, minutes)
             written = time.perf_counter() - start
-            r = end_to_end(path, minutes)
+            first = minutes == args.session_minutes[0]
+            r = end_to_end(path, minutes, '--library', repeat=args.repeat if first else 1)
             print(f"replay as run of a {minutes:g} min recording of sim_node's session "
                   f'({r["file_mb"]:.0f} MB, 100 Hz ticks and IMU, written in {written:.0f} s), '
-                  f'both deviations: {r["wall_s"]:.1f} s -> {r["speed"]:.0f}x real time '
-                  f'(target >= 200x), peak memory {r["peak_rss_mb"]:.0f} MB')
-            if minutes == args.session_minutes[0]:
-                b = end_to_end(path, minutes, '--tick-by-tick')
-                print(f'  the same, every block tick by tick (the baseline): {b["wall_s"]:.1f} s '
-                      f'-> {b["speed"]:.0f}x real time; ratio {b["wall_s"] / r["wall_s"]:.1f}x')
+                  f'both deviations, panhard_ros.replay(...).summary(): {r["wall_s"]:.2f} s -> '
+                  f'{r["speed"]:.0f}x real time (target >= 200x), peak memory '
+                  f'{r["peak_rss_mb"]:.0f} MB')
+            c = end_to_end(path, minutes)
+            print(f'  the command line (the same, and timeseries.csv and the plots): '
+                  f'{c["wall_s"]:.2f} s -> {c["speed"]:.0f}x real time, peak memory '
+                  f'{c["peak_rss_mb"]:.0f} MB')
+            if first:
+                b = end_to_end(path, minutes, '--library', '--tick-by-tick', repeat=args.repeat)
+                print(f'  the library, every block tick by tick (the baseline): '
+                      f'{b["wall_s"]:.2f} s -> {b["speed"]:.0f}x real time; ratio '
+                      f'{b["wall_s"] / r["wall_s"]:.1f}x')
         runs = []
         for seconds in (args.short_seconds, args.run_seconds):
             start = time.perf_counter()

@@ -15,7 +15,7 @@ SMOKE = {
     'bench_kernel_flags.py': ['--smoke'],
     'bench_nonlinear.py': ['--duration', '0.5', '--repeat', '1', '--energy-duration', '0.5'],
     'bench_replay.py': ['--minutes', '0.05', '--long-minutes', '0.1', '--short-seconds', '0.5',
-                        '--run-seconds', '1', '--session-minutes', '0.05'],
+                        '--run-seconds', '1', '--session-minutes', '0.05', '--repeat', '1'],
     'bench_sim_node.py': ['--duration', '2', '--pings', '50'],
     'bench_study.py': ['--cases', '3', '--duration', '1', '--repeats', '1'],
     'probe_match_race.py': ['--trials', '1', '--settle', '0.02'],

@@ -3,13 +3,15 @@ Time stepping of the discretised roll-plane model.
 
 Two ways through the same discrete model: `Stepper` advances one step at a time (the node), and
 `simulate` runs a whole input record at once (replay, studies). `simulate` diagonalises Ad and
-filters each mode with scipy.signal.lfilter, so there is no Python loop per step; it matches the
-stepper to rounding. Both take inputs u = [road_left_m, road_right_m, road_rate_left_m_per_s,
-road_rate_right_m_per_s, lateral_acceleration_m_per_s2] sampled at the model's step.
+solves each mode's first-order recursion as a unit lower-bidiagonal system (BLAS ztbsv, the same
+bits as scipy.signal.lfilter without importing scipy.signal), so there is no Python loop per step;
+it matches the stepper to rounding. Both take inputs u = [road_left_m, road_right_m,
+road_rate_left_m_per_s, road_rate_right_m_per_s, lateral_acceleration_m_per_s2] sampled at the
+model's step.
 """
 
 import numpy as np
-from scipy.signal import lfilter
+from scipy.linalg.blas import ztbsv
 
 from .discretize import DiscreteModel
 from .roll_plane import full_inputs, N_INPUTS, RollPlaneModel
@@ -94,30 +96,42 @@ class Stepper:
         [Ad^n | G_0 ... G_n] on [x, u_0, ..., u_n] (G_j = Ad^(n-1-j) B0 + Ad^(n-j) B1), cached
         per n, in runs of at most LIFT_MAX_STEPS steps. It agrees with `step` to rounding.
         """
-        inputs = self._taken(inputs)
-        for start in range(0, len(inputs), self.LIFT_MAX_STEPS):
-            self._run(inputs[start:start + self.LIFT_MAX_STEPS])
+        self._ticks(self._taken(inputs), (len(inputs),))
         return self._z[:self._nx]
 
     def _taken(self, inputs):
         """Return the rows an advance takes (a TeeStepper notes them here)."""
         return inputs
 
-    def _run(self, run):
-        """Take the steps of `run` (at most LIFT_MAX_STEPS rows) in one lifted product."""
-        nx, nu = self._nx, self._nu
+    def _ticks(self, inputs, counts, states=None, outputs=None, system=None):
+        """
+        Take the next counts[j] rows of `inputs` for each j; [x, u] after each into states[j].
+
+        Rows go in runs of at most LIFT_MAX_STEPS from each count's first, one lifted product
+        a run; outputs[j] is `system.output_of` states[j]. Every advance goes through here.
+        """
+        rows = np.asarray(inputs, dtype=float).reshape(-1)
+        nx, nu, run = self._nx, self._nu, self.LIFT_MAX_STEPS
         head = nx + nu
-        n = len(run)
-        matrix, constant = self._lifted.get(n) or self._lifted_matrix(n)
-        # [x, u_0] and the run's rows in one preallocated vector (rows of tuples, as the node
-        # gives them, or an array): one product per run.
-        z, vector, out = self._z, self._vector[:head + n * nu], self._out
-        vector[:head] = z[:head]
-        vector[head:].reshape(n, nu)[...] = run
-        np.dot(matrix, vector, out=out)
-        out += constant
-        z[:nx] = out
-        z[nx:head] = vector[-nu:]
+        z, out, vector, lifted = self._z, self._out, self._vector, self._lifted
+        done = 0
+        for j, count in enumerate(counts):
+            for first in range(done, done + count, run):
+                n = min(run, done + count - first)
+                matrix, constant = lifted.get(n) or self._lifted_matrix(n)
+                # [x, u_0] and the run's rows in one preallocated vector: one product a run.
+                v = vector[:head + n * nu]
+                v[:head] = z[:head]
+                v[head:] = rows[first * nu:(first + n) * nu]
+                np.dot(matrix, v, out=out)
+                out += constant
+                z[:nx] = out
+                z[nx:head] = v[-nu:]
+            done += count
+            if states is not None:
+                states[j] = z[:head]
+                if outputs is not None:
+                    outputs[j] = system.output_of(states[j])
 
     def sample(self):
         """Return the current [x, u] as `advance_sampled` gives a sample."""
@@ -132,15 +146,13 @@ class Stepper:
         the way; elsewhere they come from a second stepper that starts where this one does and
         steps in runs ending at each sampled row (shorter runs round differently).
         """
-        n, run = len(inputs), self.LIFT_MAX_STEPS
-        if all(row == n - 1 or (row + 1) % run == 0 for row in rows):
-            inputs = self._taken(inputs)
-            wanted, samples = set(rows), []
-            for start in range(0, n, run):
-                self._run(inputs[start:start + run])
-                if min(start + run, n) - 1 in wanted:
-                    samples.append(self.state_and_input.copy())
-            return samples
+        n, run, ends = len(inputs), self.LIFT_MAX_STEPS, list(rows)
+        if ends == sorted(set(ends)) and all(row == n - 1 or (row + 1) % run == 0
+                                             for row in ends):
+            counts = np.diff([-1, *ends, n - 1]).tolist()
+            states = np.empty((len(counts), self._nx + self._nu))
+            self._ticks(self._taken(inputs), counts, states)
+            return list(states[:len(ends)])
         scratch = Stepper.__new__(Stepper)
         scratch.discrete, scratch._matrix, scratch._lifted = (self.discrete, self._matrix,
                                                               self._lifted)
@@ -163,17 +175,9 @@ class Stepper:
         `system.output_of` its [x, u], as the node evaluates them at its tick. The replay steps
         a block of recorded ticks so, without a Python call per step.
         """
-        inputs = self._taken(inputs)
-        head, run = self._nx + self._nu, self.LIFT_MAX_STEPS
-        states = np.empty((len(counts), head))
+        states = np.empty((len(counts), self._nx + self._nu))
         y = np.empty((len(counts), len(system.e)))
-        z, output_of, done = self._z, system.output_of, 0
-        for j, count in enumerate(counts.tolist()):
-            for start in range(done, done + count, run):
-                self._run(inputs[start:min(start + run, done + count)])
-            done += count
-            states[j] = z[:head]
-            y[j] = output_of(z[:head])
+        self._ticks(self._taken(inputs), np.asarray(counts).tolist(), states, y, system)
         return states, y
 
     def _lifted_matrix(self, n):
@@ -255,6 +259,10 @@ class ModalFilter:
         self._drive_next = _interleave_columns((self._inv @ discrete.b_next).T)
         self._drive_constant = _interleave_columns((self._inv @ discrete.constant)[None, :])[0]
         self._rebuild = _interleave_rows(self._vec.T)
+        # Each mode's recursion xi[k] = lam xi[k-1] + drive[k] as the system L xi = drive with
+        # L's subdiagonal -lam (band storage, Fortran order: a chunk's columns are a view).
+        self._bands = [np.asfortranarray([np.ones(self.CHUNK), np.full(self.CHUNK, -lam)])
+                       for lam in self._lam]
 
     def run(self, x0, u):
         """
@@ -280,9 +288,12 @@ class ModalFilter:
             drive += block[1:] @ self._drive_next
             drive += self._drive_constant
             drive = drive.view(complex)
-            xi = np.empty((stop - start, len(self._lam)), dtype=complex)
+            m = stop - start
+            xi = np.empty((m, len(self._lam)), dtype=complex)
             for i, lam in enumerate(self._lam):
-                xi[:, i] = lfilter([1.0], [1.0, -lam], drive[:, i], zi=[lam * xi_last[i]])[0]
+                column = drive[:, i].copy()
+                column[0] += lam * xi_last[i]
+                xi[:, i] = ztbsv(1, self._bands[i][:, :m], column, lower=1, diag=1, overwrite_x=1)
             xi_last = xi[-1]
             x[start + 1:stop + 1] = xi.view(float) @ self._rebuild
         return x

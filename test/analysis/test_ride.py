@@ -2,9 +2,11 @@
 
 import numpy as np
 from panhard_ros.analysis.ride import (
+    periodic_hann,
     SignalFigures,
     StreamingWelch,
     WeightedSignal,
+    weighting_analog,
     weighting_sos,
 )
 import pytest
@@ -19,6 +21,17 @@ ISO_TABLE = [('Wk', 1.0, 0.482), ('Wk', 4.0, 0.967), ('Wk', 8.0, 1.036), ('Wd', 
 def test_weighting_factors(kind, f, factor):
     _, h = signal.sosfreqz(weighting_sos(kind, 1000.0), [f], fs=1000.0)
     assert abs(h[0]) == pytest.approx(factor, rel=0.01)
+
+
+@pytest.mark.parametrize('kind', ['Wk', 'Wd'])
+@pytest.mark.parametrize('fs', [100.0, 1000.0])
+def test_sections_are_the_bilinear_transform_of_the_whole_weighting(kind, fs):
+    # Factor by factor, as scipy.signal transforms the product: the same response to rounding.
+    z, p, k = signal.tf2zpk(*weighting_analog(kind))
+    f = np.geomspace(0.05, 0.49 * fs, 400)
+    _, whole = signal.freqz_zpk(*signal.bilinear_zpk(z, p, k, fs), f, fs=fs)
+    _, sections = signal.sosfreqz(weighting_sos(kind, fs), f, fs=fs)
+    np.testing.assert_allclose(sections, whole, rtol=1e-9)
 
 
 def test_band_limiting():
@@ -61,6 +74,13 @@ def test_weighted_signal_streams_like_a_single_filter():
     ws = WeightedSignal('Wk', fs)
     y = np.concatenate([ws.add(p) for p in np.array_split(x, 11)])
     np.testing.assert_allclose(y, signal.sosfilt(weighting_sos('Wk', fs), x), atol=1e-12)
+    single = WeightedSignal('Wk', fs)   # sample by sample: the two samples carried
+    np.testing.assert_allclose([single.add([v])[0] for v in x[:300]], y[:300], rtol=0, atol=0)
+
+
+@pytest.mark.parametrize('n', [7, 1000, 1024, 8192])
+def test_periodic_hann_is_scipys_window_to_the_bit(n):
+    assert np.array_equal(periodic_hann(n), signal.get_window('hann', n))
 
 
 def test_streaming_welch_matches_scipy():
