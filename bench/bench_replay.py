@@ -15,9 +15,10 @@ Benchmark the offline re-simulation and panhard-replay on long recordings with 1
    with every block stepped tick by tick (the baseline, same run).
 4. As run, on recordings sim_node itself made (in this process, driven on /clock with 100 Hz
    inputs, publishing and recording everything at 100 Hz): a short one (--short-seconds) and a
-   long one (--run-seconds); the replay re-runs each tick through the node's own session. Besides
-   the end-to-end speed, the speed beyond start-up: the extra simulated seconds of the long one
-   over its extra wall time (the short one, in the same run, is the baseline).
+   long one (--run-seconds); the replay re-runs each tick through the node's own session, in the
+   library and through the command line. Besides the end-to-end speed, the speed beyond start-up:
+   the extra simulated seconds of the long one over its extra wall time (the short one, in the
+   same run, is the baseline).
 
     .venv/bin/python bench/bench_replay.py [--minutes 10] [--long-minutes 60] [--run-seconds 120]
         [--session-minutes 10 60] [--repeat 3]
@@ -259,21 +260,24 @@ def main():
                 print(f'  the library, every block tick by tick (the baseline): '
                       f'{b["wall_s"]:.2f} s -> {b["speed"]:.0f}x real time; ratio '
                       f'{b["wall_s"] / r["wall_s"]:.1f}x')
-        runs = []
+        runs = {'library': [], 'command line': []}
         for seconds in (args.short_seconds, args.run_seconds):
             start = time.perf_counter()
             path = sim_node_recording(Path(tmp) / f'run_{seconds:g}s.mcap', seconds)
             written = time.perf_counter() - start
-            runs.append(end_to_end(path, seconds / 60.0))
-            r = runs[-1]
-            print(f'replay as run of a {seconds:g} s sim_node recording ({r["file_mb"]:.1f} MB, '
-                  f'recorded in {written:.0f} s): {r["wall_s"]:.2f} s -> {r["speed"]:.1f}x real '
-                  f'time, peak memory {r["peak_rss_mb"]:.0f} MB')
+            runs['library'].append(end_to_end(path, seconds / 60.0, '--library',
+                                              repeat=args.repeat))
+            runs['command line'].append(end_to_end(path, seconds / 60.0, repeat=args.repeat))
+            for how, r in ((how, done[-1]) for how, done in runs.items()):
+                print(f'replay as run of a {seconds:g} s sim_node recording ({r["file_mb"]:.1f} '
+                      f'MB, recorded in {written:.0f} s), {how}: {r["wall_s"]:.2f} s -> '
+                      f'{r["speed"]:.1f}x real time, peak memory {r["peak_rss_mb"]:.0f} MB')
         extra_s = (args.run_seconds - args.short_seconds)
-        extra_wall = runs[1]['wall_s'] - runs[0]['wall_s']
-        print(f'  beyond start-up ({runs[0]["wall_s"]:.2f} s for the {args.short_seconds:g} s '
-              f'one): {extra_s:g} s more in {extra_wall:.2f} s more -> '
-              f'{extra_s / extra_wall:.0f}x real time')
+        for how, (short, long) in runs.items():
+            extra_wall = long['wall_s'] - short['wall_s']
+            print(f'  {how}, beyond start-up ({short["wall_s"]:.2f} s for the '
+                  f'{args.short_seconds:g} s one): {extra_s:g} s more in {extra_wall:.2f} s more '
+                  f'-> {extra_s / extra_wall:.0f}x real time')
 
 
 if __name__ == '__main__':

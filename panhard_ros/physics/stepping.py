@@ -259,10 +259,8 @@ class ModalFilter:
         self._drive_next = _interleave_columns((self._inv @ discrete.b_next).T)
         self._drive_constant = _interleave_columns((self._inv @ discrete.constant)[None, :])[0]
         self._rebuild = _interleave_rows(self._vec.T)
-        # Each mode's recursion xi[k] = lam xi[k-1] + drive[k] as the system L xi = drive with
-        # L's subdiagonal -lam (band storage, Fortran order: a chunk's columns are a view).
-        self._bands = [np.asfortranarray([np.ones(self.CHUNK), np.full(self.CHUNK, -lam)])
-                       for lam in self._lam]
+        # Each mode's recursion matrix, made once (a chunk's columns are a view of it).
+        self._bands = [recursion_band(lam, self.CHUNK) for lam in self._lam]
 
     def run(self, x0, u):
         """
@@ -291,12 +289,32 @@ class ModalFilter:
             m = stop - start
             xi = np.empty((m, len(self._lam)), dtype=complex)
             for i, lam in enumerate(self._lam):
-                column = drive[:, i].copy()
-                column[0] += lam * xi_last[i]
-                xi[:, i] = ztbsv(1, self._bands[i][:, :m], column, lower=1, diag=1, overwrite_x=1)
+                xi[:, i] = first_order_recursion(lam, drive[:, i], xi_last[i],
+                                                 self._bands[i][:, :m])
             xi_last = xi[-1]
             x[start + 1:stop + 1] = xi.view(float) @ self._rebuild
         return x
+
+
+def recursion_band(lam: complex, n: int) -> np.ndarray:
+    """Return L of xi[k] = lam xi[k-1] + drive[k] as L xi = drive, in BLAS band storage (2 x n)."""
+    return np.asfortranarray([np.ones(n, dtype=complex), np.full(n, -lam, dtype=complex)])
+
+
+def first_order_recursion(lam: complex, drive, previous: complex, band=None) -> np.ndarray:
+    """
+    Return xi[k] = lam xi[k-1] + drive[k] for each k, from xi[-1] = `previous`.
+
+    The unit lower-bidiagonal system L xi = drive solved by BLAS ztbsv: the same operations as
+    scipy.signal.lfilter([1], [1, -lam], drive, zi=[lam previous]), so the same bits. `band` is
+    `recursion_band(lam, len(drive))`, when made already.
+    """
+    column = np.array(drive, dtype=complex)
+    if not len(column):
+        return column
+    column[0] += lam * previous
+    band = recursion_band(lam, len(column)) if band is None else band
+    return ztbsv(1, band, column, lower=1, diag=1, overwrite_x=1)
 
 
 def _as_inputs(u) -> np.ndarray:

@@ -3,8 +3,16 @@
 import numpy as np
 from panhard_ros.physics.parameters import ModelOptions, VehicleParameters
 from panhard_ros.physics.roll_plane import full_inputs, N_INPUTS, RollPlaneModel
-from panhard_ros.physics.stepping import discrete_model, ModalFilter, outputs, simulate, Stepper
+from panhard_ros.physics.stepping import (
+    discrete_model,
+    first_order_recursion,
+    ModalFilter,
+    outputs,
+    simulate,
+    Stepper,
+)
 import pytest
+from scipy.signal import lfilter
 
 
 @pytest.mark.parametrize('dof', [5, 9])
@@ -109,3 +117,14 @@ def test_bad_input_shape_is_refused():
     model = RollPlaneModel(VehicleParameters())
     with pytest.raises(ValueError, match=r'inputs have 4 columns: expected 10'):
         ModalFilter(discrete_model(model, 1e-3)).run(model.static_state(), np.zeros((10, 4)))
+
+
+@pytest.mark.parametrize('lam', [0.9995, 0.999 * np.exp(0.02j), -0.3 + 0.1j])
+@pytest.mark.parametrize('n', [1, 2, 4096])
+def test_a_modes_recursion_is_lfilters_to_the_bit(lam, n):
+    rng = np.random.default_rng(n)
+    drive = rng.normal(size=n) + 1j * rng.normal(size=n)
+    previous = 0.3 - 0.7j
+    expected = lfilter([1.0], [1.0, -lam], drive, zi=[lam * previous])[0]
+    assert np.array_equal(first_order_recursion(lam, drive, previous), expected)
+    assert len(first_order_recursion(lam, drive[:0], previous)) == 0
