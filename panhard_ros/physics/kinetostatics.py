@@ -15,7 +15,6 @@ of S over E. Tyres are rigid and there is no damping.
 
 from bisect import bisect_right
 from dataclasses import dataclass
-import functools
 import math
 
 import numpy as np
@@ -272,7 +271,7 @@ class RollCentreTable:
     the last force with an equilibrium (beyond it the suspension cannot hold the load), so its
     range [`min_force_n`, `max_force_n`] may be narrower than asked. Cubic interpolation between
     nodes; `max_error_m` is the largest deviation from a direct solve at the midpoints between
-    nodes, measured when first asked for. Outside the range the end values are held and
+    nodes, measured when the table is built. Outside the range the end values are held and
     `clipped` is true.
     """
 
@@ -303,16 +302,10 @@ class RollCentreTable:
         # The same cubic pieces as plain floats, for the node's one evaluation per tick.
         self._breaks = forces.tolist()
         self._pieces = self._spline.c.transpose(1, 2, 0).tolist()   # [piece][y or z][power]
-        self._model = model
-
-    @functools.cached_property
-    def max_error_m(self) -> float:
-        """Return the largest deviation from a direct solve at the midpoints between nodes, m."""
-        forces = np.array(self._breaks)
+        # Every midpoint solved too: a table whose midpoints have no equilibrium is refused.
         mid = 0.5 * (forces[1:] + forces[:-1])
-        direct = np.array([(st.roll_centre_y_m, st.roll_centre_z_m)
-                           for st in self._model.sweep(mid)])
-        return float(np.max(np.abs(self._spline(mid) - direct)))
+        direct = np.array([(st.roll_centre_y_m, st.roll_centre_z_m) for st in model.sweep(mid)])
+        self.max_error_m = float(np.max(np.abs(self._spline(mid) - direct)))
 
     def centres(self, forces_n):
         """Return an n x 2 array of roll centres for n forces, end values held beyond."""
