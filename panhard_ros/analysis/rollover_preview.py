@@ -1,0 +1,167 @@
+"""
+A rollover warning that looks ahead: the load transfer a linear model predicts over a horizon.
+
+Today's LTR says how close a wheel is to lifting now; the preview says when it will lift if the
+driver keeps doing what they do. From the state x and the inputs u of a tick, the inputs held or
+extrapolated at a rate du (u(t + tau) = u + tau du), the model is run ahead in closed form: the
+first-order-hold discretisation is exact for inputs linear in time, so at the preview's points
+tau_j = j h (h = horizon / points) the states are x_j = P_j x + Q_j u + R_j du + s_j, with
+
+    P_j+1 = Ad P_j,  Q_j+1 = Ad Q_j + B0 + B1,  R_j+1 = Ad R_j + h (j B0 + (j + 1) B1),
+    s_j+1 = Ad s_j + c    (P_0 = I, Q_0 = R_0 = s_0 = 0),
+
+and every wheel's vertical tyre force there is one product of the stacked maps with [x, u, du]:
+a few thousand multiply-adds a tick, whatever the horizon. A wheel lifts where its force first
+reaches zero (`metrics.off_road`, the one lift-off rule), the time interpolated linearly between
+the two points around it; each axle's predicted LTR is the largest |LTR| it reaches over the
+horizon, with its sign (`load_transfer_ratio`, the one LTR).
+
+It is exact for the linear model under inputs that are linear in time over the horizon (a ramp,
+a steady turn): there the predicted time to lift is the linear model's own, to the interpolation
+between points. A lane change is not linear in time, and the nonlinear model does not pull on
+its tyres: how far ahead the prediction holds there is measured, not assumed.
+"""
+
+import math
+import numbers
+from typing import NamedTuple, Optional, Sequence, Tuple
+
+import numpy as np
+
+from .metrics import off_road
+from ..physics.roll_plane import load_transfer_ratio
+from ..physics.system import LinearSystem
+
+TYRE_SIDES = ('tyre_left', 'tyre_right')
+
+
+class Preview(NamedTuple):
+    """What the preview predicts from one state (times in s from the state's time)."""
+
+    time_s: np.ndarray               # the preview's points, 0 .. horizon (points + 1)
+    tyre_force_n: np.ndarray         # (points + 1, wheels): every wheel's vertical tyre force
+    predicted_ltr: Tuple[float, ...]  # per axle: the largest |LTR| over the horizon, signed
+    time_to_lift_s: float            # first wheel's lift (0: off the road now; inf: none)
+    first_wheel: Optional[str]       # the wheel that lifts first (None: none does)
+
+
+def wheel_pairs(output_names: Sequence[str]) -> Tuple[Tuple[str, int, int], ...]:
+    """
+    Return each axle's (name, left tyre's output index, right tyre's) from a model's outputs.
+
+    A roll plane's tyres are `tyre_left` / `tyre_right` (its axle named ''); a full vehicle's
+    `<axle>_tyre_left` / `<axle>_tyre_right`.
+    """
+    names = list(output_names)
+    pairs = []
+    for i, name in enumerate(names):
+        if name == TYRE_SIDES[0] or name.endswith('_' + TYRE_SIDES[0]):
+            axle = name[:-len(TYRE_SIDES[0])].rstrip('_')
+            right = name[:-len(TYRE_SIDES[0])] + TYRE_SIDES[1]
+            if right not in names:
+                raise ValueError(f'output {name!r} has no {right!r} beside it')
+            pairs.append((axle, i, names.index(right)))
+    if not pairs:
+        raise ValueError('the model has no tyre outputs (tyre_left, tyre_right): no preview')
+    return tuple(pairs)
+
+
+class RolloverPreview:
+    """
+    The tyre loads, LTR and time to wheel lift a linear model predicts over `horizon_s`.
+
+    Parameters
+    ----------
+    system : LinearSystem
+        The model's state space and outputs (`RollPlaneModel.system`, `FullVehicleModel.system`).
+    horizon_s : float
+        How far ahead the model is run (s, > 0).
+    points : int
+        Preview points over the horizon (>= 1): the time to lift is interpolated between them.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import panhard_ros
+    >>> from panhard_ros.analysis.rollover_preview import RolloverPreview
+    >>> from panhard_ros.physics.roll_plane import RollPlaneModel
+    >>> bus = panhard_ros.load_vehicle('highway_bus')
+    >>> model = RollPlaneModel(bus.parameters, bus.options)
+    >>> preview = RolloverPreview(model.system, horizon_s=6.0, points=600)
+    >>> u, du = np.zeros(10), np.zeros(10)
+    >>> du[4] = 2.0    # a_y rising at 2 m/s^2 per second, from rest
+    >>> p = preview(model.static_state(u), u, du)
+    >>> round(p.time_to_lift_s, 2), p.first_wheel
+    (4.71, 'tyre_left')
+
+    """
+
+    def __init__(self, system: LinearSystem, horizon_s: float, points: int):
+        if not (isinstance(horizon_s, numbers.Real) and math.isfinite(horizon_s)
+                and horizon_s > 0):
+            raise ValueError(f'horizon_s = {horizon_s!r}: must be positive and finite')
+        if not (isinstance(points, numbers.Integral) and not isinstance(points, bool)
+                and points >= 1):
+            raise ValueError(f'points = {points!r}: must be an integer >= 1')
+        self.horizon_s, self.points = float(horizon_s), int(points)
+        self.axles = wheel_pairs(system.output_names)
+        self.wheels = tuple((f'{axle}_{side}' if axle else side)
+                            for axle, _, _ in self.axles for side in TYRE_SIDES)
+        rows = [i for _, left, right in self.axles for i in (left, right)]
+        points = self.points
+        h = self.horizon_s / points
+        d = system.discretize(h, 'foh')
+        nx, nu = d.b_current.shape
+        # The stacked maps of [x, u, du, 1] to each point's tyre forces (point-major rows).
+        c, dd, e = system.c[rows], system.d[rows], system.e[rows]
+        p, q, r, s = np.eye(nx), np.zeros((nx, nu)), np.zeros((nx, nu)), np.zeros(nx)
+        blocks = []
+        for j in range(points + 1):
+            blocks.append(np.hstack([c @ p, c @ q + dd, c @ r + j * h * dd, (c @ s + e)[:, None]]))
+            p, q, r, s = (d.ad @ p, d.ad @ q + d.b_current + d.b_next,
+                          d.ad @ r + h * (j * d.b_current + (j + 1) * d.b_next),
+                          d.ad @ s + d.constant)
+        self._map = np.vstack(blocks)
+        self._n = (nx, nu)
+        self.time_s = np.arange(points + 1) * h
+
+    def tyre_forces(self, x, u, du=None) -> np.ndarray:
+        """Return every wheel's vertical tyre force at each point, (points + 1, wheels), N."""
+        nx, nu = self._n
+        du = np.zeros(nu) if du is None else du
+        vector = np.concatenate([np.asarray(x, float), np.asarray(u, float),
+                                 np.asarray(du, float), [1.0]])
+        if len(vector) != nx + 2 * nu + 1:
+            raise ValueError(f'x, u and du have {len(x)}, {len(u)} and {len(du)} values: '
+                             f'expected {nx}, {nu} and {nu}')
+        return (self._map @ vector).reshape(self.points + 1, len(self.wheels))
+
+    def __call__(self, x, u, du=None) -> Preview:
+        """
+        Predict from state `x` under inputs `u` held, or extrapolated at `du` (per second).
+
+        Returns
+        -------
+        Preview
+            The points' times and tyre forces, each axle's predicted LTR and the time to the
+            first wheel's lift (inf if none lifts within the horizon).
+
+        """
+        forces = self.tyre_forces(x, u, du)
+        ltr = load_transfer_ratio(forces[:, 0::2], forces[:, 1::2])
+        peak = np.argmax(np.abs(ltr), axis=0)
+        predicted = tuple(float(ltr[k, i]) for i, k in enumerate(peak))
+        off = off_road(forces)
+        lifted = np.flatnonzero(off.any(axis=1))
+        if not len(lifted):
+            return Preview(self.time_s, forces, predicted, math.inf, None)
+        j = int(lifted[0])
+        if j == 0:
+            wheel = int(np.argmax(off[0]))
+            return Preview(self.time_s, forces, predicted, 0.0, self.wheels[wheel])
+        # Each wheel off the road at point j was on it at j - 1: where its force crossed zero.
+        before, after = forces[j - 1], forces[j]
+        fraction = np.where(off[j], before / np.where(off[j], before - after, 1.0), np.inf)
+        wheel = int(np.argmin(fraction))
+        time = self.time_s[j - 1] + (self.time_s[j] - self.time_s[j - 1]) * fraction[wheel]
+        return Preview(self.time_s, forces, predicted, float(time), self.wheels[wheel])

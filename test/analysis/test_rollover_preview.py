@@ -1,0 +1,129 @@
+"""The look-ahead rollover warning against the linear models run ahead step by step."""
+
+import doctest
+import math
+
+import numpy as np
+import panhard_ros
+from panhard_ros.analysis import rollover_preview
+from panhard_ros.analysis.rollover_preview import RolloverPreview, wheel_pairs
+from panhard_ros.physics.full_vehicle import FullVehicleModel
+from panhard_ros.physics.roll_plane import LATERAL_ACCELERATION, RollPlaneModel
+from panhard_ros.physics.stepping import Stepper
+import pytest
+
+DT = 1e-3
+
+
+@pytest.fixture(scope='module')
+def bus():
+    vehicle = panhard_ros.load_vehicle('highway_bus')
+    return RollPlaneModel(vehicle.parameters, vehicle.options)
+
+
+@pytest.fixture(scope='module')
+def truck():
+    return FullVehicleModel(panhard_ros.load_vehicle('three_axle_truck_load_b').parameters)
+
+
+def run_ahead(model, x0, u, du, seconds):
+    """Tyre forces of the model stepped at 1 ms under u + t du (the node's own stepper)."""
+    system = model.system
+    stepper = Stepper(system.discretize(DT, 'foh'), x0, u)
+    steps = int(round(seconds / DT))
+    rows = u + np.arange(1, steps + 1)[:, None] * DT * du
+    states = [stepper.state_and_input.copy()]
+    for row in rows:
+        stepper.advance(row[None, :])
+        states.append(stepper.state_and_input.copy())
+    return np.array([system.output_of(z) for z in states])
+
+
+def lateral_ramp(model, rate):
+    nu = len(model.input_names)
+    u, du = np.zeros(nu), np.zeros(nu)
+    du[model.input_names.index('lateral_acceleration_m_per_s2')] = rate
+    return u, du
+
+
+@pytest.mark.parametrize('which', ['bus', 'truck'])
+def test_the_preview_is_the_model_run_ahead_under_a_ramp(which, request):
+    model = request.getfixturevalue(which)
+    u, du = lateral_ramp(model, 3.0)
+    u[0] = 0.01    # the left front road 10 mm up, held
+    x0 = model.static_state(np.zeros_like(u))
+    preview = RolloverPreview(model.system, horizon_s=1.0, points=20)
+    forces = preview.tyre_forces(x0, u, du)
+    y = run_ahead(model, x0, u, du, 1.0)
+    names = model.system.output_names
+    expected = y[::50][:, [names.index(w) for w in preview.wheels]]
+    scale = np.abs(expected).max()
+    # The first-order hold is exact for inputs linear in time, at 50 ms as at 1 ms.
+    assert np.abs(forces - expected).max() < 1e-9 * scale
+
+
+def test_a_steady_ramp_lifts_the_inner_wheel_when_the_model_does(bus):
+    u, du = lateral_ramp(bus, 2.0)
+    x0 = bus.static_state(u)
+    p = RolloverPreview(bus.system, horizon_s=6.0, points=600)(x0, u, du)
+    y = run_ahead(bus, x0, u, du, 6.0)
+    left = y[:, bus.system.output_names.index('tyre_left')]
+    k = int(np.flatnonzero(left <= 0)[0])
+    lifted_s = (k - 1 + left[k - 1] / (left[k - 1] - left[k])) * DT
+    # A left turn (a_y > 0) unloads the left tyres; linear interpolation over 10 ms points.
+    assert p.first_wheel == 'tyre_left' and p.predicted_ltr[0] == 1.0
+    assert p.time_to_lift_s == pytest.approx(lifted_s, abs=1e-4)
+
+
+def test_held_inputs_below_the_limit_predict_no_lift_and_mirror(bus):
+    u, _ = lateral_ramp(bus, 0.0)
+    u[LATERAL_ACCELERATION] = 3.0
+    x0 = bus.static_state(np.zeros_like(u))
+    preview = RolloverPreview(bus.system, horizon_s=2.0, points=40)
+    left_turn = preview(x0, u)
+    assert left_turn.time_to_lift_s == math.inf and left_turn.first_wheel is None
+    assert 0 < left_turn.predicted_ltr[0] < 1
+    # The step into the turn overshoots: the peak is above the LTR it settles at.
+    settled = preview.tyre_forces(bus.static_state(u), u)[-1]
+    assert left_turn.predicted_ltr[0] > (settled[1] - settled[0]) / settled.sum()
+    u[LATERAL_ACCELERATION] = -3.0
+    right_turn = preview(x0, u)
+    assert right_turn.predicted_ltr[0] == pytest.approx(-left_turn.predicted_ltr[0], rel=1e-9)
+
+
+def test_a_wheel_off_the_road_now_lifts_at_zero(bus):
+    u, _ = lateral_ramp(bus, 0.0)
+    u[LATERAL_ACCELERATION] = -12.0
+    p = RolloverPreview(bus.system, horizon_s=0.5, points=5)(bus.static_state(u), u)
+    assert p.time_to_lift_s == 0.0 and p.first_wheel == 'tyre_right'
+
+
+def test_the_truck_names_each_axle_and_the_wheel_that_lifts_first(truck):
+    assert [a for a, _, _ in wheel_pairs(truck.system.output_names)] == ['front', 'rear1',
+                                                                         'rear2']
+    u, du = lateral_ramp(truck, 1.5)
+    x0 = truck.static_state(u)
+    preview = RolloverPreview(truck.system, horizon_s=8.0, points=800)
+    p = preview(x0, u, du)
+    assert len(p.predicted_ltr) == 3 and p.first_wheel.endswith('_tyre_left')
+    forces = p.tyre_force_n
+    first = preview.wheels.index(p.first_wheel)
+    j = int(np.searchsorted(p.time_s, p.time_to_lift_s))
+    assert forces[j, first] <= 0 and (forces[j - 1] > 0).all()
+
+
+def test_bad_settings_and_inputs_name_the_value(bus):
+    with pytest.raises(ValueError, match=r'horizon_s = 0\.0'):
+        RolloverPreview(bus.system, horizon_s=0.0, points=10)
+    with pytest.raises(ValueError, match='points = 0'):
+        RolloverPreview(bus.system, horizon_s=1.0, points=0)
+    preview = RolloverPreview(bus.system, horizon_s=1.0, points=2)
+    with pytest.raises(ValueError, match='expected 10, 10 and 10'):
+        preview(np.zeros(10), np.zeros(5))
+    with pytest.raises(ValueError, match='no tyre outputs'):
+        wheel_pairs(['sprung_y_m'])
+
+
+def test_the_docstring_example_runs():
+    failed, _ = doctest.testmod(rollover_preview, optionflags=doctest.ELLIPSIS)
+    assert failed == 0
