@@ -151,6 +151,7 @@ class SampleTrack:
         self._times = deque()
         self._values = deque()
         self._rest = (0.0,) * width
+        self._tail = []
 
     def __len__(self):
         return len(self._times)
@@ -177,6 +178,12 @@ class SampleTrack:
         replaces = _replaces_latest(self.last_time, times_s[0])
         rows = [tuple(row) for row in values.tolist()]
         times = times_s.tolist()
+        tail = self._tail   # the last two samples taken, a later one at a time replacing
+        if len(times) >= 2:
+            self._tail = list(zip(times[-2:], rows[-2:]))
+        else:
+            kept = tail[:-1] if tail and tail[-1][0] == times[0] else tail
+            self._tail = kept[-1:] + [(times[0], rows[0])]
         if replaces and times[0] == self._times[-1]:
             self._values[-1] = rows.pop(0)
             times.pop(0)
@@ -187,6 +194,7 @@ class SampleTrack:
         """Forget all samples."""
         self._times.clear()
         self._values.clear()
+        self._tail = []
 
     def forget_before(self, time_s: float) -> None:
         """
@@ -200,6 +208,18 @@ class SampleTrack:
         while len(times) > 1 and times[1] <= time_s:
             times.popleft()
             values.popleft()
+
+    def latest_slope(self):
+        """
+        Return the slope between the last two samples taken (zeros before two).
+
+        They are noted as they come: `forget_before` may have dropped the one before the last.
+        """
+        tail = self._tail
+        if len(tail) < 2:
+            return self._rest
+        (t0, v0), (t1, v1) = tail
+        return tuple((b - a) / (t1 - t0) for a, b in zip(v0, v1))
 
     def held(self, time_s: float):
         """Return (stamp, value) of the latest sample at or before `time_s`, or None."""

@@ -27,8 +27,9 @@ from .imu import BODY_KINEMATICS, ImuSettings, LONGITUDINAL_INPUT, SPRUNG_KINEMA
 from .imu import StrapdownImu
 from .wheel_tracks import WheelTracksSimulation
 from ..analysis.metrics import LTR_WARNING_THRESHOLD, off_road, OUTPUTS
+from ..analysis.rollover_preview import RolloverPreview
 from ..physics.drawing import body_point
-from ..physics.full_vehicle import FullVehicleModel
+from ..physics.full_vehicle import FullVehicleModel, LATERAL_ACCELERATION_INPUT
 from ..physics.full_vehicle_parameters import FullVehicleParameters, vehicle_from_flat
 from ..physics.kinetostatics import KinetostaticModel, RollCentreTable
 from ..physics.nonlinear import (
@@ -331,6 +332,7 @@ class SimulationSession:
         self._max_substeps = int(max_substeps)
         self.imu: Optional[StrapdownImu] = None
         self.imu_samples = []   # (stamp ns, angular rate, specific force) since last taken
+        self._preview, self._preview_key = None, None
         self._tick_contacts = TickContacts(
             built.model.vehicle.wheel_names if built.full_vehicle else ('left', 'right'))
         self.install(built, keep_state=False, now_s=time_s)
@@ -575,6 +577,30 @@ class SimulationSession:
         else:
             self.reset_note = ''
         sim.stepper.reset(x0, u)
+
+    def preview(self, horizon_s: float, points: int, extrapolate: bool):
+        """
+        Return the look-ahead from the state now (`analysis.rollover_preview.Preview`), or None.
+
+        A linear model's (the nonlinear model has none yet: None), once the session has started.
+        The inputs are held, or with `extrapolate` the lateral acceleration goes on at the slope
+        of its last two samples (the road is held: a road's future is not its slope). The
+        preview's maps are made once per model, horizon and points.
+        """
+        if self.built.nonlinear or not self.started:
+            return None
+        key = (id(self.built), horizon_s, points)
+        if self._preview_key != key:
+            self._preview = RolloverPreview(self.built.system, horizon_s, points)
+            self._preview_key = key
+        stepper = self.sim.stepper
+        u = stepper.u
+        du = None
+        if extrapolate:
+            du = np.zeros(len(u))
+            du[self.built.model.input_names.index(LATERAL_ACCELERATION_INPUT)] = (
+                self.sim.lateral.latest_slope()[0])
+        return self._preview(stepper.x, u, du)
 
     @property
     def rolled_over(self) -> bool:

@@ -3,7 +3,8 @@ sim_node's /diagnostics: the session's health since the last report, as a Diagno
 
 `<node>: simulation` (real-time factor, steps, overruns, the inputs' ages, counts by reason,
 queue overflows, publishers of another type, recording, a failure; WARN or ERROR with the
-reasons) and `<node>: rollover` (WARN while |LTR| is above the threshold).
+reasons) and `<node>: rollover` (WARN while |LTR| is above the threshold, or while the look-ahead
+predicts a wheel lift within rollover.time_to_lift_warning_s).
 """
 
 import math
@@ -34,7 +35,7 @@ class SimulationDiagnostics:
         self.lockstep_timeouts = 0
 
     def report(self, node, session, inputs, settings, recording, now_s, outputs, lift_offs,
-               failure, lockstep=None, awaiting=None, held=''):
+               failure, lockstep=None, awaiting=None, held='', preview=None):
         """
         Build the DiagnosticArray of `node` at clock `now_s`; note the counters.
 
@@ -43,7 +44,9 @@ class SimulationDiagnostics:
         with a tyre off the road, `failure` the stepping thread's error or None, `lockstep` its
         engine.lockstep.LockstepGate (None: real time), `awaiting` (topics, wall seconds) while
         lockstep waits for their publishers before its first period, `held` why a table pair
-        set one list at a time is not applied yet (WARN).
+        set one list at a time is not applied yet (WARN), `preview` the look-ahead at the last
+        published tick (`analysis.rollover_preview.Preview`; WARN under
+        rollover.time_to_lift_warning_s).
 
         The status message says what is wrong, then what the node is doing when it is not
         running (paused; waiting for publishers, WARN past PUBLISHER_WAIT_WARN_S), else
@@ -164,20 +167,32 @@ class SimulationDiagnostics:
         arr.status.append(messages.diagnostic_status(
             f'{hw}: simulation', hw, level, '; '.join(problems + doing) or 'running', values))
         rollover = abs(ltr) > threshold
+        axles = session.model.vehicle.axle_names if session.built.full_vehicle else ()
+        predicted = messages.preview_values(preview, max(len(axles), 1))
+        lift_s, lift_warning = predicted[-1], settings['rollover.time_to_lift_warning_s']
+        warnings = []
+        if rollover:
+            warnings.append(f'|LTR| = {abs(ltr):.3f} > {threshold:g}: rollover warning')
+        if lift_s < lift_warning:
+            warnings.append(f'wheel lift predicted in {lift_s:.2f} s ({preview.first_wheel}), '
+                            f'within rollover.time_to_lift_warning_s = {lift_warning:g} s')
         if outputs['rolled_over']:
             level, message = DiagnosticStatus.ERROR, 'rolled over (until ~/reset)'
-        elif rollover:
-            level = DiagnosticStatus.WARN
-            message = f'|LTR| = {abs(ltr):.3f} > {threshold:g}: rollover warning'
+        elif warnings:
+            level, message = DiagnosticStatus.WARN, '; '.join(warnings)
         else:
             level, message = DiagnosticStatus.OK, f'|LTR| = {abs(ltr):.3f}'
-        axles = session.model.vehicle.axle_names if session.built.full_vehicle else ()
+        names = ([f'{axle}_{messages.PREVIEW_NAMES[0]}' for axle in axles]
+                 or [messages.PREVIEW_NAMES[0]])
         arr.status.append(messages.diagnostic_status(
             f'{hw}: rollover', hw, level, message,
             [('load_transfer_ratio', ltr), ('warning_threshold', threshold),
              ('rolled_over', outputs['rolled_over'])]
             + [(f'{axle}_load_transfer_ratio', outputs[f'{axle}_load_transfer_ratio'])
-               for axle in axles]))
+               for axle in axles]
+            + list(zip(names, predicted[:-1]))
+            + [('time_to_lift_s', lift_s), ('time_to_lift_warning_s', lift_warning),
+               ('first_wheel_to_lift', (preview.first_wheel or '') if preview else '')]))
         self.wall_s, self.clock_s = wall, now_s
         self.steps, self.overruns, self.rejected = sim.steps_total, sim.overruns, rejected_total
         return arr

@@ -41,9 +41,15 @@ def force_names(model) -> tuple:
 
 
 def load_transfer_names(vehicle) -> tuple:
-    """Return `load_transfer`'s names: the roll plane's four, then `<axle>_load_transfer_ratio`."""
-    return messages.LOAD_TRANSFER_NAMES + tuple(f'{a}_load_transfer_ratio'
-                                                for a in vehicle.axle_names)
+    """
+    Return `load_transfer`'s names: the roll plane's four, then `<axle>_load_transfer_ratio`.
+
+    Then the look-ahead's: `<axle>_predicted_load_transfer_ratio`, and `time_to_lift_s`.
+    """
+    axles = vehicle.axle_names
+    return (messages.LOAD_TRANSFER_NAMES + tuple(f'{a}_load_transfer_ratio' for a in axles)
+            + tuple(f'{a}_{messages.PREVIEW_NAMES[0]}' for a in axles)
+            + messages.PREVIEW_NAMES[1:])
 
 
 def tyre_contact_names(vehicle) -> tuple:
@@ -97,16 +103,17 @@ class FullVehicleOutputs:
         self.topics['imu'] = (Imu, 'imu')
         self.prototypes['imu'] = (imu_prototype, messages.IMU_FIELDS)
 
-    def values(self, y, threshold: float, counts):
+    def values(self, y, threshold: float, counts, preview=None):
         """
         Return (first, then): the ticks' (key, value function, arguments) in publishing order.
 
         `y` are the session's outputs, `threshold` the LTR warning threshold, `counts` the
-        session's `contact_counts`. First what a rollover warning acts on (the forces, the load
-        transfer, the body's odometry), then the rest; the IMU goes out between them.
+        session's `contact_counts`, `preview` the look-ahead's (None: none). First what a
+        rollover warning acts on (the forces, the load transfer, the body's odometry), then the
+        rest; the IMU goes out between them.
         """
         first = [('forces', _forces_values, (self.forces, y)),
-                 ('load_transfer', _load_transfer_values, (self.vehicle, y, threshold)),
+                 ('load_transfer', _load_transfer_values, (self.vehicle, y, threshold, preview)),
                  ('sprung_odom', body_odometry_values, (y, self.body_x_m))]
         then = [('sprung_accel', body_acceleration_values, (y,))]
         for axle, parameters in zip(self.vehicle.axle_names, self.vehicle.axles):
@@ -148,10 +155,10 @@ def _forces_values(names, y):
     return [float(y[name]) for name in names]
 
 
-def _load_transfer_values(vehicle, y, threshold):
-    return (*messages.load_transfer_values(y['load_transfer_ratio'], threshold,
-                                           y['tyre_lift_off']),
-            *(float(y[f'{a}_load_transfer_ratio']) for a in vehicle.axle_names))
+def _load_transfer_values(vehicle, y, threshold, preview):
+    return (*messages.warning_values(y['load_transfer_ratio'], threshold, y['tyre_lift_off']),
+            *(float(y[f'{a}_load_transfer_ratio']) for a in vehicle.axle_names),
+            *messages.preview_values(preview, len(vehicle.axle_names)))
 
 
 def _tyre_contact_values(vehicle, y, counts):

@@ -58,7 +58,11 @@ POINT_FIELDS = ('point.x', 'point.y', 'point.z')
 FORCES_FIELDS = (('effort', len(FORCE_NAMES)),)
 LOAD_TRANSFER_NAMES = ('load_transfer_ratio', 'warning_threshold', 'rollover_warning',
                        'tyre_lift_off')
-LOAD_TRANSFER_FIELDS = (('position', len(LOAD_TRANSFER_NAMES)),)
+# The look-ahead (`analysis.rollover_preview`, `rollover.preview_*`), after them: the largest
+# |LTR| predicted over the horizon (signed) and the time to the first wheel's lift (s; inf: none
+# within the horizon; NaN both: no look-ahead, it is off or the model is nonlinear).
+PREVIEW_NAMES = ('predicted_load_transfer_ratio', 'time_to_lift_s')
+LOAD_TRANSFER_FIELDS = (('position', len(LOAD_TRANSFER_NAMES) + len(PREVIEW_NAMES)),)
 # The tyre contacts (`tyre_contact`): on the road now (0/1), the lift-offs and landings counted
 # and the time off the road summed since the node started (the nonlinear model's located by its
 # integrator, the linear model's force sign at the ticks), and whether the vehicle has rolled
@@ -189,16 +193,28 @@ def forces_values(y):
 
 
 def load_transfer_prototype() -> JointState:
-    """Return `load_transfer`: position = [LTR, threshold, warning 0/1, tyre lift-off 0/1]."""
+    """Return `load_transfer`: LOAD_TRANSFER_NAMES, then PREVIEW_NAMES, values in position."""
     msg = JointState()
-    msg.name = list(LOAD_TRANSFER_NAMES)
+    msg.name = list(LOAD_TRANSFER_NAMES + PREVIEW_NAMES)
     return msg
 
 
-def load_transfer_values(ltr: float, threshold: float, lift_off: bool):
-    """LOAD_TRANSFER_FIELDS: LTR, its warning threshold, the warning and tyre lift-off (0/1)."""
+def warning_values(ltr: float, threshold: float, lift_off: bool):
+    """LOAD_TRANSFER_NAMES' values: LTR, its warning threshold, the warning, lift-off (0/1)."""
     return (float(ltr), float(threshold), 1.0 if abs(ltr) > threshold else 0.0,
             1.0 if lift_off else 0.0)
+
+
+def preview_values(preview, axles: int = 1):
+    """Return the look-ahead's values: each axle's predicted LTR, the time to lift (NaN: None)."""
+    if preview is None:
+        return (math.nan,) * (axles + 1)
+    return (*preview.predicted_ltr, preview.time_to_lift_s)
+
+
+def load_transfer_values(ltr: float, threshold: float, lift_off: bool, preview=None):
+    """LOAD_TRANSFER_FIELDS: `warning_values`, then the look-ahead's (`preview_values`)."""
+    return (*warning_values(ltr, threshold, lift_off), *preview_values(preview))
 
 
 def tyre_contact_prototype() -> JointState:

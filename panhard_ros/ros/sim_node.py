@@ -107,6 +107,19 @@ NODE_PARAMETERS = (
     P('recording.compression', 'zstd', 'chunk compression', choices=('zstd', 'lz4', 'none'),
       read_only=True),
     SESSION_PARAMETERS[3],
+    P('rollover.preview_horizon_s', 2.0,
+      'how far ahead the look-ahead runs the linear model from each published tick to predict '
+      'the LTR and the time to wheel lift (0: off; the nonlinear model has none yet)',
+      's', 0.0, 10.0),
+    P('rollover.preview_points', 40,
+      "points over the look-ahead's horizon (the time to lift is interpolated between them)",
+      low=1, high=1000),
+    P('rollover.preview_inputs', 'extrapolated',
+      "the look-ahead's inputs: held, or extrapolated (the lateral acceleration at the slope of "
+      'its last two samples; the road held)', choices=('held', 'extrapolated')),
+    P('rollover.time_to_lift_warning_s', 1.0,
+      'WARN on /diagnostics while the look-ahead predicts a wheel lift sooner than this',
+      's', 0.0, 60.0),
     *IMU_PARAMETERS,
     *ACTUATOR_PARAMETERS,
     *LOCKSTEP_PARAMETERS,
@@ -184,6 +197,7 @@ class SimNode(Node):
                                                time_s=self._now_s())
         self._imu = ImuSettings.from_parameters(self._settings)
         self._outputs = self.session.outputs()
+        self._preview = None   # the look-ahead at the last published tick
         frame = self._settings['frame_id']
         imu_prototype = messages.imu_prototype(self._imu.frame_id, *self._imu.covariances())
         # A full vehicle's topics (None: the roll plane's, below).
@@ -683,6 +697,7 @@ class SimNode(Node):
         """
         session = self.session
         y = self._outputs = session.outputs()   # LTR and lift-off feed /diagnostics too
+        preview = self._preview = self._look_ahead()
         stamp_s = ns_to_s(stamp_ns)
         lift_off = y['tyre_lift_off']
         session.count_tick_contacts(y, stamp_s)
@@ -698,12 +713,22 @@ class SimNode(Node):
         # subscriber (or recording) costs 60-85 us, so the order is the outputs' latency.
         if self._full_vehicle is not None:
             first, then = self._full_vehicle.values(
-                y, self._settings['rollover.ltr_warning_threshold'], session.contact_counts())
+                y, self._settings['rollover.ltr_warning_threshold'], session.contact_counts(),
+                preview)
         else:
-            first, then = self._roll_plane_values(y, lift_off)
+            first, then = self._roll_plane_values(y, lift_off, preview)
         self._publish_ticks(first, then, y, stamp_ns, now_ns, self.recording.active)
 
-    def _roll_plane_values(self, y, lift_off):
+    def _look_ahead(self):
+        """Return the look-ahead from the state now (`SimulationSession.preview`), or None."""
+        settings = self._settings
+        horizon_s = settings['rollover.preview_horizon_s']
+        if horizon_s <= 0.0:
+            return None
+        return self.session.preview(horizon_s, settings['rollover.preview_points'],
+                                    settings['rollover.preview_inputs'] == 'extrapolated')
+
+    def _roll_plane_values(self, y, lift_off, preview):
         """Return (first, then): the roll plane's (key, value function, arguments) of a tick."""
         session = self.session
         rc = (y['roll_centre_y_m'], y['roll_centre_z_m'])
@@ -711,7 +736,7 @@ class SimNode(Node):
             ('forces', messages.forces_values, (y,)),
             ('load_transfer', messages.load_transfer_values,
              (y['load_transfer_ratio'], self._settings['rollover.ltr_warning_threshold'],
-              lift_off)),
+              lift_off, preview)),
             ('sprung_odom', messages.odometry_values, (y, 'sprung')),
         ]
         then = [
@@ -803,7 +828,8 @@ class SimNode(Node):
             self, self.session, self._inputs, self._settings, self.recording, now_ns * 1e-9,
             self._outputs, self._lift_offs, self.failure, self._gate,
             awaiting=(None if awaiting is None else
-                      (awaiting[0], time.monotonic() - awaiting[1])), held=self.held_tables)
+                      (awaiting[0], time.monotonic() - awaiting[1])), held=self.held_tables,
+            preview=self._preview)
         self._publish_message('diagnostics', report, now_ns)
 
 

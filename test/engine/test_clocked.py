@@ -213,3 +213,19 @@ def test_a_batch_of_step_times_gets_the_inputs_of_each_time_alone():
     assert rows == [tuple(sim.inputs_at(t)) for t in grid]
     np.testing.assert_allclose(rows, inputs_on_grid(grid, road_t, road_v, [], []), rtol=0,
                                atol=1e-15)
+
+
+def test_the_latest_slope_outlives_the_samples_it_was_taken_from():
+    track = SampleTrack(2)
+    assert track.latest_slope() == (0.0, 0.0)
+    track.add(1.0, (1.0, 2.0))
+    assert track.latest_slope() == (0.0, 0.0)
+    track.add(1.5, (2.0, 1.0))
+    track.forget_before(1.5)   # the sample at 1.0 is not needed from 1.5 on
+    assert len(track) == 1 and track.latest_slope() == (2.0, -2.0)
+    track.add(1.5, (3.0, 1.0))   # the latest replaced: against the one before it still
+    assert track.latest_slope() == (4.0, -2.0)
+    track.extend([2.0, 2.5], [(3.0, 0.0), (2.0, 0.0)])
+    assert track.latest_slope() == (-2.0, 0.0)
+    track.clear()
+    assert track.latest_slope() == (0.0, 0.0)

@@ -98,3 +98,21 @@ def test_a_session_that_only_checks_keeps_one_sample_a_track_and_checks_the_same
     late = offer_message(session, 'road_profile', road(10.9, 0.0), None, 11.0)
     assert late.reason == 'out_of_order'
     assert offer_message(session, 'road_profile', road(11.0, 0.0), None, 11.0) is None
+
+
+def test_the_look_ahead_extrapolates_the_lateral_acceleration_as_it_comes(built):
+    session = SimulationSession(built, InputLimits())
+    assert session.preview(2.0, 40, True) is None   # not started
+    session.tick(10.0)
+    for k in range(1, 301):   # a_y from rest at 2 m/s^2 a second, 100 Hz samples
+        t = 10.0 + 0.01 * k
+        assert offer_message(session, 'lateral_acceleration', accel(t, 2.0 * (t - 10.0)),
+                             'geometry_msgs/msg/AccelStamped', t) is None
+        session.tick(t)
+    extrapolated = session.preview(2.0, 400, True)
+    # The bus's linear model lifts its left wheel 4.713 s into this ramp (the library's
+    # RolloverPreview from rest, test_rollover_preview): 1.713 s ahead of 13.0 s.
+    assert extrapolated.first_wheel == 'tyre_left'
+    assert extrapolated.time_to_lift_s == pytest.approx(1.713, abs=2e-3)
+    held = session.preview(2.0, 400, False)
+    assert held.time_to_lift_s == np.inf and 0 < held.predicted_ltr[0] < 1

@@ -186,11 +186,18 @@ def test_the_topics_carry_every_axle_and_the_urdf_puts_them_where_the_odometry_i
     ltr = dict(zip(got['ltr'][last].name, got['ltr'][last].position))
     assert list(ltr) == ['load_transfer_ratio', 'warning_threshold', 'rollover_warning',
                          'tyre_lift_off', 'front_load_transfer_ratio',
-                         'rear1_load_transfer_ratio', 'rear2_load_transfer_ratio']
+                         'rear1_load_transfer_ratio', 'rear2_load_transfer_ratio',
+                         'front_predicted_load_transfer_ratio',
+                         'rear1_predicted_load_transfer_ratio',
+                         'rear2_predicted_load_transfer_ratio', 'time_to_lift_s']
     for axle in ('front', 'rear1', 'rear2'):
         left, right = forces[f'{axle}_tyre_left'], forces[f'{axle}_tyre_right']
         assert ltr[f'{axle}_load_transfer_ratio'] == pytest.approx(
             (right - left) / (right + left), rel=1e-9)
+        # The look-ahead starts from this tick's state: its peak |LTR| is at least today's.
+        assert abs(ltr[f'{axle}_predicted_load_transfer_ratio']) >= abs(
+            ltr[f'{axle}_load_transfer_ratio']) - 1e-9
+    assert ltr['time_to_lift_s'] > 0
     left = sum(forces[f'{a}_tyre_left'] for a in ('front', 'rear1', 'rear2'))
     right = sum(forces[f'{a}_tyre_right'] for a in ('front', 'rear1', 'rear2'))
     assert ltr['load_transfer_ratio'] == pytest.approx((right - left) / (right + left), rel=1e-9)
