@@ -9,7 +9,7 @@ def stamp(t):
     return SimpleNamespace(sec=sec, nanosec=int(round((t - sec) * 1e9)))
 
 
-def road(t, left, right):
+def road(t, left, right=0.0):
     """Return a road_profile JointState-like message without rates."""
     return SimpleNamespace(header=SimpleNamespace(stamp=stamp(t)), name=['left', 'right'],
                            position=[left, right], velocity=[])

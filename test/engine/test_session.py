@@ -1,30 +1,14 @@
 """engine.session: acceptance and its counters, ticks on a clock, late samples, outputs."""
 
-from types import SimpleNamespace
-
 import numpy as np
 from panhard_ros.engine.acceptance import InputLimits
 from panhard_ros.engine.session import build_model, SimulationSession
 from panhard_ros.physics.parameters import ModelOptions, VehicleParameters
 from panhard_ros.ros.message_batches import offer_message
 import pytest
+from session_driving import accel, road
 
 STEP_S = 0.001
-
-
-def stamp(t):
-    sec = int(t)
-    return SimpleNamespace(sec=sec, nanosec=int(round((t - sec) * 1e9)))
-
-
-def road(t, left, right=0.0):
-    return SimpleNamespace(header=SimpleNamespace(stamp=stamp(t)), name=['left', 'right'],
-                           position=[left, right], velocity=[])
-
-
-def accel(t, a_y):
-    return SimpleNamespace(header=SimpleNamespace(stamp=stamp(t)),
-                           accel=SimpleNamespace(linear=SimpleNamespace(y=a_y)))
 
 
 @pytest.fixture(scope='module')
