@@ -165,3 +165,42 @@ class RolloverPreview:
         wheel = int(np.argmin(fraction))
         time = self.time_s[j - 1] + (self.time_s[j] - self.time_s[j - 1]) * fraction[wheel]
         return Preview(self.time_s, forces, predicted, float(time), self.wheels[wheel])
+
+
+def predictions_along(preview: RolloverPreview, states, inputs, step_s: float, every: int,
+                      lateral_index: Optional[int] = None) -> Tuple[np.ndarray, np.ndarray]:
+    """
+    Return the rows' times and the look-ahead's predicted lift times along a run, as sim_node.
+
+    Parameters
+    ----------
+    preview : RolloverPreview
+        The look-ahead of the run's (linear) model.
+    states, inputs : array_like
+        The run's states (n, states) and inputs (n, inputs), a row every `step_s`.
+    step_s : float
+        The run's step, s.
+    every : int
+        Rows between predictions (sim_node: a published tick, every 10 steps at 100 Hz).
+    lateral_index : int, optional
+        The lateral acceleration's input: extrapolated at its slope over the `every` rows before
+        (sim_node's last two samples); None: the inputs held.
+
+    Returns
+    -------
+    times_s, lift_s : ndarray
+        Each prediction's time and the absolute time it predicts the first wheel's lift at
+        (inf: none within the horizon), s from the run's first row.
+
+    """
+    states, inputs = np.asarray(states, float), np.asarray(inputs, float)
+    rows = np.arange(every, len(states), every)
+    lift_s = np.empty(len(rows))
+    for i, k in enumerate(rows):
+        du = None
+        if lateral_index is not None:
+            du = np.zeros(inputs.shape[1])
+            du[lateral_index] = (inputs[k, lateral_index] - inputs[k - every, lateral_index]) / (
+                every * step_s)
+        lift_s[i] = k * step_s + preview(states[k], inputs[k], du).time_to_lift_s
+    return rows * step_s, lift_s

@@ -6,7 +6,11 @@ import math
 import numpy as np
 import panhard_ros
 from panhard_ros.analysis import rollover_preview
-from panhard_ros.analysis.rollover_preview import RolloverPreview, wheel_pairs
+from panhard_ros.analysis.rollover_preview import (
+    predictions_along,
+    RolloverPreview,
+    wheel_pairs,
+)
 from panhard_ros.physics.full_vehicle import FullVehicleModel
 from panhard_ros.physics.roll_plane import LATERAL_ACCELERATION, RollPlaneModel
 from panhard_ros.physics.stepping import Stepper
@@ -73,6 +77,25 @@ def test_a_steady_ramp_lifts_the_inner_wheel_when_the_model_does(bus):
     # A left turn (a_y > 0) unloads the left tyres; linear interpolation over 10 ms points.
     assert p.first_wheel == 'tyre_left' and p.predicted_ltr[0] == 1.0
     assert p.time_to_lift_s == pytest.approx(lifted_s, abs=1e-4)
+
+
+def test_along_a_ramp_every_tick_predicts_the_same_lift(bus):
+    u, du = lateral_ramp(bus, 2.0)
+    x0 = bus.static_state(u)
+    system = bus.system
+    stepper = Stepper(system.discretize(DT, 'foh'), x0, u)
+    rows = u + np.arange(0, 4001)[:, None] * DT * du
+    states = [x0]
+    for row in rows[1:]:
+        states.append(stepper.advance(row[None, :]).copy())
+    preview = RolloverPreview(system, horizon_s=2.0, points=40)
+    lift_s = RolloverPreview(system, horizon_s=6.0, points=6000)(x0, u, du).time_to_lift_s
+    times, predicted = predictions_along(preview, states, rows, DT, 10, LATERAL_ACCELERATION)
+    seen = np.isfinite(predicted)
+    assert times[seen][0] == pytest.approx(lift_s - 2.0, abs=0.011)
+    np.testing.assert_allclose(predicted[seen], lift_s, atol=2e-3)
+    _, held = predictions_along(preview, states, rows, DT, 10)
+    assert np.isinf(held[times < lift_s - 0.5]).all()   # held, the ramp's future is unseen
 
 
 def test_held_inputs_below_the_limit_predict_no_lift_and_mirror(bus):
