@@ -10,8 +10,9 @@ tau_j = j h (h = horizon / points) the states are x_j = P_j x + Q_j u + R_j du +
     P_j+1 = Ad P_j,  Q_j+1 = Ad Q_j + B0 + B1,  R_j+1 = Ad R_j + h (j B0 + (j + 1) B1),
     s_j+1 = Ad s_j + c    (P_0 = I, Q_0 = R_0 = s_0 = 0),
 
-and every wheel's vertical tyre force there is one product of the stacked maps with [x, u, du]:
-a few thousand multiply-adds a tick, whatever the horizon. A wheel lifts where its force first
+and every wheel's vertical tyre force there is one product of the stacked maps with
+[x, u, du, 1]: (points + 1) x wheels x (states + 2 inputs + 1) multiply-adds a tick (14 000 for
+the three-axle truck at 40 points), whatever the horizon. A wheel lifts where its force first
 reaches zero (`metrics.off_road`, the one lift-off rule), the time interpolated linearly between
 the two points around it; each axle's predicted LTR is the largest |LTR| it reaches over the
 horizon, with its sign (`load_transfer_ratio`, the one LTR).
