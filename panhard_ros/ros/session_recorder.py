@@ -9,6 +9,7 @@ session as it ran. A write error stops the recording, never the simulation.
 
 import array
 import math
+import threading
 import time
 
 import yaml
@@ -34,6 +35,8 @@ class SessionRecorder:
         """
         self._logger = logger
         self._recorder = None
+        self._writer_thread = None
+        self._deferred = []
         self.state = 'off'
         self._flush_period_s = settings['recording.flush_period_s']
         self._last_flush_s = -math.inf
@@ -70,7 +73,35 @@ class SessionRecorder:
                     f'({self._recorder.message_count} messages)')
         return self.state
 
+    def write_from(self, thread: threading.Thread):
+        """
+        Write on `thread` only (the node's stepping thread) while it runs.
+
+        A write asked for on another thread (the executor's timers, services and parameter
+        callbacks, on the main thread, where a Ctrl-C's KeyboardInterrupt can cut a record in
+        half and leave a chunk that no reader can read) waits, in order, and goes first with
+        the next write on `thread`, or at close. The node holds one lock around every write, so
+        the file's order is the order they were asked in.
+        """
+        self._writer_thread = thread
+
     def _call(self, action):
+        if self._recorder is None:
+            return
+        writer = self._writer_thread
+        if (writer is not None and writer.is_alive()
+                and threading.current_thread() is not writer):
+            self._deferred.append(action)
+            return
+        self._write_deferred()
+        self._write(action)
+
+    def _write_deferred(self):
+        deferred, self._deferred = self._deferred, []
+        for action in deferred:
+            self._write(action)
+
+    def _write(self, action):
         if self._recorder is None:
             return
         try:
@@ -119,9 +150,10 @@ class SessionRecorder:
             self._call(self._recorder.flush)
 
     def close(self):
-        """Finish the file (idempotent)."""
+        """Write what waits, then finish the file (idempotent; on any thread)."""
         if self._recorder is not None:
-            self._call(self._recorder.close)
+            self._write_deferred()
+            self._write(self._recorder.close)
             self._recorder = None
             if self.state == 'recording':
                 self.state = 'closed'

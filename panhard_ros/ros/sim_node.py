@@ -339,6 +339,7 @@ class SimNode(Node):
                 'TF is not published here (tf2_msgs is not importable): in a ROS installation, '
                 'robot_state_publisher on robot_description and joint_states gives it')
         self._loop = threading.Thread(target=self._run, name='sim_node_loop', daemon=True)
+        self.recording.write_from(self._loop)
         self._loop.start()
 
     # --- parameters ---------------------------------------------------------------------------
