@@ -332,7 +332,7 @@ class SimulationSession:
         self._max_substeps = int(max_substeps)
         self.imu: Optional[StrapdownImu] = None
         self.imu_samples = []   # (stamp ns, angular rate, specific force) since last taken
-        self._preview, self._preview_key = None, None
+        self._preview = self._preview_key = self._preview_built = None
         self._tick_contacts = TickContacts(
             built.model.vehicle.wheel_names if built.full_vehicle else ('left', 'right'))
         self.install(built, keep_state=False, now_s=time_s)
@@ -589,10 +589,11 @@ class SimulationSession:
         """
         if self.built.nonlinear or not self.started:
             return None
-        key = (id(self.built), horizon_s, points)
-        if self._preview_key != key:
+        # Kept with the model it was made for: a model's id could be a later one's.
+        key = (horizon_s, points)
+        if self._preview_key != key or self._preview_built is not self.built:
             self._preview = RolloverPreview(self.built.system, horizon_s, points)
-            self._preview_key = key
+            self._preview_key, self._preview_built = key, self.built
         stepper = self.sim.stepper
         u = stepper.u
         du = None

@@ -426,7 +426,9 @@ class AsStamped:
         k = np.rint((np.asarray(stamps_ns) - self.t0_ns) / self.dt_ns).astype(np.int64)
         self.recorded_k = np.concatenate([self.recorded_k, k])
         self._recorded = np.vstack([self._recorded, np.asarray(states, float)])
-        self.last_recorded_k = max(int(k.max()), self.last_recorded_k or int(k.max()))
+        latest = int(k.max())
+        self.last_recorded_k = (latest if self.last_recorded_k is None
+                                else max(latest, self.last_recorded_k))
 
     def start_at(self, time_s):
         """Start the grid at a sample's stamp, unless a recorded state has started it."""

@@ -1,5 +1,7 @@
 """engine.session: acceptance and its counters, ticks on a clock, late samples, outputs."""
 
+import dataclasses
+
 import numpy as np
 from panhard_ros.engine.acceptance import InputLimits
 from panhard_ros.engine.session import build_model, SimulationSession
@@ -100,3 +102,20 @@ def test_the_look_ahead_extrapolates_the_lateral_acceleration_as_it_comes(built)
     assert extrapolated.time_to_lift_s == pytest.approx(1.713, abs=2e-3)
     held = session.preview(2.0, 400, False)
     assert held.time_to_lift_s == np.inf and 0 < held.predicted_ltr[0] < 1
+
+
+def test_the_look_ahead_follows_a_rebuilt_model():
+    soft = build_model(VehicleParameters(), ModelOptions(), STEP_S, 'foh', 2 * 9.80665)
+    session = SimulationSession(soft, InputLimits())
+    session.tick(10.0)
+    assert offer_message(session, 'lateral_acceleration', accel(10.01, 3.0),
+                         'geometry_msgs/msg/AccelStamped', 10.0) is None
+    session.tick(10.5)
+    session.preview(2.0, 40, True)
+    stiff = build_model(dataclasses.replace(VehicleParameters(), spring_rate_n_per_m=6e5),
+                        ModelOptions(), STEP_S, 'foh', 2 * 9.80665)
+    session.install(stiff, keep_state=True)
+    session.tick(10.6)
+    now = session.preview(2.0, 40, True).tyre_force_n[0]   # its first point: the state now
+    y = session.outputs()
+    np.testing.assert_allclose(now, [y['tyre_left'], y['tyre_right']], rtol=1e-12)
