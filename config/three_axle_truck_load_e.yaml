@@ -68,6 +68,18 @@
         half_tyre_track_m: 1.0
         # axle cg above the road [m]; assumed: not in Table 1; the rolling radius of a 22.5 in truck tyre
         unsprung_cg_height_m: 0.5
+        # spring and damper tops above the road [m]; assumed: not in the seeds; the frame rails' underside, 0.4 m above the axle cg
+        spring_top_height_m: 0.9
+        # road-tyre friction coefficient [-]; assumed: a dry road, as the roll-plane vehicles
+        tyre_friction_coefficient: 1.0
+        # bump stop clearance from the design pose [m]; assumed: a typical jounce clearance
+        bump_stop_clearance_m: 0.05
+        # bump stop stiffness, each side [N/m]; assumed: none (the seeds model no stops)
+        bump_stop_stiffness_n_per_m: 0.0
+        # rebound stop clearance from the design pose [m]; assumed: a typical rebound clearance
+        rebound_stop_clearance_m: 0.05
+        # rebound stop stiffness, each side [N/m]; assumed: none (the seeds model no stops)
+        rebound_stop_stiffness_n_per_m: 0.0
         # lateral location [-]; seed 001: lateral springs beside the leaf springs (no Panhard rod)
         lateral_location: lateral_spring
         # height of the lateral springs above the axle cg [m]; assumed: at the spring seats on top of the axle
@@ -103,6 +115,18 @@
         half_tyre_track_m: 0.9
         # axle cg above the road [m]; assumed: not in Table 1; as the front
         unsprung_cg_height_m: 0.5
+        # spring and damper tops above the road [m]; assumed: not in the seeds; the frame rails' underside, 0.4 m above the axle cg
+        spring_top_height_m: 0.9
+        # road-tyre friction coefficient [-]; assumed: a dry road, as the roll-plane vehicles
+        tyre_friction_coefficient: 1.0
+        # bump stop clearance from the design pose [m]; assumed: a typical jounce clearance
+        bump_stop_clearance_m: 0.05
+        # bump stop stiffness, each side [N/m]; assumed: none (the seeds model no stops)
+        bump_stop_stiffness_n_per_m: 0.0
+        # rebound stop clearance from the design pose [m]; assumed: a typical rebound clearance
+        rebound_stop_clearance_m: 0.05
+        # rebound stop stiffness, each side [N/m]; assumed: none (the seeds model no stops)
+        rebound_stop_stiffness_n_per_m: 0.0
         # lateral location [-]; seed 001: lateral springs beside the leaf springs
         lateral_location: lateral_spring
         # height of the lateral springs above the axle cg [m]; assumed: as the front
@@ -138,6 +162,18 @@
         half_tyre_track_m: 0.9
         # axle cg above the road [m]; assumed: as rear1
         unsprung_cg_height_m: 0.5
+        # spring and damper tops above the road [m]; assumed: not in the seeds; the frame rails' underside, 0.4 m above the axle cg
+        spring_top_height_m: 0.9
+        # road-tyre friction coefficient [-]; assumed: a dry road, as the roll-plane vehicles
+        tyre_friction_coefficient: 1.0
+        # bump stop clearance from the design pose [m]; assumed: a typical jounce clearance
+        bump_stop_clearance_m: 0.05
+        # bump stop stiffness, each side [N/m]; assumed: none (the seeds model no stops)
+        bump_stop_stiffness_n_per_m: 0.0
+        # rebound stop clearance from the design pose [m]; assumed: a typical rebound clearance
+        rebound_stop_clearance_m: 0.05
+        # rebound stop stiffness, each side [N/m]; assumed: none (the seeds model no stops)
+        rebound_stop_stiffness_n_per_m: 0.0
         # lateral location [-]; seed 001: lateral springs beside the leaf springs
         lateral_location: lateral_spring
         # height of the lateral springs above the axle cg [m]; assumed: as rear1

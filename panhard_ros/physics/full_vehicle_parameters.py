@@ -101,6 +101,26 @@ class AxleParameters(PanhardRodGeometry):
     half_tyre_track_m: float = setting(0.9, 'm', 'half tyre track b', 'user', **_POS)
     unsprung_cg_height_m: float = setting(0.5, 'm', 'axle cg above the road, reference pose',
                                           'user', **_POS)
+    spring_top_height_m: float = setting(
+        1.0, 'm', "height above the road of the springs' and dampers' body-side ends, reference "
+        "pose (the nonlinear model's springs and dampers act along the line from there to the "
+        'axle, their axle-side ends at the axle cg height)', 'user', **_POS)
+    tyre_friction_coefficient: float = setting(
+        1.0, '-', "road-tyre friction coefficient: a tyre's lateral force is at most this times "
+        'its elastic load (nonlinear model; 0: no limit)', 'assumed: a dry road, as the '
+        'roll-plane vehicles', low=0.0, high=5.0)
+    bump_stop_clearance_m: float = setting(
+        0.05, 'm', 'spring compression beyond its design-pose length at which the bump stop '
+        'engages (nonlinear model)', 'assumed: a typical jounce clearance', **_POS)
+    bump_stop_stiffness_n_per_m: float = setting(
+        0.0, 'N/m', 'bump stop stiffness, each side (nonlinear model; 0: no stop)', 'user',
+        **_NONNEG)
+    rebound_stop_clearance_m: float = setting(
+        0.05, 'm', 'spring extension beyond its design-pose length at which the rebound stop '
+        'engages (nonlinear model)', 'assumed: a typical rebound clearance', **_POS)
+    rebound_stop_stiffness_n_per_m: float = setting(
+        0.0, 'N/m', 'rebound stop stiffness, each side (nonlinear model; 0: no stop)', 'user',
+        **_NONNEG)
     lateral_location: str = setting(
         'panhard_rod', '', 'what locates the axle laterally: a rigid Panhard rod, or a lateral '
         'spring and damper between axle and body (leaf springs)', 'user',
@@ -164,7 +184,11 @@ class AxleParameters(PanhardRodGeometry):
     def from_roll_plane(cls, p: VehicleParameters, x_m: float = 0.0) -> 'AxleParameters':
         """Return the axle of a roll-plane vehicle, at `x_m` (its rigid Panhard rod)."""
         shared = {f.name: getattr(p, f.name) for f in fields(cls) if hasattr(p, f.name)}
-        return cls(x_m=x_m, lateral_location='panhard_rod', **shared)
+        # The roll plane's spring tops: d1 = H - h_s above S.
+        top = (p.unsprung_cg_height_m + p.rod_above_unsprung_cg_m
+               + p.rod_length_m * math.sin(p.rod_installation_angle_rad)
+               + p.sprung_cg_above_rod_m - p.sprung_cg_above_base_m)
+        return cls(x_m=x_m, lateral_location='panhard_rod', spring_top_height_m=top, **shared)
 
 
 @dataclass(frozen=True)
@@ -311,6 +335,10 @@ def _validate_full_vehicle(v: FullVehicleParameters):
         if a.unsprung_cg_height_m + a.rod_above_unsprung_cg_m <= 0.0:
             raise ParameterError(f'axle.{name}.rod_above_unsprung_cg_m = '
                                  f'{a.rod_above_unsprung_cg_m} m puts the link below the road')
+        if a.spring_top_height_m <= a.unsprung_cg_height_m:
+            raise ParameterError(
+                f'axle.{name}.spring_top_height_m = {a.spring_top_height_m} m: the spring tops '
+                f'must lie above the axle cg (unsprung_cg_height_m = {a.unsprung_cg_height_m} m)')
         if a.lateral_location == 'lateral_spring' and a.lateral_stiffness_n_per_m <= 0.0:
             raise ParameterError(
                 f'axle.{name}.lateral_stiffness_n_per_m = {a.lateral_stiffness_n_per_m}: an axle '

@@ -1,0 +1,755 @@
+"""
+The nonlinear full vehicle's equations of motion and its fixed-step integrator, compiled.
+
+`physics.full_vehicle_nonlinear` describes a vehicle to these functions as data (`Data`): every
+point the elements act at as a chain of rigid levers, each turned by one angle coordinate, plus
+translation coordinates and the body's (and a bogie beam's) pitch, which enters linearly as a
+vertical shear (-(x - x_ref) pitch); every mass's cg is such a point. A point's velocity, its
+Jacobian column per coordinate and its acceleration's velocity-quadratic part follow from the
+levers alone (a lever R(c q_a) r: column c perp(R r), quadratic part -q_a'^2 R r), so one set of
+functions serves any number of axles, with or without rods.
+
+Each tyre has a mode as in `physics.nonlinear_kernel` (OFF, STICK, SLIP_POS, SLIP_NEG, SATURATED),
+its vertical force k_t c + c_t c' on the road and zero off it, its lateral force the spring k_l to
+its anchor with the damper c_l, limited to mu k_t c (the same laws, the same switching functions:
+switch t is tyre t's contact, switch n_tyres + t its slide). The integrator is the roll plane's:
+DOP853's 8th-order solution with a fixed step, the modes kept through a step and every sign change
+located (Illinois regula falsi) and switched at.
+
+Numba compiles these with `nonlinear_kernel`'s flags (no reassociation: a fresh compile and the
+cache agree to the bit; no runtime: no reference counting in the hot loop).
+"""
+
+from collections import namedtuple
+import math
+
+import numpy as np
+
+from .nonlinear_kernel import (
+    _inline, _jit, _jit_allocating, BY_STATE, MAX_SWITCHES_PER_STEP, N_STAGES, OFF, RK_A, RK_B,
+    RK_C, ROOT_TOLERANCE_S, SATURATED, SLIP_NEG, SLIP_POS, STICK,
+)
+
+# A point's row in Data.points: its constant part, translation coordinates (-1: none), two
+# linear (shear) terms on z, and up to MAX_LEVERS levers (coordinate, sign, lever y, lever z).
+MAX_LEVERS = 5
+(P_Y, P_Z, P_TY, P_TZ, P_SHEAR_A, P_SHEAR_A_COEF, P_SHEAR_B, P_SHEAR_B_COEF, P_LEVERS,
+ P_LEVER0) = range(10)
+POINT_FIELDS = P_LEVER0 + 4 * MAX_LEVERS
+
+# An axle's row in Data.axles: its elements' constants and its points' indices.
+AXLE_FIELD_NAMES = (
+    'spring_rate', 'damping', 'tyre_stiffness', 'tyre_damping', 'tyre_lateral_stiffness',
+    'tyre_lateral_damping', 'tyre_friction',
+    'spring_free_length_left', 'spring_free_length_right',
+    'spring_static_length_left', 'spring_static_length_right',
+    'bump_stop_clearance', 'bump_stop_stiffness', 'rebound_stop_clearance',
+    'rebound_stop_stiffness',
+    'tyre_free_compression_left', 'tyre_free_compression_right',
+    'link_kind', 'link_stiffness', 'link_damping', 'link_free_offset',
+    'spring_top_left', 'spring_top_right', 'spring_bottom_left', 'spring_bottom_right',
+    'damper_top_left', 'damper_top_right', 'damper_bottom_left', 'damper_bottom_right',
+    'tyre_left', 'tyre_right', 'link_axle_point', 'link_body_point', 'cg_point', 'mass',
+    'x', 'rod_joint_s', 'rod_joint_e',
+)
+(A_K, A_C, A_KT, A_CT, A_KL, A_CL, A_MU, A_FREE, _, A_STATIC, _, A_BUMP_CLEARANCE,
+ A_BUMP_STIFFNESS, A_REBOUND_CLEARANCE, A_REBOUND_STIFFNESS, A_TYRE_FREE, _, A_LINK_KIND,
+ A_LINK_K, A_LINK_C, A_LINK_FREE, A_SPRING_TOP, _, A_SPRING_BOTTOM, _, A_DAMPER_TOP, _,
+ A_DAMPER_BOTTOM, _, A_TYRE, _, A_LINK_AXLE, A_LINK_BODY, A_CG, A_MASS, A_X, A_ROD_S,
+ A_ROD_E) = range(len(AXLE_FIELD_NAMES))
+AXLE_FIELDS = len(AXLE_FIELD_NAMES)
+LINK_ROD, LINK_LATERAL_SPRING = 0.0, 1.0
+
+# Global constants (Data.constants).
+CONSTANT_NAMES = ('gravity', 'body_mass', 'body_cg_point', 'pitch_coordinate',
+                  'pitch_moment_arm', 'n_coordinates', 'n_axles', 'constant_mass',
+                  'total_mass', 'total_cg_x')
+(G_GRAVITY, G_BODY_MASS, G_BODY_CG, G_PITCH, G_PITCH_ARM, G_N, G_AXLES, G_CONSTANT_MASS,
+ G_TOTAL_MASS, G_TOTAL_X) = range(len(CONSTANT_NAMES))
+
+# Each axle's forces (rows of `forces`): springs, dampers and tyres + in compression; the
+# road's lateral force on each tyre (+ left); its lateral link's force on the axle (+ left) or
+# its rod's tension.
+FORCE_FIELDS = ('spring_left', 'spring_right', 'damper_left', 'damper_right',
+                'tyre_vertical_left', 'tyre_vertical_right', 'tyre_lateral_left',
+                'tyre_lateral_right', 'in_contact_left', 'in_contact_right', 'switch_left',
+                'switch_right', 'anchor_rate_left', 'anchor_rate_right', 'link')
+(F_SPRING, _, F_DAMPER, _, F_TYRE_VERTICAL, _, F_TYRE_LATERAL, _, F_CONTACT, _, F_SWITCH, _,
+ F_ANCHOR_RATE, _, F_LINK) = range(len(FORCE_FIELDS))
+N_FORCES = len(FORCE_FIELDS)
+
+# The event counters per tyre (each a block of n_tyres), then the unresolved switches.
+COUNTER_BLOCKS = ('lift_offs', 'landings', 'airborne_s')
+C_LIFT_OFFS, C_LANDINGS, C_AIRBORNE = range(3)
+
+Data = namedtuple('Data', 'points axles constants inertia inverse_mass angles variable_cgs '
+                  'cg_masses')
+Work = namedtuple('Work', 'stages x u forces acc gen trial end g u_previous g_start g_end slope '
+                  'cosines sines mass jy jz by_state')
+
+
+def make_work(n_coordinates: int, n_axles: int, n_inputs: int) -> Work:
+    """Allocate the work arrays of one integration of a vehicle of this size."""
+    n_states = 2 * n_coordinates + 2 * n_axles
+    n_switches = 4 * n_axles
+    return Work(np.zeros((N_STAGES, n_states)), np.zeros(n_states), np.zeros(n_inputs),
+                np.zeros((n_axles, N_FORCES)), np.zeros(n_coordinates), np.zeros(n_coordinates),
+                np.zeros(n_states), np.zeros(n_states), np.zeros(n_switches),
+                np.zeros(n_inputs), np.zeros(n_switches), np.zeros(n_switches),
+                np.zeros(2 * n_axles), np.ones(n_coordinates), np.zeros(n_coordinates),
+                np.zeros((n_coordinates, n_coordinates)), np.zeros(n_coordinates),
+                np.zeros(n_coordinates), np.full(2 * n_axles, BY_STATE, dtype=np.int64))
+
+
+@_inline
+def _trig(x, data, cosines, sines):
+    """Fill the cosines and sines of the angle coordinates (the others keep 1 and 0)."""
+    for i in range(data.angles.shape[0]):
+        a = data.angles[i]
+        cosines[a] = math.cos(x[a])
+        sines[a] = math.sin(x[a])
+
+
+@_inline
+def _lever(row, k, cosines, sines):
+    """Return lever k of a point: its coordinate, its sign and the lever R(c q_a) r (y, z)."""
+    base = P_LEVER0 + 4 * k
+    a = int(row[base])
+    c = row[base + 1]
+    co, si = cosines[a], c * sines[a]
+    return (a, c, co * row[base + 2] - si * row[base + 3],
+            si * row[base + 2] + co * row[base + 3])
+
+
+@_inline
+def _point(row, x, n, cosines, sines):
+    """
+    Return a point's (y, z, vy, vz, gy, gz): position, velocity, acceleration's quadratic part.
+
+    The acceleration is J q'' + (gy, gz).
+    """
+    py, pz = row[P_Y], row[P_Z]
+    vy = vz = gy = gz = 0.0
+    ty, tz = int(row[P_TY]), int(row[P_TZ])
+    if ty >= 0:
+        py += x[ty]
+        vy += x[n + ty]
+    if tz >= 0:
+        pz += x[tz]
+        vz += x[n + tz]
+    for k in range(2):
+        a = int(row[P_SHEAR_A + 2 * k])
+        if a >= 0:
+            coef = row[P_SHEAR_A_COEF + 2 * k]
+            pz += coef * x[a]
+            vz += coef * x[n + a]
+    for k in range(int(row[P_LEVERS])):
+        a, c, ly, lz = _lever(row, k, cosines, sines)
+        w = c * x[n + a]
+        py += ly
+        pz += lz
+        vy -= w * lz
+        vz += w * ly
+        gy -= w * w * ly
+        gz -= w * w * lz
+    return py, pz, vy, vz, gy, gz
+
+
+@_inline
+def _apply(row, cosines, sines, fy, fz, gen):
+    """Add a force (fy, fz) at a point to the generalised forces: gen += J^T f."""
+    ty, tz = int(row[P_TY]), int(row[P_TZ])
+    if ty >= 0:
+        gen[ty] += fy
+    if tz >= 0:
+        gen[tz] += fz
+    for k in range(2):
+        a = int(row[P_SHEAR_A + 2 * k])
+        if a >= 0:
+            gen[a] += row[P_SHEAR_A_COEF + 2 * k] * fz
+    for k in range(int(row[P_LEVERS])):
+        a, c, ly, lz = _lever(row, k, cosines, sines)
+        gen[a] += c * (ly * fz - lz * fy)
+
+
+@_inline
+def _jacobian(row, cosines, sines, jy, jz):
+    """Fill a point's Jacobian rows jy, jz (zeroed first)."""
+    for i in range(jy.shape[0]):
+        jy[i] = 0.0
+        jz[i] = 0.0
+    ty, tz = int(row[P_TY]), int(row[P_TZ])
+    if ty >= 0:
+        jy[ty] += 1.0
+    if tz >= 0:
+        jz[tz] += 1.0
+    for k in range(2):
+        a = int(row[P_SHEAR_A + 2 * k])
+        if a >= 0:
+            jz[a] += row[P_SHEAR_A_COEF + 2 * k]
+    for k in range(int(row[P_LEVERS])):
+        a, c, ly, lz = _lever(row, k, cosines, sines)
+        jy[a] -= c * lz
+        jz[a] += c * ly
+
+
+@_jit_allocating
+def point_jacobian(data, x, index, position, jacobian):
+    """Fill a point's position (2) and Jacobian (2 x n) at state x (statics, tests)."""
+    n = int(data.constants[G_N])
+    cosines, sines = np.ones(n), np.zeros(n)
+    _trig(x, data, cosines, sines)
+    row = data.points[index]
+    py, pz, _, _, _, _ = _point(row, x, n, cosines, sines)
+    position[0], position[1] = py, pz
+    _jacobian(row, cosines, sines, jacobian[0], jacobian[1])
+
+
+@_inline
+def _spring_force(length, side, a):
+    """Return a spring's force at `length` (N, + compression) with its stops (the roll plane's)."""
+    compression = a[A_STATIC + side] - length
+    force = a[A_K] * (a[A_FREE + side] - length)
+    bump = compression - a[A_BUMP_CLEARANCE]
+    if bump > 0.0:
+        force += a[A_BUMP_STIFFNESS] * bump
+    rebound = -compression - a[A_REBOUND_CLEARANCE]
+    if rebound > 0.0:
+        force -= a[A_REBOUND_STIFFNESS] * rebound
+    return force
+
+
+@_inline
+def _tyre(x, u, data, axle, side, n, n_tyres, cosines, sines):
+    """
+    Return a tyre's (y, vy, vz, compression, F, g) and its contact point's row.
+
+    F = k_t c + c_t c' is the vertical force it would press with; g = min(k_t c, F).
+    """
+    a = data.axles[axle]
+    row = data.points[int(a[A_TYRE + side])]
+    py, pz, vy, vz, _, _ = _point(row, x, n, cosines, sines)
+    t = 2 * axle + side
+    compression = u[t] - pz + a[A_TYRE_FREE + side]
+    vertical = a[A_KT] * compression + a[A_CT] * (u[n_tyres + t] - vz)
+    return py, vy, vz, compression, vertical, min(a[A_KT] * compression, vertical)
+
+
+@_inline
+def _friction_limit(a, compression):
+    return a[A_MU] * a[A_KT] * max(compression, 0.0)
+
+
+@_inline
+def _on_road(mode_t, g):
+    return mode_t >= STICK or (mode_t == BY_STATE and g > 0.0)
+
+
+@_inline
+def _slide_sign(mode_t):
+    return 1.0 if mode_t == SLIP_POS else -1.0
+
+
+@_inline
+def _sliding(mode_t):
+    return mode_t == SLIP_POS or mode_t == SLIP_NEG
+
+
+@_inline
+def _pull(x, a, anchor_index, py, vy):
+    """Return a tyre's spring and damper force towards its anchor (N, + pulling it -y)."""
+    return a[A_KL] * (py - x[anchor_index]) + a[A_CL] * vy
+
+
+@_inline
+def _lateral(x, a, anchor_index, mode_t, py, vy, compression):
+    """Return a tyre on the road's lateral force and its anchor's rate (the roll plane's law)."""
+    spring = -_pull(x, a, anchor_index, py, vy)
+    if a[A_MU] <= 0.0 or mode_t == STICK:
+        return spring, 0.0
+    limit = _friction_limit(a, compression)
+    if _sliding(mode_t):
+        return -_slide_sign(mode_t) * limit, vy
+    return max(-limit, min(limit, spring)), 0.0
+
+
+@_inline
+def _cholesky_solve(m, b, n):
+    """Solve m z = b in place (b becomes z) by Cholesky; m is overwritten by its factor."""
+    for j in range(n):
+        d = m[j, j]
+        for k in range(j):
+            d -= m[j, k] * m[j, k]
+        d = math.sqrt(d)
+        m[j, j] = d
+        inverse = 1.0 / d
+        for i in range(j + 1, n):
+            s = m[i, j]
+            for k in range(j):
+                s -= m[i, k] * m[j, k]
+            m[i, j] = s * inverse
+    for i in range(n):
+        s = b[i]
+        for k in range(i):
+            s -= m[i, k] * b[k]
+        b[i] = s / m[i, i]
+    for i in range(n - 1, -1, -1):
+        s = b[i]
+        for k in range(i + 1, n):
+            s -= m[k, i] * b[k]
+        b[i] = s / m[i, i]
+
+
+@_jit
+def evaluate(x, u, mode, data, extra_y, extra_z, work):
+    """
+    Evaluate the vehicle in state x under inputs u: accelerations, element forces, Q.
+
+    `mode` (one per tyre) imposes each tyre's mode or leaves it to the state (BY_STATE);
+    (extra_y, extra_z) is an added force at the body's cg (statics). Fills work.acc (q''),
+    work.forces (FORCE_FIELDS per axle) and work.gen (Q less the velocity-quadratic terms).
+    """
+    const = data.constants
+    n = int(const[G_N])
+    n_axles = int(const[G_AXLES])
+    n_tyres = 2 * n_axles
+    cosines, sines, gen, forces, acc = work.cosines, work.sines, work.gen, work.forces, work.acc
+    _trig(x, data, cosines, sines)
+    points = data.points
+    for i in range(n):
+        gen[i] = 0.0
+    g = const[G_GRAVITY]
+    a_y = u[2 * n_tyres]
+    for axle in range(n_axles):
+        a = data.axles[axle]
+        # Springs and dampers along their axes, top on the body (or beam), bottom on the axle.
+        for element in range(4):
+            side = element % 2
+            top_index = A_SPRING_TOP if element < 2 else A_DAMPER_TOP
+            bottom_index = A_SPRING_BOTTOM if element < 2 else A_DAMPER_BOTTOM
+            top = points[int(a[top_index + side])]
+            bottom = points[int(a[bottom_index + side])]
+            ty, tz, tvy, tvz, _, _ = _point(top, x, n, cosines, sines)
+            by, bz, bvy, bvz, _, _ = _point(bottom, x, n, cosines, sines)
+            dy, dz = ty - by, tz - bz
+            distance = math.sqrt(dy * dy + dz * dz)
+            ey, ez = dy / distance, dz / distance
+            if element < 2:
+                f = _spring_force(distance, side, a)
+                forces[axle, F_SPRING + side] = f
+            else:
+                f = -a[A_C] * (ey * (tvy - bvy) + ez * (tvz - bvz))
+                forces[axle, F_DAMPER + side] = f
+            _apply(top, cosines, sines, f * ey, f * ez, gen)
+            _apply(bottom, cosines, sines, -f * ey, -f * ez, gen)
+        # Tyres: unilateral contacts on the road.
+        for side in range(2):
+            t = 2 * axle + side
+            row = points[int(a[A_TYRE + side])]
+            py, vy, _, compression, vertical, sw = _tyre(x, u, data, axle, side, n, n_tyres,
+                                                         cosines, sines)
+            forces[axle, F_SWITCH + side] = sw
+            anchor = 2 * n + t
+            if _on_road(mode[t], sw):
+                lateral, anchor_rate = _lateral(x, a, anchor, mode[t], py, vy, compression)
+                forces[axle, F_TYRE_VERTICAL + side] = vertical
+                forces[axle, F_TYRE_LATERAL + side] = lateral
+                forces[axle, F_CONTACT + side] = 1.0
+                forces[axle, F_ANCHOR_RATE + side] = anchor_rate
+                _apply(row, cosines, sines, lateral, vertical, gen)
+            else:
+                forces[axle, F_TYRE_VERTICAL + side] = 0.0
+                forces[axle, F_TYRE_LATERAL + side] = 0.0
+                forces[axle, F_CONTACT + side] = 0.0
+                forces[axle, F_ANCHOR_RATE + side] = vy
+        # A lateral spring and damper between the axle and the body, along y.
+        if a[A_LINK_KIND] == LINK_LATERAL_SPRING:
+            on_axle = points[int(a[A_LINK_AXLE])]
+            on_body = points[int(a[A_LINK_BODY])]
+            ay_, _, avy, _, _, _ = _point(on_axle, x, n, cosines, sines)
+            byy, _, bvy_, _, _, _ = _point(on_body, x, n, cosines, sines)
+            f = -a[A_LINK_K] * (ay_ - byy - a[A_LINK_FREE]) - a[A_LINK_C] * (avy - bvy_)
+            forces[axle, F_LINK] = f
+            _apply(on_axle, cosines, sines, f, 0.0, gen)
+            _apply(on_body, cosines, sines, -f, 0.0, gen)
+        # The axle's weight and the d'Alembert force of a_y.
+        mass = a[A_MASS]
+        _apply(points[int(a[A_CG])], cosines, sines, -mass * a_y, -mass * g, gen)
+    body_mass = const[G_BODY_MASS]
+    _apply(points[int(const[G_BODY_CG])], cosines, sines, -body_mass * a_y + extra_y,
+           -body_mass * g + extra_z, gen)
+    pitch = int(const[G_PITCH])
+    if pitch >= 0:
+        gen[pitch] -= body_mass * const[G_PITCH_ARM] * u[2 * n_tyres + 1]
+    # M q'' = Q - sum m J^T (quadratic part); M = the constant part + the moving cgs' m J^T J.
+    b = acc
+    for i in range(n):
+        b[i] = gen[i]
+    if const[G_CONSTANT_MASS] > 0.0:
+        for i in range(n):
+            s = 0.0
+            for j in range(n):
+                s += data.inverse_mass[i, j] * b[j]
+            work.jy[i] = s
+        for i in range(n):
+            acc[i] = work.jy[i]
+        return
+    m = work.mass
+    for i in range(n):
+        for j in range(n):
+            m[i, j] = data.inertia[i, j]
+    jy, jz = work.jy, work.jz
+    for c in range(data.variable_cgs.shape[0]):
+        row = points[data.variable_cgs[c]]
+        mass = data.cg_masses[c]
+        _, _, _, _, gy, gz = _point(row, x, n, cosines, sines)
+        _jacobian(row, cosines, sines, jy, jz)
+        for i in range(n):
+            wy, wz = mass * jy[i], mass * jz[i]
+            if wy == 0.0 and wz == 0.0:
+                continue
+            b[i] -= wy * gy + wz * gz
+            for j in range(n):
+                m[i, j] += wy * jy[j] + wz * jz[j]
+    _cholesky_solve(m, b, n)
+
+
+@_inline
+def derivative(x, u, mode, data, out, row, work):
+    """Fill out[row] = x' = [q', q'', the anchors' rates]."""
+    evaluate(x, u, mode, data, 0.0, 0.0, work)
+    n = work.acc.shape[0]
+    for i in range(n):
+        out[row, i] = x[n + i]
+        out[row, n + i] = work.acc[i]
+    for axle in range(work.forces.shape[0]):
+        out[row, 2 * n + 2 * axle] = work.forces[axle, F_ANCHOR_RATE]
+        out[row, 2 * n + 2 * axle + 1] = work.forces[axle, F_ANCHOR_RATE + 1]
+
+
+@_inline
+def _inputs_at(u0, u1, fraction, foh, u):
+    if foh:
+        for i in range(u.shape[0]):
+            u[i] = u0[i] + fraction * (u1[i] - u0[i])
+    else:
+        for i in range(u.shape[0]):
+            u[i] = u0[i]
+
+
+@_jit
+def rk_step(x, u0, u1, dt, foh, t0, h, mode, data, work, x_out):
+    """One 8th-order step of length h from x at t0 into a fixed step [0, dt] into x_out."""
+    k = work.stages
+    xs, u = work.x, work.u
+    n_states = x.shape[0]
+    for s in range(N_STAGES):
+        for i in range(n_states):
+            xs[i] = 0.0
+        for j in range(s):
+            a = RK_A[s, j]
+            for i in range(n_states):
+                xs[i] += a * k[j, i]
+        for i in range(n_states):
+            xs[i] = x[i] + h * xs[i]
+        _inputs_at(u0, u1, (t0 + RK_C[s] * h) / dt, foh, u)
+        derivative(xs, u, mode, data, k, s, work)
+    for i in range(n_states):
+        x_out[i] = 0.0
+    for s in range(N_STAGES):
+        b = RK_B[s]
+        for i in range(n_states):
+            x_out[i] += b * k[s, i]
+    for i in range(n_states):
+        x_out[i] = x[i] + h * x_out[i]
+
+
+@_jit
+def switching(x, u, slope, mode, data, work, g):
+    """
+    Fill g (4 per axle) with the switching functions under `mode` (the roll plane's).
+
+    g[t] > 0: tyre t presses on the road; g[n_tyres + t] > 0: it slides (-1 where it cannot).
+    `slope` (per tyre) is the road's rate as the integration runs it.
+    """
+    n = work.acc.shape[0]
+    n_tyres = mode.shape[0]
+    cosines, sines = work.cosines, work.sines
+    _trig(x, data, cosines, sines)
+    for t in range(n_tyres):
+        axle, side = t // 2, t % 2
+        a = data.axles[axle]
+        py, vy, vz, compression, _, contact = _tyre(x, u, data, axle, side, n, n_tyres,
+                                                    cosines, sines)
+        g[t] = contact
+        m = mode[t]
+        mu = a[A_MU]
+        if mu <= 0.0 or m < STICK or m == SATURATED:
+            g[n_tyres + t] = -1.0
+        elif m == STICK:
+            g[n_tyres + t] = (abs(_pull(x, a, 2 * n + t, py, vy))
+                              - _friction_limit(a, compression))
+        else:
+            g[n_tyres + t] = (_slide_sign(m) * vy
+                              - mu * a[A_KT] * (slope[t] - vz) / a[A_KL])
+
+
+@_inline
+def _hold_slide(x, u, data, t, s, n, n_tyres, cosines, sines):
+    """Put a sliding tyre's anchor where its spring holds the friction force s mu k_t c."""
+    axle, side = t // 2, t % 2
+    a = data.axles[axle]
+    py, vy, _, compression, _, _ = _tyre(x, u, data, axle, side, n, n_tyres, cosines, sines)
+    x[2 * n + t] = py - (s * _friction_limit(a, compression) - a[A_CL] * vy) / a[A_KL]
+
+
+@_jit
+def hold_slides(x, u, mode, data, work):
+    """Hold each sliding tyre's anchor on the friction limit (in place)."""
+    n = work.acc.shape[0]
+    n_tyres = mode.shape[0]
+    _trig(x, data, work.cosines, work.sines)
+    for t in range(n_tyres):
+        if _sliding(mode[t]):
+            _hold_slide(x, u, data, t, _slide_sign(mode[t]), n, n_tyres, work.cosines,
+                        work.sines)
+
+
+@_jit
+def switch(x, u, mode, data, work, k):
+    """Switch `mode` across switch k at state x (in place), as the roll plane's `switch`."""
+    hold_slides(x, u, mode, data, work)
+    n = work.acc.shape[0]
+    n_tyres = mode.shape[0]
+    cosines, sines = work.cosines, work.sines
+    _trig(x, data, cosines, sines)
+    t = k % n_tyres
+    axle, side = t // 2, t % 2
+    a = data.axles[axle]
+    py, vy, _, _, _, _ = _tyre(x, u, data, axle, side, n, n_tyres, cosines, sines)
+    if k < n_tyres:
+        if mode[t] >= STICK:
+            mode[t] = OFF
+        else:
+            mode[t] = STICK
+            if a[A_MU] > 0.0:
+                x[2 * n + t] = py
+    elif mode[t] == STICK:
+        pull = _pull(x, a, 2 * n + t, py, vy)
+        forward = pull > 0.0 if pull != 0.0 else vy > 0.0
+        mode[t] = SLIP_POS if forward else SLIP_NEG
+        _hold_slide(x, u, data, t, _slide_sign(mode[t]), n, n_tyres, cosines, sines)
+    else:
+        mode[t] = STICK
+
+
+@_inline
+def switch_active(mode, k):
+    """Return whether switch k is on: tyre k on the road, or tyre k - n_tyres sliding."""
+    n_tyres = mode.shape[0]
+    if k < n_tyres:
+        return mode[k] >= STICK
+    return mode[k - n_tyres] == SLIP_POS or mode[k - n_tyres] == SLIP_NEG
+
+
+@_jit
+def _g_after(x, u0, u1, dt, foh, t0, h, mode, data, work, k):
+    """Return switch k's g after a step of h from x at t0 (its end state in work.trial)."""
+    rk_step(x, u0, u1, dt, foh, t0, h, mode, data, work, work.trial)
+    _inputs_at(u0, u1, (t0 + h) / dt, foh, work.u)
+    switching(work.trial, work.u, work.slope, mode, data, work, work.g)
+    return work.g[k]
+
+
+@_inline
+def _count_contact(counters, mode, k, n_tyres):
+    """Count tyre k's lift-off or landing as its contact switches."""
+    block = C_LIFT_OFFS if mode[k] >= STICK else C_LANDINGS
+    counters[block * n_tyres + k] += 1.0
+
+
+@_inline
+def _count_airborne(counters, mode, h, n_tyres):
+    for t in range(n_tyres):
+        if mode[t] == OFF:
+            counters[C_AIRBORNE * n_tyres + t] += h
+
+
+@_jit
+def fixed_step(x, u0, u1, dt, foh, mode, data, counters, work):
+    """
+    Advance x (in place) by one fixed step dt, switching modes where a g changes sign.
+
+    The roll plane's `nonlinear_kernel.fixed_step` for any number of tyres; `counters` holds
+    per tyre its lift-offs, landings and time off the road (COUNTER_BLOCKS), then the switches
+    left unresolved.
+    """
+    n_tyres = mode.shape[0]
+    n_switches = 2 * n_tyres
+    unresolved = 3 * n_tyres
+    t = 0.0
+    switches = 0
+    g_start, g_end = work.g_start, work.g_end
+    for tyre in range(n_tyres):
+        work.slope[tyre] = ((u1[tyre] - u0[tyre]) / dt) if foh else 0.0
+    _inputs_at(u0, u1, 0.0, foh, work.u)
+    hold_slides(x, work.u, mode, data, work)
+    switching(x, work.u, work.slope, mode, data, work, g_start)
+    for k in range(n_switches):
+        if (g_start[k] > 0.0) != switch_active(mode, k):
+            if k < n_tyres:
+                _count_contact(counters, mode, k, n_tyres)
+            switch(x, work.u, mode, data, work, k)
+            switches += 1
+            switching(x, work.u, work.slope, mode, data, work, g_start)
+    while True:
+        h = dt - t
+        rk_step(x, u0, u1, dt, foh, t, h, mode, data, work, work.end)
+        _inputs_at(u0, u1, 1.0, foh, work.u)
+        switching(work.end, work.u, work.slope, mode, data, work, g_end)
+        disagree = False
+        for k in range(n_switches):
+            if (g_end[k] > 0.0) != switch_active(mode, k):
+                disagree = True
+        first_k = -1
+        first_time = h
+        if disagree and switches < MAX_SWITCHES_PER_STEP:
+            _inputs_at(u0, u1, t / dt, foh, work.u)
+            switching(x, work.u, work.slope, mode, data, work, g_start)
+            for k in range(n_switches):
+                active = switch_active(mode, k)
+                if (g_end[k] > 0.0) == active:
+                    continue
+                if (g_start[k] > 0.0) != active:
+                    root = 0.0
+                else:
+                    lo, hi, g_lo, g_hi = 0.0, h, g_start[k], g_end[k]
+                    root = hi
+                    kept = 0
+                    for _ in range(100):
+                        if hi - lo <= ROOT_TOLERANCE_S:
+                            break
+                        trial = (lo * g_hi - hi * g_lo) / (g_hi - g_lo)
+                        if not lo < trial < hi:
+                            trial = 0.5 * (lo + hi)
+                        g_trial = _g_after(x, u0, u1, dt, foh, t, trial, mode, data, work, k)
+                        if (g_trial > 0.0) == (g_lo > 0.0):
+                            lo, g_lo = trial, g_trial
+                            if kept == 1:
+                                g_hi *= 0.5
+                            kept = 1
+                        else:
+                            hi, g_hi = trial, g_trial
+                            if kept == -1:
+                                g_lo *= 0.5
+                            kept = -1
+                    root = hi
+                if root < first_time or first_k < 0:
+                    first_k, first_time = k, root
+        elif disagree:
+            counters[unresolved] += 1.0
+        if first_k < 0:
+            _count_airborne(counters, mode, h, n_tyres)
+            for i in range(x.shape[0]):
+                x[i] = work.end[i]
+            _inputs_at(u0, u1, 1.0, foh, work.u)
+            hold_slides(x, work.u, mode, data, work)
+            return switches
+        if first_time > 0.0:
+            rk_step(x, u0, u1, dt, foh, t, first_time, mode, data, work, work.end)
+            for i in range(x.shape[0]):
+                x[i] = work.end[i]
+            _count_airborne(counters, mode, first_time, n_tyres)
+        t += first_time
+        if first_k < n_tyres:
+            _count_contact(counters, mode, first_k, n_tyres)
+        _inputs_at(u0, u1, t / dt, foh, work.u)
+        switch(x, work.u, mode, data, work, first_k)
+        switches += 1
+        if t >= dt:
+            return switches
+
+
+@_jit
+def rolled_over(x, mode, data, work):
+    """
+    Return whether the vehicle has rolled over: one side's tyres off, the cg beyond the other's.
+
+    One side's tyres are all off the road and the whole vehicle's cg lies beyond the line through
+    the other side's first and last contacts (at the cg's station). Past that the weight's
+    moment about that line rolls it further under gravity alone.
+    """
+    n_tyres = mode.shape[0]
+    left_on = right_on = False
+    for t in range(n_tyres):
+        if mode[t] >= STICK:
+            if t % 2 == 0:
+                left_on = True
+            else:
+                right_on = True
+    if left_on == right_on:
+        return False
+    loaded = 1 if right_on else 0
+    const = data.constants
+    n = int(const[G_N])
+    cosines, sines = work.cosines, work.sines
+    _trig(x, data, cosines, sines)
+    points = data.points
+    total = const[G_BODY_MASS]
+    cg_y = total * _point(points[int(const[G_BODY_CG])], x, n, cosines, sines)[0]
+    first = last = -1
+    for axle in range(int(const[G_AXLES])):
+        a = data.axles[axle]
+        cg_y += a[A_MASS] * _point(points[int(a[A_CG])], x, n, cosines, sines)[0]
+        total += a[A_MASS]
+        if mode[2 * axle + loaded] >= STICK:
+            if first < 0:
+                first = axle
+            last = axle
+    cg_y /= total
+    y_first = _point(points[int(data.axles[first][A_TYRE + loaded])], x, n, cosines, sines)[0]
+    y_last = _point(points[int(data.axles[last][A_TYRE + loaded])], x, n, cosines, sines)[0]
+    x_first, x_last = data.axles[first][A_X], data.axles[last][A_X]
+    if first == last or x_first == x_last:
+        edge = y_first
+    else:
+        edge = y_first + (y_last - y_first) * (const[G_TOTAL_X] - x_first) / (x_last - x_first)
+    return cg_y < edge if loaded == 1 else cg_y > edge
+
+
+@_jit
+def advance(x, u_start, rows, dt, foh, mode, data, counters, work, states):
+    """
+    Take one fixed step per row of inputs (the input at each step's end) from x at u_start.
+
+    x and `mode` are updated in place; `states` (rows x states, or 0 rows) receives each step's
+    state. Return the number of steps taken: fewer than the rows if the vehicle rolled over.
+    """
+    u0 = work.u_previous
+    n_inputs = u0.shape[0]
+    for i in range(n_inputs):
+        u0[i] = u_start[i]
+    keep = states.shape[0] > 0
+    for r in range(rows.shape[0]):
+        fixed_step(x, u0, rows[r], dt, foh, mode, data, counters, work)
+        if keep:
+            for i in range(x.shape[0]):
+                states[r, i] = x[i]
+        for i in range(n_inputs):
+            u0[i] = rows[r, i]
+        if rolled_over(x, mode, data, work):
+            return r + 1
+    return rows.shape[0]
+
+
+@_jit_allocating
+def evaluate_rows(x, u, data, work, acc, forces):
+    """Fill acc (rows x n) and forces (rows x axles x N_FORCES) for rows, modes by the state."""
+    mode = work.by_state
+    for r in range(x.shape[0]):
+        evaluate(x[r], u[r], mode, data, 0.0, 0.0, work)
+        for i in range(acc.shape[1]):
+            acc[r, i] = work.acc[i]
+        for axle in range(forces.shape[1]):
+            for f in range(N_FORCES):
+                forces[r, axle, f] = work.forces[axle, f]

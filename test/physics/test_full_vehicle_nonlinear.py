@@ -1,0 +1,246 @@
+"""physics.full_vehicle_nonlinear and its kernel: the nonlinear full vehicle against its limits."""
+
+from dataclasses import replace
+
+import numpy as np
+from panhard_ros.analysis import thesis
+from panhard_ros.excitation.potholes import seed_pothole_inputs
+from panhard_ros.excitation.scenarios import ExcitationSource, ScenarioSettings
+from panhard_ros.physics import full_vehicle_kernel as kernel
+from panhard_ros.physics.full_vehicle import FullVehicleModel
+from panhard_ros.physics.full_vehicle_nonlinear import (
+    FullVehicleStepper, NonlinearFullVehicleModel,
+)
+from panhard_ros.physics.full_vehicle_parameters import (
+    FullVehicleParameters, load_full_vehicle,
+)
+from panhard_ros.physics.kinetostatics import KinetostaticModel
+from panhard_ros.physics.nonlinear import (
+    COORDINATE_NAMES, NonlinearRollPlaneModel, ROD_ANGLE, ROLL_S, run_record,
+)
+from panhard_ros.physics.parameters import load, VehicleParameters
+from panhard_ros.resources import vehicle_config
+import pytest
+
+DT = 1e-3
+BUS = VehicleParameters()
+LOADS = ('a', 'b', 'e')
+
+
+def truck(load=None):
+    name = 'three_axle_truck' + (f'_load_{load}' if load else '')
+    return load_full_vehicle(vehicle_config(f'{name}.yaml'))[0]
+
+
+def one_axle(p):
+    return NonlinearFullVehicleModel(FullVehicleParameters.from_roll_plane(p))
+
+
+def roll_plane_inputs(u, model):
+    """Return the full vehicle's inputs of roll-plane input rows (roads, rates, a_y)."""
+    rows = np.zeros((len(u), model.n_inputs))
+    rows[:, :5] = u[:, :5]
+    return rows
+
+
+def test_a_one_axle_vehicle_has_the_5_dof_models_coordinates():
+    model = one_axle(BUS)
+    assert model.coordinate_names == ('axle_y_m', 'axle_z_m', 'axle_roll_rad',
+                                      'axle_rod_angle_rad', 'sprung_roll_rad')
+    assert len(COORDINATE_NAMES) == model.n_coordinates
+
+
+@pytest.mark.parametrize('name, duration', [('highway_bus', 30.0), ('heavy_truck', 10.0)])
+def test_one_axle_equals_the_nonlinear_5_dof_model_over_the_demo_scenario(name, duration):
+    """Issue 25 item 1: to round-off, through every lift-off, landing and slide."""
+    p = load(vehicle_config(name))[0]
+    reference = NonlinearRollPlaneModel(p)
+    model = one_axle(p)
+    source = ExcitationSource(ScenarioSettings(scenario='lane_change_rough_road',
+                                               duration_s=duration))
+    _, u = source.model_inputs(duration, DT)
+    expected, counts = run_record(reference, u, DT)
+    rows = roll_plane_inputs(u, model)
+    np.testing.assert_allclose(model.static_state(rows[0]), expected[0], rtol=0, atol=1e-13)
+    stepper = FullVehicleStepper(model, DT, expected[0], rows[0])
+    states = stepper.run(rows[1:])
+    scale = np.ptp(expected, axis=0)
+    assert np.all(np.abs(states - expected[1:]).max(axis=0) <= 1e-10 * scale + 1e-14)
+    got = stepper.counts()
+    assert counts['lift_offs_left'] + counts['lift_offs_right'] > 0
+    for event in ('lift_offs', 'landings'):
+        for side in ('left', 'right'):
+            assert got[f'{event}_axle_{side}'] == counts[f'{event}_{side}']
+
+
+def test_each_axle_held_under_a_lateral_force_is_the_kinetostatic_model():
+    """Issue 25 item 1: the axle held, a force at the body's cg (thesis section 2.4)."""
+    model = one_axle(BUS)
+    kinetostatic = KinetostaticModel(BUS)
+    held = model.design_coordinates[:3]
+    for force in np.linspace(-44.5e3, 44.5e3, 9):
+        q = model.static_coordinates(body_force_n=(force, 0.0), held=held)
+        state = kinetostatic.solve(force)
+        assert q[ROLL_S] == pytest.approx(state.sprung_roll_rad, rel=1e-9, abs=1e-12)
+        assert q[ROD_ANGLE] == pytest.approx(state.rod_angle_rad, rel=1e-9, abs=1e-12)
+    for direction, sign in (('toward_E', -1.0), ('toward_S', 1.0)):
+        case = thesis.KINETOSTATICS[direction]
+        q = model.static_coordinates(body_force_n=(sign * thesis.KINETOSTATICS_FORCE_N, 0.0),
+                                     held=held)
+        assert np.degrees(q[ROLL_S]) == pytest.approx(case['sprung_roll_deg'], rel=0.005)
+        assert np.degrees(q[ROD_ANGLE]) == pytest.approx(case['rod_angle_deg'], rel=0.005)
+
+
+@pytest.mark.parametrize('load', (None,) + LOADS)
+def test_the_design_pose_balances_and_the_tyres_carry_the_weight(load):
+    vehicle = truck(load)
+    model = NonlinearFullVehicleModel(vehicle)
+    bare = NonlinearFullVehicleModel(vehicle.with_payloads((), ()))
+    # The bare chassis rests in the design pose: its elements carry the design preloads.
+    assert np.abs(bare.evaluate(bare.design_state())[0]).max() <= 1e-10
+    x = model.static_state()
+    assert np.abs(model.evaluate(x)[0]).max() <= 1e-8
+    weight = model.total_mass_kg * vehicle.gravity_m_per_s2
+    assert model.tyre_loads(x).sum() == pytest.approx(weight, rel=1e-10)
+
+
+def _hessian(f, q, step=1e-4):
+    """Return the central-difference Hessian of a scalar function of q."""
+    n = len(q)
+    h = np.zeros((n, n))
+    for i in range(n):
+        for j in range(i, n):
+            e_i, e_j = np.eye(n)[i] * step, np.eye(n)[j] * step
+            h[i, j] = h[j, i] = (f(q + e_i + e_j) - f(q + e_i - e_j) - f(q - e_i + e_j)
+                                 + f(q - e_i - e_j)) / (4 * step * step)
+    return h
+
+
+def _geometric_stiffness(model):
+    """
+    Return the preloads' and weights' stiffness at the design pose, from the kinematics alone.
+
+    The potential's Hessian less its elastic part: -f H(l) for each spring (f + compression),
+    -F H(z) for each tyre's contact, m g H(z) for each cg (the lateral preloads are zero).
+    """
+    k = kernel
+    q0 = model.design_coordinates
+    preloads = model.preloads_n
+    geometric = np.zeros((len(q0), len(q0)))
+    for i, name in enumerate(model.vehicle.axle_names):
+        row = model.data.axles[i]
+        for side, side_name in enumerate(('left', 'right')):
+            top, bottom = int(row[k.A_SPRING_TOP + side]), int(row[k.A_SPRING_BOTTOM + side])
+
+            def length(q, top=top, bottom=bottom):
+                return np.linalg.norm(model.point(q, top)[0] - model.point(q, bottom)[0])
+
+            geometric -= preloads[f'{name}_spring_{side_name}'] * _hessian(length, q0)
+            tyre = int(row[k.A_TYRE + side])
+            geometric -= preloads[f'{name}_tyre_{side_name}'] * _hessian(
+                lambda q, tyre=tyre: model.point(q, tyre)[0][1], q0)
+        assert abs(preloads[f'{name}_tyre_lateral']) < 1e-6
+    g = model.vehicle.gravity_m_per_s2
+    for point, mass in model._masses:
+        geometric += mass * g * _hessian(lambda q, point=point: model.point(q, point)[0][1], q0)
+    return geometric
+
+
+def _on_rods(vehicle):
+    return replace(vehicle, axles=tuple(replace(a, lateral_location='panhard_rod')
+                                        for a in vehicle.axles))
+
+
+@pytest.mark.parametrize('make', [truck, lambda: _on_rods(truck())],
+                         ids=['lateral_springs', 'panhard_rods'])
+def test_small_motion_is_the_linear_full_vehicle_and_the_geometric_terms(make):
+    """
+    Issue 25 item 2: M, C and K of the linearisation at the design pose, to 1e-6.
+
+    The nonlinear coordinates map onto the linear ones by T (their Jacobian there); the
+    linear model's matrices in them, T^T M T, T^T C T and T^T K T plus the geometric terms,
+    are the linearisation's. The design pose is a rest, so the map's curvature adds nothing.
+    """
+    vehicle = make()
+    model, linear = NonlinearFullVehicleModel(vehicle), FullVehicleModel(vehicle)
+    n = model.n_coordinates
+    q0 = model.design_coordinates
+    a, _ = model.linearised(model.design_state(), None)
+    mass = model.mass_matrix(q0)
+    stiffness, damping = -mass @ a[n:2 * n, :n], -mass @ a[n:2 * n, n:2 * n]
+    points = {'sprung': model.data.constants[kernel.G_BODY_CG]}
+    points.update({name: model.data.axles[i][kernel.A_CG]
+                   for i, name in enumerate(vehicle.axle_names)})
+
+    def linear_coordinates(q):
+        values = {}
+        for body, point in points.items():
+            y, z = model.point(q, int(point))[0]
+            values[f'{body}_y_m'], values[f'{body}_z_m'] = y, z
+        for name in model.coordinate_names:
+            if name.endswith(('_roll_rad', '_pitch_rad')) and 'rod' not in name:
+                values[name] = q[model.coordinate_names.index(name)]
+        return np.array([values[c] for c in linear.coordinate_names])
+
+    t = np.array([(linear_coordinates(q0 + e) - linear_coordinates(q0 - e)) / 2e-7
+                  for e in np.eye(n) * 1e-7]).T
+    scale = np.abs(stiffness).max()
+    np.testing.assert_allclose(mass, t.T @ linear.mass @ t, rtol=0,
+                               atol=1e-6 * np.abs(mass).max())
+    np.testing.assert_allclose(damping, t.T @ linear.damping @ t, rtol=0,
+                               atol=1e-6 * np.abs(damping).max())
+    geometric = _geometric_stiffness(model)
+    assert np.abs(geometric).max() > 1e-4 * scale   # the terms are there, and matter
+    np.testing.assert_allclose(stiffness, t.T @ linear.stiffness @ t + geometric, rtol=0,
+                               atol=1e-6 * scale)
+
+
+@pytest.mark.parametrize('load', LOADS)
+def test_no_tyre_force_is_negative_on_the_seeds_pothole(load):
+    """Issue 25 item 3: excitation V, the 50 mm pothole at 60 km/h."""
+    vehicle = truck(load)
+    model = NonlinearFullVehicleModel(vehicle)
+    t = np.arange(15001) * DT
+    u = seed_pothole_inputs(vehicle, 'V', 'w50_60', t)
+    stepper = FullVehicleStepper(model, DT, model.static_state(u[0]), u[0])
+    states = stepper.run(u[1:])
+    loads = np.array([model.tyre_loads(x, row) for x, row in zip(states[12000:], u[12001:])])
+    rest = model.tyre_loads(states[0], u[1])
+    assert loads.min() >= 0.0
+    assert np.abs(loads - rest).max() > 1e3   # the pothole is felt
+    counts = stepper.counts()
+    assert counts['switches_unresolved'] == 0
+    assert set(counts) >= {f'lift_offs_{w}' for w in vehicle.wheel_names}
+
+
+def test_energy_is_kept_over_20_s_of_lift_offs():
+    """Issue 25 item 3: every damper and friction off, the truck thrown off the road."""
+    vehicle = truck('e')
+    axles = tuple(replace(a, damping_n_s_per_m=0.0, tyre_vertical_damping_n_s_per_m=0.0,
+                          tyre_lateral_damping_n_s_per_m=0.0, lateral_damping_n_s_per_m=0.0,
+                          tyre_friction_coefficient=0.0) for a in vehicle.axles)
+    model = NonlinearFullVehicleModel(replace(vehicle, axles=axles))
+    x0 = model.static_state()
+    n = model.n_coordinates
+    for name, rate in (('sprung_z_m', 0.8), ('sprung_roll_rad', 0.4), ('front_z_m', 1.5)):
+        x0[n + model.coordinate_names.index(name)] = rate
+    stepper = FullVehicleStepper(model, DT, x0, np.zeros(model.n_inputs))
+    states = stepper.run(np.zeros((20000, model.n_inputs)))
+    counts = stepper.counts()
+    assert all(counts[f'lift_offs_{w}'] >= 10 for w in vehicle.wheel_names)
+    energy = np.array([model.energy(x) for x in states[::20]] + [model.energy(x0)])
+    excess = model.energy(x0) - model.energy(model.static_state())
+    assert np.ptp(energy) <= 1e-6 * excess
+
+
+def test_the_mass_matrix_and_forces_are_the_5_dof_models():
+    model, reference = one_axle(BUS), NonlinearRollPlaneModel(BUS)
+    x = reference.static_state()
+    x[:5] += [0.01, -0.02, 0.03, 0.05, -0.04]
+    x[5:10] = [0.1, -0.2, 0.3, -0.4, 0.5]
+    np.testing.assert_allclose(model.mass_matrix(x[:5]), reference.mass_matrix(x[:5]),
+                               rtol=1e-14, atol=1e-10)
+    u5 = np.zeros(10)
+    u5[[0, 1, 2, 4]] = (0.01, -0.005, 0.2, 3.0)
+    np.testing.assert_allclose(model.derivative(x, roll_plane_inputs(u5[None], model)[0]),
+                               reference.derivative(x, u5), rtol=1e-12, atol=1e-12)
