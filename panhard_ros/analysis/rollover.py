@@ -250,10 +250,15 @@ def tip_over(model: NonlinearRollPlaneModel) -> float:
         nearest = min(solved, key=lambda r: abs(r - roll))
         return on_branch(roll, solved[nearest])[-1]
 
+    return max(max(values), golden_maximum(value, low, high)) * g
+
+
+def golden_maximum(value: Callable, low: float, high: float, width: float = 1e-9) -> float:
+    """Return the largest value(r) a golden-section search finds in [low, high] (to `width`)."""
     ratio = (math.sqrt(5.0) - 1.0) / 2.0
     a, b = high - ratio * (high - low), low + ratio * (high - low)
     fa, fb = value(a), value(b)
-    while high - low > 1e-9:
+    while high - low > width:
         if fa > fb:
             high, b, fb = b, a, fa
             a = high - ratio * (high - low)
@@ -262,7 +267,7 @@ def tip_over(model: NonlinearRollPlaneModel) -> float:
             low, a, fa = a, b, fb
             b = low + ratio * (high - low)
             fb = value(b)
-    return max(max(values), fa, fb) * g
+    return max(fa, fb)
 
 
 def tilt_lift(params: VehicleParameters) -> float:

@@ -24,6 +24,7 @@ balance by the least change (`design_preloads`), and the free lengths follow. In
 linear full vehicle's (`full_vehicle.input_names`).
 """
 
+import copy
 from functools import lru_cache
 import math
 from typing import NamedTuple
@@ -91,6 +92,7 @@ class NonlinearFullVehicleModel:
         self.n_tyres = 2 * self.n_axles
         self.has_pitch = self.linear.has_pitch
         self._build()
+        self._work = self.make_work()
 
     # --- kinematics -----------------------------------------------------------------------------
     def _build(self):
@@ -286,6 +288,15 @@ class NonlinearFullVehicleModel:
         self._set_preloads()
 
     @property
+    def masses(self):
+        """Return every mass as (its cg's point, its mass in kg): the body, then the axles."""
+        return list(self._masses)
+
+    def tyre_point(self, axle: int, side: int) -> int:
+        """Return the point of an axle's tyre contact (side 0 left, 1 right)."""
+        return int(self.data.axles[axle][_kernel().A_TYRE + side])
+
+    @property
     def total_mass_kg(self) -> float:
         """Return the whole vehicle's mass: the body with its payloads and every axle."""
         return float(self.data.constants[_kernel().G_TOTAL_MASS])
@@ -449,9 +460,24 @@ class NonlinearFullVehicleModel:
             return np.full(self.n_tyres, k.BY_STATE, dtype=np.int64)
         return np.asarray(mode, np.int64)
 
+    def on_tilt_table(self, tilt_rad: float) -> 'NonlinearFullVehicleModel':
+        """
+        Return this vehicle on a platform tilted by tilt_rad (+: its left side up).
+
+        Gravity's component into the platform, g cos(tilt), loads the masses; its component along
+        it, g sin(tilt), is the lateral acceleration input the caller gives. The springs' and
+        tyres' free lengths stay the vehicle's own.
+        """
+        k = _kernel()
+        tilted = copy.copy(self)
+        constants = self.data.constants.copy()
+        constants[k.G_GRAVITY] = self.vehicle.gravity_m_per_s2 * math.cos(tilt_rad)
+        tilted.data = self.data._replace(constants=constants)
+        return tilted
+
     def evaluate(self, x, u=None, mode=None, body_force_n=(0.0, 0.0)):
         """Return (q'', the forces (axles x FORCE_FIELDS), Q) in state x under inputs u."""
-        work = self.make_work()
+        work = self._work
         _kernel().evaluate(self.full_state(x), self.inputs(u), self._modes(mode), self.data,
                            float(body_force_n[0]), float(body_force_n[1]), work)
         return work.acc.copy(), work.forces.copy(), work.gen.copy()
@@ -484,7 +510,7 @@ class NonlinearFullVehicleModel:
         n = self.n_coordinates
         q, qd, anchors = x[:n], x[n:2 * n], x[2 * n:]
         energy = 0.5 * qd @ self.mass_matrix(q) @ qd
-        g = v.body.gravity_m_per_s2
+        g = self.data.constants[k.G_GRAVITY]
         for point, mass in self._masses:
             energy += mass * g * self.point(q, point)[0][1]
         for i, a in enumerate(v.axles):
