@@ -73,9 +73,10 @@ CONSTANT_NAMES = ('gravity', 'body_mass', 'body_cg_point', 'pitch_coordinate',
 FORCE_FIELDS = ('spring_left', 'spring_right', 'damper_left', 'damper_right',
                 'tyre_vertical_left', 'tyre_vertical_right', 'tyre_lateral_left',
                 'tyre_lateral_right', 'in_contact_left', 'in_contact_right', 'switch_left',
-                'switch_right', 'anchor_rate_left', 'anchor_rate_right', 'link')
+                'switch_right', 'anchor_rate_left', 'anchor_rate_right', 'link',
+                'on_axle_y', 'on_axle_z')
 (F_SPRING, _, F_DAMPER, _, F_TYRE_VERTICAL, _, F_TYRE_LATERAL, _, F_CONTACT, _, F_SWITCH, _,
- F_ANCHOR_RATE, _, F_LINK) = range(len(FORCE_FIELDS))
+ F_ANCHOR_RATE, _, F_LINK, F_ON_AXLE_Y, F_ON_AXLE_Z) = range(len(FORCE_FIELDS))
 N_FORCES = len(FORCE_FIELDS)
 
 # The event counters per tyre (each a block of n_tyres), then the unresolved switches.
@@ -83,7 +84,7 @@ COUNTER_BLOCKS = ('lift_offs', 'landings', 'airborne_s')
 C_LIFT_OFFS, C_LANDINGS, C_AIRBORNE = range(3)
 
 Data = namedtuple('Data', 'points axles constants inertia inverse_mass angles variable_cgs '
-                  'cg_masses')
+                  'cg_masses output_angles')
 Work = namedtuple('Work', 'stages x u forces acc gen trial end g u_previous g_start g_end slope '
                   'cosines sines mass jy jz by_state')
 
@@ -322,6 +323,7 @@ def evaluate(x, u, mode, data, extra_y, extra_z, work):
     a_y = u[2 * n_tyres]
     for axle in range(n_axles):
         a = data.axles[axle]
+        on_y = on_z = 0.0
         # Springs and dampers along their axes, top on the body (or beam), bottom on the axle.
         for element in range(4):
             side = element % 2
@@ -342,6 +344,8 @@ def evaluate(x, u, mode, data, extra_y, extra_z, work):
                 forces[axle, F_DAMPER + side] = f
             _apply(top, cosines, sines, f * ey, f * ez, gen)
             _apply(bottom, cosines, sines, -f * ey, -f * ez, gen)
+            on_y -= f * ey
+            on_z -= f * ez
         # Tyres: unilateral contacts on the road.
         for side in range(2):
             t = 2 * axle + side
@@ -357,6 +361,8 @@ def evaluate(x, u, mode, data, extra_y, extra_z, work):
                 forces[axle, F_CONTACT + side] = 1.0
                 forces[axle, F_ANCHOR_RATE + side] = anchor_rate
                 _apply(row, cosines, sines, lateral, vertical, gen)
+                on_y += lateral
+                on_z += vertical
             else:
                 forces[axle, F_TYRE_VERTICAL + side] = 0.0
                 forces[axle, F_TYRE_LATERAL + side] = 0.0
@@ -372,9 +378,12 @@ def evaluate(x, u, mode, data, extra_y, extra_z, work):
             forces[axle, F_LINK] = f
             _apply(on_axle, cosines, sines, f, 0.0, gen)
             _apply(on_body, cosines, sines, -f, 0.0, gen)
+            on_y += f
         # The axle's weight and the d'Alembert force of a_y.
         mass = a[A_MASS]
         _apply(points[int(a[A_CG])], cosines, sines, -mass * a_y, -mass * g, gen)
+        forces[axle, F_ON_AXLE_Y] = on_y - mass * a_y
+        forces[axle, F_ON_AXLE_Z] = on_z - mass * g
     body_mass = const[G_BODY_MASS]
     _apply(points[int(const[G_BODY_CG])], cosines, sines, -body_mass * a_y + extra_y,
            -body_mass * g + extra_z, gen)
@@ -742,14 +751,99 @@ def advance(x, u_start, rows, dt, foh, mode, data, counters, work, states):
     return rows.shape[0]
 
 
+@_inline
+def _acceleration(row, x, n, acc, cosines, sines):
+    """Return a point's acceleration J q'' + (its quadratic part), road frame."""
+    _, _, _, _, ay, az = _point(row, x, n, cosines, sines)
+    ty, tz = int(row[P_TY]), int(row[P_TZ])
+    if ty >= 0:
+        ay += acc[ty]
+    if tz >= 0:
+        az += acc[tz]
+    for k in range(2):
+        a = int(row[P_SHEAR_A + 2 * k])
+        if a >= 0:
+            az += row[P_SHEAR_A_COEF + 2 * k] * acc[a]
+    for k in range(int(row[P_LEVERS])):
+        a, c, ly, lz = _lever(row, k, cosines, sines)
+        ay -= c * acc[a] * lz
+        az += c * acc[a] * ly
+    return ay, az
+
+
+@_inline
+def _body_outputs(row, x, n, acc, cosines, sines, a_y, y, at):
+    """Fill y[at:at + 6] with a point's y, vy, ay (+ a_y, inertial), z, vz, az."""
+    py, pz, vy, vz, _, _ = _point(row, x, n, cosines, sines)
+    ay, az = _acceleration(row, x, n, acc, cosines, sines)
+    y[at], y[at + 1], y[at + 2] = py, vy, ay + a_y
+    y[at + 3], y[at + 4], y[at + 5] = pz, vz, az
+
+
+@_inline
+def _angle_outputs(index, x, n, acc, y, at):
+    y[at], y[at + 1], y[at + 2] = x[index], x[n + index], acc[index]
+    return at + 3
+
+
+@_jit
+def outputs(x, u, mode, data, work, y):
+    """
+    Fill y with the outputs of state x under inputs u, the tyres in `mode`.
+
+    In `physics.full_vehicle_nonlinear.output_names`'s order: the body's cg (y, z with their
+    rates and accelerations, a_y added to the lateral ones), roll (and pitch); each axle's cg
+    and roll; each bogie's pitch; each axle's spring, damper and tyre forces (left, then
+    right), its tyres' lateral force and its link's (a rod's tension, a lateral spring's force
+    on the axle); each wheel's contact.
+    """
+    evaluate(x, u, mode, data, 0.0, 0.0, work)
+    const = data.constants
+    n = int(const[G_N])
+    n_axles = int(const[G_AXLES])
+    a_y = u[4 * n_axles]
+    acc, forces, cosines, sines, points = work.acc, work.forces, work.cosines, work.sines, \
+        data.points
+    angles = data.output_angles
+    _body_outputs(points[int(const[G_BODY_CG])], x, n, acc, cosines, sines, a_y, y, 0)
+    at = _angle_outputs(angles[0], x, n, acc, y, 6)
+    if angles[1] >= 0:
+        at = _angle_outputs(angles[1], x, n, acc, y, at)
+    for axle in range(n_axles):
+        _body_outputs(points[int(data.axles[axle][A_CG])], x, n, acc, cosines, sines, a_y, y, at)
+        at = _angle_outputs(angles[2 + axle], x, n, acc, y, at + 6)
+    for b in range(2 + n_axles, angles.shape[0]):
+        at = _angle_outputs(angles[b], x, n, acc, y, at)
+    for axle in range(n_axles):
+        a = data.axles[axle]
+        f = forces[axle]
+        for side in range(2):
+            y[at], y[at + 1], y[at + 2] = (f[F_SPRING + side], f[F_DAMPER + side],
+                                           f[F_TYRE_VERTICAL + side])
+            at += 3
+        y[at] = f[F_TYRE_LATERAL] + f[F_TYRE_LATERAL + 1]
+        if a[A_LINK_KIND] == LINK_LATERAL_SPRING:
+            y[at + 1] = f[F_LINK]
+        else:
+            # The rod, a two-force member, holds the axle: its tension T pulls E towards S by
+            # what the axle's Newton equation leaves over along the rod.
+            sy, sz, _, _, _, _ = _point(points[int(a[A_ROD_S])], x, n, cosines, sines)
+            ey, ez, _, _, _, _ = _point(points[int(a[A_ROD_E])], x, n, cosines, sines)
+            dy, dz = sy - ey, sz - ez
+            length = math.sqrt(dy * dy + dz * dz)
+            cy, cz = _acceleration(points[int(a[A_CG])], x, n, acc, cosines, sines)
+            mass = a[A_MASS]
+            y[at + 1] = ((mass * cy - f[F_ON_AXLE_Y]) * dy
+                         + (mass * cz - f[F_ON_AXLE_Z]) * dz) / length
+        at += 2
+    for axle in range(n_axles):
+        y[at], y[at + 1] = forces[axle, F_CONTACT], forces[axle, F_CONTACT + 1]
+        at += 2
+
+
 @_jit_allocating
-def evaluate_rows(x, u, data, work, acc, forces):
-    """Fill acc (rows x n) and forces (rows x axles x N_FORCES) for rows, modes by the state."""
+def outputs_of_rows(x, u, data, work, y):
+    """Fill y (rows x outputs) for rows of states and inputs, the tyres' modes by the state."""
     mode = work.by_state
     for r in range(x.shape[0]):
-        evaluate(x[r], u[r], mode, data, 0.0, 0.0, work)
-        for i in range(acc.shape[1]):
-            acc[r, i] = work.acc[i]
-        for axle in range(forces.shape[1]):
-            for f in range(N_FORCES):
-                forces[r, axle, f] = work.forces[axle, f]
+        outputs(x[r], u[r], mode, data, work, y[r])

@@ -277,11 +277,14 @@ class NonlinearFullVehicleModel:
                 inertia += mass * jac.T @ jac
         constant = not variable
         constants[k.G_CONSTANT_MASS] = 1.0 if constant else 0.0
+        output_angles = ([roll, pitch] + [axle_frames[name][1] for name in v.axle_names]
+                         + [bogie_pitch[b] for b in v.bogie_names])
         self.data = k.Data(points, axles, constants, inertia,
                            np.linalg.inv(inertia) if constant else np.zeros((n, n)),
                            np.array(angles, dtype=np.int64),
                            np.array([p for p, _ in variable], dtype=np.int64),
-                           np.array([m for _, m in variable], dtype=float))
+                           np.array([m for _, m in variable], dtype=float),
+                           np.array(output_angles, dtype=np.int64))
         self._masses = masses
         self._roll, self._pitch = roll, pitch
         self.design_anchors_m = np.zeros(self.n_tyres)
@@ -454,6 +457,26 @@ class NonlinearFullVehicleModel:
         """Return fresh work arrays for this vehicle's kernel calls."""
         return _kernel().make_work(self.n_coordinates, self.n_axles, self.n_inputs)
 
+    # --- the integrator's protocol (physics.nonlinear.NonlinearStepper) -------------------------
+    integrator_work = make_work
+
+    @property
+    def counter_names(self) -> tuple:
+        """Return the integrator's event counters: per wheel lift-offs, landings, time off."""
+        wheels = self.vehicle.wheel_names
+        return (tuple(f'lift_offs_{w}' for w in wheels) + tuple(f'landings_{w}' for w in wheels)
+                + tuple(f'airborne_{w}_s' for w in wheels) + ('switches_unresolved',))
+
+    def step_rows(self, x, u_start, rows, dt_s, foh, mode, counters, work, states) -> int:
+        """Take one fixed step per input row (`full_vehicle_kernel.advance`); return the steps."""
+        return _kernel().advance(x, u_start, rows, dt_s, foh, mode, self.data, counters, work,
+                                 states)
+
+    @property
+    def system(self) -> 'NonlinearFullVehicleOutputs':
+        """Return the labelled outputs (the linear full vehicle's names, and the contacts)."""
+        return NonlinearFullVehicleOutputs(self)
+
     def _modes(self, mode):
         k = _kernel()
         if mode is None:
@@ -601,61 +624,73 @@ class NonlinearFullVehicleModel:
         return a, b
 
 
-class FullVehicleStepper:
+def output_names(model: NonlinearFullVehicleModel) -> tuple:
     """
-    The nonlinear full vehicle advanced by fixed steps (the compiled event-locating DOP853).
+    Return the outputs' names, in `full_vehicle_kernel.outputs`' order.
 
-    `x`, `u`, `mode`, `reset`, `advance(rows)`, the event `counts()` and `rolled_over`, as
-    `physics.nonlinear.NonlinearStepper` has them for the roll plane.
+    The linear full vehicle's (`physics.full_vehicle.FullVehicleModel.output_maps`): each body's
+    positions (road frame), rates and accelerations (a_y added to the lateral ones), each
+    axle's forces (+ compression; `_tyre_lateral` the road's on its tyres, + left;
+    `_panhard_rod` its tension or `_lateral_link` its force on the axle, + left), then each
+    wheel's `<wheel>_in_contact`.
+    """
+    v = model.vehicle
+
+    def translations(body):
+        axes = ('y_m', 'vy_m_per_s', 'ay_m_per_s2', 'z_m', 'vz_m_per_s', 'az_m_per_s2')
+        return tuple(f'{body}_{name}' for name in axes)
+
+    def angle(body, axis):
+        return (f'{body}_{axis}_rad', f'{body}_v{axis}_rate_rad_per_s',
+                f'{body}_a{axis}_rad_per_s2')
+
+    names = translations('sprung') + angle('sprung', 'roll')
+    if model.has_pitch:
+        names += angle('sprung', 'pitch')
+    for axle in v.axle_names:
+        names += translations(axle) + angle(axle, 'roll')
+    for bogie in v.bogie_names:
+        names += angle(bogie, 'pitch')
+    for axle, a in zip(v.axle_names, v.axles):
+        link = 'panhard_rod' if a.lateral_location == 'panhard_rod' else 'lateral_link'
+        names += tuple(f'{axle}_{force}' for force in (
+            'spring_left', 'damper_left', 'tyre_left', 'spring_right', 'damper_right',
+            'tyre_right', 'tyre_lateral', link))
+    return names + tuple(f'{w}_in_contact' for w in v.wheel_names)
+
+
+class NonlinearFullVehicleOutputs:
+    """
+    The nonlinear full vehicle's outputs by name, as a LinearSystem gives the linear ones.
+
+    `output(x, u, outputs)` for rows (the tyres' modes from the states), `output_of(x, u, mode)`
+    for one state in known modes (a stepper's).
     """
 
-    def __init__(self, model: NonlinearFullVehicleModel, dt_s: float, x0, u0=None,
-                 hold: str = 'foh'):
+    def __init__(self, model: NonlinearFullVehicleModel):
         self.model = model
-        self.dt_s = float(dt_s)
-        self.foh = hold == 'foh'
+        self.output_names = output_names(model)
+        self.state_names = model.state_names
         self._work = model.make_work()
-        self.counters = np.zeros(3 * model.n_tyres + 1)
-        self._none = np.zeros((0, model.n_states))
-        self.reset(x0, u0)
 
-    def reset(self, x0, u0=None):
-        """Set the state (its tyre modes from it) and the input at its time."""
-        self.x = self.model.full_state(x0).copy()
-        self.u = self.model.inputs(u0).copy()
-        self.mode = self.model.modes(self.x, self.u)
-        self.rolled_over = False
+    def index(self, name: str) -> int:
+        """Return an output's position in `output_names`."""
+        return self.output_names.index(name)
 
-    def advance(self, rows, states=None):
-        """Take one step per row of inputs (each step's end); return the state."""
-        rows = np.ascontiguousarray(np.atleast_2d(self.model.inputs(rows)), dtype=float)
-        out = self._none if states is None else states
-        taken = 0
-        if not self.rolled_over:
-            taken = _kernel().advance(self.x, self.u, rows, self.dt_s, self.foh, self.mode,
-                                      self.model.data, self.counters, self._work, out)
-            self.rolled_over = taken < len(rows)
-        if len(out):
-            out[taken:] = self.x
-        self.u = rows[-1].copy()
-        return self.x
+    def output_of(self, x, u, mode=None) -> np.ndarray:
+        """Return the outputs of one state and input, the tyres in `mode` (None: by x)."""
+        m = self.model
+        y = np.empty(len(self.output_names))
+        _kernel().outputs(m.full_state(x), m.inputs(u), m._modes(mode), m.data, self._work, y)
+        return y
 
-    def run(self, rows) -> np.ndarray:
-        """Return the states after each row of inputs."""
-        rows = np.atleast_2d(self.model.inputs(rows))
-        states = np.empty((len(rows), self.model.n_states))
-        self.advance(rows, states)
-        return states
-
-    def counts(self) -> dict:
-        """Return per wheel its lift-offs, landings and time off the road, and the unresolved."""
-        wheels = self.model.vehicle.wheel_names
-        nt = len(wheels)
-        out = {}
-        for block, name in enumerate(_kernel().COUNTER_BLOCKS):
-            for t, wheel in enumerate(wheels):
-                value = self.counters[block * nt + t]
-                key = f'{name[:-2]}_{wheel}_s' if name.endswith('_s') else f'{name}_{wheel}'
-                out[key] = float(value) if name.endswith('_s') else int(value)
-        out['switches_unresolved'] = int(self.counters[-1])
-        return out
+    def output(self, x, u, outputs=None) -> np.ndarray:
+        """Return the outputs (all, or the named ones in that order) of rows of x and u."""
+        m = self.model
+        x = np.atleast_2d(np.asarray(x, float))
+        u = np.atleast_2d(m.inputs(u))
+        y = np.empty((len(x), len(self.output_names)))
+        _kernel().outputs_of_rows(x, u, m.data, self._work, y)
+        if outputs is not None:
+            y = y[:, [self.index(name) for name in outputs]]
+        return y

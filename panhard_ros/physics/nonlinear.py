@@ -540,6 +540,28 @@ class NonlinearRollPlaneModel:
         """Return the labelled output map (the linear models' outputs, and the contacts)."""
         return NonlinearOutputs(self)
 
+    # --- the integrator's protocol (NonlinearStepper) -------------------------------------------
+    n_inputs = N_INPUTS
+    counter_names = property(lambda self: _kernel().COUNTER_FIELDS,
+                             doc='The event counters the integrator keeps, by name.')
+
+    def full_state(self, x) -> np.ndarray:
+        """Return x as a full state [q, q', anchors] (a state of [q, q']: the anchors at rest)."""
+        return np.concatenate(self._state(x))
+
+    def inputs(self, u) -> np.ndarray:
+        """Return u as full input rows (`roll_plane.full_inputs`)."""
+        return full_inputs(u)
+
+    def integrator_work(self):
+        """Return fresh work arrays for the compiled integrator."""
+        return _kernel().make_work()
+
+    def step_rows(self, x, u_start, rows, dt_s, foh, mode, counters, work, states) -> int:
+        """Take one fixed step per input row (`nonlinear_kernel.advance`); return the steps."""
+        return _kernel().advance(x, u_start, rows, dt_s, foh, mode, self.parameter_vector,
+                                 counters, work, states)
+
 
 @lru_cache(maxsize=None)
 def compile_integrator() -> None:
@@ -651,13 +673,13 @@ class NonlinearStepper:
     """
 
     def __init__(self, discrete: NonlinearDiscretisation, x0, u0=None, keep_states=False):
-        k = _kernel()
+        model = discrete.model
         self.discrete = discrete
-        self._work = k.make_work()
-        self.counters = np.zeros(k.N_COUNTERS)
+        self._work = model.integrator_work()
+        self.counters = np.zeros(len(model.counter_names))
         self.keep_states = keep_states
         self.events = []
-        self._none = np.zeros((0, N_STATES))
+        self._none = np.zeros((0, model.n_states))
         self.reset(x0, u0)
 
     @property
@@ -674,12 +696,13 @@ class NonlinearStepper:
         place: more than it allows, a graze). Resets do not clear them.
         """
         return {name: (float(v) if name.endswith('_s') else int(v))
-                for name, v in zip(_kernel().COUNTER_FIELDS, self.counters)}
+                for name, v in zip(self.model.counter_names, self.counters)}
 
     def reset(self, x0, u0=None):
         """Set the state (its tyre modes from it) and the input at its time."""
-        self.x = np.array(np.concatenate(self.model._state(x0)), dtype=float)
-        self.u = np.zeros(N_INPUTS) if u0 is None else full_inputs(u0).copy()
+        model = self.model
+        self.x = np.array(model.full_state(x0), dtype=float)
+        self.u = np.zeros(model.n_inputs) if u0 is None else model.inputs(u0).copy()
         self.mode = self.model.modes(self.x, self.u)
         self.rolled_over = False
         if self.keep_states:
@@ -687,7 +710,7 @@ class NonlinearStepper:
 
     def jump_to_input(self, u):
         """Keep the state and the tyres' modes, take u as its time's (skipped steps)."""
-        self.u = full_inputs(u).copy()
+        self.u = self.model.inputs(u).copy()
         if self.keep_states:
             self.events.append(('reset', self.x.copy(), self.u.copy()))
 
@@ -697,10 +720,11 @@ class NonlinearStepper:
 
     def advance(self, inputs):
         """Take one step per row of `inputs` (the input at each step's end); return the state."""
-        rows = full_inputs(inputs).reshape(-1, N_INPUTS)
+        model = self.model
+        rows = model.inputs(inputs).reshape(-1, model.n_inputs)
         if not len(rows):
             return self.x
-        states = np.empty((len(rows), N_STATES)) if self.keep_states else self._none
+        states = np.empty((len(rows), model.n_states)) if self.keep_states else self._none
         self.run_rows(rows, states)
         if self.keep_states:
             self.events.append(('rows', rows, states))
@@ -712,8 +736,9 @@ class NonlinearStepper:
 
     def advance_sampled(self, inputs, rows):
         """Advance as `advance` does; return (x, u) after each of `rows` (indices of `inputs`)."""
-        inputs = full_inputs(inputs).reshape(-1, N_INPUTS)
-        states = np.empty((len(inputs), N_STATES))
+        model = self.model
+        inputs = model.inputs(inputs).reshape(-1, model.n_inputs)
+        states = np.empty((len(inputs), model.n_states))
         self.run_rows(inputs, states)
         if self.keep_states:
             self.events.append(('rows', inputs, states))
@@ -729,9 +754,8 @@ class NonlinearStepper:
         taken = 0
         if not self.rolled_over:
             d = self.discrete
-            taken = _kernel().advance(self.x, self.u, rows, d.dt_s, d.foh, self.mode,
-                                      self.model.parameter_vector, self.counters, self._work,
-                                      states)
+            taken = self.model.step_rows(self.x, self.u, rows, d.dt_s, d.foh, self.mode,
+                                         self.counters, self._work, states)
             self.rolled_over = taken < len(rows)
         if len(states):
             states[taken:] = self.x
@@ -757,13 +781,14 @@ class RecordRunner:
 
     def run(self, x0, u):
         """Return the states at each row of u from x0."""
-        u = full_inputs(u)
+        model = self.discrete.model
+        u = model.inputs(u)
         stepper = self._stepper
         if self._last is None or not np.array_equal(x0, self._last):
             stepper.reset(x0, u[0])
         else:
             stepper.u = u[0].copy()
-        states = np.empty((len(u), N_STATES))
+        states = np.empty((len(u), model.n_states))
         states[0] = stepper.x
         if len(u) > 1:
             stepper.run_rows(u[1:], states[1:])

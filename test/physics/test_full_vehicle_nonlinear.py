@@ -8,15 +8,14 @@ from panhard_ros.excitation.potholes import seed_pothole_inputs
 from panhard_ros.excitation.scenarios import ExcitationSource, ScenarioSettings
 from panhard_ros.physics import full_vehicle_kernel as kernel
 from panhard_ros.physics.full_vehicle import FullVehicleModel
-from panhard_ros.physics.full_vehicle_nonlinear import (
-    FullVehicleStepper, NonlinearFullVehicleModel,
-)
+from panhard_ros.physics.full_vehicle_nonlinear import NonlinearFullVehicleModel
 from panhard_ros.physics.full_vehicle_parameters import (
     FullVehicleParameters, load_full_vehicle,
 )
 from panhard_ros.physics.kinetostatics import KinetostaticModel
 from panhard_ros.physics.nonlinear import (
-    COORDINATE_NAMES, NonlinearRollPlaneModel, ROD_ANGLE, ROLL_S, run_record,
+    COORDINATE_NAMES, NonlinearDiscretisation, NonlinearRollPlaneModel, NonlinearStepper,
+    ROD_ANGLE, ROLL_S, run_record,
 )
 from panhard_ros.physics.parameters import load, VehicleParameters
 from panhard_ros.resources import vehicle_config
@@ -30,6 +29,18 @@ LOADS = ('a', 'b', 'e')
 def truck(load=None):
     name = 'three_axle_truck' + (f'_load_{load}' if load else '')
     return load_full_vehicle(vehicle_config(f'{name}.yaml'))[0]
+
+
+class Stepper(NonlinearStepper):
+    """The node's stepper on a model at DT, `run(rows)` giving the state after each row."""
+
+    def __init__(self, model, x0, u0):
+        super().__init__(NonlinearDiscretisation(model, DT, 'foh'), x0, u0)
+
+    def run(self, rows):
+        states = np.empty((len(rows), self.model.n_states))
+        self.run_rows(np.ascontiguousarray(rows), states)
+        return states
 
 
 def one_axle(p):
@@ -62,7 +73,7 @@ def test_one_axle_equals_the_nonlinear_5_dof_model_over_the_demo_scenario(name, 
     expected, counts = run_record(reference, u, DT)
     rows = roll_plane_inputs(u, model)
     np.testing.assert_allclose(model.static_state(rows[0]), expected[0], rtol=0, atol=1e-13)
-    stepper = FullVehicleStepper(model, DT, expected[0], rows[0])
+    stepper = Stepper(model, expected[0], rows[0])
     states = stepper.run(rows[1:])
     scale = np.ptp(expected, axis=0)
     assert np.all(np.abs(states - expected[1:]).max(axis=0) <= 1e-10 * scale + 1e-14)
@@ -202,7 +213,7 @@ def test_no_tyre_force_is_negative_on_the_seeds_pothole(load):
     model = NonlinearFullVehicleModel(vehicle)
     t = np.arange(15001) * DT
     u = seed_pothole_inputs(vehicle, 'V', 'w50_60', t)
-    stepper = FullVehicleStepper(model, DT, model.static_state(u[0]), u[0])
+    stepper = Stepper(model, model.static_state(u[0]), u[0])
     states = stepper.run(u[1:])
     loads = np.array([model.tyre_loads(x, row) for x, row in zip(states[12000:], u[12001:])])
     rest = model.tyre_loads(states[0], u[1])
@@ -224,7 +235,7 @@ def test_energy_is_kept_over_20_s_of_lift_offs():
     n = model.n_coordinates
     for name, rate in (('sprung_z_m', 0.8), ('sprung_roll_rad', 0.4), ('front_z_m', 1.5)):
         x0[n + model.coordinate_names.index(name)] = rate
-    stepper = FullVehicleStepper(model, DT, x0, np.zeros(model.n_inputs))
+    stepper = Stepper(model, x0, np.zeros(model.n_inputs))
     states = stepper.run(np.zeros((20000, model.n_inputs)))
     counts = stepper.counts()
     assert all(counts[f'lift_offs_{w}'] >= 10 for w in vehicle.wheel_names)
@@ -242,5 +253,18 @@ def test_the_mass_matrix_and_forces_are_the_5_dof_models():
                                rtol=1e-14, atol=1e-10)
     u5 = np.zeros(10)
     u5[[0, 1, 2, 4]] = (0.01, -0.005, 0.2, 3.0)
-    np.testing.assert_allclose(model.derivative(x, roll_plane_inputs(u5[None], model)[0]),
-                               reference.derivative(x, u5), rtol=1e-12, atol=1e-12)
+    uf = roll_plane_inputs(u5[None], model)[0]
+    np.testing.assert_allclose(model.derivative(x, uf), reference.derivative(x, u5), rtol=1e-12,
+                               atol=1e-12)
+    # The outputs by the 5-DOF model's names (its axle is `unsprung`, its forces unprefixed).
+    got = dict(zip(model.system.output_names, model.system.output_of(x, uf)))
+    expected = dict(zip(reference.system.output_names, reference.system.output_of(x, u5)))
+    for name, value in got.items():
+        base = name[len('axle_'):] if name.startswith('axle_') else name
+        if name.endswith('_in_contact'):
+            base = f'tyre_{base[:-len("_in_contact")]}_in_contact'
+        elif name.startswith('axle_') and base.split('_')[0] in ('y', 'vy', 'ay', 'z', 'vz',
+                                                                 'az', 'roll', 'vroll',
+                                                                 'aroll'):
+            base = f'unsprung_{base}'
+        assert value == pytest.approx(expected[base], rel=1e-12, abs=1e-9), name
