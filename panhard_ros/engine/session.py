@@ -30,6 +30,8 @@ from ..analysis.metrics import LTR_WARNING_THRESHOLD, off_road, OUTPUTS
 from ..analysis.rollover_preview import RolloverPreview
 from ..physics.drawing import body_point
 from ..physics.full_vehicle import FullVehicleModel, LATERAL_ACCELERATION_INPUT
+from ..physics.full_vehicle_nonlinear import compile_integrator as compile_full_vehicle_integrator
+from ..physics.full_vehicle_nonlinear import NonlinearFullVehicleModel
 from ..physics.full_vehicle_parameters import FullVehicleParameters, vehicle_from_flat
 from ..physics.kinetostatics import KinetostaticModel, RollCentreTable
 from ..physics.nonlinear import (
@@ -38,6 +40,7 @@ from ..physics.nonlinear import (
     NonlinearRollPlaneModel,
     NonlinearStepper,
     RecordRunner,
+    small_motion_limit,
 )
 from ..physics.parameters import ModelOptions, ParameterError
 from ..physics.parameters import ParameterSpec as P
@@ -99,13 +102,27 @@ class BuiltModel(NamedTuple):
 
     @property
     def nonlinear(self) -> bool:
-        """Return whether this is the nonlinear model."""
-        return isinstance(self.model, NonlinearRollPlaneModel)
+        """Return whether this is a nonlinear model (the roll plane's or a full vehicle's)."""
+        return isinstance(self.model, (NonlinearRollPlaneModel, NonlinearFullVehicleModel))
 
     @property
     def full_vehicle(self) -> bool:
-        """Return whether this is a full vehicle (several axles, pitch)."""
-        return isinstance(self.model, FullVehicleModel)
+        """Return whether this is a full vehicle (several axles, pitch), linear or nonlinear."""
+        return isinstance(self.model, (FullVehicleModel, NonlinearFullVehicleModel))
+
+    @property
+    def small_motion_model(self):
+        """
+        Return the linear model that predicts this one's spectra (itself, if linear).
+
+        The nonlinear roll plane's `small_motion_limit`, the nonlinear full vehicle's linear
+        full vehicle.
+        """
+        if isinstance(self.model, NonlinearFullVehicleModel):
+            return self.model.linear
+        if self.nonlinear:
+            return small_motion_limit(self.model.params)
+        return self.model
 
     @property
     def topics(self) -> tuple:
@@ -164,6 +181,10 @@ class BuiltModel(NamedTuple):
         """Return the state of a stepper's sample (`advance_sampled`): x without u."""
         return sample[0] if self.nonlinear else sample[:self.model.n_states]
 
+    def input_of_sample(self, sample) -> np.ndarray:
+        """Return the inputs of a stepper's sample (`advance_sampled`): u."""
+        return sample[1] if self.nonlinear else sample[self.model.n_states:]
+
     def record_runner(self):
         """Return a whole-record runner (`run(x0, u)`): a ModalFilter, or a RecordRunner."""
         return RecordRunner(self.discrete) if self.nonlinear else ModalFilter(self.discrete)
@@ -174,8 +195,8 @@ def build_model(vehicle, options, step_s, hold, max_lateral_acceleration_m_per_s
     """
     Build a model (`options.kind`), its stepping and its roll-centre table; raise if any fails.
 
-    `vehicle` is a roll plane's VehicleParameters, or a FullVehicleParameters (the linear full
-    vehicle, no roll-centre table, no actuators).
+    `vehicle` is a roll plane's VehicleParameters, or a FullVehicleParameters (the linear or
+    the nonlinear full vehicle, no roll-centre table, no actuators).
 
     The linear model's step matrix, output map and static state must be finite, the nonlinear
     model's static state too, or the model is refused: a parameter change is validated by
@@ -184,9 +205,12 @@ def build_model(vehicle, options, step_s, hold, max_lateral_acceleration_m_per_s
     if isinstance(vehicle, FullVehicleParameters):
         if actuators is not None and actuators.enabled:
             raise ParameterError('actuator.*: a full vehicle has no actuators yet')
-        if options.kind != 'linear':
-            raise ParameterError(f'model.kind = {options.kind!r}: the full vehicle is linear '
-                                 'for now')
+        if options.kind == 'nonlinear':
+            model = NonlinearFullVehicleModel(vehicle)
+            discrete = NonlinearDiscretisation(model, step_s, hold)
+            compile_full_vehicle_integrator()
+            _check_finite((('static state', model.static_state()),))
+            return BuiltModel(model, discrete, None)
         model = FullVehicleModel(vehicle)
         discrete = model.system.discretize(step_s, hold)
         _check_finite((('discretised step matrix', discrete.step_matrix),
@@ -395,9 +419,9 @@ class SimulationSession:
         self._kinematics = [names.index(name) if name in names else len(names) for name in (
             BODY_KINEMATICS if built.full_vehicle else SPRUNG_KINEMATICS)]
         self._unpitched = len(names) in self._kinematics
-        # A full vehicle's IMU reads its longitudinal acceleration too: where it is in [x, u].
-        self._longitudinal = (built.model.n_states + built.model.input_names.index(
-            LONGITUDINAL_INPUT) if built.full_vehicle else None)
+        # A full vehicle's IMU reads its longitudinal acceleration too: where it is in u.
+        self._longitudinal = (built.model.input_names.index(LONGITUDINAL_INPUT)
+                              if built.full_vehicle else None)
         old = self.sim
         if (keep_state and old is not None and old.stepper.x.shape[0] == built.model.n_states
                 and built.nonlinear == was_nonlinear):
@@ -445,7 +469,8 @@ class SimulationSession:
     def _read_imu(self, time_ns: int, state):
         y = self.built.output_of_state(state)
         kinematics = (np.append(y, 0.0) if self._unpitched else y)[self._kinematics]
-        longitudinal = None if self._longitudinal is None else state[self._longitudinal]
+        longitudinal = (None if self._longitudinal is None
+                        else self.built.input_of_sample(state)[self._longitudinal])
         rate, force = self.imu.read(kinematics, self.gravity_m_per_s2, longitudinal)
         self.imu_samples.append((time_ns, rate, force))
 
@@ -667,8 +692,9 @@ class SimulationSession:
         Add a full vehicle's derived outputs: each axle's and the whole vehicle's LTR, contacts.
 
         `<axle>_load_transfer_ratio`, `load_transfer_ratio` (its right tyres' load against its
-        left ones'), `<wheel>_in_contact` (the linear tyre's force above zero), `tyre_lift_off`
-        and `rolled_over` (the linear model does not roll over); `<axle>_roll_centre_y_m` /
+        left ones'), `<wheel>_in_contact` (the nonlinear model's contact; the linear tyre's
+        force above zero), `tyre_lift_off` and `rolled_over` (the nonlinear model's; the linear
+        model does not roll over); `<axle>_roll_centre_y_m` /
         `_z_m`, its geometric roll centre (`AxleParameters.roll_centre_offset_m`) moving with
         the axle, in the road frame (`roll_centre_table_clipped`: False, there is no table).
         """
@@ -680,12 +706,13 @@ class SimulationSession:
             y[f'{axle}_roll_centre_y_m'], y[f'{axle}_roll_centre_z_m'] = rc
             left, right = y[f'{axle}_tyre_left'], y[f'{axle}_tyre_right']
             y[f'{axle}_load_transfer_ratio'] = float(load_transfer_ratio(left, right))
-            y[f'{axle}_left_in_contact'] = float(not off_road(left))
-            y[f'{axle}_right_in_contact'] = float(not off_road(right))
+            if not self.built.nonlinear:
+                y[f'{axle}_left_in_contact'] = float(not off_road(left))
+                y[f'{axle}_right_in_contact'] = float(not off_road(right))
         left, right = (sum(y[name] for name in vehicle.tyre_outputs(side))
                        for side in ('left', 'right'))
         y['load_transfer_ratio'] = float(load_transfer_ratio(left, right))
         y['tyre_lift_off'] = not all(y[f'{w}_in_contact'] for w in vehicle.wheel_names)
-        y['rolled_over'] = False
+        y['rolled_over'] = self.rolled_over
         y['roll_centre_table_clipped'] = False
         return y

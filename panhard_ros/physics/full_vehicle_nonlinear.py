@@ -694,3 +694,23 @@ class NonlinearFullVehicleOutputs:
         if outputs is not None:
             y = y[:, [self.index(name) for name in outputs]]
         return y
+
+
+@lru_cache(maxsize=None)
+def compile_integrator() -> None:
+    """
+    Compile (or load from numba's cache) the kernel's integrator and outputs, once a process.
+
+    One compilation serves every vehicle (its data are arrays of the same types); sim_node
+    calls this while it builds the model, before it subscribes, as it does the roll plane's.
+    """
+    from .parameters import VehicleParameters
+    model = NonlinearFullVehicleModel(FullVehicleParameters.from_roll_plane(VehicleParameters()))
+    x = model.design_state()
+    u = np.zeros(model.n_inputs)
+    mode = model.modes(x, u)
+    model.step_rows(x, u, np.zeros((0, model.n_inputs)), 1e-3, True, mode,
+                    np.zeros(len(model.counter_names)), model.make_work(),
+                    np.zeros((0, model.n_states)))
+    model.system.output_of(x, u, mode)
+    model.system.output(x[None], u[None])

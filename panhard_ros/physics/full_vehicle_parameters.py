@@ -429,8 +429,6 @@ def full_vehicle_from_mapping(body: Mapping[str, Any]):
     if not isinstance(model, Mapping):
         raise ParameterError(f'model: expected a mapping, got {model!r}')
     options = _coerce(ModelOptions, model, 'model')
-    if options.kind != 'linear':
-        raise ParameterError(f'model.kind = {options.kind!r}: the full vehicle is linear for now')
     if options.dof != 5 or options.overturning_moment:
         raise ParameterError('model.dof and model.overturning_moment are options of the '
                              'roll-plane model; a full vehicle has its rods rigid and no '

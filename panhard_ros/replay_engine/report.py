@@ -16,7 +16,6 @@ import numpy as np
 from ..analysis.frequency_response import transfer_matrix
 from ..analysis.metrics import lift_offs, off_road, OUTPUTS, RunMetrics
 from ..analysis.ride import StreamingWelch
-from ..physics.nonlinear import small_motion_limit
 from ..physics.roll_plane import LATERAL_ACCELERATION, load_transfer_ratio, N_INPUTS
 from ..run import FullVehicleRun, Run
 
@@ -224,8 +223,8 @@ def predicted_psd(welch: StreamingWelch, built, max_frequency_hz=PSD_MAX_FREQUEN
     s = welch.csd()
     freq = welch.frequency_hz
     keep = (freq > 0) & (freq <= max_frequency_hz)
-    model, n = built.model, n_inputs(built)
-    linear = small_motion_limit(model.params) if built.nonlinear else model
+    n = n_inputs(built)
+    linear = built.small_motion_model
     h, hnames = transfer_matrix(linear, freq[keep])
     predicted = {}
     for name in PSD_SIGNALS:

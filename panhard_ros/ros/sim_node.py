@@ -842,7 +842,9 @@ def describe_model(options, session=None) -> str:
                 if session.road_speed_m_per_s is None else
                 f'the front tracks at {session.road_speed_m_per_s:g} m/s')
         count = len(vehicle.axles)
-        return (f'linear full vehicle on {count} axle{"s" if count != 1 else ""} '
+        kind = ('nonlinear full vehicle (tyres leave the road; rollover is terminal)'
+                if session.built.nonlinear else 'linear full vehicle')
+        return (f'{kind} on {count} axle{"s" if count != 1 else ""} '
                 f'({", ".join(vehicle.axle_names)}), {session.model.n_coordinates} DOF, {road}')
     if options.kind == 'nonlinear':
         return 'nonlinear 5-DOF rigid-rod model (tyres leave the road; rollover is terminal)'

@@ -173,3 +173,62 @@ def test_the_front_tracks_take_a_speed_topic_refusing_a_negative_speed(truck):
     too_fast = offer_message(session, 'road_speed', speed(100.03, 70.0), kind, 100.03)
     assert too_fast.reason == 'out_of_range' and 'input.max_road_speed_m_per_s' in str(too_fast)
     assert session.accepted['road_speed'] == 1 and session.sim.speed.last_time == 100.01
+
+
+@pytest.fixture(scope='module')
+def nonlinear_truck():
+    vehicle = load_full_vehicle(config_path('three_axle_truck_load_b.yaml'))[0]
+    return vehicle, build_model(vehicle, ModelOptions(kind='nonlinear'), STEP_S, 'foh', 0.0)
+
+
+def test_a_nonlinear_full_vehicle_session_steps_the_nonlinear_model(nonlinear_truck):
+    vehicle, built = nonlinear_truck
+    assert built.nonlinear and built.full_vehicle and built.options.kind == 'nonlinear'
+    session = SimulationSession(built, InputLimits())
+    times, rows = drive(session, vehicle.wheel_names, 2.0)
+    grid = times[0] + STEP_S * np.arange(int(round((times[-1] - times[0]) / STEP_S)) + 1)
+    phase = np.linspace(0.0, 2.0, len(vehicle.wheel_names))
+    rates = 0.06 * np.cos(6.0 * (times[:, None] - times[0]) + phase)
+    value, _ = track_on_grid(grid, times, np.hstack([rows, rates]))
+    u = np.column_stack([value, np.full(len(grid), 1.0), np.full(len(grid), -2.0)])
+    x = built.record_runner().run(built.model.static_state(u[0]), u)
+    k = int(round((session.sim.time_ns - session.start_time_s * 1e9) / 1e6))
+    assert np.abs(session.sim.stepper.x - x[k]).max() <= 1e-9 * np.abs(x).max()
+    y = session.outputs()
+    assert y['front_left_in_contact'] == 1.0 and y['tyre_lift_off'] is False
+    assert y['rolled_over'] is False
+    assert session.contact_counts()['lift_offs_front_left'] == 0
+
+
+def test_a_slow_ramp_lifts_each_axle_at_its_static_figure_then_rolls_the_truck_over(
+        nonlinear_truck):
+    """Issue 25 item 4: within 1 % of analysis.full_vehicle_rollover's; a rollover is terminal."""
+    from panhard_ros.analysis.full_vehicle_rollover import rollover
+    vehicle, built = nonlinear_truck
+    static = rollover(built.model)
+    session = SimulationSession(built, InputLimits(max_lateral_acceleration_m_per_s2=20.0))
+    ramp = 0.1   # m/s^2 per s
+    lifted, t0 = {}, 100.0
+    level = [0.0] * len(vehicle.wheel_names)
+    for t in t0 + 0.01 * np.arange(int(round(1.1 * static.tip_over_m_per_s2 / ramp / 0.01))):
+        offer_message(session, 'road_profile', joint_state(t, vehicle.wheel_names, level),
+                      None, t)
+        offer_message(session, 'lateral_acceleration', accel(t, y=ramp * (t - t0)), ACCEL, t)
+        offer_message(session, 'longitudinal_acceleration', accel(t), ACCEL, t)
+        session.tick(t)
+        y = session.outputs()
+        for wheel in vehicle.wheel_names:
+            if not y[f'{wheel}_in_contact'] and wheel not in lifted:
+                lifted[wheel] = ramp * (t - t0)
+        if y['rolled_over']:
+            break
+    for lift in static.lifts:
+        assert lifted[lift.wheel] == pytest.approx(lift.value, rel=0.01), lift.wheel
+    assert y['rolled_over'] is True
+    assert all(not lifted.get(w) for w in vehicle.wheel_names if w.endswith('_right'))
+    # Terminal: the state stays where it went over, whatever the inputs do.
+    x = session.sim.stepper.x.copy()
+    for t in t + 0.01 * np.arange(1, 50):
+        offer_message(session, 'lateral_acceleration', accel(t, y=0.0), ACCEL, t)
+        session.tick(t)
+    assert np.array_equal(session.sim.stepper.x, x)

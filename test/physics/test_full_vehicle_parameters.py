@@ -83,7 +83,9 @@ def changed(edit):
      r'payload.ma: listed in vehicle.payloads but has no section'),
     (lambda b: b.update(payload={'mb': {'mass_kg': 10.0}}),
      r'payload: mb not listed in vehicle.payloads'),
-    (lambda b: b['model'].update(kind='nonlinear'), r"model.kind = 'nonlinear'"),
+    (lambda b: b['model'].update(kind='quadratic'), r"model.kind = 'quadratic'"),
+    (lambda b: b['axle']['front'].update(spring_top_height_m=0.4),
+     r'axle.front.spring_top_height_m = 0.4 m: the spring tops must lie above the axle cg'),
     (lambda b: b['vehicle'].update(axles='front'), r"vehicle.axles = 'front': expected a list"),
     (lambda b: b['axle']['rear1'].update(rod_axle_end_side='left'),
      r'axle.rear1.rod_axle_end_side: only an axle with lateral_location panhard_rod has it'),
@@ -91,6 +93,12 @@ def changed(edit):
 def test_a_bad_value_is_named(edit, message):
     with pytest.raises(ParameterError, match=message):
         full_vehicle_from_mapping(changed(edit))
+
+
+def test_a_full_vehicle_file_may_choose_the_nonlinear_model():
+    vehicle, options = full_vehicle_from_mapping(changed(
+        lambda b: b['model'].update(kind='nonlinear')))
+    assert options.kind == 'nonlinear' and vehicle.axle_names == ('front', 'rear1', 'rear2')
 
 
 def test_a_file_error_names_the_file(tmp_path):

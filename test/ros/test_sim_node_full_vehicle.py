@@ -295,12 +295,13 @@ def test_a_field_of_the_other_lateral_location_is_refused_naming_it(ros_context)
                 **{'axle.front.rod_axle_half_track_m': 0.4})])
 
 
-def test_a_recording_of_the_truck_replays_as_run_to_the_bit(ros_context, tmp_path):
+@pytest.mark.parametrize('kind', ['linear', 'nonlinear'])
+def test_a_recording_of_the_truck_replays_as_run_to_the_bit(ros_context, tmp_path, kind):
     """Road per wheel, a_y, a_x and the IMU recorded by sim_node: the replay's state is its."""
     import panhard_ros
     path = tmp_path / 'truck.mcap'
     h = TruckHarness(ros_context, overrides={'recording.path': str(path), 'imu.rate_hz': 200.0,
-                                             'imu.mount_x_m': 2.0})
+                                             'imu.mount_x_m': 2.0, 'model.kind': kind})
     try:
         t0 = h.start()
         samples = np.round(t0 + 0.02 * np.arange(1, 101), 9)
@@ -378,3 +379,48 @@ def test_a_one_axle_full_vehicle_runs_without_pitch(ros_context):
         assert all(m.angular_velocity.y == 0.0 for m in got)
     finally:
         h.close()
+
+
+def test_a_slow_ramp_lifts_the_nonlinear_trucks_wheels_at_the_static_figures(ros_context):
+    """
+    Issue 25 item 4: `model.kind: nonlinear`, a_y ramped at 0.2 m/s^2 a second on /clock.
+
+    Each axle's inner wheel lifts (`tyre_contact`) within 1 % of the static figure
+    (`analysis.full_vehicle_rollover`); the truck then rolls over and stays rolled over.
+    """
+    from panhard_ros.analysis.full_vehicle_rollover import rollover
+    from panhard_ros.physics.full_vehicle_nonlinear import NonlinearFullVehicleModel
+    static = rollover(NonlinearFullVehicleModel(load_full_vehicle(TRUCK)[0]))
+    rig = TruckHarness(ros_context, overrides=[('model.kind', 'nonlinear'),
+                                               ('input.max_lateral_acceleration_m_per_s2',
+                                                20.0)])
+    try:
+        contacts = []
+        rig.driver.create_subscription(JointState, 'tyre_contact', contacts.append, 10000)
+        t0 = rig.start()
+        ramp = 0.2
+        end = 1.1 * static.tip_over_m_per_s2 / ramp
+        for k in range(1, int(end / 0.05) + 1):
+            t = t0 + 0.05 * k
+            rig.deliver(lambda: rig.wheels(t, [0.0] * 6), 'road_profile')
+            rig.deliver(lambda: rig.lateral(t, ramp * (t - t0)), 'lateral_acceleration')
+            rig.deliver(lambda: rig.longitudinal(t, 0.0), 'longitudinal_acceleration')
+            rig.advance(t)
+        assert rig.spin_until(lambda: contacts and dict(zip(
+            contacts[-1].name, contacts[-1].position))['rolled_over'] == 1.0)
+        lifted = {}
+        for msg in contacts:
+            values = dict(zip(msg.name, msg.position))
+            stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9 - t0
+            for wheel in WHEELS:
+                if values[f'{wheel}_in_contact'] == 0.0 and wheel not in lifted:
+                    lifted[wheel] = ramp * stamp
+        for lift in static.lifts:
+            assert lifted[lift.wheel] == pytest.approx(lift.value, rel=0.01), lift.wheel
+        assert not any(w.endswith('_right') for w in lifted)
+        session = rig.node.session
+        assert session.rolled_over
+        counts = session.contact_counts()
+        assert all(counts[f'lift_offs_{lift.wheel}'] >= 1 for lift in static.lifts)
+    finally:
+        rig.close()
