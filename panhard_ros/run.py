@@ -272,11 +272,12 @@ class Run:
 
 class FullVehicleRun(Run):
     """
-    A run of the linear full vehicle (`physics.full_vehicle`): outputs per axle and per wheel.
+    A run of a full vehicle (`physics.full_vehicle`, or its nonlinear form): per axle and wheel.
 
     Its derived outputs: `load_transfer_ratio` (the whole vehicle's: its right tyres' load
-    against its left ones'), `<axle>_load_transfer_ratio`, `<wheel>_in_contact` (a tyre force
-    above zero, `analysis.metrics.off_road`) and `tyre_lift_off` (any wheel off the road).
+    against its left ones'), `<axle>_load_transfer_ratio`, `<wheel>_in_contact` (the linear
+    model's: a tyre force above zero, `analysis.metrics.off_road`; the nonlinear model has its
+    own) and `tyre_lift_off` (any wheel off the road).
     `figures()` are `analysis.metrics.RunMetrics`' of the body and the whole vehicle's tyres, with
     each axle's peak |LTR| and each wheel's smallest force and lift-offs beside them. Its
     parameters are `Run`'s; `inputs` are the full vehicle's (`input_names`).
@@ -305,9 +306,10 @@ class FullVehicleRun(Run):
     def derived_names(self) -> tuple:
         """Return the outputs derived from the model's."""
         v = self.vehicle
+        contacts = () if self.model.nonlinear else tuple(f'{w}_in_contact' for w in v.wheel_names)
         return (('load_transfer_ratio',) + tuple(f'{a}_load_transfer_ratio'
                                                  for a in v.axle_names)
-                + tuple(f'{w}_in_contact' for w in v.wheel_names) + ('tyre_lift_off',))
+                + contacts + ('tyre_lift_off',))
 
     @property
     def output_names(self) -> tuple:
@@ -374,7 +376,9 @@ class FullVehicleRun(Run):
             axle, _, side = wheel.rpartition('_')
             force = self[f'{axle}_tyre_{side}']
             out[f'min_tyre_force_{wheel}_n'] = float(force.min())
-            out[f'tyre_lift_offs_{wheel}'] = lift_offs(off_road(force)[:, None])
+            out[f'tyre_lift_offs_{wheel}'] = (
+                self.events[f'lift_offs_{wheel}'] if self.model.nonlinear
+                else lift_offs(off_road(force)[:, None]))
         if 'sprung_pitch_rad' in self.model.names:
             out['sprung_pitch_peak_deg'] = float(np.degrees(np.abs(
                 self['sprung_pitch_rad'] - self['sprung_pitch_rad'][0]).max()))
@@ -386,5 +390,6 @@ class FullVehicleRun(Run):
         return super().plot(names, fig)
 
     def _title(self) -> str:
-        return (f'linear full vehicle, {len(self.vehicle.axles)} axles, '
+        kind = 'nonlinear' if self.model.nonlinear else 'linear'
+        return (f'{kind} full vehicle, {len(self.vehicle.axles)} axles, '
                 f'{self.model.model.body.mass_kg:g} kg laden body')

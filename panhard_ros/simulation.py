@@ -107,7 +107,8 @@ def simulate(vehicle, scenario_or_inputs, *, model='linear', duration_s=None, st
         actuators' applied values (`physics.roll_plane.INPUT_NAMES`).
     model : {'linear', 'nonlinear'} or ModelOptions, optional
         'linear': the vehicle's linear model (its file's DOF and overturning moment);
-        'nonlinear': the 5-DOF model at any angle with tyres that lift and slide.
+        'nonlinear': the 5-DOF model at any angle with tyres that lift and slide (a full
+        vehicle: `physics.full_vehicle_nonlinear`, the same physics on every axle).
     duration_s : float, optional
         Scenario time simulated, s (a scenario: required; an input record: its length).
     step_s : float, optional
@@ -137,7 +138,8 @@ def simulate(vehicle, scenario_or_inputs, *, model='linear', duration_s=None, st
     -------
     Run
         n = duration_s / step_s + 1 steps from time 0 (rest under the first inputs); for a
-        full vehicle a `FullVehicleRun` (linear, open loop: `inputs` as (n, n_inputs) rows of
+        full vehicle a `FullVehicleRun` (linear or nonlinear, open loop: `inputs` as
+        (n, n_inputs) rows of
         `physics.full_vehicle.input_names`, or a scenario under its front wheels; a pothole
         with the seeds' `pothole_wheels` I, III or V under those wheels at once).
 
@@ -155,14 +157,17 @@ def simulate(vehicle, scenario_or_inputs, *, model='linear', duration_s=None, st
     params, file_options = ((vehicle.parameters, vehicle.options) if isinstance(vehicle, Vehicle)
                             else (vehicle, ModelOptions()))
     if isinstance(params, FullVehicleParameters):
-        if model != 'linear' or controller is not None or actuators is not None:
-            raise ValueError('a full vehicle runs linear and open loop for now (model, '
-                             "controller and actuators are the roll plane's)")
+        if controller is not None or actuators is not None:
+            raise ValueError('a full vehicle runs open loop for now (controller and actuators '
+                             "are the roll plane's)")
+        options = _options(model, ModelOptions())
         grid, u = _full_vehicle_inputs(params, scenario_or_inputs, duration_s, step_s, seed,
                                        speed_m_per_s)
-        built = build_model(params, ModelOptions(), step_s, hold, 0.0)
-        x = built.record_runner().run(built.model.static_state(u[0]), u)
-        return FullVehicleRun(grid, x, u, built, imu_mount_m=imu_mount_m)
+        built = build_model(params, options, step_s, hold, 0.0)
+        runner = built.record_runner()
+        x = runner.run(built.model.static_state(u[0]), u)
+        return FullVehicleRun(grid, x, u, built, imu_mount_m=imu_mount_m,
+                              events=runner.counts() if built.nonlinear else None)
     options = _options(model, file_options)
     grid, u = _inputs(scenario_or_inputs, duration_s, step_s, seed)
     if controller is None:

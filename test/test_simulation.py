@@ -220,8 +220,28 @@ def test_a_full_vehicle_run_has_its_axles_and_wheels_labelled(truck):
     assert repr(run).startswith('<FullVehicleRun 3 axles, 501 steps')
 
 
+def test_a_nonlinear_full_vehicle_run_counts_each_wheels_lift_offs(truck):
+    """A lane change at 5 m/s^2 lifts the tandem's inner wheels (load B) and no front one."""
+    settings = ScenarioSettings(scenario='lane_change', duration_s=4.0,
+                                lateral_amplitude_m_per_s2=5.0, lateral_frequency_hz=0.25)
+    run = panhard_ros.simulate(truck, settings, duration_s=4.0, model='nonlinear')
+    assert run.model.nonlinear and run.model.model.n_coordinates == 14
+    assert repr(run).startswith('<FullVehicleRun 3 axles, 4001 steps')
+    figures = run.figures()
+    for wheel in ('rear1_left', 'rear2_left'):
+        assert figures[f'tyre_lift_offs_{wheel}'] == run.events[f'lift_offs_{wheel}'] >= 1
+        # The model's own contact: off the road, its tyre carries nothing (never pulls).
+        off = run[f'{wheel}_in_contact'] == 0.0
+        axle, _, side = wheel.rpartition('_')
+        assert off.any() and np.all(run[f'{axle}_tyre_{side}'][off] == 0.0)
+    assert figures['tyre_lift_offs_front_left'] == 0 and run['tyre_lift_off'].max() == 1.0
+    assert min(run[f'{a}_tyre_{s}'].min() for a in ('front', 'rear1', 'rear2')
+               for s in ('left', 'right')) >= 0.0
+    assert run._title().startswith('nonlinear full vehicle')
+
+
 def test_a_full_vehicle_refuses_what_it_does_not_have(truck):
-    with pytest.raises(ValueError, match='linear and open loop'):
-        panhard_ros.simulate(truck, 'lane_change', duration_s=1.0, model='nonlinear')
+    with pytest.raises(ValueError, match='open loop'):
+        panhard_ros.simulate(truck, 'lane_change', duration_s=1.0, controller='roll_lqr')
     with pytest.raises(ValueError, match=r'expected \(samples, 14\)'):
         panhard_ros.simulate(truck, np.zeros((10, 5)))
