@@ -472,6 +472,43 @@ class NonlinearFullVehicleModel:
         return _kernel().advance(x, u_start, rows, dt_s, foh, mode, self.data, counters, work,
                                  states)
 
+    # --- the reference's protocol (physics.nonlinear.reference_simulate) ------------------------
+    @property
+    def n_switches(self) -> int:
+        """Return the number of switching functions: each tyre's contact, then its slide."""
+        return 2 * self.n_tyres
+
+    @property
+    def road_columns(self) -> range:
+        """Return the inputs' road heights, tyre by tyre."""
+        return range(self.n_tyres)
+
+    def switching_functions(self, x, u, slope, mode) -> np.ndarray:
+        """Return the switching functions under `mode` (`full_vehicle_kernel.switching`)."""
+        g = np.zeros(self.n_switches)
+        _kernel().switching(self.full_state(x), self.inputs(u), np.asarray(slope, float),
+                            self._modes(mode), self.data, self._work, g)
+        return g
+
+    def switch_is_active(self, mode, k) -> bool:
+        """Return whether switch k is on under `mode`."""
+        return bool(_kernel().switch_active(self._modes(mode), k))
+
+    def switch_mode(self, x, u, mode, k):
+        """Switch `mode` across switch k at x (both in place; `full_vehicle_kernel.switch`)."""
+        _kernel().switch(x, self.inputs(u), mode, self.data, self._work, k)
+
+    def hold_slides(self, x, u, mode):
+        """Hold each sliding tyre's anchor on the friction limit (in place)."""
+        _kernel().hold_slides(x, self.inputs(u), mode, self.data, self._work)
+
+    def simulate(self, x0, u, duration_s: float, rtol=1e-11, atol=1e-12, max_step=2.5e-4,
+                 t_eval=None, breakpoints_s=()):
+        """Integrate from x0 with scipy's DOP853, the switches located: `reference_simulate`."""
+        from .nonlinear import reference_simulate
+        return reference_simulate(self, x0, u, duration_s, rtol, atol, max_step, t_eval,
+                                  breakpoints_s)
+
     @property
     def system(self) -> 'NonlinearFullVehicleOutputs':
         """Return the labelled outputs (the linear full vehicle's names, and the contacts)."""

@@ -353,93 +353,32 @@ class NonlinearRollPlaneModel:
 
     def simulate(self, x0, u, duration_s: float, rtol=1e-11, atol=1e-12, max_step=2.5e-4,
                  t_eval=None, breakpoints_s=()):
-        """
-        Integrate from x0 for `duration_s` with scipy's DOP853: (times, states (n, 12), switches).
+        """Integrate from x0 with scipy's DOP853, the switches located: `reference_simulate`."""
+        return reference_simulate(self, x0, u, duration_s, rtol, atol, max_step, t_eval,
+                                  breakpoints_s)
 
-        u is an input vector or a function of time; `breakpoints_s` are times where it has kinks
-        (the integration restarts there). Each tyre keeps its mode (off the road, sticking or
-        sliding) between switches: the integration stops where a switching function changes sign
-        and restarts with the mode switched (the kernel's `switching` and `switch`, the fixed-step
-        integrator's), so no step spans a lift-off, a landing or the start or end of a slide.
-        `t_eval` asks for the states at given times instead of at the solver's steps. `switches`
-        lists (time, switch: 0, 1 each tyre's contact and 2, 3 its slide, new mode). The solver
-        finds a switch where its function changes sign over a step; `max_step` keeps a step short
-        enough (a quarter of the node's millisecond) that it does not hold two of a function's
-        roots, such as a slide's start just before a lift-off (the root finder may take either,
-        and the later one loses the slide). A slide's
-        end takes the road's rate as the difference of u within the stretch (the secant between
-        breakpoints of interpolated samples, as the fixed-step integrator takes it).
-        """
-        from scipy.integrate import solve_ivp
+    # --- the reference's protocol (reference_simulate) ------------------------------------------
+    n_switches = property(lambda self: _kernel().N_SWITCHES,
+                          doc="The switching functions: each tyre's contact, then its slide.")
+    road_columns = (ROAD_LEFT, ROAD_RIGHT)
 
-        k = _kernel()
-        inputs = u if callable(u) else (lambda _, c=np.asarray(u, float): c)
-        x = np.concatenate(self._state(x0))
-        mode = self.modes(x, inputs(0.0))
-        t = 0.0
-        ends = sorted({float(b) for b in breakpoints_s if 0.0 < b < duration_s} | {duration_s})
-        times, states, switches = [np.array([t])], [x[None, :]], []
-        wanted = None if t_eval is None else np.asarray(t_eval, float)
-        if wanted is not None:
-            at_start = wanted[wanted <= 0.0]
-            times, states = [at_start], [np.repeat(x[None, :], len(at_start), axis=0)]
-        start = 0.0
-        for end in ends:
-            def slope(time_s, start=start, end=end):
-                """Return the road's rate at time_s from u inside [start, end] (one-sided)."""
-                step = 1e-6 * (end - start)
-                lo, hi = max(start, time_s - step), min(end, time_s + step)
-                rows = full_inputs(inputs(hi)) - full_inputs(inputs(lo))
-                return rows[[ROAD_LEFT, ROAD_RIGHT]] / (hi - lo)
+    def switching_functions(self, x, u, slope, mode) -> np.ndarray:
+        """Return the switching functions under `mode` (`nonlinear_kernel.switching`)."""
+        g = np.zeros(_kernel().N_SWITCHES)
+        _kernel().switching(x, full_inputs(u), slope, mode, self.parameter_vector, g)
+        return g
 
-            # A switching function on the other side already where the stretch starts (the
-            # road's rate steps at a breakpoint): switch there, as the fixed-step integrator
-            # does at a step's start.
-            g, u_t = np.zeros(k.N_SWITCHES), full_inputs(inputs(t))
-            k.switching(x, u_t, slope(t), mode, self.parameter_vector, g)
-            for i in range(k.N_SWITCHES):
-                if (g[i] > 0.0) != k.switch_active(mode, i):
-                    x = x.copy()
-                    k.switch(x, u_t, mode, self.parameter_vector, i)
-                    switches.append((t, i, int(mode[i % 2])))
-                    k.switching(x, u_t, slope(t), mode, self.parameter_vector, g)
-            while t < end:
-                events = []
-                for switch in range(k.N_SWITCHES):
-                    def event(time_s, y, switch=switch, m=mode.copy()):
-                        g = np.zeros(k.N_SWITCHES)
-                        k.switching(y, full_inputs(inputs(time_s)), slope(time_s), m,
-                                    self.parameter_vector, g)
-                        return g[switch]
-                    event.terminal = True
-                    event.direction = -1.0 if k.switch_active(mode, switch) else 1.0
-                    events.append(event)
-                # The solver's steps, or the wanted times in this stretch and its end.
-                segment = None if wanted is None else np.append(
-                    wanted[(wanted > t) & (wanted < end)], end)
-                sol = solve_ivp(lambda time_s, y, m=mode.copy(): self.derivative(
-                    y, inputs(time_s), m), (t, end), x, method='DOP853', rtol=rtol, atol=atol,
-                    max_step=max_step, events=events, t_eval=segment)
-                if not sol.success:
-                    raise ArithmeticError(f'integration failed at t = {t} s: {sol.message}')
-                y = np.asarray(sol.y).reshape(N_STATES, -1).T
-                solver_t = np.asarray(sol.t, float)
-                for time_s, row in zip(solver_t, y):
-                    k.hold_slides(row, full_inputs(inputs(time_s)), mode, self.parameter_vector)
-                keep = slice(1, None) if wanted is None else np.isin(solver_t, wanted)
-                times.append(solver_t[keep])
-                states.append(y[keep])
-                if sol.status == 1:
-                    # The earliest of the switches the last step found (terminal: each once).
-                    switch = min((i for i in range(k.N_SWITCHES) if len(sol.t_events[i])),
-                                 key=lambda i: sol.t_events[i][0])
-                    t, x = float(sol.t_events[switch][0]), sol.y_events[switch][0].copy()
-                    k.switch(x, full_inputs(inputs(t)), mode, self.parameter_vector, switch)
-                    switches.append((t, switch, int(mode[switch % 2])))
-                else:
-                    t, x = end, y[-1]
-            start = end
-        return np.concatenate(times), np.concatenate(states), switches
+    def switch_is_active(self, mode, k) -> bool:
+        """Return whether switch k is on under `mode`."""
+        return bool(_kernel().switch_active(mode, k))
+
+    def switch_mode(self, x, u, mode, k):
+        """Switch `mode` across switch k at x (both in place; `nonlinear_kernel.switch`)."""
+        _kernel().switch(x, full_inputs(u), mode, self.parameter_vector, k)
+
+    def hold_slides(self, x, u, mode):
+        """Hold each sliding tyre's anchor on the friction limit (in place)."""
+        _kernel().hold_slides(x, full_inputs(u), mode, self.parameter_vector)
 
     # --- equilibria -----------------------------------------------------------------------------
     def static_coordinates(self, u=None, sprung_force_n=(0.0, 0.0),
@@ -581,6 +520,108 @@ def compile_integrator() -> None:
               model.parameter_vector, np.zeros(k.N_COUNTERS), k.make_work(),
               np.zeros((0, N_STATES)))
     model.system.output_of(x, np.zeros(N_INPUTS), mode)
+
+
+def reference_simulate(model, x0, u, duration_s: float, rtol=1e-11, atol=1e-12,
+                       max_step=2.5e-4, t_eval=None, breakpoints_s=()):
+    """
+    Integrate a nonlinear model from x0 for `duration_s` with scipy's DOP853.
+
+    Return (times, states (n, model.n_states), switches). Either nonlinear model (the roll
+    plane's or a full vehicle's: their `switching_functions`, `switch_mode`, `switch_is_active`,
+    `hold_slides` and `derivative`). u is an input vector or a function of time;
+    `breakpoints_s` are times where it has kinks (the integration restarts there). Each tyre
+    keeps its mode (off the road, sticking or sliding) between switches: the integration stops
+    where a switching function changes sign and restarts with the mode switched (the kernel's
+    switching functions and switch, the fixed-step integrator's), so no step spans a lift-off, a
+    landing or the start or end of a slide. `t_eval` asks for the states at given times instead
+    of at the solver's steps. `switches` lists (time, switch, new mode of its tyre): switch k < n
+    is tyre k's contact, n + k its slide (n tyres). The solver finds a switch where its function
+    changes sign over a step; `max_step` keeps a step short enough (a quarter of the node's
+    millisecond) that it does not hold two of a function's roots, such as a slide's start just
+    before a lift-off (the root finder may take either, and the later one loses the slide). A
+    slide's end takes the road's rate as the difference of u within the stretch (the secant
+    between breakpoints of interpolated samples, as the fixed-step integrator takes it).
+    """
+    from scipy.integrate import solve_ivp
+
+    n_switches = model.n_switches
+    n_tyres = n_switches // 2
+    road = list(model.road_columns)
+    inputs = u if callable(u) else (lambda _, c=np.asarray(u, float): c)
+    x = model.full_state(x0).copy()
+    mode = model.modes(x, inputs(0.0))
+    t = 0.0
+    ends = sorted({float(b) for b in breakpoints_s if 0.0 < b < duration_s} | {duration_s})
+    times, states, switches = [np.array([t])], [x[None, :]], []
+    wanted = None if t_eval is None else np.asarray(t_eval, float)
+    if wanted is not None:
+        at_start = wanted[wanted <= 0.0]
+        times, states = [at_start], [np.repeat(x[None, :], len(at_start), axis=0)]
+    start = 0.0
+    for end in ends:
+        def slope(time_s, start=start, end=end):
+            """Return the road's rate at time_s from u inside [start, end] (one-sided)."""
+            step = 1e-6 * (end - start)
+            lo, hi = max(start, time_s - step), min(end, time_s + step)
+            rows = model.inputs(inputs(hi)) - model.inputs(inputs(lo))
+            return np.ascontiguousarray(rows[road] / (hi - lo))
+
+        # A switching function on the other side already where the stretch starts (the road's
+        # rate steps at a breakpoint): switch there, as the fixed-step integrator does at a
+        # step's start.
+        u_t = inputs(t)
+        g = model.switching_functions(x, u_t, slope(t), mode)
+        for i in range(n_switches):
+            if (g[i] > 0.0) != model.switch_is_active(mode, i):
+                x = x.copy()
+                model.switch_mode(x, u_t, mode, i)
+                switches.append((t, i, int(mode[i % n_tyres])))
+                g = model.switching_functions(x, u_t, slope(t), mode)
+        while t < end:
+            events = []
+            # The solver asks each switch's event at the same (t, y): one evaluation serves all.
+            last = {}
+
+            def switching(time_s, y, m=mode.copy(), last=last):
+                key = (time_s, y.tobytes())
+                if last.get('key') != key:
+                    last['key'] = key
+                    last['g'] = model.switching_functions(y, inputs(time_s), slope(time_s), m)
+                return last['g']
+
+            for switch in range(n_switches):
+                def event(time_s, y, switch=switch):
+                    return switching(time_s, y)[switch]
+                event.terminal = True
+                event.direction = -1.0 if model.switch_is_active(mode, switch) else 1.0
+                events.append(event)
+            # The solver's steps, or the wanted times in this stretch and its end.
+            segment = None if wanted is None else np.append(
+                wanted[(wanted > t) & (wanted < end)], end)
+            sol = solve_ivp(lambda time_s, y, m=mode.copy(): model.derivative(
+                y, inputs(time_s), m), (t, end), x, method='DOP853', rtol=rtol, atol=atol,
+                max_step=max_step, events=events, t_eval=segment)
+            if not sol.success:
+                raise ArithmeticError(f'integration failed at t = {t} s: {sol.message}')
+            y = np.asarray(sol.y).reshape(model.n_states, -1).T
+            solver_t = np.asarray(sol.t, float)
+            for time_s, row in zip(solver_t, y):
+                model.hold_slides(row, inputs(time_s), mode)
+            keep = slice(1, None) if wanted is None else np.isin(solver_t, wanted)
+            times.append(solver_t[keep])
+            states.append(y[keep])
+            if sol.status == 1:
+                # The earliest of the switches the last step found (terminal: each once).
+                switch = min((i for i in range(n_switches) if len(sol.t_events[i])),
+                             key=lambda i: sol.t_events[i][0])
+                t, x = float(sol.t_events[switch][0]), sol.y_events[switch][0].copy()
+                model.switch_mode(x, inputs(t), mode, switch)
+                switches.append((t, switch, int(mode[switch % n_tyres])))
+            else:
+                t, x = end, y[-1]
+        start = end
+    return np.concatenate(times), np.concatenate(states), switches
 
 
 def small_motion_limit(vehicle: VehicleParameters) -> RollPlaneModel:

@@ -268,3 +268,30 @@ def test_the_mass_matrix_and_forces_are_the_5_dof_models():
                                                                  'aroll'):
             base = f'unsprung_{base}'
         assert value == pytest.approx(expected[base], rel=1e-12, abs=1e-9), name
+
+
+def test_the_fixed_step_integrator_matches_dop853_on_the_seeds_pothole():
+    """
+    Issue 25 item 6: <= 1e-6 of the peak roll against solve_ivp DOP853 at rtol 1e-11.
+
+    Load E, excitation V, the 50 mm pothole at 60 km/h: the second into it (measured: 3e-14).
+    The reference restarts at each of the inputs' samples (their kinks).
+    """
+    vehicle = truck('e')
+    model = NonlinearFullVehicleModel(vehicle)
+    t = 12.65 + np.arange(1001) * DT
+    u = seed_pothole_inputs(vehicle, 'V', 'w50_60', t)
+    x0 = model.static_state(u[0])
+    fixed = np.vstack([x0, Stepper(model, x0, u[0]).run(u[1:])])
+    grid = t - t[0]
+
+    def inputs(s):
+        return np.array([np.interp(s, grid, u[:, i]) for i in range(u.shape[1])])
+    _, reference, _ = model.simulate(x0, inputs, grid[-1], t_eval=grid, breakpoints_s=grid)
+    roll = model.coordinate_names.index('sprung_roll_rad')
+    peak = np.abs(reference[:, roll] - reference[0, roll]).max()
+    assert peak > np.radians(1.0)
+    assert np.abs(fixed[:, roll] - reference[:, roll]).max() <= 1e-6 * peak
+    for i, name in enumerate(model.coordinate_names[:-1]):   # (the beam barely pitches)
+        scale = np.ptp(reference[:, i])
+        assert np.abs(fixed[:, i] - reference[:, i]).max() <= 1e-6 * scale, name
