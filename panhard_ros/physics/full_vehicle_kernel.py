@@ -83,13 +83,25 @@ N_FORCES = len(FORCE_FIELDS)
 COUNTER_BLOCKS = ('lift_offs', 'landings', 'airborne_s')
 C_LIFT_OFFS, C_LANDINGS, C_AIRBORNE = range(3)
 
+# The frames (Data.frames): the body and each axle, each an origin (a point's row, a chain) and
+# the angle coordinate that turns it. A point of an element is also a lever on its frame
+# (Data.locals, parallel to Data.points: its frame, -1 for none; its lever from the origin,
+# unrotated; two shears): `evaluate` takes every element's point from its frame's origin and
+# gathers the forces on a frame into one force and moment at its origin, so each point costs a
+# rotation, and each frame's chain is walked once.
+F_ORIGIN, F_ANGLE = range(2)
+(L_FRAME, L_Y, L_Z, L_SHEAR_A, L_SHEAR_A_COEF, L_SHEAR_B, L_SHEAR_B_COEF) = range(7)
+LOCAL_FIELDS = 7
+# A frame's state in Work.frame_state: origin, its velocity, cos and sin of its angle, its rate.
+(S_Y, S_Z, S_VY, S_VZ, S_COS, S_SIN, S_RATE) = range(7)
+
 Data = namedtuple('Data', 'points axles constants inertia inverse_mass angles variable_cgs '
-                  'cg_masses output_angles')
+                  'cg_masses output_angles frames locals')
 Work = namedtuple('Work', 'stages x u forces acc gen trial end g u_previous g_start g_end slope '
-                  'cosines sines mass jy jz by_state')
+                  'cosines sines mass jy jz by_state frame_state frame_wrench')
 
 
-def make_work(n_coordinates: int, n_axles: int, n_inputs: int) -> Work:
+def make_work(n_coordinates: int, n_axles: int, n_inputs: int, n_frames: int) -> Work:
     """Allocate the work arrays of one integration of a vehicle of this size."""
     n_states = 2 * n_coordinates + 2 * n_axles
     n_switches = 4 * n_axles
@@ -99,7 +111,8 @@ def make_work(n_coordinates: int, n_axles: int, n_inputs: int) -> Work:
                 np.zeros(n_inputs), np.zeros(n_switches), np.zeros(n_switches),
                 np.zeros(2 * n_axles), np.ones(n_coordinates), np.zeros(n_coordinates),
                 np.zeros((n_coordinates, n_coordinates)), np.zeros(n_coordinates),
-                np.zeros(n_coordinates), np.full(2 * n_axles, BY_STATE, dtype=np.int64))
+                np.zeros(n_coordinates), np.full(2 * n_axles, BY_STATE, dtype=np.int64),
+                np.zeros((n_frames, 7)), np.zeros((n_frames, 3)))
 
 
 @_inline
@@ -123,6 +136,19 @@ def _lever(row, k, cosines, sines):
 
 
 @_inline
+def _shears(row, first, x, n):
+    """Return a row's two shears' (z, vz): coefficient times coordinate, and rate, from `first`."""
+    dz = dvz = 0.0
+    for k in range(2):
+        a = int(row[first + 2 * k])
+        if a >= 0:
+            coef = row[first + 2 * k + 1]
+            dz += coef * x[a]
+            dvz += coef * x[n + a]
+    return dz, dvz
+
+
+@_inline
 def _point(row, x, n, cosines, sines):
     """
     Return a point's (y, z, vy, vz, gy, gz): position, velocity, acceleration's quadratic part.
@@ -138,12 +164,9 @@ def _point(row, x, n, cosines, sines):
     if tz >= 0:
         pz += x[tz]
         vz += x[n + tz]
-    for k in range(2):
-        a = int(row[P_SHEAR_A + 2 * k])
-        if a >= 0:
-            coef = row[P_SHEAR_A_COEF + 2 * k]
-            pz += coef * x[a]
-            vz += coef * x[n + a]
+    dz, dvz = _shears(row, P_SHEAR_A, x, n)
+    pz += dz
+    vz += dvz
     for k in range(int(row[P_LEVERS])):
         a, c, ly, lz = _lever(row, k, cosines, sines)
         w = c * x[n + a]
@@ -204,6 +227,54 @@ def point_jacobian(data, x, index, position, jacobian):
     py, pz, _, _, _, _ = _point(row, x, n, cosines, sines)
     position[0], position[1] = py, pz
     _jacobian(row, cosines, sines, jacobian[0], jacobian[1])
+
+
+@_inline
+def _frames(x, data, n, cosines, sines, state, wrench):
+    """Fill each frame's state (origin, velocity, cos, sin, rate) and clear its wrench."""
+    for f in range(data.frames.shape[0]):
+        py, pz, vy, vz, _, _ = _point(data.points[int(data.frames[f, F_ORIGIN])], x, n,
+                                      cosines, sines)
+        a = int(data.frames[f, F_ANGLE])
+        state[f, S_Y], state[f, S_Z], state[f, S_VY], state[f, S_VZ] = py, pz, vy, vz
+        state[f, S_COS], state[f, S_SIN], state[f, S_RATE] = cosines[a], sines[a], x[n + a]
+        wrench[f, 0] = wrench[f, 1] = wrench[f, 2] = 0.0
+
+
+@_inline
+def _local(row, x, n, state):
+    """Return a frame point's (y, z, vy, vz, lever y, lever z), its lever turned."""
+    f = int(row[L_FRAME])
+    co, si = state[f, S_COS], state[f, S_SIN]
+    ly = co * row[L_Y] - si * row[L_Z]
+    lz = si * row[L_Y] + co * row[L_Z]
+    w = state[f, S_RATE]
+    py, pz = state[f, S_Y] + ly, state[f, S_Z] + lz
+    vy, vz = state[f, S_VY] - w * lz, state[f, S_VZ] + w * ly
+    dz, dvz = _shears(row, L_SHEAR_A, x, n)
+    return py, pz + dz, vy, vz + dvz, ly, lz
+
+
+@_inline
+def _apply_local(row, ly, lz, fy, fz, wrench, gen):
+    """Add a force at a frame point to its frame's wrench (and its shears' forces to gen)."""
+    f = int(row[L_FRAME])
+    wrench[f, 0] += fy
+    wrench[f, 1] += fz
+    wrench[f, 2] += ly * fz - lz * fy
+    for k in range(2):
+        a = int(row[L_SHEAR_A + 2 * k])
+        if a >= 0:
+            gen[a] += row[L_SHEAR_A_COEF + 2 * k] * fz
+
+
+@_inline
+def _apply_frames(data, cosines, sines, wrench, gen):
+    """Add each frame's gathered force at its origin and its moment on its angle to gen."""
+    for f in range(data.frames.shape[0]):
+        _apply(data.points[int(data.frames[f, F_ORIGIN])], cosines, sines, wrench[f, 0],
+               wrench[f, 1], gen)
+        gen[int(data.frames[f, F_ANGLE])] += wrench[f, 2]
 
 
 @_inline
@@ -315,8 +386,10 @@ def evaluate(x, u, mode, data, extra_y, extra_z, work):
     n_axles = int(const[G_AXLES])
     n_tyres = 2 * n_axles
     cosines, sines, gen, forces, acc = work.cosines, work.sines, work.gen, work.forces, work.acc
+    state, wrench = work.frame_state, work.frame_wrench
     _trig(x, data, cosines, sines)
-    points = data.points
+    _frames(x, data, n, cosines, sines, state, wrench)
+    locals_ = data.locals
     for i in range(n):
         gen[i] = 0.0
     g = const[G_GRAVITY]
@@ -329,10 +402,10 @@ def evaluate(x, u, mode, data, extra_y, extra_z, work):
             side = element % 2
             top_index = A_SPRING_TOP if element < 2 else A_DAMPER_TOP
             bottom_index = A_SPRING_BOTTOM if element < 2 else A_DAMPER_BOTTOM
-            top = points[int(a[top_index + side])]
-            bottom = points[int(a[bottom_index + side])]
-            ty, tz, tvy, tvz, _, _ = _point(top, x, n, cosines, sines)
-            by, bz, bvy, bvz, _, _ = _point(bottom, x, n, cosines, sines)
+            top = locals_[int(a[top_index + side])]
+            bottom = locals_[int(a[bottom_index + side])]
+            ty, tz, tvy, tvz, tly, tlz = _local(top, x, n, state)
+            by, bz, bvy, bvz, bly, blz = _local(bottom, x, n, state)
             dy, dz = ty - by, tz - bz
             distance = math.sqrt(dy * dy + dz * dz)
             ey, ez = dy / distance, dz / distance
@@ -342,16 +415,18 @@ def evaluate(x, u, mode, data, extra_y, extra_z, work):
             else:
                 f = -a[A_C] * (ey * (tvy - bvy) + ez * (tvz - bvz))
                 forces[axle, F_DAMPER + side] = f
-            _apply(top, cosines, sines, f * ey, f * ez, gen)
-            _apply(bottom, cosines, sines, -f * ey, -f * ez, gen)
+            _apply_local(top, tly, tlz, f * ey, f * ez, wrench, gen)
+            _apply_local(bottom, bly, blz, -f * ey, -f * ez, wrench, gen)
             on_y -= f * ey
             on_z -= f * ez
         # Tyres: unilateral contacts on the road.
         for side in range(2):
             t = 2 * axle + side
-            row = points[int(a[A_TYRE + side])]
-            py, vy, _, compression, vertical, sw = _tyre(x, u, data, axle, side, n, n_tyres,
-                                                         cosines, sines)
+            row = locals_[int(a[A_TYRE + side])]
+            py, pz, vy, vz, ly, lz = _local(row, x, n, state)
+            compression = u[t] - pz + a[A_TYRE_FREE + side]
+            vertical = a[A_KT] * compression + a[A_CT] * (u[n_tyres + t] - vz)
+            sw = min(a[A_KT] * compression, vertical)
             forces[axle, F_SWITCH + side] = sw
             anchor = 2 * n + t
             if _on_road(mode[t], sw):
@@ -360,7 +435,7 @@ def evaluate(x, u, mode, data, extra_y, extra_z, work):
                 forces[axle, F_TYRE_LATERAL + side] = lateral
                 forces[axle, F_CONTACT + side] = 1.0
                 forces[axle, F_ANCHOR_RATE + side] = anchor_rate
-                _apply(row, cosines, sines, lateral, vertical, gen)
+                _apply_local(row, ly, lz, lateral, vertical, wrench, gen)
                 on_y += lateral
                 on_z += vertical
             else:
@@ -370,23 +445,28 @@ def evaluate(x, u, mode, data, extra_y, extra_z, work):
                 forces[axle, F_ANCHOR_RATE + side] = vy
         # A lateral spring and damper between the axle and the body, along y.
         if a[A_LINK_KIND] == LINK_LATERAL_SPRING:
-            on_axle = points[int(a[A_LINK_AXLE])]
-            on_body = points[int(a[A_LINK_BODY])]
-            ay_, _, avy, _, _, _ = _point(on_axle, x, n, cosines, sines)
-            byy, _, bvy_, _, _, _ = _point(on_body, x, n, cosines, sines)
+            on_axle = locals_[int(a[A_LINK_AXLE])]
+            on_body = locals_[int(a[A_LINK_BODY])]
+            ay_, _, avy, _, aly, alz = _local(on_axle, x, n, state)
+            byy, _, bvy_, _, bly_, blz_ = _local(on_body, x, n, state)
             f = -a[A_LINK_K] * (ay_ - byy - a[A_LINK_FREE]) - a[A_LINK_C] * (avy - bvy_)
             forces[axle, F_LINK] = f
-            _apply(on_axle, cosines, sines, f, 0.0, gen)
-            _apply(on_body, cosines, sines, -f, 0.0, gen)
+            _apply_local(on_axle, aly, alz, f, 0.0, wrench, gen)
+            _apply_local(on_body, bly_, blz_, -f, 0.0, wrench, gen)
             on_y += f
         # The axle's weight and the d'Alembert force of a_y.
         mass = a[A_MASS]
-        _apply(points[int(a[A_CG])], cosines, sines, -mass * a_y, -mass * g, gen)
+        row = locals_[int(a[A_CG])]
+        _, _, _, _, ly, lz = _local(row, x, n, state)
+        _apply_local(row, ly, lz, -mass * a_y, -mass * g, wrench, gen)
         forces[axle, F_ON_AXLE_Y] = on_y - mass * a_y
         forces[axle, F_ON_AXLE_Z] = on_z - mass * g
     body_mass = const[G_BODY_MASS]
-    _apply(points[int(const[G_BODY_CG])], cosines, sines, -body_mass * a_y + extra_y,
-           -body_mass * g + extra_z, gen)
+    row = locals_[int(const[G_BODY_CG])]
+    _, _, _, _, ly, lz = _local(row, x, n, state)
+    _apply_local(row, ly, lz, -body_mass * a_y + extra_y, -body_mass * g + extra_z, wrench, gen)
+    _apply_frames(data, cosines, sines, wrench, gen)
+    points = data.points
     pitch = int(const[G_PITCH])
     if pitch >= 0:
         gen[pitch] -= body_mass * const[G_PITCH_ARM] * u[2 * n_tyres + 1]

@@ -67,6 +67,31 @@ class _Points:
         return len(self.rows) - 1
 
 
+def _local_row(frame: int, r, shears) -> np.ndarray:
+    """Return a point's row in `Data.locals`: its frame, lever and up to two shears."""
+    k = _kernel()
+    row = np.zeros(k.LOCAL_FIELDS)
+    row[k.L_FRAME], row[k.L_Y], row[k.L_Z] = frame, r[0], r[1]
+    row[[k.L_SHEAR_A, k.L_SHEAR_B]] = -1.0
+    if len(shears) > 2:
+        raise ValueError(f'a point with {len(shears)} shears (at most 2)')
+    for i, (a, coef) in enumerate(shears):
+        row[k.L_SHEAR_A + 2 * i], row[k.L_SHEAR_A_COEF + 2 * i] = a, coef
+    return row
+
+
+class FramePoint(NamedTuple):
+    """A point fixed on a frame: its lever from the frame's origin (unrotated) and its shears."""
+
+    frame: int
+    r: tuple
+    shears: tuple = ()
+
+    def then(self, shears=()) -> 'FramePoint':
+        """Return this point with more shears."""
+        return FramePoint(self.frame, self.r, self.shears + tuple(shears))
+
+
 class Chain(NamedTuple):
     """A point's kinematics before it is a row: translations, shears and levers."""
 
@@ -160,12 +185,18 @@ class NonlinearFullVehicleModel:
             body_origin = Chain((body_y, body_z), (), ())
             body_ref, x_ref = np.array([yc, zc]), xc
 
-        def body_point(x, y, z) -> Chain:
-            shears = ((pitch, -(x - x_ref)),) if pitch >= 0 else ()
-            return body_origin.then((roll, 1.0, y - body_ref[0], z - body_ref[1]),
-                                    shears=shears)
+        # Frames: the body and each axle, each an origin (a chain) turned by one angle.
+        frames = [(body_origin, roll)]
 
-        def support_point(axle, y, z) -> Chain:
+        def chain_of(point: FramePoint) -> Chain:
+            origin, angle = frames[point.frame]
+            return origin.then((angle, 1.0, *point.r), shears=point.shears)
+
+        def body_point(x, y, z) -> FramePoint:
+            shears = ((pitch, -(x - x_ref)),) if pitch >= 0 else ()
+            return FramePoint(0, (y - body_ref[0], z - body_ref[1]), shears)
+
+        def support_point(axle, y, z) -> FramePoint:
             x = v.axle[axle].x_m
             carried = v.bogie_of(axle)
             if carried is None:
@@ -178,21 +209,30 @@ class NonlinearFullVehicleModel:
         for i, (name, a) in enumerate(zip(v.axle_names, v.axles)):
             if i == base or a.lateral_location != 'panhard_rod':
                 ty, tz, roll_a = idx[name][:3]
-                axle_frames[name] = (Chain((ty, tz), (), ()), roll_a, np.zeros(2))
+                origin, offset = Chain((ty, tz), (), ()), np.zeros(2)
             else:
                 rod_a, roll_a = idx[name]
-                e_local, s_ref = rod_joints(a)
+                offset, s_ref = rod_joints(a)
                 s = a.axle_end_sign
-                frame = body_point(a.x_m, *s_ref).then((rod_a, -s, s * a.rod_length_m, 0.0))
-                axle_frames[name] = (frame, roll_a, e_local)
+                origin = chain_of(body_point(a.x_m, *s_ref)).then(
+                    (rod_a, -s, s * a.rod_length_m, 0.0))
+            frames.append((origin, roll_a))
+            axle_frames[name] = (len(frames) - 1, roll_a, offset)
 
-        def axle_point(axle, r) -> Chain:
-            frame, roll_a, origin = axle_frames[axle]
-            return frame.then((roll_a, 1.0, r[0] - origin[0], r[1] - origin[1]))
+        def axle_point(axle, r) -> FramePoint:
+            frame, _, origin = axle_frames[axle]
+            return FramePoint(frame, (r[0] - origin[0], r[1] - origin[1]))
 
         table = _Points()
+        locals_ = []
 
-        def add(chain: Chain) -> int:
+        def add_chain(chain: Chain) -> int:
+            locals_.append(_local_row(-1, (0.0, 0.0), ()))
+            return table.add(chain.translations, chain.shears, chain.levers)
+
+        def add(point: FramePoint) -> int:
+            chain = chain_of(point)
+            locals_.append(_local_row(point.frame, point.r, point.shears))
             return table.add(chain.translations, chain.shears, chain.levers)
 
         rows = []
@@ -239,6 +279,8 @@ class NonlinearFullVehicleModel:
         # The bare chassis's cg (the design load's point), kept for the design statics only.
         self._chassis_cg = add(body_point(0.0, 0.0,
                                           v.body.sprung_cg_height_m))
+        frame_rows = np.array([(add_chain(origin), angle) for origin, angle in frames],
+                              dtype=float)
         points = np.array(table.rows)
         axles = np.array(rows)
         angles = sorted({int(points[p, k.P_LEVER0 + 4 * j]) for p in range(len(points))
@@ -284,7 +326,8 @@ class NonlinearFullVehicleModel:
                            np.array(angles, dtype=np.int64),
                            np.array([p for p, _ in variable], dtype=np.int64),
                            np.array([m for _, m in variable], dtype=float),
-                           np.array(output_angles, dtype=np.int64))
+                           np.array(output_angles, dtype=np.int64), frame_rows,
+                           np.array(locals_))
         self._masses = masses
         self._roll, self._pitch = roll, pitch
         self.design_anchors_m = np.zeros(self.n_tyres)
@@ -455,7 +498,8 @@ class NonlinearFullVehicleModel:
 
     def make_work(self):
         """Return fresh work arrays for this vehicle's kernel calls."""
-        return _kernel().make_work(self.n_coordinates, self.n_axles, self.n_inputs)
+        return _kernel().make_work(self.n_coordinates, self.n_axles, self.n_inputs,
+                                   len(self.data.frames))
 
     # --- the integrator's protocol (physics.nonlinear.NonlinearStepper) -------------------------
     integrator_work = make_work
