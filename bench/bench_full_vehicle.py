@@ -1,5 +1,5 @@
 """
-Benchmark the linear full vehicle offline: the seeds' three-axle truck against the roll plane.
+Benchmark the full vehicle offline: the seeds' three-axle truck against the roll plane.
 
 The truck with load B (config/three_axle_truck_load_b.yaml, 14 coordinates) over --minutes of
 the thesis's rough road at 60 km/h under its front wheels, each axle behind seeing it its
@@ -7,9 +7,12 @@ wheelbase later (`excitation.wheelbase`), with a 0.3 g lane change; integrated a
 exact discretisation (`physics.stepping.ModalFilter`), the best of --repeat runs: the states
 alone, and the states with the body's motion and every tyre force. Beside it in the same run the
 roll-plane heavy truck (5-DOF, config/heavy_truck_offset_payload.yaml) over the same front
-tracks, the baseline. Speeds as multiples of real time.
+tracks, the baseline. Then the nonlinear forms over the first --nonlinear-minutes: the truck's
+(`physics.full_vehicle_nonlinear`, the node's fixed-step integrator, `RecordRunner`) and the
+roll plane's nonlinear heavy truck beside it. Speeds as multiples of real time.
 
-    .venv/bin/python bench/bench_full_vehicle.py [--minutes 10] [--repeat 5]
+    .venv/bin/python bench/bench_full_vehicle.py [--minutes 10] [--nonlinear-minutes 2]
+        [--repeat 5]
 """
 
 import argparse
@@ -19,7 +22,10 @@ import numpy as np
 from panhard_ros.excitation.road import synthesize, thesis_road
 from panhard_ros.excitation.wheelbase import wheel_inputs
 from panhard_ros.physics.full_vehicle import FullVehicleModel
+from panhard_ros.physics.full_vehicle_nonlinear import NonlinearFullVehicleModel
 from panhard_ros.physics.full_vehicle_parameters import load_full_vehicle
+from panhard_ros.physics.nonlinear import NonlinearDiscretisation, NonlinearRollPlaneModel
+from panhard_ros.physics.nonlinear import RecordRunner
 from panhard_ros.physics.parameters import load
 from panhard_ros.physics.roll_plane import RollPlaneModel
 from panhard_ros.physics.stepping import ModalFilter
@@ -43,6 +49,7 @@ def best(repeat, run):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[1])
     ap.add_argument('--minutes', type=float, default=10.0)
+    ap.add_argument('--nonlinear-minutes', type=float, default=2.0)
     ap.add_argument('--repeat', type=int, default=5)
     args = ap.parse_args()
     seconds = args.minutes * 60.0
@@ -78,6 +85,43 @@ def main():
     print(f'  roll plane ({roll_plane.n_coordinates} coordinates), states, the baseline: '
           f'{baseline_s:.3f} s -> {seconds / baseline_s:.0f}x real time; the full vehicle '
           f'takes {states_s / baseline_s:.1f}x its time')
+    nonlinear(args, vehicle, u, u5, outputs)
+
+
+def nonlinear(args, vehicle, u, u5, outputs):
+    """Time the nonlinear truck and the nonlinear roll plane over the first minutes."""
+    rows = int(round(args.nonlinear_minutes * 60.0 / DT)) + 1
+    seconds = (rows - 1) * DT
+    model = NonlinearFullVehicleModel(vehicle)
+    runner = RecordRunner(NonlinearDiscretisation(model, DT, 'foh'))
+    x0 = model.static_state(u[0])
+    runner.run(x0, u[:2])   # compiled (or loaded from the cache) before the clock starts
+    states_s = best(args.repeat, lambda: runner.run(x0, u[:rows]))
+    with_outputs_s = best(args.repeat, lambda: model.system.output(runner.run(x0, u[:rows]),
+                                                                   u[:rows], outputs))
+    counts = runner.counts()
+    events = sum(v for name, v in counts.items() if name.startswith(('lift_offs', 'landings')))
+    flat = u[:rows].copy()
+    flat[:, :2 * model.n_tyres] = 0.0   # the lane change alone: no wheel leaves the road
+    flat_s = best(args.repeat, lambda: runner.run(x0, flat))
+    roll_plane = NonlinearRollPlaneModel(load(config_path('heavy_truck_offset_payload.yaml'))[0])
+    runner5 = RecordRunner(NonlinearDiscretisation(roll_plane, DT, 'foh'))
+    x05 = roll_plane.static_state(u5[0])
+    runner5.run(x05, u5[:2])
+    baseline_s = best(args.repeat, lambda: runner5.run(x05, u5[:rows]))
+    print(f'nonlinear, {seconds:.0f} s at 1 kHz (DOP853, switches located), best of '
+          f'{args.repeat}:')
+    print(f'  full vehicle ({model.n_coordinates} coordinates, {model.n_tyres} tyres), states: '
+          f'{states_s:.3f} s -> {seconds / states_s:.0f}x real time (target >= 200x)')
+    print(f'  ({events // args.repeat // 2} lift-offs and landings a run: the rough road lifts '
+          'the wheels)')
+    print(f'  the same with {len(outputs)} outputs: {with_outputs_s:.3f} s -> '
+          f'{seconds / with_outputs_s:.0f}x real time')
+    print(f'  a level road (the lane change alone, no lift-off): {flat_s:.3f} s -> '
+          f'{seconds / flat_s:.0f}x real time')
+    print(f'  roll plane (5 coordinates), states, the baseline: {baseline_s:.3f} s -> '
+          f'{seconds / baseline_s:.0f}x real time; the full vehicle takes '
+          f'{states_s / baseline_s:.1f}x its time')
 
 
 if __name__ == '__main__':

@@ -4,9 +4,10 @@ Benchmark sim_node in real time: real-time factor, step rate, CPU and input-to-o
 sim_node runs as its own process (1 kHz integration, 100 Hz publishing, the built-in bus) for
 --duration seconds while this script publishes a 0.3 g / 0.3 Hz lane change and the road at
 100 Hz: once with the linear model, once with the nonlinear one, once with the seeds' three-axle
-truck as a full vehicle (--models: linear, nonlinear, truck; the truck takes the road under its
-front wheels at 60 km/h, the axles behind after their wheelbase delay; its CPU is set against the
-linear roll plane's of the same run).
+truck as a full vehicle and once as the nonlinear full vehicle (--models: linear, nonlinear,
+truck, nonlinear_truck; the truck takes the road under its front wheels at 60 km/h, the axles
+behind after their wheelbase delay; its CPU is set against the linear roll plane's of the same
+run, the nonlinear truck's against the linear truck's).
 Latency probes: at random times (0.05-0.15 s apart) the left road elevation toggles by 5 mm; the
 tyre force responds through its direct feedthrough (k_t times the step), so the first `forces`
 message whose tyre_left has jumped is the first output that reflects that input. Baselines in the
@@ -66,12 +67,17 @@ CPU_TARGETS = {'linear': 0.10, 'nonlinear': 0.12}
 BARE_WHEN_SET = 0.067
 # The full vehicle's (issue 24): its CPU at most this multiple of the linear roll plane's.
 TRUCK_CPU_RATIO = 1.3
+# The nonlinear full vehicle's (issue 25): its CPU at most this multiple of the linear truck's.
+NONLINEAR_TRUCK_CPU_RATIO = 1.5
 # Each run: its params file, its extra parameters, the `forces` entry the probes toggle.
 RUNS = {
     'linear': ('config/highway_bus.yaml', ('model.kind:=linear',), 'tyre_left'),
     'nonlinear': ('config/highway_bus.yaml', ('model.kind:=nonlinear',), 'tyre_left'),
     'truck': ('config/three_axle_truck_load_b.yaml', ('input.road_speed_m_per_s:=16.6667',),
               'front_tyre_left'),
+    'nonlinear_truck': ('config/three_axle_truck_load_b.yaml',
+                        ('input.road_speed_m_per_s:=16.6667', 'model.kind:=nonlinear'),
+                        'front_tyre_left'),
 }
 
 
@@ -107,9 +113,9 @@ def main():
     parser.add_argument('--subscribe-all', action='store_true',
                         help='subscribe to every output, as a full graph would (each is then '
                              "packed and sent); by default only forces, the probes' topic")
-    parser.add_argument('--models', default='linear,nonlinear,truck',
+    parser.add_argument('--models', default='linear,nonlinear,truck,nonlinear_truck',
                         help='the sim_node runs, in order (comma separated): linear, nonlinear '
-                             '(the bus), truck (the full vehicle)')
+                             '(the bus), truck (the full vehicle), nonlinear_truck')
     args = parser.parse_args()
     os.environ.setdefault('ROS_DOMAIN_ID', str(150 + os.getpid() % 50))
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
@@ -221,7 +227,7 @@ def main():
         """Run sim_node's run `kind` (RUNS) under the stream; return its figures."""
         config, extra, probed['name'] = RUNS[kind]
         probed['index'] = None
-        if kind == 'truck':
+        if kind in ('truck', 'nonlinear_truck'):
             vehicle, _ = load_full_vehicle(ROOT / config)
             k_t = vehicle.axles[0].tyre_vertical_stiffness_n_per_m
         else:
@@ -296,20 +302,25 @@ def main():
         f'stream: {100 * bare_share:.1f} % of one core'
     )
     linear_cpu = next((r['cpu'] for r in runs if r['kind'] == 'linear'), None)
+    truck_cpu = next((r['cpu'] for r in runs if r['kind'] == 'truck'), None)
     for r in runs:
         latencies, rtf, cpu = r['latencies'], r['rtf'], r['cpu']
         lat_p99 = percentile(latencies, 99)
-        if r['kind'] == 'truck':
-            print(f'sim_node, the three-axle truck (full vehicle, 14 DOF): {r["wall"]:.1f} s '
-                  f'wall, {r["messages"]} force messages')
-            ratio = cpu / linear_cpu if linear_cpu else float('nan')
+        if r['kind'] in ('truck', 'nonlinear_truck'):
+            nonlinear = r['kind'] == 'nonlinear_truck'
+            base, target, against = ((truck_cpu, NONLINEAR_TRUCK_CPU_RATIO, 'the linear truck')
+                                     if nonlinear else
+                                     (linear_cpu, TRUCK_CPU_RATIO, 'the linear roll plane'))
+            print(f'sim_node, the three-axle truck ({"nonlinear" if nonlinear else "linear"} '
+                  f'full vehicle, 14 DOF): {r["wall"]:.1f} s wall, {r["messages"]} force '
+                  'messages')
+            ratio = cpu / base if base else float('nan')
             print(f'  real-time factor: {rtf:.5f} (|RTF - 1| = {abs(rtf - 1) * 100:.3f} %, '
                   f'target <= 0.5 % -> {"met" if abs(rtf - 1) <= 0.005 else "NOT met"}); '
                   f'publish rate {r["messages"] / r["wall"]:.1f} Hz')
-            print(f'  CPU: {100 * cpu:.1f} % of one core, {ratio:.2f} x the linear roll '
-                  f'plane node in this run (target <= {TRUCK_CPU_RATIO:g} x -> '
-                  f'{"met" if ratio <= TRUCK_CPU_RATIO else "NOT met"}); input -> output '
-                  f'p99 {lat_p99 * 1e3:.3f} ms')
+            print(f'  CPU: {100 * cpu:.1f} % of one core, {ratio:.2f} x {against} node in this '
+                  f'run (target <= {target:g} x -> {"met" if ratio <= target else "NOT met"}); '
+                  f'input -> output p99 {lat_p99 * 1e3:.3f} ms')
             continue
         cpu_target = CPU_TARGETS[r['kind']]
         print(f'sim_node, model.kind {r["kind"]}: {r["wall"]:.1f} s wall, {r["messages"]} force '
