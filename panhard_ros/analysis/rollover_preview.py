@@ -67,6 +67,29 @@ def wheel_pairs(output_names: Sequence[str]) -> Tuple[Tuple[str, int, int], ...]
     return tuple(pairs)
 
 
+def _check_settings(horizon_s, points):
+    """Raise ValueError unless the horizon is positive and finite and points an integer >= 1."""
+    if not (isinstance(horizon_s, numbers.Real) and math.isfinite(horizon_s) and horizon_s > 0):
+        raise ValueError(f'horizon_s = {horizon_s!r}: must be positive and finite')
+    if not (isinstance(points, numbers.Integral) and not isinstance(points, bool)
+            and points >= 1):
+        raise ValueError(f'points = {points!r}: must be an integer >= 1')
+
+
+def predicted_ltr(forces) -> Tuple[float, ...]:
+    """Return each axle's largest |LTR| over rows of tyre forces (left, right per axle), signed."""
+    ltr = load_transfer_ratio(forces[:, 0::2], forces[:, 1::2])
+    peak = np.argmax(np.abs(ltr), axis=0)
+    return tuple(float(ltr[k, i]) for i, k in enumerate(peak))
+
+
+def first_off_road(forces):
+    """Return (off, j): each row's wheels off the road (`off_road`) and the first such row."""
+    off = off_road(forces)
+    lifted = np.flatnonzero(off.any(axis=1))
+    return off, (int(lifted[0]) if len(lifted) else None)
+
+
 class RolloverPreview:
     """
     The tyre loads, LTR and time to wheel lift a linear model predicts over `horizon_s`.
@@ -98,12 +121,7 @@ class RolloverPreview:
     """
 
     def __init__(self, system: LinearSystem, horizon_s: float, points: int):
-        if not (isinstance(horizon_s, numbers.Real) and math.isfinite(horizon_s)
-                and horizon_s > 0):
-            raise ValueError(f'horizon_s = {horizon_s!r}: must be positive and finite')
-        if not (isinstance(points, numbers.Integral) and not isinstance(points, bool)
-                and points >= 1):
-            raise ValueError(f'points = {points!r}: must be an integer >= 1')
+        _check_settings(horizon_s, points)
         self.horizon_s, self.points = float(horizon_s), int(points)
         self.axles = wheel_pairs(system.output_names)
         self.wheels = tuple((f'{axle}_{side}' if axle else side)
@@ -149,14 +167,10 @@ class RolloverPreview:
 
         """
         forces = self.tyre_forces(x, u, du)
-        ltr = load_transfer_ratio(forces[:, 0::2], forces[:, 1::2])
-        peak = np.argmax(np.abs(ltr), axis=0)
-        predicted = tuple(float(ltr[k, i]) for i, k in enumerate(peak))
-        off = off_road(forces)
-        lifted = np.flatnonzero(off.any(axis=1))
-        if not len(lifted):
+        predicted = predicted_ltr(forces)
+        off, j = first_off_road(forces)
+        if j is None:
             return Preview(self.time_s, forces, predicted, math.inf, None)
-        j = int(lifted[0])
         if j == 0:
             wheel = int(np.argmax(off[0]))
             return Preview(self.time_s, forces, predicted, 0.0, self.wheels[wheel])
@@ -205,3 +219,83 @@ def predictions_along(preview: RolloverPreview, states, inputs, step_s: float, e
                 every * step_s)
         lift_s[i] = k * step_s + preview(states[k], inputs[k], du).time_to_lift_s
     return rows * step_s, lift_s
+
+
+class NonlinearRolloverPreview:
+    """
+    The tyre loads, LTR and time to wheel lift a nonlinear model predicts over `horizon_s`.
+
+    The model itself run ahead from the state by the node's integrator (`NonlinearStepper`:
+    DOP853 with every lift-off and landing located) at a coarser step, `step_s` or less (a
+    whole number of steps between points), the inputs held or extrapolated at du: its tyres
+    lift and land instead of pulling, so a warning it gives is the nonlinear vehicle's own. A
+    wheel lifts where its force first reaches zero (`metrics.off_road`), the time placed within
+    the step by the two steps' forces before it; the predicted LTR and `Preview` are
+    `RolloverPreview`'s. It costs a run of horizon / step steps (400 at the defaults: about
+    1 ms for the bus, 5 ms for the three-axle truck), which is why sim_node runs it every
+    `rollover.nonlinear_preview_period_s` rather than at every tick.
+
+    Parameters
+    ----------
+    model : NonlinearRollPlaneModel or NonlinearFullVehicleModel
+        The model to run ahead.
+    horizon_s : float
+        How far ahead (s, > 0).
+    points : int
+        Preview points over the horizon (>= 1): the forces and LTR are reported at them.
+    step_s : float, optional
+        The largest integration step of the run ahead (s).
+
+    """
+
+    def __init__(self, model, horizon_s: float, points: int, step_s: float = 0.005):
+        from ..physics.nonlinear import NonlinearDiscretisation, NonlinearStepper
+        _check_settings(horizon_s, points)
+        if not (isinstance(step_s, numbers.Real) and math.isfinite(step_s) and step_s > 0):
+            raise ValueError(f'step_s = {step_s!r}: must be positive and finite')
+        self.model = model
+        self.horizon_s, self.points = float(horizon_s), int(points)
+        system = model.system
+        self.axles = wheel_pairs(system.output_names)
+        self.wheels = tuple((f'{axle}_{side}' if axle else side)
+                            for axle, _, _ in self.axles for side in TYRE_SIDES)
+        self._outputs = [system.output_names[i] for _, left, right in self.axles
+                         for i in (left, right)]
+        h = self.horizon_s / self.points
+        self.substeps = max(1, int(math.ceil(h / step_s - 1e-9)))
+        self.step_s = h / self.substeps
+        self.time_s = np.arange(self.points + 1) * h
+        self._stepper = NonlinearStepper(NonlinearDiscretisation(model, self.step_s, 'foh'),
+                                         model.static_state())
+        n = self.points * self.substeps
+        self._tau = self.step_s * np.arange(1, n + 1)
+
+    def __call__(self, x, u, du=None) -> Preview:
+        """Predict from state `x` under inputs `u` held, or extrapolated at `du` (per second)."""
+        model, stepper = self.model, self._stepper
+        u = model.inputs(u)
+        rows = np.repeat(u[None, :], len(self._tau), axis=0)
+        if du is not None:
+            rows += self._tau[:, None] * np.asarray(du, float)[None, :]
+        stepper.reset(x, u)
+        states = np.empty((len(rows) + 1, model.n_states))
+        states[0] = stepper.x
+        stepper.run_rows(np.ascontiguousarray(rows), states[1:])
+        inputs = np.vstack([u, rows])
+        forces = model.system.output(states, inputs, self._outputs)
+        at_points = forces[::self.substeps]
+        predicted = predicted_ltr(at_points)
+        off, j = first_off_road(forces)
+        if j is None:
+            return Preview(self.time_s, at_points, predicted, math.inf, None)
+        if j == 0:
+            return Preview(self.time_s, at_points, predicted, 0.0,
+                           self.wheels[int(np.argmax(off[0]))])
+        # Off the road a tyre carries nothing: its force's fall over the two steps before
+        # places the lift within the step (at most one step on).
+        wheel = int(np.argmax(off[j]))
+        before = forces[j - 1, wheel]
+        fall = before - forces[j - 2, wheel] if j >= 2 else 0.0
+        fraction = min(1.0, before / -fall) if fall < 0.0 else 1.0
+        time = self.step_s * (j - 1 + fraction)
+        return Preview(self.time_s, at_points, predicted, float(time), self.wheels[wheel])

@@ -27,7 +27,7 @@ from .imu import BODY_KINEMATICS, ImuSettings, LONGITUDINAL_INPUT, SPRUNG_KINEMA
 from .imu import StrapdownImu
 from .wheel_tracks import WheelTracksSimulation
 from ..analysis.metrics import LTR_WARNING_THRESHOLD, off_road, OUTPUTS
-from ..analysis.rollover_preview import RolloverPreview
+from ..analysis.rollover_preview import NonlinearRolloverPreview, RolloverPreview
 from ..physics.drawing import body_point
 from ..physics.full_vehicle import FullVehicleModel, LATERAL_ACCELERATION_INPUT
 from ..physics.full_vehicle_nonlinear import compile_integrator as compile_full_vehicle_integrator
@@ -44,7 +44,8 @@ from ..physics.nonlinear import (
 )
 from ..physics.parameters import ModelOptions, ParameterError
 from ..physics.parameters import ParameterSpec as P
-from ..physics.roll_plane import ANTI_ROLL_MOMENT, load_transfer_ratio, ROD_EXTENSION, ROD_FORCE
+from ..physics.roll_plane import ANTI_ROLL_MOMENT, LATERAL_ACCELERATION, load_transfer_ratio
+from ..physics.roll_plane import ROD_EXTENSION, ROD_FORCE
 from ..physics.roll_plane import RollPlaneModel
 from ..physics.stepping import discrete_model, ModalFilter, Stepper
 
@@ -109,6 +110,13 @@ class BuiltModel(NamedTuple):
     def full_vehicle(self) -> bool:
         """Return whether this is a full vehicle (several axles, pitch), linear or nonlinear."""
         return isinstance(self.model, (FullVehicleModel, NonlinearFullVehicleModel))
+
+    @property
+    def lateral_input(self) -> int:
+        """Return the lateral acceleration's column in the model's inputs."""
+        if self.full_vehicle:
+            return self.model.input_names.index(LATERAL_ACCELERATION_INPUT)
+        return LATERAL_ACCELERATION
 
     @property
     def small_motion_model(self):
@@ -357,6 +365,7 @@ class SimulationSession:
         self.imu: Optional[StrapdownImu] = None
         self.imu_samples = []   # (stamp ns, angular rate, specific force) since last taken
         self._preview = self._preview_key = self._preview_built = None
+        self._last_preview = None   # (time_s, Preview): the nonlinear look-ahead's latest
         self._tick_contacts = TickContacts(
             built.model.vehicle.wheel_names if built.full_vehicle else ('left', 'right'))
         self.install(built, keep_state=False, now_s=time_s)
@@ -603,30 +612,41 @@ class SimulationSession:
             self.reset_note = ''
         sim.stepper.reset(x0, u)
 
-    def preview(self, horizon_s: float, points: int, extrapolate: bool):
+    def preview(self, horizon_s: float, points: int, extrapolate: bool, period_s: float = 0.0):
         """
         Return the look-ahead from the state now (`analysis.rollover_preview.Preview`), or None.
 
-        A linear model's (the nonlinear model has none yet: None), once the session has started.
+        Once the session has started: a linear model's `RolloverPreview` (its maps made once per
+        model, horizon and points), or a nonlinear model's `NonlinearRolloverPreview` (the model
+        run ahead), which is run again only once `period_s` has passed since its last run;
+        between, the last one is returned with its time to lift shortened by the time since.
         The inputs are held, or with `extrapolate` the lateral acceleration goes on at the slope
-        of its last two samples (the road is held: a road's future is not its slope). The
-        preview's maps are made once per model, horizon and points.
+        of its last two samples (the road is held: a road's future is not its slope).
         """
-        if self.built.nonlinear or not self.started:
+        if not self.started:
             return None
         # Kept with the model it was made for: a model's id could be a later one's.
         key = (horizon_s, points)
         if self._preview_key != key or self._preview_built is not self.built:
-            self._preview = RolloverPreview(self.built.system, horizon_s, points)
+            kind = NonlinearRolloverPreview if self.built.nonlinear else RolloverPreview
+            self._preview = kind(self.built.model if self.built.nonlinear else self.built.system,
+                                 horizon_s, points)
             self._preview_key, self._preview_built = key, self.built
+            self._last_preview = None
+        now = self.sim.time_s
+        if self.built.nonlinear and self._last_preview is not None:
+            then, last = self._last_preview
+            if 0.0 <= now - then < period_s - 1e-9:
+                return last._replace(time_to_lift_s=max(0.0, last.time_to_lift_s - (now - then)))
         stepper = self.sim.stepper
         u = stepper.u
         du = None
         if extrapolate:
             du = np.zeros(len(u))
-            du[self.built.model.input_names.index(LATERAL_ACCELERATION_INPUT)] = (
-                self.sim.lateral.latest_slope()[0])
-        return self._preview(stepper.x, u, du)
+            du[self.built.lateral_input] = self.sim.lateral.latest_slope()[0]
+        preview = self._preview(stepper.x, u, du)
+        self._last_preview = (now, preview)
+        return preview
 
     @property
     def rolled_over(self) -> bool:

@@ -108,15 +108,18 @@ NODE_PARAMETERS = (
       read_only=True),
     SESSION_PARAMETERS[3],
     P('rollover.preview_horizon_s', 2.0,
-      'how far ahead the look-ahead runs the linear model from each published tick to predict '
-      'the LTR and the time to wheel lift (0: off; the nonlinear model has none yet)',
-      's', 0.0, 10.0),
+      'how far ahead the look-ahead runs the model from a published tick to predict the LTR '
+      'and the time to wheel lift (0: off)', 's', 0.0, 10.0),
     P('rollover.preview_points', 40,
       "points over the look-ahead's horizon (the time to lift is interpolated between them)",
       low=1, high=1000),
     P('rollover.preview_inputs', 'extrapolated',
       "the look-ahead's inputs: held, or extrapolated (the lateral acceleration at the slope of "
       'its last two samples; the road held)', choices=('held', 'extrapolated')),
+    P('rollover.nonlinear_preview_period_s', 0.1,
+      "how often a nonlinear model's look-ahead runs the model ahead (it costs a run over the "
+      'horizon); between, the last one is published with its time to lift counted down (a '
+      "linear model's runs at every published tick)", 's', 0.0, 10.0),
     P('rollover.time_to_lift_warning_s', 1.0,
       'WARN on /diagnostics while the look-ahead predicts a wheel lift sooner than this',
       's', 0.0, 60.0),
@@ -727,7 +730,8 @@ class SimNode(Node):
         if horizon_s <= 0.0:
             return None
         return self.session.preview(horizon_s, settings['rollover.preview_points'],
-                                    settings['rollover.preview_inputs'] == 'extrapolated')
+                                    settings['rollover.preview_inputs'] == 'extrapolated',
+                                    settings['rollover.nonlinear_preview_period_s'])
 
     def _roll_plane_values(self, y, lift_off, preview):
         """Return (first, then): the roll plane's (key, value function, arguments) of a tick."""

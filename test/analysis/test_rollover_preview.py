@@ -150,3 +150,75 @@ def test_bad_settings_and_inputs_name_the_value(bus):
 def test_the_docstring_example_runs():
     failed, _ = doctest.testmod(rollover_preview, optionflags=doctest.ELLIPSIS)
     assert failed == 0
+
+
+def _nonlinear_ramp_lift(model, u, rate_index, rate, seconds):
+    """Return when the nonlinear model's first wheel lifts under a ramp from rest (1 ms)."""
+    from panhard_ros.physics.nonlinear import NonlinearDiscretisation, RecordRunner
+    t = np.arange(int(round(seconds / DT)) + 1) * DT
+    rows = np.repeat(u[None, :], len(t), axis=0)
+    rows[:, rate_index] += rate * t
+    runner = RecordRunner(NonlinearDiscretisation(model, DT, 'foh'))
+    x = runner.run(model.static_state(rows[0]), rows)
+    names = [n for n in model.system.output_names if n.endswith('_in_contact')]
+    contact = model.system.output(x, rows, names)
+    k = int(np.flatnonzero((contact == 0.0).any(axis=1))[0])
+    return t[k], names[int(np.argmax(contact[k] == 0.0))]
+
+
+@pytest.mark.parametrize('which', ['bus', 'truck'])
+def test_the_nonlinear_look_ahead_predicts_the_nonlinear_models_own_lift(which):
+    """Issue 25 item 5: the model run ahead at 5 ms from rest under a ramp, against 1 ms."""
+    from panhard_ros.analysis.rollover_preview import NonlinearRolloverPreview
+    from panhard_ros.physics.full_vehicle_nonlinear import NonlinearFullVehicleModel
+    from panhard_ros.physics.nonlinear import NonlinearRollPlaneModel
+    if which == 'bus':
+        model = NonlinearRollPlaneModel(panhard_ros.load_vehicle('highway_bus').parameters)
+        index, rate = LATERAL_ACCELERATION, 2.0
+    else:
+        model = NonlinearFullVehicleModel(
+            panhard_ros.load_vehicle('three_axle_truck_load_b').parameters)
+        index, rate = model.input_names.index('lateral_acceleration_m_per_s2'), 1.0
+    u = np.zeros(model.n_inputs)
+    du = np.zeros(model.n_inputs)
+    du[index] = rate
+    preview = NonlinearRolloverPreview(model, horizon_s=6.0, points=60)
+    assert preview.step_s == pytest.approx(0.005)
+    p = preview(model.static_state(u), u, du)
+    lift_s, contact = _nonlinear_ramp_lift(model, u, index, rate, 6.0)
+    assert p.time_to_lift_s == pytest.approx(lift_s, abs=0.003)
+    # The same wheel (the tandem's two lift together: either of them).
+    wheel = p.first_wheel.replace('_tyre_', '_')
+    same = {'rear1_left', 'rear2_left'} if which == 'truck' else {wheel}
+    assert wheel in same and contact[:-len('_in_contact')] in same
+    assert p.tyre_force_n.shape == (61, len(preview.wheels)) and p.tyre_force_n.min() >= 0.0
+    assert all(ltr == pytest.approx(1.0) for ltr in p.predicted_ltr)   # lifted: all on the right
+    # Held, from rest, nothing lifts.
+    held = preview(model.static_state(u), u)
+    assert held.time_to_lift_s == math.inf and held.first_wheel is None
+
+
+@pytest.mark.parametrize('pattern', ['I', 'III', 'V'])
+def test_the_seeds_load_a_pothole_cases_raise_no_warning(pattern):
+    """
+    Issue 25 item 5: the nonlinear truck with load A over each of the seeds' potholes.
+
+    Neither warning of sim_node's rollover status: no |LTR| past the threshold, and from every
+    look-ahead (sim_node's: 2 s, 40 points, every 0.1 s, the inputs extrapolated) no wheel lift
+    predicted within `rollover.time_to_lift_warning_s` (1 s).
+    """
+    from panhard_ros.analysis.metrics import LTR_WARNING_THRESHOLD
+    from panhard_ros.analysis.rollover_preview import NonlinearRolloverPreview
+    from panhard_ros.excitation.potholes import seed_pothole_inputs, SEED_POTHOLES
+    truck = panhard_ros.load_vehicle('three_axle_truck_load_a')
+    for case in SEED_POTHOLES:
+        t = np.arange(15001) * DT
+        u = seed_pothole_inputs(truck.parameters, pattern, case, t)
+        run = panhard_ros.simulate(truck, u, model='nonlinear')
+        assert np.abs(run['load_transfer_ratio']).max() < LTR_WARNING_THRESHOLD
+        preview = NonlinearRolloverPreview(run.model.model, 2.0, 40)
+        lateral = run.model.lateral_input
+        times, lift_s = predictions_along(preview, run.states[10000:], run.inputs[10000:], DT,
+                                          100, lateral)
+        assert len(times) == 50 and np.all(lift_s - times >= 1.0), case
+        assert run.figures()['min_tyre_force_front_left_n'] > 0.0

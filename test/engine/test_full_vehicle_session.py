@@ -232,3 +232,34 @@ def test_a_slow_ramp_lifts_each_axle_at_its_static_figure_then_rolls_the_truck_o
         offer_message(session, 'lateral_acceleration', accel(t, y=0.0), ACCEL, t)
         session.tick(t)
     assert np.array_equal(session.sim.stepper.x, x)
+
+
+def test_the_nonlinear_look_ahead_runs_every_period_and_counts_down_between(nonlinear_truck):
+    """Issue 25 item 5: a ramp from rest; the lift it predicts is the one that comes."""
+    vehicle, built = nonlinear_truck
+    session = SimulationSession(built, InputLimits(max_lateral_acceleration_m_per_s2=20.0))
+    ramp, t0 = 1.0, 100.0
+    level = [0.0] * len(vehicle.wheel_names)
+    predicted, lifted = [], None
+    for t in t0 + 0.01 * np.arange(1, 600):
+        offer_message(session, 'road_profile', joint_state(t, vehicle.wheel_names, level),
+                      None, t)
+        offer_message(session, 'lateral_acceleration', accel(t, y=ramp * (t - t0)), ACCEL, t)
+        offer_message(session, 'longitudinal_acceleration', accel(t), ACCEL, t)
+        session.tick(t)
+        p = session.preview(2.0, 40, True, 0.1)
+        predicted.append((session.sim.time_s, p.time_to_lift_s, p.first_wheel))
+        y = session.outputs()
+        if lifted is None and not all(y[f'{w}_in_contact'] for w in vehicle.wheel_names):
+            lifted = session.sim.time_s
+    assert lifted is not None
+    ahead = [(now, now + ttl, wheel) for now, ttl, wheel in predicted
+             if np.isfinite(ttl) and now < lifted - 0.05]
+    assert ahead and ahead[0][0] < lifted - 1.5   # seen coming within its 2 s horizon
+    # The ramp is linear in time, as the extrapolation: every prediction puts the lift at the
+    # time it came, within the look-ahead's 5 ms step and the session's 10 ms ticks.
+    assert max(abs(at - lifted) for _, at, _ in ahead) < 0.015
+    assert {wheel for _, _, wheel in ahead} <= {'rear1_tyre_left', 'rear2_tyre_left'}
+    # Between its runs (every 0.1 s) the last prediction counts down: the same lift time.
+    runs = sorted({round(at, 9) for _, at, _ in ahead})
+    assert len(runs) < len(ahead) / 5
