@@ -312,9 +312,9 @@ def test_a_recording_of_the_truck_replays_as_run_to_the_bit(ros_context, tmp_pat
                       'longitudinal_acceleration')
             h.advance(t - (0.007 if k % 3 else 0.0))
         h.advance(samples[-1])
-        ticks = h.node._tick_count
     finally:
         h.close()   # closes the recording
+    ticks = h.node._tick_count   # (after the close: the last tick may still be publishing)
     result = panhard_ros.replay(path)
     summary = result.summary()
     assert summary['replayed'] == 'as_run' and summary['tick_mismatches_as_run'] == 0
@@ -386,7 +386,9 @@ def test_a_slow_ramp_lifts_the_nonlinear_trucks_wheels_at_the_static_figures(ros
     Issue 25 item 4: `model.kind: nonlinear`, a_y ramped at 0.2 m/s^2 a second on /clock.
 
     Each axle's inner wheel lifts (`tyre_contact`) within 1 % of the static figure
-    (`analysis.full_vehicle_rollover`); the truck then rolls over and stays rolled over.
+    (`analysis.full_vehicle_rollover`); the truck then rolls over and stays rolled over. Its
+    look-ahead (`load_transfer`, issue 25 item 5) sees the first lift coming 1.5 s ahead and
+    puts it within 50 ms of when it comes.
     """
     from panhard_ros.analysis.full_vehicle_rollover import rollover
     from panhard_ros.physics.full_vehicle_nonlinear import NonlinearFullVehicleModel
@@ -395,8 +397,9 @@ def test_a_slow_ramp_lifts_the_nonlinear_trucks_wheels_at_the_static_figures(ros
                                                ('input.max_lateral_acceleration_m_per_s2',
                                                 20.0)])
     try:
-        contacts = []
+        contacts, transfers = [], []
         rig.driver.create_subscription(JointState, 'tyre_contact', contacts.append, 10000)
+        rig.driver.create_subscription(JointState, 'load_transfer', transfers.append, 10000)
         t0 = rig.start()
         ramp = 0.2
         end = 1.1 * static.tip_over_m_per_s2 / ramp
@@ -418,6 +421,15 @@ def test_a_slow_ramp_lifts_the_nonlinear_trucks_wheels_at_the_static_figures(ros
         for lift in static.lifts:
             assert lifted[lift.wheel] == pytest.approx(lift.value, rel=0.01), lift.wheel
         assert not any(w.endswith('_right') for w in lifted)
+        first_lift_s = min(lifted.values()) / ramp
+        ahead = []
+        for msg in transfers:
+            values = dict(zip(msg.name, msg.position))
+            stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9 - t0
+            if np.isfinite(values['time_to_lift_s']) and stamp < first_lift_s - 0.1:
+                ahead.append((stamp, stamp + values['time_to_lift_s']))
+        assert ahead and ahead[0][0] < first_lift_s - 1.5
+        assert max(abs(at - first_lift_s) for _, at in ahead) < 0.05
         session = rig.node.session
         assert session.rolled_over
         counts = session.contact_counts()
