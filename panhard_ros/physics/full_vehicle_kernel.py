@@ -408,7 +408,8 @@ def evaluate(x, u, mode, data, extra_y, extra_z, work):
             by, bz, bvy, bvz, bly, blz = _local(bottom, x, n, state)
             dy, dz = ty - by, tz - bz
             distance = math.sqrt(dy * dy + dz * dz)
-            ey, ez = dy / distance, dz / distance
+            inverse = 1.0 / distance
+            ey, ez = dy * inverse, dz * inverse
             if element < 2:
                 f = _spring_force(distance, side, a)
                 forces[axle, F_SPRING + side] = f
@@ -475,13 +476,17 @@ def evaluate(x, u, mode, data, extra_y, extra_z, work):
     for i in range(n):
         b[i] = gen[i]
     if const[G_CONSTANT_MASS] > 0.0:
+        # Column by column: the inner loop has no reduction, so it vectorises without
+        # reassociation (which the kernel's flags leave out).
+        z = work.jy
         for i in range(n):
-            s = 0.0
-            for j in range(n):
-                s += data.inverse_mass[i, j] * b[j]
-            work.jy[i] = s
+            z[i] = 0.0
+        for j in range(n):
+            bj = b[j]
+            for i in range(n):
+                z[i] += data.inverse_mass[j, i] * bj   # M^-1 transposed (full_vehicle_nonlinear)
         for i in range(n):
-            acc[i] = work.jy[i]
+            acc[i] = z[i]
         return
     m = work.mass
     for i in range(n):

@@ -322,7 +322,8 @@ class NonlinearFullVehicleModel:
         output_angles = ([roll, pitch] + [axle_frames[name][1] for name in v.axle_names]
                          + [bogie_pitch[b] for b in v.bogie_names])
         self.data = k.Data(points, axles, constants, inertia,
-                           np.linalg.inv(inertia) if constant else np.zeros((n, n)),
+                           # (transposed: the kernel runs through it column by column)
+                           np.linalg.inv(inertia).T.copy() if constant else np.zeros((n, n)),
                            np.array(angles, dtype=np.int64),
                            np.array([p for p, _ in variable], dtype=np.int64),
                            np.array([m for _, m in variable], dtype=float),
