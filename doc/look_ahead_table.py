@@ -4,7 +4,7 @@ Print doc/nonlinear.md's tables: the look-ahead's predicted wheel lift against w
 Lane changes, a sin(2 pi f t) from rest (the thesis's shape), at an amplitude that lifts a wheel:
 the linear heavy truck (roll plane; its tyre load reaches zero), the nonlinear heavy truck and
 the nonlinear full vehicle (the seeds' truck with load B; a tyre leaves the road). The
-look-ahead from every 10 ms tick (points every 50 ms; the nonlinear models run ahead at 5 ms),
+look-ahead from every 10 ms tick (points every 50 ms; the nonlinear models run ahead at 10 ms),
 the inputs extrapolated (the lateral acceleration at its slope over the tick before) or held,
 over several horizons:
 

@@ -231,8 +231,8 @@ class NonlinearRolloverPreview:
     lift and land instead of pulling, so a warning it gives is the nonlinear vehicle's own. A
     wheel lifts where its force first reaches zero (`metrics.off_road`), the time placed within
     the step by the two steps' forces before it; the predicted LTR and `Preview` are
-    `RolloverPreview`'s. It costs a run of horizon / step steps (400 at the defaults: about
-    1 ms for the bus, 5 ms for the three-axle truck), which is why sim_node runs it every
+    `RolloverPreview`'s. It costs a run of horizon / step steps (200 for 2 s: about 1.3 ms for
+    the bus, 3.1 ms for the three-axle truck), which is why sim_node runs it every
     `rollover.nonlinear_preview_period_s` rather than at every tick.
 
     Parameters
@@ -248,7 +248,7 @@ class NonlinearRolloverPreview:
 
     """
 
-    def __init__(self, model, horizon_s: float, points: int, step_s: float = 0.005):
+    def __init__(self, model, horizon_s: float, points: int, step_s: float = 0.01):
         from ..physics.nonlinear import NonlinearDiscretisation, NonlinearStepper
         _check_settings(horizon_s, points)
         if not (isinstance(step_s, numbers.Real) and math.isfinite(step_s) and step_s > 0):

@@ -618,8 +618,9 @@ class SimulationSession:
 
         Once the session has started: a linear model's `RolloverPreview` (its maps made once per
         model, horizon and points), or a nonlinear model's `NonlinearRolloverPreview` (the model
-        run ahead), which is run again only once `period_s` has passed since its last run;
-        between, the last one is returned with its time to lift shortened by the time since.
+        run ahead). Either is run again only once `period_s` has passed since its last run
+        (0: every call); between, the last one is returned with its time to lift shortened by
+        the time since.
         The inputs are held, or with `extrapolate` the lateral acceleration goes on at the slope
         of its last two samples (the road is held: a road's future is not its slope).
         """
@@ -634,7 +635,7 @@ class SimulationSession:
             self._preview_key, self._preview_built = key, self.built
             self._last_preview = None
         now = self.sim.time_s
-        if self.built.nonlinear and self._last_preview is not None:
+        if self._last_preview is not None:
             then, last = self._last_preview
             if 0.0 <= now - then < period_s - 1e-9:
                 return last._replace(time_to_lift_s=max(0.0, last.time_to_lift_s - (now - then)))

@@ -306,6 +306,7 @@ class SimNode(Node):
         self.add_post_set_parameters_callback(self._apply_parameters)
 
         self._tick_count = 0
+        self._subscribed = {}   # each output's subscribers, counted every few ticks
         self._was_rolled_over = False
         markers_hz = self._settings['markers_rate_hz']
         publish_hz = self._settings['publish_rate_hz']
@@ -724,14 +725,25 @@ class SimNode(Node):
         self._publish_ticks(first, then, y, stamp_ns, now_ns, self.recording.active)
 
     def _look_ahead(self):
-        """Return the look-ahead from the state now (`SimulationSession.preview`), or None."""
+        """
+        Return the look-ahead from the state now (`SimulationSession.preview`), or None.
+
+        A linear model's at every tick, a nonlinear one's every
+        `rollover.nonlinear_preview_period_s`; while nothing takes `load_transfer` (no
+        subscriber, no recording) only /diagnostics reads it, and once a diagnostics period is
+        enough.
+        """
         settings = self._settings
         horizon_s = settings['rollover.preview_horizon_s']
         if horizon_s <= 0.0:
             return None
+        period = (settings['rollover.nonlinear_preview_period_s'] if self.session.built.nonlinear
+                  else 0.0)
+        if not (self.recording.active or self._subscribed.get('load_transfer', True)):
+            period = max(period, settings['diagnostics_period_s'])
         return self.session.preview(horizon_s, settings['rollover.preview_points'],
                                     settings['rollover.preview_inputs'] == 'extrapolated',
-                                    settings['rollover.nonlinear_preview_period_s'])
+                                    period)
 
     def _roll_plane_values(self, y, lift_off, preview):
         """Return (first, then): the roll plane's (key, value function, arguments) of a tick."""

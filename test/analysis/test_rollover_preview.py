@@ -168,7 +168,7 @@ def _nonlinear_ramp_lift(model, u, rate_index, rate, seconds):
 
 @pytest.mark.parametrize('which', ['bus', 'truck'])
 def test_the_nonlinear_look_ahead_predicts_the_nonlinear_models_own_lift(which):
-    """Issue 25 item 5: the model run ahead at 5 ms from rest under a ramp, against 1 ms."""
+    """Issue 25 item 5: the model run ahead at 10 ms from rest under a ramp, against 1 ms."""
     from panhard_ros.analysis.rollover_preview import NonlinearRolloverPreview
     from panhard_ros.physics.full_vehicle_nonlinear import NonlinearFullVehicleModel
     from panhard_ros.physics.nonlinear import NonlinearRollPlaneModel
@@ -183,7 +183,7 @@ def test_the_nonlinear_look_ahead_predicts_the_nonlinear_models_own_lift(which):
     du = np.zeros(model.n_inputs)
     du[index] = rate
     preview = NonlinearRolloverPreview(model, horizon_s=6.0, points=60)
-    assert preview.step_s == pytest.approx(0.005)
+    assert preview.step_s == pytest.approx(0.01)
     p = preview(model.static_state(u), u, du)
     lift_s, contact = _nonlinear_ramp_lift(model, u, index, rate, 6.0)
     assert p.time_to_lift_s == pytest.approx(lift_s, abs=0.003)

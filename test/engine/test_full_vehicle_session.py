@@ -257,7 +257,7 @@ def test_the_nonlinear_look_ahead_runs_every_period_and_counts_down_between(nonl
              if np.isfinite(ttl) and now < lifted - 0.05]
     assert ahead and ahead[0][0] < lifted - 1.5   # seen coming within its 2 s horizon
     # The ramp is linear in time, as the extrapolation: every prediction puts the lift at the
-    # time it came, within the look-ahead's 5 ms step and the session's 10 ms ticks.
+    # time it came, within the look-ahead's 10 ms step and the session's 10 ms ticks.
     assert max(abs(at - lifted) for _, at, _ in ahead) < 0.015
     assert {wheel for _, _, wheel in ahead} <= {'rear1_tyre_left', 'rear2_tyre_left'}
     # Between its runs (every 0.1 s) the last prediction counts down: the same lift time.

@@ -96,3 +96,31 @@ def test_the_look_ahead_can_be_switched_off_and_held(ros_context):
         assert not refused.successful and 'rollover.preview_inputs' in refused.reason
     finally:
         rig.close()
+
+
+def test_without_a_load_transfer_subscriber_it_still_warns_on_diagnostics(ros_context):
+    """Nothing takes `load_transfer`: the look-ahead runs once a diagnostics period, and warns."""
+    rig = Harness(ros_context, overrides=[('diagnostics_period_s', 0.5)])
+    try:
+        diagnostics = []
+        rig.driver.create_subscription(DiagnosticArray, '/diagnostics', diagnostics.append, 100)
+        t0 = rig.start()
+        lift_s = ramp_lift_s()
+        calls = []
+        session = rig.node.session
+        preview = session.preview
+        session.preview = lambda *args: calls.append(args[-1]) or preview(*args)
+        for k in range(1, 421):
+            t = t0 + 0.01 * k
+            rig.deliver(lambda: rig.lateral(t, RAMP_M_PER_S3 * (t - t0)), 'lateral_acceleration')
+            rig.advance(t)
+        assert calls and set(calls) == {0.5}   # the diagnostics period, not every tick
+        rig.set_clock(t0 + 4.2 + 0.6)
+        assert rig.spin_until(lambda: any('wheel lift predicted' in s.message
+                                          for d in diagnostics for s in d.status), 15.0)
+        warned = [s for d in diagnostics for s in d.status if 'wheel lift predicted' in s.message]
+        values = {kv.key: kv.value for kv in warned[-1].values}
+        # Counted down from its last run: the lift it predicts is still the ramp's.
+        assert float(values['time_to_lift_s']) < lift_s - 3.2 + 1e-9
+    finally:
+        rig.close()
