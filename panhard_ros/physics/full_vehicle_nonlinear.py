@@ -236,7 +236,6 @@ class NonlinearFullVehicleModel:
             return table.add(chain.translations, chain.shears, chain.levers)
 
         rows = []
-        self._rod_points = {}
         for i, (name, a) in enumerate(zip(v.axle_names, v.axles)):
             row = np.zeros(k.AXLE_FIELDS)
             r0 = a.unsprung_cg_height_m
@@ -308,8 +307,6 @@ class NonlinearFullVehicleModel:
         for name, bogie in zip(v.bogie_names, v.bogies):
             inertia[bogie_pitch[name], bogie_pitch[name]] += bogie.beam_pitch_inertia_kg_m2
         variable = []
-        self._data = None
-        self._points_table, self._axles_table = points, axles
         for point, mass in masses:
             levers = points[point, k.P_LEVER0:k.P_LEVER0 + 4 * int(points[point, k.P_LEVERS])]
             if np.any(levers.reshape(-1, 4)[:, 2:] != 0.0):
@@ -330,7 +327,6 @@ class NonlinearFullVehicleModel:
                            np.array(output_angles, dtype=np.int64), frame_rows,
                            np.array(locals_))
         self._masses = masses
-        self._roll, self._pitch = roll, pitch
         self.design_anchors_m = np.zeros(self.n_tyres)
         self._set_preloads()
 

@@ -1,6 +1,10 @@
 """physics.full_vehicle_nonlinear and its kernel: the nonlinear full vehicle against its limits."""
 
 from dataclasses import replace
+import os
+from pathlib import Path
+import subprocess
+import sys
 
 import numpy as np
 from panhard_ros.analysis import thesis
@@ -295,3 +299,38 @@ def test_the_fixed_step_integrator_matches_dop853_on_the_seeds_pothole():
     for i, name in enumerate(model.coordinate_names[:-1]):   # (the beam barely pitches)
         scale = np.ptp(reference[:, i])
         assert np.abs(fixed[:, i] - reference[:, i]).max() <= 1e-6 * scale, name
+
+
+# Run in a fresh process: the truck on the seeds' pothole and a lane change, through the node's
+# integrator, its bits.
+FRESH_PROCESS_RUN = """
+import hashlib
+import numpy as np
+from panhard_ros.excitation.potholes import seed_pothole_inputs
+from panhard_ros.physics.full_vehicle_nonlinear import NonlinearFullVehicleModel
+from panhard_ros.physics.full_vehicle_parameters import load_full_vehicle
+from panhard_ros.physics.nonlinear import NonlinearDiscretisation, RecordRunner
+from panhard_ros.resources import vehicle_config
+vehicle = load_full_vehicle(vehicle_config('three_axle_truck_load_b.yaml'))[0]
+model = NonlinearFullVehicleModel(vehicle)
+t = 12.5 + np.arange(2001) * 1e-3
+u = seed_pothole_inputs(vehicle, 'III', 'w50_60', t)
+u[:, -2] = 5.0 * np.sin(2 * np.pi * 0.5 * (t - t[0]))
+runner = RecordRunner(NonlinearDiscretisation(model, 1e-3, 'foh'))
+states = runner.run(model.static_state(u[0]), u)
+counts = runner.counts()
+print(hashlib.sha1(states.tobytes()).hexdigest(),
+      sum(v for name, v in counts.items() if name.startswith('lift_offs')))
+"""
+
+
+@pytest.mark.slow
+def test_a_fresh_compile_and_its_cache_give_the_same_bits(tmp_path):
+    """The kernel's flags (no reassociation): compiled fresh and loaded from the cache alike."""
+    root = Path(__file__).resolve().parents[2]
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / 'cache'),
+               PYTHONPATH=os.pathsep.join([str(root), os.environ.get('PYTHONPATH', '')]))
+    runs = [subprocess.run([sys.executable, '-c', FRESH_PROCESS_RUN], env=env, check=True,
+                           capture_output=True, text=True).stdout for _ in range(2)]
+    assert any((tmp_path / 'cache').rglob('*.nbi')), 'the first run wrote no cache'
+    assert runs[0] == runs[1] and int(runs[0].split()[1]) > 0   # through lift-offs
