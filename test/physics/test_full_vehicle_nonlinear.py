@@ -1,11 +1,8 @@
 """physics.full_vehicle_nonlinear and its kernel: the nonlinear full vehicle against its limits."""
 
 from dataclasses import replace
-import os
-from pathlib import Path
-import subprocess
-import sys
 
+from fresh_process import compiled_then_cached
 import numpy as np
 from panhard_ros.analysis import thesis
 from panhard_ros.excitation.potholes import seed_pothole_inputs
@@ -327,10 +324,5 @@ print(hashlib.sha1(states.tobytes()).hexdigest(),
 @pytest.mark.slow
 def test_a_fresh_compile_and_its_cache_give_the_same_bits(tmp_path):
     """The kernel's flags (no reassociation): compiled fresh and loaded from the cache alike."""
-    root = Path(__file__).resolve().parents[2]
-    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / 'cache'),
-               PYTHONPATH=os.pathsep.join([str(root), os.environ.get('PYTHONPATH', '')]))
-    runs = [subprocess.run([sys.executable, '-c', FRESH_PROCESS_RUN], env=env, check=True,
-                           capture_output=True, text=True).stdout for _ in range(2)]
-    assert any((tmp_path / 'cache').rglob('*.nbi')), 'the first run wrote no cache'
+    runs = compiled_then_cached(FRESH_PROCESS_RUN, tmp_path / 'cache')
     assert runs[0] == runs[1] and int(runs[0].split()[1]) > 0   # through lift-offs

@@ -1,10 +1,6 @@
 """model.nonlinear_kernel: the compiled equations and the fixed-step integrator the node runs."""
 
-import os
-from pathlib import Path
-import subprocess
-import sys
-
+from fresh_process import compiled_then_cached
 import numpy as np
 from panhard_ros.excitation.scenarios import ExcitationSource, ScenarioSettings
 from panhard_ros.physics import nonlinear_kernel as kernel
@@ -457,10 +453,5 @@ print(hashlib.sha1(states.tobytes()).hexdigest(), sorted(counts.items()))
 def test_a_fresh_compile_and_its_cache_give_the_same_bits(tmp_path):
     # Two fresh processes on one empty numba cache: the first compiles the kernel and writes the
     # cache, the second loads it. fastmath's reassociation made them part at row 696 of this run.
-    root = Path(__file__).resolve().parents[2]
-    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / 'cache'),
-               PYTHONPATH=os.pathsep.join([str(root), os.environ.get('PYTHONPATH', '')]))
-    runs = [subprocess.run([sys.executable, '-c', FRESH_PROCESS_RUN], env=env, check=True,
-                           capture_output=True, text=True).stdout for _ in range(2)]
-    assert any((tmp_path / 'cache').rglob('*.nbi')), 'the first run wrote no cache'
+    runs = compiled_then_cached(FRESH_PROCESS_RUN, tmp_path / 'cache')
     assert runs[0] == runs[1]
