@@ -301,10 +301,16 @@ def _tyre(x, u, data, axle, side, n, n_tyres, cosines, sines):
     a = data.axles[axle]
     row = data.points[int(a[A_TYRE + side])]
     py, pz, vy, vz, _, _ = _point(row, x, n, cosines, sines)
-    t = 2 * axle + side
+    compression, vertical, g = _tyre_law(a, u, 2 * axle + side, side, n_tyres, pz, vz)
+    return py, vy, vz, compression, vertical, g
+
+
+@_inline
+def _tyre_law(a, u, t, side, n_tyres, pz, vz):
+    """Return tyre t's (compression c, F = k_t c + c_t c', g = min(k_t c, F)) at its contact."""
     compression = u[t] - pz + a[A_TYRE_FREE + side]
     vertical = a[A_KT] * compression + a[A_CT] * (u[n_tyres + t] - vz)
-    return py, vy, vz, compression, vertical, min(a[A_KT] * compression, vertical)
+    return compression, vertical, min(a[A_KT] * compression, vertical)
 
 
 @_inline
@@ -425,9 +431,7 @@ def evaluate(x, u, mode, data, extra_y, extra_z, work):
             t = 2 * axle + side
             row = locals_[int(a[A_TYRE + side])]
             py, pz, vy, vz, ly, lz = _local(row, x, n, state)
-            compression = u[t] - pz + a[A_TYRE_FREE + side]
-            vertical = a[A_KT] * compression + a[A_CT] * (u[n_tyres + t] - vz)
-            sw = min(a[A_KT] * compression, vertical)
+            compression, vertical, sw = _tyre_law(a, u, t, side, n_tyres, pz, vz)
             forces[axle, F_SWITCH + side] = sw
             anchor = 2 * n + t
             if _on_road(mode[t], sw):

@@ -263,3 +263,22 @@ def test_the_nonlinear_look_ahead_runs_every_period_and_counts_down_between(nonl
     # Between its runs (every 0.1 s) the last prediction counts down: the same lift time.
     runs = sorted({round(at, 9) for _, at, _ in ahead})
     assert len(runs) < len(ahead) / 5
+
+
+def test_a_nonlinear_truck_rebuilt_at_run_time_keeps_its_state_and_events(nonlinear_truck):
+    """A parameter change installs the new model where the state is: the events run on."""
+    from dataclasses import replace
+    vehicle, built = nonlinear_truck
+    session = SimulationSession(built, InputLimits())
+    drive(session, vehicle.wheel_names, 1.0)
+    x = session.sim.stepper.x.copy()
+    counters = session.sim.stepper.counters.copy()
+    stiffer = replace(vehicle, axles=tuple(
+        replace(a, spring_rate_n_per_m=1.2 * a.spring_rate_n_per_m) for a in vehicle.axles))
+    rebuilt = build_model(stiffer, ModelOptions(kind='nonlinear'), STEP_S, 'foh', 0.0)
+    session.install(rebuilt, keep_state=True)
+    assert session.built is rebuilt and session.sim.stepper.model is rebuilt.model
+    assert np.array_equal(session.sim.stepper.x, x)
+    assert np.array_equal(session.sim.stepper.counters, counters)
+    drive(session, vehicle.wheel_names, 0.5, t0=101.02)
+    assert not np.array_equal(session.sim.stepper.x, x)
