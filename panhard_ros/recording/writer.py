@@ -117,10 +117,15 @@ class McapRecorder:
             raise RecordingError(exc.errno, f'cannot open {path}: {exc.strerror or exc}') from exc
         self._file = _File(path, stream, writer)
         self.paths.append(path)
-        for name, meta in self._metadata:
-            writer.add_metadata(name, meta)
-        for topic in self._topics.values():
-            self._register(topic)
+
+        def head():
+            # The metadata and the channels: a file's head can fill the stream's buffer, and so
+            # meet a full disk here as well as at a message.
+            for name, meta in self._metadata:
+                writer.add_metadata(name, meta)
+            for topic in self._topics.values():
+                self._register(topic)
+        self._guard(head)
 
     def _register(self, topic: Topic):
         f = self._file
@@ -171,7 +176,7 @@ class McapRecorder:
         """Declare a topic; it is registered in the current and every later file."""
         self._topics[topic.name] = topic
         if self._file is not None:
-            self._register(topic)
+            self._guard(lambda: self._register(topic))
 
     def add_metadata(self, name: str, values: Dict[str, str], repeat: bool = True):
         """
