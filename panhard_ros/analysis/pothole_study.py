@@ -3,11 +3,12 @@ A full vehicle's pothole study: the seeds' matrix of loads, excitation patterns 
 
 A study file of `kind: full_vehicle_potholes` lists full-vehicle files (`vehicles`), the seeds'
 excitation patterns (`patterns`: I, III, V) and pothole cases (`potholes`: w25_60, w25_80,
-w50_60, `excitation.potholes.SEED_POTHOLES`), and runs every combination: the linear full vehicle
-from rest, the pothole under the pattern's wheels at once, `duration_s` at 1 kHz with the exact
-discretisation. Each case's row holds the peak motion of the laden body's cg from rest, its roll
-and pitch, each tyre's largest and smallest force, and the frequencies of the largest peaks of
-the cg's lateral and vertical displacement spectra over the free decay after the pothole.
+w50_60, `excitation.potholes.SEED_POTHOLES`), and runs every combination: the full vehicle
+(`model: linear`, the default, by its exact discretisation; or `model: nonlinear`, by the node's
+integrator) from rest, the pothole under the pattern's wheels at once, `duration_s` at 1 kHz.
+Each case's row holds the peak motion of the laden body's cg from rest, its roll and pitch, each
+tyre's largest and smallest force, and the frequencies of the largest peaks of the cg's lateral
+and vertical displacement spectra over the free decay after the pothole.
 `cases` and `run_case` are plain functions of plain data, as `analysis.study`'s, so panhard-study
 ships them to Dask workers the same way.
 """
@@ -25,8 +26,10 @@ import numpy as np
 
 from ..excitation.potholes import PATTERNS, seed_pothole_inputs, SEED_POTHOLES
 from ..physics.full_vehicle import FullVehicleModel
+from ..physics.full_vehicle_nonlinear import NonlinearFullVehicleModel
 from ..physics.full_vehicle_parameters import load_full_vehicle
-from ..physics.parameters import ParameterError
+from ..physics.nonlinear import NonlinearDiscretisation, RecordRunner
+from ..physics.parameters import ModelOptions, ParameterError
 from ..physics.stepping import ModalFilter
 
 KIND = 'full_vehicle_potholes'
@@ -53,6 +56,7 @@ class PotholeStudy:
     description: str = ''
     source: str = ''
     design: str = 'grid'
+    model: str = 'linear'              # the full vehicle's model.kind: linear or nonlinear
 
     def cases(self) -> List[Dict[str, Any]]:
         """Return every case: {'id', 'changes': {vehicle, pattern, pothole}, 'seed': 0, ...}."""
@@ -63,6 +67,8 @@ class PotholeStudy:
             case = {'study': self.name, 'kind': KIND, 'changes': changes, 'seed': 0,
                     'vehicle_file': self.vehicle_files[changes['vehicle']],
                     'duration_s': self.duration_s, 'metrics': self.metrics}
+            if self.model != 'linear':   # (a linear case's id as before the option)
+                case['model'] = self.model
             identity = json.dumps({k: v for k, v in case.items() if k != 'study'},
                                   sort_keys=True)
             case['id'] = hashlib.sha1(identity.encode()).hexdigest()[:16]
@@ -88,7 +94,7 @@ def parse_pothole_study(data: Dict[str, Any], base_dir: Path = Path('.')) -> Pot
     """Validate a pothole study mapping; PotholeStudyError names the key."""
     from ..resources import config_path
     known = {'name', 'description', 'source', 'kind', 'vehicles', 'patterns', 'potholes',
-             'duration_s'}
+             'duration_s', 'model'}
     unknown = sorted(set(data) - known)
     if unknown:
         raise PotholeStudyError(f'unknown key(s) {", ".join(unknown)}; known: '
@@ -125,6 +131,11 @@ def parse_pothole_study(data: Dict[str, Any], base_dir: Path = Path('.')) -> Pot
     if bad or not potholes:
         raise PotholeStudyError(f'potholes = {potholes!r}: each one of '
                                 f'{", ".join(SEED_POTHOLES)}')
+    model = data.get('model', 'linear')
+    try:
+        ModelOptions(kind=model)
+    except ParameterError as exc:
+        raise PotholeStudyError(f'model: {exc}') from None
     duration = float(data.get('duration_s', 25.0))
     latest_end = max(SEED_POTHOLES[p].end_s for p in potholes)
     if not (math.isfinite(duration) and duration > latest_end + 2.0):
@@ -135,7 +146,8 @@ def parse_pothole_study(data: Dict[str, Any], base_dir: Path = Path('.')) -> Pot
         vary={'vehicle': list(files), 'pattern': list(patterns), 'pothole': list(potholes)},
         vehicle_files=files, duration_s=duration,
         metrics=list(BODY_METRICS) + wheel_metrics(wheels),
-        description=str(data.get('description', '')), source=str(data.get('source', '')))
+        description=str(data.get('description', '')), source=str(data.get('source', '')),
+        model=model)
 
 
 def spectral_peaks_hz(signal, step_s, band_hz=SPECTRUM_BAND_HZ, count=2):
@@ -163,16 +175,27 @@ def spectral_peaks_hz(signal, step_s, band_hz=SPECTRUM_BAND_HZ, count=2):
 BODY_OUTPUTS = ('sprung_y_m', 'sprung_z_m', 'sprung_roll_rad', 'sprung_pitch_rad')
 
 
-def simulate_case(vehicle, pattern, pothole, duration_s, outputs=None):
-    """Return (time, outputs, their names, their rest values) of one case from rest."""
-    model = FullVehicleModel(vehicle)
-    names = model.system.output_names if outputs is None else tuple(outputs)
+def simulate_case(vehicle, pattern, pothole, duration_s, outputs=None, model='linear'):
+    """
+    Return (time, outputs, their names, their rest values) of one case from rest.
+
+    `model`: the linear full vehicle (its exact discretisation), or 'nonlinear' (the node's
+    integrator, `physics.full_vehicle_nonlinear`).
+    """
+    if model == 'nonlinear':
+        full = NonlinearFullVehicleModel(vehicle)
+        runner = RecordRunner(NonlinearDiscretisation(full, STEP_S, 'foh'))
+    else:
+        full = FullVehicleModel(vehicle)
+        runner = ModalFilter(full.system.discretize(STEP_S))
+    system = full.system
+    names = system.output_names if outputs is None else tuple(outputs)
     t = np.arange(int(round(duration_s / STEP_S)) + 1) * STEP_S
     u = seed_pothole_inputs(vehicle, pattern, pothole, t)
-    x = ModalFilter(model.system.discretize(STEP_S)).run(model.static_state(), u)
-    y = model.system.output(x, u, outputs=names)
-    rest = model.system.output(model.static_state(), np.zeros(len(model.input_names)),
-                               outputs=names)
+    x0 = full.static_state()
+    x = runner.run(x0, u)
+    y = system.output(x, u, outputs=names)
+    rest = system.output(x0[None, :], np.zeros((1, len(full.input_names))), outputs=names)[0]
     return t, y, names, rest
 
 
@@ -182,10 +205,10 @@ def tyre_output(wheel: str) -> str:
     return f'{axle}_tyre_{side}'
 
 
-def case_metrics(vehicle, pattern, pothole, duration_s) -> Dict[str, float]:
-    """Return one case's metrics (BODY_METRICS and the tyres')."""
+def case_metrics(vehicle, pattern, pothole, duration_s, model='linear') -> Dict[str, float]:
+    """Return one case's metrics (BODY_METRICS and the tyres'), of either model."""
     outputs = BODY_OUTPUTS + tuple(tyre_output(w) for w in vehicle.wheel_names)
-    t, y, names, rest = simulate_case(vehicle, pattern, pothole, duration_s, outputs)
+    t, y, names, rest = simulate_case(vehicle, pattern, pothole, duration_s, outputs, model)
 
     def motion(name):
         i = names.index(name)
@@ -218,7 +241,7 @@ def run_case(case: Dict[str, Any]) -> Dict[str, Any]:
     try:
         vehicle, _ = load_full_vehicle(case['vehicle_file'])
         row.update(case_metrics(vehicle, changes['pattern'], changes['pothole'],
-                                case['duration_s']))
+                                case['duration_s'], case.get('model', 'linear')))
         row['status'], row['error'] = 'ok', ''
     except Exception as exc:   # noqa: B902 - a failing case is data, not a crash
         row['status'], row['error'] = 'failed', f'{type(exc).__name__}: {exc}'

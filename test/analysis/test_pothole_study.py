@@ -74,3 +74,23 @@ def test_spectral_peaks_find_two_tones():
     signal = np.sin(2 * np.pi * 1.3 * t) + 0.5 * np.sin(2 * np.pi * 3.0 * t)
     first, second = spectral_peaks_hz(signal, 1e-3)
     assert first == pytest.approx(1.3, abs=0.02) and second == pytest.approx(3.0, abs=0.02)
+
+
+def test_a_study_may_run_the_nonlinear_full_vehicle():
+    """`model: nonlinear`: its cases' ids are its own; its metrics the nonlinear truck's."""
+    linear = parse_pothole_study({'vehicles': ['three_axle_truck_load_a'], 'patterns': ['V'],
+                                  'potholes': ['w50_60']})
+    nonlinear = parse_pothole_study({'vehicles': ['three_axle_truck_load_a'], 'patterns': ['V'],
+                                     'potholes': ['w50_60'], 'model': 'nonlinear'})
+    case = nonlinear.cases()[0]
+    assert case['model'] == 'nonlinear' and 'model' not in linear.cases()[0]
+    assert case['id'] != linear.cases()[0]['id']
+    row = run_case(case)
+    assert row['status'] == 'ok', row['error']
+    reference = run_case(linear.cases()[0])
+    # Near the linear truck's, and larger: the weight's overturning moment, which the linear
+    # full vehicle leaves out, softens it in roll (measured: 2.50 against 2.25 deg).
+    assert reference['roll_peak_deg'] < row['roll_peak_deg'] < 1.2 * reference['roll_peak_deg']
+    assert min(row[f'tyre_force_min_{w}_kn'] for w in ('front_left', 'rear1_left')) > 0.0
+    with pytest.raises(PotholeStudyError, match="model: .*'quadratic'"):
+        parse_pothole_study({'vehicles': ['three_axle_truck_load_a'], 'model': 'quadratic'})
