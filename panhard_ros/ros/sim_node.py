@@ -118,8 +118,9 @@ NODE_PARAMETERS = (
       'its last two samples; the road held)', choices=('held', 'extrapolated')),
     P('rollover.nonlinear_preview_period_s', 0.1,
       "how often a nonlinear model's look-ahead runs the model ahead (it costs a run over the "
-      'horizon); between, the last one is published with its time to lift counted down (a '
-      "linear model's runs at every published tick)", 's', 0.0, 10.0),
+      'horizon); between, the last one is published with its time to lift counted down. A '
+      "linear model's runs at every published tick; either, while nothing takes load_transfer "
+      '(no subscriber, no recording), once a diagnostics period', 's', 0.0, 10.0),
     P('rollover.time_to_lift_warning_s', 1.0,
       'WARN on /diagnostics while the look-ahead predicts a wheel lift sooner than this',
       's', 0.0, 60.0),
