@@ -691,9 +691,9 @@ class NonlinearOutputs:
 
 
 class NonlinearDiscretisation(NamedTuple):
-    """The nonlinear model with its fixed step and input hold: what a NonlinearStepper runs."""
+    """A nonlinear model with its fixed step and input hold: what a NonlinearStepper runs."""
 
-    model: NonlinearRollPlaneModel
+    model: object   # NonlinearRollPlaneModel or full_vehicle_nonlinear.NonlinearFullVehicleModel
     dt_s: float
     hold: str
 
@@ -705,12 +705,15 @@ class NonlinearDiscretisation(NamedTuple):
 
 class NonlinearStepper:
     """
-    The nonlinear model advanced by fixed steps (the compiled 8th-order Runge-Kutta integrator).
+    A nonlinear model advanced by fixed steps (the compiled 8th-order Runge-Kutta integrator).
 
-    The interface of `physics.stepping.Stepper`: `x`, `u`, `reset`, `advance`; and the tyres'
-    `mode`, the event `counters` (lift-offs, landings, time off the road) and `rolled_over`,
-    after which `advance` takes no more steps until a reset. With `keep_states`, `events` notes
-    each reset and each run of steps with its states (the replay's report).
+    The roll plane's or a full vehicle's (`physics.full_vehicle_nonlinear`), through the model's
+    integrator protocol (`integrator_work`, `step_rows`, `counter_names`, `full_state`,
+    `inputs`, `modes`). The interface of `physics.stepping.Stepper`: `x`, `u`, `reset`,
+    `advance`; and the tyres' `mode`, the event `counters` (lift-offs, landings, time off the
+    road) and `rolled_over`, after which `advance` takes no more steps until a reset. With
+    `keep_states`, `events` notes each reset and each run of steps with its states (the
+    replay's report).
     """
 
     def __init__(self, discrete: NonlinearDiscretisation, x0, u0=None, keep_states=False):
@@ -733,7 +736,8 @@ class NonlinearStepper:
         Return the tyre events since the stepper was made, by name.
 
         Per tyre: `lift_offs_left`, `landings_left`, `airborne_left_s` (time off the road),
-        and the same for the right; `switches_unresolved` (contact switches a step could not
+        and the same for the right (a full vehicle's per wheel: `lift_offs_front_left`, ...,
+        `airborne_front_left_s`); `switches_unresolved` (contact switches a step could not
         place: more than it allows, a graze). Resets do not clear them.
         """
         return {name: (float(v) if name.endswith('_s') else int(v))
@@ -809,7 +813,7 @@ class NonlinearStepper:
 
 class RecordRunner:
     """
-    Whole-record simulation of the nonlinear model, as `physics.stepping.ModalFilter` runs one.
+    Whole-record simulation of a nonlinear model, as `physics.stepping.ModalFilter` runs one.
 
     `run(x0, u)` returns the states at each input row (x[0] = x0 at u[0]); a run continued from
     its own last state keeps its tyres' modes.
