@@ -67,6 +67,18 @@ def wheel_pairs(output_names: Sequence[str]) -> Tuple[Tuple[str, int, int], ...]
     return tuple(pairs)
 
 
+def tyre_columns(output_names: Sequence[str]):
+    """
+    Return (`wheel_pairs`, the wheels' names, each wheel's output index), left then right.
+
+    A roll plane's wheels are `tyre_left` / `tyre_right`; a full vehicle's `<axle>_tyre_left`.
+    """
+    axles = wheel_pairs(output_names)
+    wheels = tuple((f'{axle}_{side}' if axle else side) for axle, _, _ in axles
+                   for side in TYRE_SIDES)
+    return axles, wheels, [i for _, left, right in axles for i in (left, right)]
+
+
 def _check_settings(horizon_s, points):
     """Raise ValueError unless the horizon is positive and finite and points an integer >= 1."""
     if not (isinstance(horizon_s, numbers.Real) and math.isfinite(horizon_s) and horizon_s > 0):
@@ -123,10 +135,7 @@ class RolloverPreview:
     def __init__(self, system: LinearSystem, horizon_s: float, points: int):
         _check_settings(horizon_s, points)
         self.horizon_s, self.points = float(horizon_s), int(points)
-        self.axles = wheel_pairs(system.output_names)
-        self.wheels = tuple((f'{axle}_{side}' if axle else side)
-                            for axle, _, _ in self.axles for side in TYRE_SIDES)
-        rows = [i for _, left, right in self.axles for i in (left, right)]
+        self.axles, self.wheels, rows = tyre_columns(system.output_names)
         points = self.points
         h = self.horizon_s / points
         d = system.discretize(h, 'foh')
@@ -249,35 +258,37 @@ class NonlinearRolloverPreview:
     """
 
     def __init__(self, model, horizon_s: float, points: int, step_s: float = 0.01):
-        from ..physics.nonlinear import NonlinearDiscretisation, NonlinearStepper
+        from ..physics.nonlinear import NonlinearDiscretisation
         _check_settings(horizon_s, points)
         if not (isinstance(step_s, numbers.Real) and math.isfinite(step_s) and step_s > 0):
             raise ValueError(f'step_s = {step_s!r}: must be positive and finite')
         self.model = model
         self.horizon_s, self.points = float(horizon_s), int(points)
         system = model.system
-        self.axles = wheel_pairs(system.output_names)
-        self.wheels = tuple((f'{axle}_{side}' if axle else side)
-                            for axle, _, _ in self.axles for side in TYRE_SIDES)
-        self._outputs = [system.output_names[i] for _, left, right in self.axles
-                         for i in (left, right)]
+        self.axles, self.wheels, columns = tyre_columns(system.output_names)
+        self._outputs = [system.output_names[i] for i in columns]
         h = self.horizon_s / self.points
         self.substeps = max(1, int(math.ceil(h / step_s - 1e-9)))
         self.step_s = h / self.substeps
         self.time_s = np.arange(self.points + 1) * h
-        self._stepper = NonlinearStepper(NonlinearDiscretisation(model, self.step_s, 'foh'),
-                                         model.static_state())
+        self._discrete = NonlinearDiscretisation(model, self.step_s, 'foh')
+        self._stepper = None   # made at the first call, from its state
         n = self.points * self.substeps
         self._tau = self.step_s * np.arange(1, n + 1)
 
     def __call__(self, x, u, du=None) -> Preview:
         """Predict from state `x` under inputs `u` held, or extrapolated at `du` (per second)."""
-        model, stepper = self.model, self._stepper
+        from ..physics.nonlinear import NonlinearStepper
+        model = self.model
         u = model.inputs(u)
         rows = np.repeat(u[None, :], len(self._tau), axis=0)
         if du is not None:
             rows += self._tau[:, None] * np.asarray(du, float)[None, :]
-        stepper.reset(x, u)
+        if self._stepper is None:
+            self._stepper = NonlinearStepper(self._discrete, x, u)
+        else:
+            self._stepper.reset(x, u)
+        stepper = self._stepper
         states = np.empty((len(rows) + 1, model.n_states))
         states[0] = stepper.x
         stepper.run_rows(np.ascontiguousarray(rows), states[1:])
