@@ -91,7 +91,7 @@ def load_vehicle(name_or_path) -> Vehicle:
 
 
 def simulate(vehicle, scenario_or_inputs, *, model='linear', duration_s=None, step_s=1e-3,
-             hold='foh', actuators=None, controller=None, period_s=0.01,
+             hold='foh', method='dop853', actuators=None, controller=None, period_s=0.01,
              imu_mount_m=(0.0, 0.0, 0.0), seed=0, speed_m_per_s=None) -> Run:
     """
     Simulate a vehicle over a scenario or an input record, from rest, offline.
@@ -115,6 +115,10 @@ def simulate(vehicle, scenario_or_inputs, *, model='linear', duration_s=None, st
         The fixed step, s (sim_node's `integration.step_s`).
     hold : {'foh', 'zoh'}, optional
         Inputs between samples: linear (first-order hold) or held.
+    method : {'dop853', 'rk4'}, optional
+        A nonlinear model's fixed-step method (sim_node's `integration.method`): DOP853's
+        8th order, or the classical 4th-order Runge-Kutta, about three times faster (its error
+        against DOP853 in doc/nonlinear.md). The linear models step exactly, by either.
     actuators : ActuatorSettings or dict, optional
         The anti-roll actuator's settings (`actuator.*` parameters by name) for `controller`;
         default: on, with its parameters' defaults.
@@ -163,7 +167,7 @@ def simulate(vehicle, scenario_or_inputs, *, model='linear', duration_s=None, st
         options = _options(model, ModelOptions())
         grid, u = _full_vehicle_inputs(params, scenario_or_inputs, duration_s, step_s, seed,
                                        speed_m_per_s)
-        built = build_model(params, options, step_s, hold, 0.0)
+        built = build_model(params, options, step_s, hold, 0.0, method=method)
         runner = built.record_runner()
         x = runner.run(built.model.static_state(u[0]), u)
         return FullVehicleRun(grid, x, u, built, imu_mount_m=imu_mount_m,
@@ -175,7 +179,7 @@ def simulate(vehicle, scenario_or_inputs, *, model='linear', duration_s=None, st
             raise ValueError("actuators: they act on a controller's commands (controller=...); "
                              'open loop, give their applied values as input columns 5..9')
         built = build_model(params, options, step_s, hold,
-                            InputLimits().max_lateral_acceleration_m_per_s2)
+                            InputLimits().max_lateral_acceleration_m_per_s2, method=method)
         runner = built.record_runner()
         x = runner.run(built.model.static_state(u[0]), u)
         counts = getattr(runner, 'counts', None)
@@ -195,9 +199,9 @@ def simulate(vehicle, scenario_or_inputs, *, model='linear', duration_s=None, st
         raise ValueError(f'controller = {controller!r}: None, "roll_lqr", or an object with '
                          'command(measurements) -> anti-roll moment (N m)')
     loop = simulate_inputs(params, grid, u, controller, options, step_s, period_s, actuators,
-                           imu_mount_m)
+                           imu_mount_m, method)
     built = build_model(params, options, step_s, hold,
-                        InputLimits().max_lateral_acceleration_m_per_s2, actuators)
+                        InputLimits().max_lateral_acceleration_m_per_s2, actuators, method)
     x0 = built.model.static_state(u[0])
     return Run(grid, np.vstack([x0, loop.states]), np.vstack([u[:1], loop.inputs]), built,
                imu_mount_m=imu_mount_m)

@@ -61,6 +61,27 @@ def test_the_nonlinear_run_is_todays_record_runner_to_the_bit(bus):
     assert run.kind == 'nonlinear'
 
 
+def test_method_rk4_steps_the_nonlinear_models_by_rk4(bus, truck):
+    grid, u = lane_change(3.0)
+    run = panhard_ros.simulate(bus, 'lane_change', model='nonlinear', duration_s=3.0,
+                               method='rk4')
+    x, counts = run_record(NonlinearRollPlaneModel(bus.parameters), u, DT, method='rk4')
+    assert run.states.tobytes() == x.tobytes() and run.events == counts
+    accurate = panhard_ros.simulate(bus, 'lane_change', model='nonlinear', duration_s=3.0)
+    roll = run['sprung_roll_rad']
+    assert 0.0 < np.abs(roll - accurate['sprung_roll_rad']).max() <= 1e-6 * np.ptp(roll)
+    full = panhard_ros.simulate(truck, 'lane_change', model='nonlinear', duration_s=1.0,
+                                method='rk4')
+    assert full.model.discrete.method == 'rk4'
+    # A linear model steps exactly whichever; a method by another name is refused, named.
+    linear = panhard_ros.simulate(bus, 'lane_change', duration_s=1.0, method='rk4')
+    assert linear.states.tobytes() == panhard_ros.simulate(bus, 'lane_change',
+                                                           duration_s=1.0).states.tobytes()
+    with pytest.raises(ValueError, match="integration.method = 'euler': one of dop853, rk4"):
+        panhard_ros.simulate(bus, 'lane_change', model='nonlinear', duration_s=1.0,
+                             method='euler')
+
+
 def test_the_closed_loop_is_todays_closed_loop_to_the_bit(bus):
     source = ExcitationSource(ScenarioSettings(scenario='lane_change', duration_s=3.0))
     reference = closed_loop_simulate(bus.parameters, source, 3.0, True)

@@ -5,7 +5,8 @@ A study file of `kind: full_vehicle_potholes` lists full-vehicle files (`vehicle
 excitation patterns (`patterns`: I, III, V) and pothole cases (`potholes`: w25_60, w25_80,
 w50_60, `excitation.potholes.SEED_POTHOLES`), and runs every combination: the full vehicle
 (`model: linear`, the default, by its exact discretisation; or `model: nonlinear`, by the node's
-integrator) from rest, the pothole under the pattern's wheels at once, `duration_s` at 1 kHz.
+integrator, its `method` dop853, the default, or rk4) from rest, the pothole under the pattern's
+wheels at once, `duration_s` at 1 kHz.
 Each case's row holds the peak motion of the laden body's cg from rest, its roll and pitch, each
 tyre's largest and smallest force, and the frequencies of the largest peaks of the cg's lateral
 and vertical displacement spectra over the free decay after the pothole.
@@ -28,7 +29,7 @@ from ..excitation.potholes import PATTERNS, seed_pothole_inputs, SEED_POTHOLES
 from ..physics.full_vehicle import FullVehicleModel
 from ..physics.full_vehicle_nonlinear import NonlinearFullVehicleModel
 from ..physics.full_vehicle_parameters import load_full_vehicle
-from ..physics.nonlinear import NonlinearDiscretisation, RecordRunner
+from ..physics.nonlinear import INTEGRATION_METHODS, NonlinearDiscretisation, RecordRunner
 from ..physics.parameters import ModelOptions, ParameterError
 from ..physics.stepping import ModalFilter
 
@@ -57,6 +58,7 @@ class PotholeStudy:
     source: str = ''
     design: str = 'grid'
     model: str = 'linear'              # the full vehicle's model.kind: linear or nonlinear
+    method: str = 'dop853'             # the nonlinear one's fixed-step method
 
     def cases(self) -> List[Dict[str, Any]]:
         """Return every case: {'id', 'changes': {vehicle, pattern, pothole}, 'seed': 0, ...}."""
@@ -69,6 +71,8 @@ class PotholeStudy:
                     'duration_s': self.duration_s, 'metrics': self.metrics}
             if self.model != 'linear':   # (a linear case's id as before the option)
                 case['model'] = self.model
+            if self.method != 'dop853':  # (and a dop853 one's as before the method)
+                case['method'] = self.method
             identity = json.dumps({k: v for k, v in case.items() if k != 'study'},
                                   sort_keys=True)
             case['id'] = hashlib.sha1(identity.encode()).hexdigest()[:16]
@@ -94,7 +98,7 @@ def parse_pothole_study(data: Dict[str, Any], base_dir: Path = Path('.')) -> Pot
     """Validate a pothole study mapping; PotholeStudyError names the key."""
     from ..resources import config_path
     known = {'name', 'description', 'source', 'kind', 'vehicles', 'patterns', 'potholes',
-             'duration_s', 'model'}
+             'duration_s', 'model', 'method'}
     unknown = sorted(set(data) - known)
     if unknown:
         raise PotholeStudyError(f'unknown key(s) {", ".join(unknown)}; known: '
@@ -136,6 +140,12 @@ def parse_pothole_study(data: Dict[str, Any], base_dir: Path = Path('.')) -> Pot
         ModelOptions(kind=model)
     except ParameterError as exc:
         raise PotholeStudyError(f'model: {exc}') from None
+    method = data.get('method', 'dop853')
+    if method not in INTEGRATION_METHODS:
+        raise PotholeStudyError(f'method = {method!r}: one of {", ".join(INTEGRATION_METHODS)}')
+    if method != 'dop853' and model != 'nonlinear':
+        raise PotholeStudyError(f"method = {method!r}: a nonlinear model's (model: nonlinear); "
+                                f'model: {model} steps exactly')
     duration = float(data.get('duration_s', 25.0))
     latest_end = max(SEED_POTHOLES[p].end_s for p in potholes)
     if not (math.isfinite(duration) and duration > latest_end + 2.0):
@@ -147,7 +157,7 @@ def parse_pothole_study(data: Dict[str, Any], base_dir: Path = Path('.')) -> Pot
         vehicle_files=files, duration_s=duration,
         metrics=list(BODY_METRICS) + wheel_metrics(wheels),
         description=str(data.get('description', '')), source=str(data.get('source', '')),
-        model=model)
+        model=model, method=method)
 
 
 def spectral_peaks_hz(signal, step_s, band_hz=SPECTRUM_BAND_HZ, count=2):
@@ -175,16 +185,17 @@ def spectral_peaks_hz(signal, step_s, band_hz=SPECTRUM_BAND_HZ, count=2):
 BODY_OUTPUTS = ('sprung_y_m', 'sprung_z_m', 'sprung_roll_rad', 'sprung_pitch_rad')
 
 
-def simulate_case(vehicle, pattern, pothole, duration_s, outputs=None, model='linear'):
+def simulate_case(vehicle, pattern, pothole, duration_s, outputs=None, model='linear',
+                  method='dop853'):
     """
     Return (time, outputs, their names, their rest values) of one case from rest.
 
     `model`: the linear full vehicle (its exact discretisation), or 'nonlinear' (the node's
-    integrator, `physics.full_vehicle_nonlinear`).
+    integrator by `method`, `physics.full_vehicle_nonlinear`).
     """
     if model == 'nonlinear':
         full = NonlinearFullVehicleModel(vehicle)
-        runner = RecordRunner(NonlinearDiscretisation(full, STEP_S, 'foh'))
+        runner = RecordRunner(NonlinearDiscretisation(full, STEP_S, 'foh', method))
     else:
         full = FullVehicleModel(vehicle)
         runner = ModalFilter(full.system.discretize(STEP_S))
@@ -205,10 +216,12 @@ def tyre_output(wheel: str) -> str:
     return f'{axle}_tyre_{side}'
 
 
-def case_metrics(vehicle, pattern, pothole, duration_s, model='linear') -> Dict[str, float]:
+def case_metrics(vehicle, pattern, pothole, duration_s, model='linear',
+                 method='dop853') -> Dict[str, float]:
     """Return one case's metrics (BODY_METRICS and the tyres'), of either model."""
     outputs = BODY_OUTPUTS + tuple(tyre_output(w) for w in vehicle.wheel_names)
-    t, y, names, rest = simulate_case(vehicle, pattern, pothole, duration_s, outputs, model)
+    t, y, names, rest = simulate_case(vehicle, pattern, pothole, duration_s, outputs, model,
+                                      method)
 
     def motion(name):
         i = names.index(name)
@@ -241,7 +254,8 @@ def run_case(case: Dict[str, Any]) -> Dict[str, Any]:
     try:
         vehicle, _ = load_full_vehicle(case['vehicle_file'])
         row.update(case_metrics(vehicle, changes['pattern'], changes['pothole'],
-                                case['duration_s'], case.get('model', 'linear')))
+                                case['duration_s'], case.get('model', 'linear'),
+                                case.get('method', 'dop853')))
         row['status'], row['error'] = 'ok', ''
     except Exception as exc:   # noqa: B902 - a failing case is data, not a crash
         row['status'], row['error'] = 'failed', f'{type(exc).__name__}: {exc}'

@@ -97,14 +97,16 @@ def default_actuators() -> ActuatorSettings:
 
 def simulate_inputs(vehicle, grid, u, controller, options: ModelOptions, step_s: float,
                     period_s: float, actuators: ActuatorSettings,
-                    imu_mount_m=(0.0, 0.0, 0.0)) -> Run:
+                    imu_mount_m=(0.0, 0.0, 0.0), method: str = 'dop853') -> Run:
     """
     Step the inputs `u` on `grid` with `controller` (None: passive) closing the loop.
+
+    A nonlinear model steps by `method` (`integration.method`).
 
     Each period's start the controller's `command(measurements)` (MEASUREMENTS of the sensors
     then) gives the anti-roll moment, held over the period through the actuator's dynamics.
     """
-    built = build_model(vehicle, options, step_s, 'foh', 19.6, actuators)
+    built = build_model(vehicle, options, step_s, 'foh', 19.6, actuators, method)
     model = built.model
     per_period = int(round(period_s / step_s))
     stepper = built.stepper(model.static_state(u[0]))

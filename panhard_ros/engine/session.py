@@ -36,6 +36,7 @@ from ..physics.full_vehicle_parameters import FullVehicleParameters, vehicle_fro
 from ..physics.kinetostatics import KinetostaticModel, RollCentreTable
 from ..physics.nonlinear import (
     compile_integrator,
+    INTEGRATION_METHODS,
     NonlinearDiscretisation,
     NonlinearRollPlaneModel,
     NonlinearStepper,
@@ -58,16 +59,21 @@ PITCH_OUTPUTS = ('sprung_pitch_rad', 'sprung_vpitch_rate_rad_per_s', 'sprung_api
 APPLIED_OUTPUTS = (('panhard_rod_force_n', ROD_FORCE), ('panhard_rod_extension_m', ROD_EXTENSION),
                    ('anti_roll_moment_n_m', ANTI_ROLL_MOMENT))
 # The session's settings as the node declares them; the replay reads recorded ones by these.
-SESSION_PARAMETERS = (
+INTEGRATION_PARAMETERS = (
     P('integration.step_s', 0.001, 'fixed integration step', 's', 1e-4, 0.02, read_only=True),
     P('integration.hold', 'foh', 'input hold between samples: foh (linear) or zoh',
       choices=('foh', 'zoh'), read_only=True),
+    P('integration.method', 'dop853',
+      "a nonlinear model's fixed-step method: dop853 (8th order) or rk4 (4th order, about 3x "
+      'faster; its error in doc/nonlinear.md); the linear models step exactly',
+      choices=INTEGRATION_METHODS, read_only=True),
     P('integration.max_substeps_per_tick', 200,
       'most steps per timer tick; beyond it the simulation jumps to the clock (counted)',
       low=1, high=100000),
-    P('rollover.ltr_warning_threshold', LTR_WARNING_THRESHOLD,
-      '|LTR| above which the rollover warning is raised', '', 0.0, 1.0),
 )
+LTR_WARNING_PARAMETER = P('rollover.ltr_warning_threshold', LTR_WARNING_THRESHOLD,
+                          '|LTR| above which the rollover warning is raised', '', 0.0, 1.0)
+SESSION_PARAMETERS = (*INTEGRATION_PARAMETERS, LTR_WARNING_PARAMETER)
 # A full vehicle's: where its road comes from.
 FULL_VEHICLE_SESSION_PARAMETERS = (
     P('input.road_speed_m_per_s', 0.0,
@@ -199,23 +205,27 @@ class BuiltModel(NamedTuple):
 
 
 def build_model(vehicle, options, step_s, hold, max_lateral_acceleration_m_per_s2,
-                actuators: ActuatorSettings = None):
+                actuators: ActuatorSettings = None, method: str = 'dop853'):
     """
     Build a model (`options.kind`), its stepping and its roll-centre table; raise if any fails.
 
     `vehicle` is a roll plane's VehicleParameters, or a FullVehicleParameters (the linear or
-    the nonlinear full vehicle, no roll-centre table, no actuators).
+    the nonlinear full vehicle, no roll-centre table, no actuators). A nonlinear model steps by
+    `method` (`integration.method`).
 
     The linear model's step matrix, output map and static state must be finite, the nonlinear
     model's static state too, or the model is refused: a parameter change is validated by
     building all of it. `actuators` must suit the model (ActuatorSettings.check_model).
     """
+    if method not in INTEGRATION_METHODS:
+        raise ParameterError(f'integration.method = {method!r}: one of '
+                             f'{", ".join(INTEGRATION_METHODS)}')
     if isinstance(vehicle, FullVehicleParameters):
         if actuators is not None and actuators.enabled:
             raise ParameterError('actuator.*: a full vehicle has no actuators yet')
         if options.kind == 'nonlinear':
             model = NonlinearFullVehicleModel(vehicle)
-            discrete = NonlinearDiscretisation(model, step_s, hold)
+            discrete = NonlinearDiscretisation(model, step_s, hold, method)
             compile_full_vehicle_integrator()
             _check_finite((('static state', model.static_state()),))
             return BuiltModel(model, discrete, None)
@@ -230,7 +240,7 @@ def build_model(vehicle, options, step_s, hold, max_lateral_acceleration_m_per_s
     table = RollCentreTable(KinetostaticModel(vehicle), max_force, nodes_per_side=40)
     if options.kind == 'nonlinear':
         model = NonlinearRollPlaneModel(vehicle)
-        discrete = NonlinearDiscretisation(model, step_s, hold)
+        discrete = NonlinearDiscretisation(model, step_s, hold, method)
         compile_integrator()
         checks = (('static state', model.static_state()),)
     else:
@@ -253,9 +263,9 @@ def model_from_parameters(values, vehicle, options, step_s=None,
     """
     Build the model a session steps for node parameters `values` (name -> value): `build_model`.
 
-    The step and hold are `integration.*` (`step_s` given: that step instead), the roll-centre
-    table's range `input.max_lateral_acceleration_m_per_s2`, the actuators `actuator.*`
-    (`actuators` given: those).
+    The step, hold and method are `integration.*` (`step_s` given: that step instead), the
+    roll-centre table's range `input.max_lateral_acceleration_m_per_s2`, the actuators
+    `actuator.*` (`actuators` given: those).
     """
     limits = InputLimits.from_parameters(values)
     return build_model(vehicle, options,
@@ -263,7 +273,7 @@ def model_from_parameters(values, vehicle, options, step_s=None,
                        setting(values, 'integration.hold'),
                        limits.max_lateral_acceleration_m_per_s2,
                        ActuatorSettings.from_parameters(values) if actuators is None
-                       else actuators)
+                       else actuators, setting(values, 'integration.method'))
 
 
 def session_from_parameters(values, vehicle=None, options=None, *, step_s=None, time_s=0.0,

@@ -13,8 +13,9 @@ Each tyre has a mode as in `physics.nonlinear_kernel` (OFF, STICK, SLIP_POS, SLI
 its vertical force k_t c + c_t c' on the road and zero off it, its lateral force the spring k_l to
 its anchor with the damper c_l, limited to mu k_t c (the same laws, the same switching functions:
 switch t is tyre t's contact, switch n_tyres + t its slide). The integrator is the roll plane's:
-DOP853's 8th-order solution with a fixed step, the modes kept through a step and every sign change
-located (Illinois regula falsi) and switched at.
+a fixed step by DOP853's 8th-order solution or the classical RK4 (Work.method), the modes kept
+through a step and every sign change located (Illinois regula falsi: on the step length, or
+RK4's on its cubic Hermite interpolant) and switched at.
 
 Numba compiles these with `nonlinear_kernel`'s flags (no reassociation: a fresh compile and the
 cache agree to the bit; no runtime: no reference counting in the hot loop).
@@ -26,8 +27,9 @@ import math
 import numpy as np
 
 from .nonlinear_kernel import (
-    _inline, _jit, _jit_allocating, BY_STATE, MAX_SWITCHES_PER_STEP, N_STAGES, OFF, RK_A, RK_B,
-    RK_C, ROOT_TOLERANCE_S, SATURATED, SLIP_NEG, SLIP_POS, STICK,
+    _inline, _jit, _jit_allocating, BY_STATE, DENSE_ROW, DOP853_METHOD, hermite,
+    MAX_SWITCHES_PER_STEP, N_STAGES, OFF, RK4_A, RK4_B, RK4_C, RK4_METHOD, RK_A, RK_B, RK_C,
+    ROOT_TOLERANCE_S, SATURATED, SLIP_NEG, SLIP_POS, STICK,
 )
 
 # A point's row in Data.points: its constant part, translation coordinates (-1: none), two
@@ -96,13 +98,24 @@ LOCAL_FIELDS = 7
 (S_Y, S_Z, S_VY, S_VZ, S_COS, S_SIN, S_RATE) = range(7)
 
 Data = namedtuple('Data', 'points axles constants inertia inverse_mass angles variable_cgs '
-                  'cg_masses output_angles frames locals')
+                  'cg_masses output_angles frames locals local_indices')
+# A frame point's integer fields (Data.local_indices, parallel to Data.locals): its frame and its
+# two shears' coordinates (-1: none), read in the hot loop without a conversion from float.
+LOCAL_INDEX_FIELDS = (L_FRAME, L_SHEAR_A, L_SHEAR_B)
+
+
+def local_indices(locals_) -> np.ndarray:
+    """Return Data.local_indices of a Data.locals table."""
+    return np.ascontiguousarray(locals_[:, list(LOCAL_INDEX_FIELDS)].astype(np.int64))
+
+
 Work = namedtuple('Work', 'stages x u forces acc gen trial end g u_previous g_start g_end slope '
-                  'cosines sines mass jy jz by_state frame_state frame_wrench')
+                  'cosines sines mass jy jz by_state frame_state frame_wrench method')
 
 
-def make_work(n_coordinates: int, n_axles: int, n_inputs: int, n_frames: int) -> Work:
-    """Allocate the work arrays of one integration of a vehicle of this size."""
+def make_work(n_coordinates: int, n_axles: int, n_inputs: int, n_frames: int,
+              method: int = DOP853_METHOD) -> Work:
+    """Allocate the work arrays of one integration of a vehicle of this size by `method`."""
     n_states = 2 * n_coordinates + 2 * n_axles
     n_switches = 4 * n_axles
     return Work(np.zeros((N_STAGES, n_states)), np.zeros(n_states), np.zeros(n_inputs),
@@ -112,7 +125,8 @@ def make_work(n_coordinates: int, n_axles: int, n_inputs: int, n_frames: int) ->
                 np.zeros(2 * n_axles), np.ones(n_coordinates), np.zeros(n_coordinates),
                 np.zeros((n_coordinates, n_coordinates)), np.zeros(n_coordinates),
                 np.zeros(n_coordinates), np.full(2 * n_axles, BY_STATE, dtype=np.int64),
-                np.zeros((n_frames, 7)), np.zeros((n_frames, 3)))
+                np.zeros((n_frames, 7)), np.zeros((n_frames, 3)),
+                np.array([method], dtype=np.int64))
 
 
 @_inline
@@ -242,30 +256,70 @@ def _frames(x, data, n, cosines, sines, state, wrench):
 
 
 @_inline
-def _local(row, x, n, state):
+def _local_shears(row, indices, x, n):
+    """Return a frame point's two shears' (z, vz) (`_shears` with its integer fields)."""
+    dz = dvz = 0.0
+    for k in range(2):
+        a = indices[1 + k]
+        if a >= 0:
+            coef = row[L_SHEAR_A_COEF + 2 * k]
+            dz += coef * x[a]
+            dvz += coef * x[n + a]
+    return dz, dvz
+
+
+@_inline
+def _local(row, indices, x, n, state):
     """Return a frame point's (y, z, vy, vz, lever y, lever z), its lever turned."""
-    f = int(row[L_FRAME])
+    f = indices[0]
     co, si = state[f, S_COS], state[f, S_SIN]
     ly = co * row[L_Y] - si * row[L_Z]
     lz = si * row[L_Y] + co * row[L_Z]
     w = state[f, S_RATE]
     py, pz = state[f, S_Y] + ly, state[f, S_Z] + lz
     vy, vz = state[f, S_VY] - w * lz, state[f, S_VZ] + w * ly
-    dz, dvz = _shears(row, L_SHEAR_A, x, n)
+    dz, dvz = _local_shears(row, indices, x, n)
     return py, pz + dz, vy, vz + dvz, ly, lz
 
 
 @_inline
-def _apply_local(row, ly, lz, fy, fz, wrench, gen):
+def _apply_local(row, indices, ly, lz, fy, fz, wrench, gen):
     """Add a force at a frame point to its frame's wrench (and its shears' forces to gen)."""
-    f = int(row[L_FRAME])
+    f = indices[0]
     wrench[f, 0] += fy
     wrench[f, 1] += fz
     wrench[f, 2] += ly * fz - lz * fy
     for k in range(2):
-        a = int(row[L_SHEAR_A + 2 * k])
+        a = indices[1 + k]
         if a >= 0:
             gen[a] += row[L_SHEAR_A_COEF + 2 * k] * fz
+
+
+@_inline
+def _axis(a, top_field, bottom_field, locals_, indices, x, n, state):
+    """
+    Return an element's (length, unit vector y, z, extension rate, its ends' levers) on an axle.
+
+    The element runs from its top point (a[top_field]) down to its bottom (a[bottom_field]).
+    """
+    top, bottom = int(a[top_field]), int(a[bottom_field])
+    ty, tz, tvy, tvz, tly, tlz = _local(locals_[top], indices[top], x, n, state)
+    by, bz, bvy, bvz, bly, blz = _local(locals_[bottom], indices[bottom], x, n, state)
+    dy, dz = ty - by, tz - bz
+    distance = math.sqrt(dy * dy + dz * dz)
+    inverse = 1.0 / distance
+    ey, ez = dy * inverse, dz * inverse
+    return distance, ey, ez, ey * (tvy - bvy) + ez * (tvz - bvz), tly, tlz, bly, blz
+
+
+@_inline
+def _apply_axis(a, top_field, bottom_field, axis, f, locals_, indices, wrench, gen, on_y, on_z):
+    """Apply an element's force f (+ pushing its ends apart) at its ends; return the axle's sum."""
+    _, ey, ez, _, tly, tlz, bly, blz = axis
+    top, bottom = int(a[top_field]), int(a[bottom_field])
+    _apply_local(locals_[top], indices[top], tly, tlz, f * ey, f * ez, wrench, gen)
+    _apply_local(locals_[bottom], indices[bottom], bly, blz, -f * ey, -f * ez, wrench, gen)
+    return on_y - f * ey, on_z - f * ez
 
 
 @_inline
@@ -378,8 +432,7 @@ def _cholesky_solve(m, b, n):
         b[i] = s / m[i, i]
 
 
-@_jit
-def evaluate(x, u, mode, data, extra_y, extra_z, work):
+def _evaluate(x, u, mode, data, extra_y, extra_z, work):
     """
     Evaluate the vehicle in state x under inputs u: accelerations, element forces, Q.
 
@@ -395,7 +448,7 @@ def evaluate(x, u, mode, data, extra_y, extra_z, work):
     state, wrench = work.frame_state, work.frame_wrench
     _trig(x, data, cosines, sines)
     _frames(x, data, n, cosines, sines, state, wrench)
-    locals_ = data.locals
+    locals_, indices = data.locals, data.local_indices
     for i in range(n):
         gen[i] = 0.0
     g = const[G_GRAVITY]
@@ -403,34 +456,33 @@ def evaluate(x, u, mode, data, extra_y, extra_z, work):
     for axle in range(n_axles):
         a = data.axles[axle]
         on_y = on_z = 0.0
-        # Springs and dampers along their axes, top on the body (or beam), bottom on the axle.
-        for element in range(4):
-            side = element % 2
-            top_index = A_SPRING_TOP if element < 2 else A_DAMPER_TOP
-            bottom_index = A_SPRING_BOTTOM if element < 2 else A_DAMPER_BOTTOM
-            top = locals_[int(a[top_index + side])]
-            bottom = locals_[int(a[bottom_index + side])]
-            ty, tz, tvy, tvz, tly, tlz = _local(top, x, n, state)
-            by, bz, bvy, bvz, bly, blz = _local(bottom, x, n, state)
-            dy, dz = ty - by, tz - bz
-            distance = math.sqrt(dy * dy + dz * dz)
-            inverse = 1.0 / distance
-            ey, ez = dy * inverse, dz * inverse
-            if element < 2:
-                f = _spring_force(distance, side, a)
-                forces[axle, F_SPRING + side] = f
-            else:
-                f = -a[A_C] * (ey * (tvy - bvy) + ez * (tvz - bvz))
-                forces[axle, F_DAMPER + side] = f
-            _apply_local(top, tly, tlz, f * ey, f * ez, wrench, gen)
-            _apply_local(bottom, bly, blz, -f * ey, -f * ez, wrench, gen)
-            on_y -= f * ey
-            on_z -= f * ez
+        # Springs and dampers along their axes, top on the body (or beam), bottom on the axle:
+        # the four axes first, before any store, so that their square roots and divisions
+        # overlap; then their forces, applied in the same order.
+        spring_left = _axis(a, A_SPRING_TOP, A_SPRING_BOTTOM, locals_, indices, x, n, state)
+        spring_right = _axis(a, A_SPRING_TOP + 1, A_SPRING_BOTTOM + 1, locals_, indices, x, n,
+                             state)
+        damper_left = _axis(a, A_DAMPER_TOP, A_DAMPER_BOTTOM, locals_, indices, x, n, state)
+        damper_right = _axis(a, A_DAMPER_TOP + 1, A_DAMPER_BOTTOM + 1, locals_, indices, x, n,
+                             state)
+        for side in range(2):
+            axis = spring_left if side == 0 else spring_right
+            f = _spring_force(axis[0], side, a)
+            forces[axle, F_SPRING + side] = f
+            on_y, on_z = _apply_axis(a, A_SPRING_TOP + side, A_SPRING_BOTTOM + side, axis, f,
+                                     locals_, indices, wrench, gen, on_y, on_z)
+        for side in range(2):
+            axis = damper_left if side == 0 else damper_right
+            f = -a[A_C] * axis[3]
+            forces[axle, F_DAMPER + side] = f
+            on_y, on_z = _apply_axis(a, A_DAMPER_TOP + side, A_DAMPER_BOTTOM + side, axis, f,
+                                     locals_, indices, wrench, gen, on_y, on_z)
         # Tyres: unilateral contacts on the road.
         for side in range(2):
             t = 2 * axle + side
-            row = locals_[int(a[A_TYRE + side])]
-            py, pz, vy, vz, ly, lz = _local(row, x, n, state)
+            i = int(a[A_TYRE + side])
+            row, ix = locals_[i], indices[i]
+            py, pz, vy, vz, ly, lz = _local(row, ix, x, n, state)
             compression, vertical, sw = _tyre_law(a, u, t, side, n_tyres, pz, vz)
             forces[axle, F_SWITCH + side] = sw
             anchor = 2 * n + t
@@ -440,7 +492,7 @@ def evaluate(x, u, mode, data, extra_y, extra_z, work):
                 forces[axle, F_TYRE_LATERAL + side] = lateral
                 forces[axle, F_CONTACT + side] = 1.0
                 forces[axle, F_ANCHOR_RATE + side] = anchor_rate
-                _apply_local(row, ly, lz, lateral, vertical, wrench, gen)
+                _apply_local(row, ix, ly, lz, lateral, vertical, wrench, gen)
                 on_y += lateral
                 on_z += vertical
             else:
@@ -450,26 +502,27 @@ def evaluate(x, u, mode, data, extra_y, extra_z, work):
                 forces[axle, F_ANCHOR_RATE + side] = vy
         # A lateral spring and damper between the axle and the body, along y.
         if a[A_LINK_KIND] == LINK_LATERAL_SPRING:
-            on_axle = locals_[int(a[A_LINK_AXLE])]
-            on_body = locals_[int(a[A_LINK_BODY])]
-            ay_, _, avy, _, aly, alz = _local(on_axle, x, n, state)
-            byy, _, bvy_, _, bly_, blz_ = _local(on_body, x, n, state)
+            axle_i, body_i = int(a[A_LINK_AXLE]), int(a[A_LINK_BODY])
+            on_axle, on_body = locals_[axle_i], locals_[body_i]
+            ay_, _, avy, _, aly, alz = _local(on_axle, indices[axle_i], x, n, state)
+            byy, _, bvy_, _, bly_, blz_ = _local(on_body, indices[body_i], x, n, state)
             f = -a[A_LINK_K] * (ay_ - byy - a[A_LINK_FREE]) - a[A_LINK_C] * (avy - bvy_)
             forces[axle, F_LINK] = f
-            _apply_local(on_axle, aly, alz, f, 0.0, wrench, gen)
-            _apply_local(on_body, bly_, blz_, -f, 0.0, wrench, gen)
+            _apply_local(on_axle, indices[axle_i], aly, alz, f, 0.0, wrench, gen)
+            _apply_local(on_body, indices[body_i], bly_, blz_, -f, 0.0, wrench, gen)
             on_y += f
         # The axle's weight and the d'Alembert force of a_y.
         mass = a[A_MASS]
-        row = locals_[int(a[A_CG])]
-        _, _, _, _, ly, lz = _local(row, x, n, state)
-        _apply_local(row, ly, lz, -mass * a_y, -mass * g, wrench, gen)
+        i = int(a[A_CG])
+        _, _, _, _, ly, lz = _local(locals_[i], indices[i], x, n, state)
+        _apply_local(locals_[i], indices[i], ly, lz, -mass * a_y, -mass * g, wrench, gen)
         forces[axle, F_ON_AXLE_Y] = on_y - mass * a_y
         forces[axle, F_ON_AXLE_Z] = on_z - mass * g
     body_mass = const[G_BODY_MASS]
-    row = locals_[int(const[G_BODY_CG])]
-    _, _, _, _, ly, lz = _local(row, x, n, state)
-    _apply_local(row, ly, lz, -body_mass * a_y + extra_y, -body_mass * g + extra_z, wrench, gen)
+    i = int(const[G_BODY_CG])
+    _, _, _, _, ly, lz = _local(locals_[i], indices[i], x, n, state)
+    _apply_local(locals_[i], indices[i], ly, lz, -body_mass * a_y + extra_y,
+                 -body_mass * g + extra_z, wrench, gen)
     _apply_frames(data, cosines, sines, wrench, gen)
     points = data.points
     pitch = int(const[G_PITCH])
@@ -512,10 +565,16 @@ def evaluate(x, u, mode, data, extra_y, extra_z, work):
     _cholesky_solve(m, b, n)
 
 
+# The integrator's stages take it inlined (no call passing Data's and Work's arrays each stage);
+# statics, outputs and tests call it.
+evaluate = _jit(_evaluate)
+_evaluate_inline = _inline(_evaluate)
+
+
 @_inline
 def derivative(x, u, mode, data, out, row, work):
     """Fill out[row] = x' = [q', q'', the anchors' rates]."""
-    evaluate(x, u, mode, data, 0.0, 0.0, work)
+    _evaluate_inline(x, u, mode, data, 0.0, 0.0, work)
     n = work.acc.shape[0]
     for i in range(n):
         out[row, i] = x[n + i]
@@ -535,31 +594,40 @@ def _inputs_at(u0, u1, fraction, foh, u):
             u[i] = u0[i]
 
 
-@_jit
-def rk_step(x, u0, u1, dt, foh, t0, h, mode, data, work, x_out):
-    """One 8th-order step of length h from x at t0 into a fixed step [0, dt] into x_out."""
+@_inline
+def _rk_stages(x, u0, u1, dt, foh, t0, h, mode, data, work, x_out, rk_a, rk_b, rk_c):
+    """One explicit Runge-Kutta step of the tableau (rk_a, rk_b, rk_c), its stages in work."""
     k = work.stages
     xs, u = work.x, work.u
     n_states = x.shape[0]
-    for s in range(N_STAGES):
+    for s in range(rk_b.shape[0]):
         for i in range(n_states):
             xs[i] = 0.0
         for j in range(s):
-            a = RK_A[s, j]
+            a = rk_a[s, j]
             for i in range(n_states):
                 xs[i] += a * k[j, i]
         for i in range(n_states):
             xs[i] = x[i] + h * xs[i]
-        _inputs_at(u0, u1, (t0 + RK_C[s] * h) / dt, foh, u)
+        _inputs_at(u0, u1, (t0 + rk_c[s] * h) / dt, foh, u)
         derivative(xs, u, mode, data, k, s, work)
     for i in range(n_states):
         x_out[i] = 0.0
-    for s in range(N_STAGES):
-        b = RK_B[s]
+    for s in range(rk_b.shape[0]):
+        b = rk_b[s]
         for i in range(n_states):
             x_out[i] += b * k[s, i]
     for i in range(n_states):
         x_out[i] = x[i] + h * x_out[i]
+
+
+@_jit
+def rk_step(x, u0, u1, dt, foh, t0, h, mode, data, work, x_out):
+    """One step of length h from x at t0 into a fixed step [0, dt] into x_out (work.method)."""
+    if work.method[0] == RK4_METHOD:
+        _rk_stages(x, u0, u1, dt, foh, t0, h, mode, data, work, x_out, RK4_A, RK4_B, RK4_C)
+    else:
+        _rk_stages(x, u0, u1, dt, foh, t0, h, mode, data, work, x_out, RK_A, RK_B, RK_C)
 
 
 @_jit
@@ -570,26 +638,27 @@ def switching(x, u, slope, mode, data, work, g):
     g[t] > 0: tyre t presses on the road; g[n_tyres + t] > 0: it slides (-1 where it cannot).
     `slope` (per tyre) is the road's rate as the integration runs it.
     """
+    _trig(x, data, work.cosines, work.sines)
+    for t in range(mode.shape[0]):
+        g[t], g[mode.shape[0] + t] = _tyre_switching(x, u, slope, mode, data, work, t)
+
+
+@_inline
+def _tyre_switching(x, u, slope, mode, data, work, t):
+    """Return tyre t's two switching functions (contact, slide), the trig of x in work."""
     n = work.acc.shape[0]
     n_tyres = mode.shape[0]
-    cosines, sines = work.cosines, work.sines
-    _trig(x, data, cosines, sines)
-    for t in range(n_tyres):
-        axle, side = t // 2, t % 2
-        a = data.axles[axle]
-        py, vy, vz, compression, _, contact = _tyre(x, u, data, axle, side, n, n_tyres,
-                                                    cosines, sines)
-        g[t] = contact
-        m = mode[t]
-        mu = a[A_MU]
-        if mu <= 0.0 or m < STICK or m == SATURATED:
-            g[n_tyres + t] = -1.0
-        elif m == STICK:
-            g[n_tyres + t] = (abs(_pull(x, a, 2 * n + t, py, vy))
-                              - _friction_limit(a, compression))
-        else:
-            g[n_tyres + t] = (_slide_sign(m) * vy
-                              - mu * a[A_KT] * (slope[t] - vz) / a[A_KL])
+    axle, side = t // 2, t % 2
+    a = data.axles[axle]
+    py, vy, vz, compression, _, contact = _tyre(x, u, data, axle, side, n, n_tyres,
+                                                work.cosines, work.sines)
+    m = mode[t]
+    mu = a[A_MU]
+    if mu <= 0.0 or m < STICK or m == SATURATED:
+        return contact, -1.0
+    if m == STICK:
+        return contact, abs(_pull(x, a, 2 * n + t, py, vy)) - _friction_limit(a, compression)
+    return contact, _slide_sign(m) * vy - mu * a[A_KT] * (slope[t] - vz) / a[A_KL]
 
 
 @_inline
@@ -606,6 +675,11 @@ def hold_slides(x, u, mode, data, work):
     """Hold each sliding tyre's anchor on the friction limit (in place)."""
     n = work.acc.shape[0]
     n_tyres = mode.shape[0]
+    sliding = False
+    for t in range(n_tyres):
+        sliding = sliding or _sliding(mode[t])
+    if not sliding:
+        return
     _trig(x, data, work.cosines, work.sines)
     for t in range(n_tyres):
         if _sliding(mode[t]):
@@ -651,12 +725,22 @@ def switch_active(mode, k):
 
 
 @_jit
-def _g_after(x, u0, u1, dt, foh, t0, h, mode, data, work, k):
-    """Return switch k's g after a step of h from x at t0 (its end state in work.trial)."""
-    rk_step(x, u0, u1, dt, foh, t0, h, mode, data, work, work.trial)
+def _g_after(x, u0, u1, dt, foh, t0, h, mode, data, work, k, dense, step):
+    """
+    Return switch k's g at h into the step of `step` from x at t0 (its state in work.trial).
+
+    Dense: on the step's interpolant (`hermite`); else after a step of h.
+    """
+    if dense:
+        hermite(x, work, step, h, work.trial)
+    else:
+        rk_step(x, u0, u1, dt, foh, t0, h, mode, data, work, work.trial)
     _inputs_at(u0, u1, (t0 + h) / dt, foh, work.u)
-    switching(work.trial, work.u, work.slope, mode, data, work, work.g)
-    return work.g[k]
+    _trig(work.trial, data, work.cosines, work.sines)
+    n_tyres = mode.shape[0]
+    contact, slide = _tyre_switching(work.trial, work.u, work.slope, mode, data, work,
+                                     k % n_tyres)
+    return contact if k < n_tyres else slide
 
 
 @_inline
@@ -685,6 +769,7 @@ def fixed_step(x, u0, u1, dt, foh, mode, data, counters, work):
     n_tyres = mode.shape[0]
     n_switches = 2 * n_tyres
     unresolved = 3 * n_tyres
+    dense = work.method[0] == RK4_METHOD
     t = 0.0
     switches = 0
     g_start, g_end = work.g_start, work.g_end
@@ -712,6 +797,8 @@ def fixed_step(x, u0, u1, dt, foh, mode, data, counters, work):
         first_k = -1
         first_time = h
         if disagree and switches < MAX_SWITCHES_PER_STEP:
+            if dense:   # the interpolant's last datum: the end's derivative
+                derivative(work.end, work.u, mode, data, work.stages, DENSE_ROW, work)
             _inputs_at(u0, u1, t / dt, foh, work.u)
             switching(x, work.u, work.slope, mode, data, work, g_start)
             for k in range(n_switches):
@@ -730,7 +817,8 @@ def fixed_step(x, u0, u1, dt, foh, mode, data, counters, work):
                         trial = (lo * g_hi - hi * g_lo) / (g_hi - g_lo)
                         if not lo < trial < hi:
                             trial = 0.5 * (lo + hi)
-                        g_trial = _g_after(x, u0, u1, dt, foh, t, trial, mode, data, work, k)
+                        g_trial = _g_after(x, u0, u1, dt, foh, t, trial, mode, data, work, k,
+                                           dense, h)
                         if (g_trial > 0.0) == (g_lo > 0.0):
                             lo, g_lo = trial, g_trial
                             if kept == 1:
@@ -754,9 +842,12 @@ def fixed_step(x, u0, u1, dt, foh, mode, data, counters, work):
             hold_slides(x, work.u, mode, data, work)
             return switches
         if first_time > 0.0:
-            rk_step(x, u0, u1, dt, foh, t, first_time, mode, data, work, work.end)
+            if dense:
+                hermite(x, work, h, first_time, work.trial)
+            else:
+                rk_step(x, u0, u1, dt, foh, t, first_time, mode, data, work, work.trial)
             for i in range(x.shape[0]):
-                x[i] = work.end[i]
+                x[i] = work.trial[i]
             _count_airborne(counters, mode, first_time, n_tyres)
         t += first_time
         if first_k < n_tyres:

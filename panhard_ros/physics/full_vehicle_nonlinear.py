@@ -33,6 +33,7 @@ import numpy as np
 
 from .full_vehicle import FullVehicleModel, input_names, mass_properties
 from .full_vehicle_parameters import FullVehicleParameters
+from .nonlinear import method_code
 
 
 @lru_cache(maxsize=None)
@@ -325,7 +326,7 @@ class NonlinearFullVehicleModel:
                            np.array([p for p, _ in variable], dtype=np.int64),
                            np.array([m for _, m in variable], dtype=float),
                            np.array(output_angles, dtype=np.int64), frame_rows,
-                           np.array(locals_))
+                           np.array(locals_), k.local_indices(np.array(locals_)))
         self._masses = masses
         self.design_anchors_m = np.zeros(self.n_tyres)
         self._set_preloads()
@@ -493,10 +494,10 @@ class NonlinearFullVehicleModel:
                              f'{self.n_inputs}: {", ".join(self.input_names)})')
         return u
 
-    def make_work(self):
-        """Return fresh work arrays for this vehicle's kernel calls."""
+    def make_work(self, method: str = 'dop853'):
+        """Return fresh work arrays for this vehicle's kernel calls (integrating by `method`)."""
         return _kernel().make_work(self.n_coordinates, self.n_axles, self.n_inputs,
-                                   len(self.data.frames))
+                                   len(self.data.frames), method_code(method))
 
     # --- the integrator's protocol (physics.nonlinear.NonlinearStepper) -------------------------
     integrator_work = make_work

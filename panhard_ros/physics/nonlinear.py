@@ -54,6 +54,19 @@ STATE_NAMES = (COORDINATE_NAMES + tuple(f'{name}_rate' for name in COORDINATE_NA
                + ('tyre_anchor_left_y_m', 'tyre_anchor_right_y_m'))
 N_STATES = len(STATE_NAMES)
 ANCHORS = slice(2 * N_COORDINATES, N_STATES)
+# The fixed-step methods of both nonlinear models (`integration.method`; a kernel's code for one
+# is its index here): DOP853's 8th-order solution, each switch placed by stepping to each trial
+# time; the classical 4th-order Runge-Kutta, each switch placed on the step's cubic Hermite
+# interpolant.
+INTEGRATION_METHODS = ('dop853', 'rk4')
+
+
+def method_code(method: str) -> int:
+    """Return a fixed-step method's code in the kernels; raise ValueError for another name."""
+    if method not in INTEGRATION_METHODS:
+        raise ValueError(f'integration.method = {method!r}: one of '
+                         f'{", ".join(INTEGRATION_METHODS)}')
+    return INTEGRATION_METHODS.index(method)
 
 
 @lru_cache(maxsize=None)
@@ -492,9 +505,9 @@ class NonlinearRollPlaneModel:
         """Return u as full input rows (`roll_plane.full_inputs`)."""
         return full_inputs(u)
 
-    def integrator_work(self):
-        """Return fresh work arrays for the compiled integrator."""
-        return _kernel().make_work()
+    def integrator_work(self, method: str = 'dop853'):
+        """Return fresh work arrays for the compiled integrator (integrating by `method`)."""
+        return _kernel().make_work(method_code(method))
 
     def step_rows(self, x, u_start, rows, dt_s, foh, mode, counters, work, states) -> int:
         """Take one fixed step per input row (`nonlinear_kernel.advance`); return the steps."""
@@ -642,13 +655,14 @@ def small_motion_limit(vehicle: VehicleParameters) -> RollPlaneModel:
                           ModelOptions(dof=5, overturning_moment=True))
 
 
-def run_record(model: NonlinearRollPlaneModel, u, dt_s: float, hold: str = 'foh'):
+def run_record(model: NonlinearRollPlaneModel, u, dt_s: float, hold: str = 'foh',
+               method: str = 'dop853'):
     """
     Simulate a record of inputs sampled every dt_s from rest at u[0]: (states, event counts).
 
     The nonlinear counterpart of `physics.stepping.simulate`, with the node's integrator.
     """
-    runner = RecordRunner(NonlinearDiscretisation(model, dt_s, hold))
+    runner = RecordRunner(NonlinearDiscretisation(model, dt_s, hold, method))
     return runner.run(model.static_state(u[0]), u), runner.counts()
 
 
@@ -691,11 +705,16 @@ class NonlinearOutputs:
 
 
 class NonlinearDiscretisation(NamedTuple):
-    """A nonlinear model with its fixed step and input hold: what a NonlinearStepper runs."""
+    """
+    A nonlinear model with its fixed step, input hold and method: what a NonlinearStepper runs.
+
+    `method` is one of INTEGRATION_METHODS (`integration.method`).
+    """
 
     model: object   # NonlinearRollPlaneModel or full_vehicle_nonlinear.NonlinearFullVehicleModel
     dt_s: float
     hold: str
+    method: str = 'dop853'
 
     @property
     def foh(self) -> bool:
@@ -705,7 +724,7 @@ class NonlinearDiscretisation(NamedTuple):
 
 class NonlinearStepper:
     """
-    A nonlinear model advanced by fixed steps (the compiled 8th-order Runge-Kutta integrator).
+    A nonlinear model advanced by fixed steps (the compiled integrator, by `discrete.method`).
 
     The roll plane's or a full vehicle's (`physics.full_vehicle_nonlinear`), through the model's
     integrator protocol (`integrator_work`, `step_rows`, `counter_names`, `full_state`,
@@ -719,7 +738,7 @@ class NonlinearStepper:
     def __init__(self, discrete: NonlinearDiscretisation, x0, u0=None, keep_states=False):
         model = discrete.model
         self.discrete = discrete
-        self._work = model.integrator_work()
+        self._work = model.integrator_work(discrete.method)
         self.counters = np.zeros(len(model.counter_names))
         self.keep_states = keep_states
         self.events = []
@@ -761,6 +780,8 @@ class NonlinearStepper:
 
     def set_discrete(self, discrete: NonlinearDiscretisation):
         """Change the model (new parameters) keeping the state."""
+        if discrete.method != self.discrete.method:
+            self._work = discrete.model.integrator_work(discrete.method)
         self.discrete = discrete
 
     def advance(self, inputs):

@@ -41,6 +41,8 @@ import numba
 import numpy as np
 from scipy.integrate import DOP853
 
+from .nonlinear import INTEGRATION_METHODS
+
 PARAMETER_NAMES = (
     'sprung_mass', 'unsprung_mass', 'sprung_inertia', 'unsprung_inertia', 'gravity',
     'axle_end_sign', 'rod_length', 'e_y', 'e_z', 'cg_y', 'cg_z',
@@ -116,6 +118,16 @@ N_STAGES = len(DOP853.B)
 RK_A = np.ascontiguousarray(DOP853.A, dtype=float)
 RK_B = np.ascontiguousarray(DOP853.B, dtype=float)
 RK_C = np.ascontiguousarray(DOP853.C, dtype=float)
+# The classical 4th-order Runge-Kutta method, the faster fixed step (integration.method rk4).
+RK4_A = np.array([[0.0, 0.0, 0.0, 0.0], [0.5, 0.0, 0.0, 0.0], [0.0, 0.5, 0.0, 0.0],
+                  [0.0, 0.0, 1.0, 0.0]])
+RK4_B = np.array([1.0, 2.0, 2.0, 1.0]) / 6.0
+RK4_C = np.array([0.0, 0.5, 0.5, 1.0])
+# The methods by their codes (Work.method). DOP853 places a switch by stepping to each trial
+# time; RK4 on the step's cubic Hermite interpolant (its start's and end's states and
+# derivatives: one evaluation more, the end's, in Work.stages' row DENSE_ROW).
+DOP853_METHOD, RK4_METHOD = (INTEGRATION_METHODS.index(name) for name in ('dop853', 'rk4'))
+DENSE_ROW = len(RK4_B)
 MAX_SWITCHES_PER_STEP = 16
 ROOT_TOLERANCE_S = 1e-14
 
@@ -134,16 +146,16 @@ _jit_allocating = numba.njit(cache=True, fastmath=set(FASTMATH), nogil=True)
 
 # The work arrays of one integration (a namedtuple of arrays: numba reads its fields).
 Work = namedtuple('Work', 'stages x u forces acc gen trial end g u_previous by_state g_start '
-                  'g_end slope')
+                  'g_end slope method')
 
 
-def make_work() -> Work:
-    """Allocate the work arrays `rk_step`, `fixed_step` and `advance` use."""
+def make_work(method: int = DOP853_METHOD) -> Work:
+    """Allocate the work arrays `rk_step`, `fixed_step` and `advance` use, by `method`."""
     return Work(np.zeros((N_STAGES, N_STATES)), np.zeros(N_STATES), np.zeros(N_INPUTS),
                 np.zeros(N_FORCES), np.zeros(N_Q), np.zeros(N_Q),
                 np.zeros(N_STATES), np.zeros(N_STATES), np.zeros(N_SWITCHES), np.zeros(N_INPUTS),
                 np.full(2, BY_STATE, dtype=np.int64), np.zeros(N_SWITCHES), np.zeros(N_SWITCHES),
-                np.zeros(2))
+                np.zeros(2), np.array([method], dtype=np.int64))
 
 
 @_inline
@@ -445,36 +457,67 @@ def _inputs_at(u0, u1, fraction, foh, u):
             u[i] = u0[i]
 
 
-@_jit
-def rk_step(x, u0, u1, dt, foh, t0, h, mode, p, work, x_out):
-    """
-    One 8th-order step of length h from x at t0 into a fixed step [0, dt] into x_out.
-
-    The inputs run from u0 at 0 to u1 at dt (foh: linearly; zoh: u0 held); the tyre modes stay
-    `mode` throughout.
-    """
+@_inline
+def _rk_stages(x, u0, u1, dt, foh, t0, h, mode, p, work, x_out, rk_a, rk_b, rk_c):
+    """One explicit Runge-Kutta step of the tableau (rk_a, rk_b, rk_c), its stages in work."""
     k = work.stages
     xs, u, acc, forces, gen = work.x, work.u, work.acc, work.forces, work.gen
     # Loops with the state index innermost: contiguous rows of k, which the compiler vectorises.
-    for s in range(N_STAGES):
+    for s in range(rk_b.shape[0]):
         for i in range(N_STATES):
             xs[i] = 0.0
         for j in range(s):
-            a = RK_A[s, j]
+            a = rk_a[s, j]
             for i in range(N_STATES):
                 xs[i] += a * k[j, i]
         for i in range(N_STATES):
             xs[i] = x[i] + h * xs[i]
-        _inputs_at(u0, u1, (t0 + RK_C[s] * h) / dt, foh, u)
+        _inputs_at(u0, u1, (t0 + rk_c[s] * h) / dt, foh, u)
         derivative(xs, u, mode, p, k, s, acc, forces, gen)
     for i in range(N_STATES):
         x_out[i] = 0.0
-    for s in range(N_STAGES):
-        b = RK_B[s]
+    for s in range(rk_b.shape[0]):
+        b = rk_b[s]
         for i in range(N_STATES):
             x_out[i] += b * k[s, i]
     for i in range(N_STATES):
         x_out[i] = x[i] + h * x_out[i]
+
+
+@_jit
+def rk_step(x, u0, u1, dt, foh, t0, h, mode, p, work, x_out):
+    """
+    One step of length h from x at t0 into a fixed step [0, dt] into x_out, by work.method.
+
+    The inputs run from u0 at 0 to u1 at dt (foh: linearly; zoh: u0 held); the tyre modes stay
+    `mode` throughout.
+    """
+    if work.method[0] == RK4_METHOD:
+        _rk_stages(x, u0, u1, dt, foh, t0, h, mode, p, work, x_out, RK4_A, RK4_B, RK4_C)
+    else:
+        _rk_stages(x, u0, u1, dt, foh, t0, h, mode, p, work, x_out, RK_A, RK_B, RK_C)
+
+
+@_inline
+def hermite(x, work, h, tau, x_out):
+    """
+    Put into x_out the state at tau into a step of h from x, on its cubic Hermite interpolant.
+
+    From the step's start (x, its derivative the first stage) and end (work.end, its
+    derivative in the stages' row DENSE_ROW). Either kernel's (their Work has these fields).
+    """
+    k = work.stages
+    if tau >= h:
+        for i in range(x.shape[0]):
+            x_out[i] = work.end[i]
+        return
+    s = tau / h
+    r = 1.0 - s
+    h01, h10, h11 = s * s * (3.0 - 2.0 * s), h * s * r * r, -h * s * s * r
+    # As x plus an increment (the start's weight 1 - h01 folded in), as a step is: a state a
+    # hair into the step moves from x the way its rates point, not by the rounding of a sum.
+    for i in range(x.shape[0]):
+        x_out[i] = x[i] + (h01 * (work.end[i] - x[i]) + h10 * k[0, i] + h11 * k[DENSE_ROW, i])
 
 
 @_jit
@@ -558,9 +601,16 @@ def switch_active(mode, k):
 
 
 @_jit
-def _g_after(x, u0, u1, dt, foh, t0, h, mode, p, work, k):
-    """Return switch k's g after a step of h from x at t0 (its end state in work.trial)."""
-    rk_step(x, u0, u1, dt, foh, t0, h, mode, p, work, work.trial)
+def _g_after(x, u0, u1, dt, foh, t0, h, mode, p, work, k, dense, step):
+    """
+    Return switch k's g at h into the step of `step` from x at t0 (its state in work.trial).
+
+    Dense: on the step's interpolant (`hermite`); else after a step of h.
+    """
+    if dense:
+        hermite(x, work, step, h, work.trial)
+    else:
+        rk_step(x, u0, u1, dt, foh, t0, h, mode, p, work, work.trial)
     _inputs_at(u0, u1, (t0 + h) / dt, foh, work.u)
     switching(work.trial, work.u, work.slope, mode, p, work.g)
     return work.g[k]
@@ -574,6 +624,7 @@ def fixed_step(x, u0, u1, dt, foh, mode, p, counters, work):
     `mode` (2 ints, see the module) is carried from step to step and updated here; `counters`
     (COUNTER_FIELDS) count lift-offs and landings and sum each tyre's time off the road.
     """
+    dense = work.method[0] == RK4_METHOD
     t = 0.0
     switches = 0
     g_start, g_end = work.g_start, work.g_end
@@ -608,6 +659,9 @@ def fixed_step(x, u0, u1, dt, foh, mode, p, counters, work):
         first_k = -1
         first_time = h
         if disagree and switches < MAX_SWITCHES_PER_STEP:
+            if dense:   # the interpolant's last datum: the end's derivative
+                derivative(work.end, work.u, mode, p, work.stages, DENSE_ROW, work.acc,
+                           work.forces, work.gen)
             # g at the step's start, needed only where a switch is to be placed.
             _inputs_at(u0, u1, t / dt, foh, work.u)
             switching(x, work.u, work.slope, mode, p, g_start)
@@ -629,7 +683,8 @@ def fixed_step(x, u0, u1, dt, foh, mode, p, counters, work):
                         trial = (lo * g_hi - hi * g_lo) / (g_hi - g_lo)
                         if not lo < trial < hi:
                             trial = 0.5 * (lo + hi)
-                        g_trial = _g_after(x, u0, u1, dt, foh, t, trial, mode, p, work, k)
+                        g_trial = _g_after(x, u0, u1, dt, foh, t, trial, mode, p, work, k,
+                                           dense, h)
                         if (g_trial > 0.0) == (g_lo > 0.0):
                             lo, g_lo = trial, g_trial
                             if kept == 1:
@@ -655,9 +710,12 @@ def fixed_step(x, u0, u1, dt, foh, mode, p, counters, work):
             hold_slides(x, work.u, mode, p)
             return switches
         if first_time > 0.0:
-            rk_step(x, u0, u1, dt, foh, t, first_time, mode, p, work, work.end)
+            if dense:
+                hermite(x, work, h, first_time, work.trial)
+            else:
+                rk_step(x, u0, u1, dt, foh, t, first_time, mode, p, work, work.trial)
             for i in range(N_STATES):
-                x[i] = work.end[i]
+                x[i] = work.trial[i]
             for side in range(2):
                 if mode[side] == OFF:
                     counters[AIRBORNE_S + side] += first_time

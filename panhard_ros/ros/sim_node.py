@@ -59,7 +59,8 @@ from ..engine.clocked import ns_to_s, s_to_ns
 from ..engine.imu import IMU_PARAMETERS, ImuSettings
 from ..engine.lockstep import LOCKSTEP_PARAMETERS, LockstepGate, period_steps
 from ..engine.session import FULL_VEHICLE_SESSION_PARAMETERS, model_from_parameters
-from ..engine.session import session_from_parameters, SESSION_PARAMETERS
+from ..engine.session import INTEGRATION_PARAMETERS, LTR_WARNING_PARAMETER
+from ..engine.session import session_from_parameters
 from ..physics.drawing import roll_plane_drawing, spring_compressions
 from ..physics.full_vehicle_parameters import flat_specs, vehicle_from_flat
 from ..physics.kinetostatics import ConvergenceError
@@ -79,7 +80,7 @@ PR_SET_TIMERSLACK = 29   # linux/prctl.h
 NODE_PARAMETERS = (
     P('frame_id', 'road', 'frame of poses, accelerations, the roll centre and markers',
       read_only=True),
-    *SESSION_PARAMETERS[:3],
+    *INTEGRATION_PARAMETERS,
     P('publish_rate_hz', 100.0, 'rate of the state outputs', 'Hz', 1.0, 1000.0, read_only=True),
     P('markers_rate_hz', 10.0, 'rate of the MarkerArray (0: off)', 'Hz', 0.0, 100.0,
       read_only=True),
@@ -106,7 +107,7 @@ NODE_PARAMETERS = (
       's', 0.05, 10.0, read_only=True),
     P('recording.compression', 'zstd', 'chunk compression', choices=('zstd', 'lz4', 'none'),
       read_only=True),
-    SESSION_PARAMETERS[3],
+    LTR_WARNING_PARAMETER,
     P('rollover.preview_horizon_s', 2.0,
       'how far ahead the look-ahead runs the model from a published tick to predict the LTR '
       'and the time to wheel lift (0: off)', 's', 0.0, 10.0),
@@ -336,7 +337,7 @@ class SimNode(Node):
         self.get_logger().info(
             f'vehicle from {vehicle_source}; {describe_model(options, self.session)}, step '
             f'{self._settings["integration.step_s"] * 1e3:g} ms '
-            f'({self._settings["integration.hold"]}), publishing at {publish_hz:g} Hz in frame '
+            f'({self._stepping_description(options)}), publishing at {publish_hz:g} Hz in frame '
             f'"{self._settings["frame_id"]}"'
         )
         if importlib.util.find_spec('tf2_msgs') is None:
@@ -348,6 +349,13 @@ class SimNode(Node):
         self._loop.start()
 
     # --- parameters ---------------------------------------------------------------------------
+    def _stepping_description(self, options):
+        """Return the input hold, and a nonlinear model's method (`integration.*`)."""
+        hold = self._settings['integration.hold']
+        if options.kind != 'nonlinear':
+            return hold
+        return f'{hold}, {self._settings["integration.method"]}'
+
     def _load_settings(self):
         self._settings = {name: self.get_parameter(name).value for name in self._node_specs}
         for name, value in self._settings.items():

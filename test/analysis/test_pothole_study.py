@@ -94,3 +94,20 @@ def test_a_study_may_run_the_nonlinear_full_vehicle():
     assert min(row[f'tyre_force_min_{w}_kn'] for w in ('front_left', 'rear1_left')) > 0.0
     with pytest.raises(PotholeStudyError, match="model: .*'quadratic'"):
         parse_pothole_study({'vehicles': ['three_axle_truck_load_a'], 'model': 'quadratic'})
+
+
+def test_a_nonlinear_study_may_step_by_rk4_in_cases_of_their_own():
+    """`method: rk4`: its own case ids, the same figures to 1e-6; refused where meaningless."""
+    spec = {'vehicles': ['three_axle_truck_load_a'], 'patterns': ['V'], 'potholes': ['w50_60'],
+            'model': 'nonlinear'}
+    accurate = parse_pothole_study(spec).cases()[0]
+    fast = parse_pothole_study({**spec, 'method': 'rk4'}).cases()[0]
+    assert 'method' not in accurate and fast['method'] == 'rk4' and fast['id'] != accurate['id']
+    assert parse_pothole_study({**spec, 'method': 'dop853'}).cases()[0]['id'] == accurate['id']
+    rows = run_case(accurate), run_case(fast)
+    assert all(row['status'] == 'ok' for row in rows), [row['error'] for row in rows]
+    assert rows[1]['roll_peak_deg'] == pytest.approx(rows[0]['roll_peak_deg'], rel=1e-6)
+    with pytest.raises(PotholeStudyError, match="method = 'euler': one of dop853, rk4"):
+        parse_pothole_study({**spec, 'method': 'euler'})
+    with pytest.raises(PotholeStudyError, match="method = 'rk4': a nonlinear model's"):
+        parse_pothole_study({**spec, 'model': 'linear', 'method': 'rk4'})

@@ -6,7 +6,9 @@ from fresh_process import compiled_then_cached
 import numpy as np
 from panhard_ros.analysis import thesis
 from panhard_ros.excitation.potholes import seed_pothole_inputs
+from panhard_ros.excitation.road import synthesize, thesis_road
 from panhard_ros.excitation.scenarios import ExcitationSource, ScenarioSettings
+from panhard_ros.excitation.wheelbase import wheel_inputs
 from panhard_ros.physics import full_vehicle_kernel as kernel
 from panhard_ros.physics.full_vehicle import FullVehicleModel
 from panhard_ros.physics.full_vehicle_nonlinear import NonlinearFullVehicleModel
@@ -15,8 +17,8 @@ from panhard_ros.physics.full_vehicle_parameters import (
 )
 from panhard_ros.physics.kinetostatics import KinetostaticModel
 from panhard_ros.physics.nonlinear import (
-    COORDINATE_NAMES, NonlinearDiscretisation, NonlinearRollPlaneModel, NonlinearStepper,
-    ROD_ANGLE, ROLL_S, run_record,
+    COORDINATE_NAMES, INTEGRATION_METHODS, NonlinearDiscretisation, NonlinearRollPlaneModel,
+    NonlinearStepper, ROD_ANGLE, ROLL_S, run_record,
 )
 from panhard_ros.physics.parameters import load, VehicleParameters
 from panhard_ros.resources import vehicle_config
@@ -35,8 +37,8 @@ def truck(load=None):
 class Stepper(NonlinearStepper):
     """The node's stepper on a model at DT, `run(rows)` giving the state after each row."""
 
-    def __init__(self, model, x0, u0):
-        super().__init__(NonlinearDiscretisation(model, DT, 'foh'), x0, u0)
+    def __init__(self, model, x0, u0, method='dop853'):
+        super().__init__(NonlinearDiscretisation(model, DT, 'foh', method), x0, u0)
 
     def run(self, rows):
         states = np.empty((len(rows), self.model.n_states))
@@ -62,19 +64,21 @@ def test_a_one_axle_vehicle_has_the_5_dof_models_coordinates():
     assert len(COORDINATE_NAMES) == model.n_coordinates
 
 
+@pytest.mark.parametrize('method', INTEGRATION_METHODS)
 @pytest.mark.parametrize('name, duration', [('highway_bus', 30.0), ('heavy_truck', 10.0)])
-def test_one_axle_equals_the_nonlinear_5_dof_model_over_the_demo_scenario(name, duration):
-    """Issue 25 item 1: to round-off, through every lift-off, landing and slide."""
+def test_one_axle_equals_the_nonlinear_5_dof_model_over_the_demo_scenario(
+        name, duration, method):
+    """Issue 25 item 1: to round-off, through every lift-off, landing and slide, either method."""
     p = load(vehicle_config(name))[0]
     reference = NonlinearRollPlaneModel(p)
     model = one_axle(p)
     source = ExcitationSource(ScenarioSettings(scenario='lane_change_rough_road',
                                                duration_s=duration))
     _, u = source.model_inputs(duration, DT)
-    expected, counts = run_record(reference, u, DT)
+    expected, counts = run_record(reference, u, DT, method=method)
     rows = roll_plane_inputs(u, model)
     np.testing.assert_allclose(model.static_state(rows[0]), expected[0], rtol=0, atol=1e-13)
-    stepper = Stepper(model, expected[0], rows[0])
+    stepper = Stepper(model, expected[0], rows[0], method)
     states = stepper.run(rows[1:])
     scale = np.ptp(expected, axis=0)
     assert np.all(np.abs(states - expected[1:]).max(axis=0) <= 1e-10 * scale + 1e-14)
@@ -225,8 +229,14 @@ def test_no_tyre_force_is_negative_on_the_seeds_pothole(load):
     assert set(counts) >= {f'lift_offs_{w}' for w in vehicle.wheel_names}
 
 
-def test_energy_is_kept_over_20_s_of_lift_offs():
-    """Issue 25 item 3: every damper and friction off, the truck thrown off the road."""
+@pytest.mark.parametrize('method', INTEGRATION_METHODS)
+def test_energy_is_kept_over_20_s_of_lift_offs(method):
+    """
+    Issue 25 item 3: every damper and friction off, the truck thrown off the road.
+
+    DOP853 keeps it (measured: 9e-13 of the excess over rest); RK4 damps the wheels' 20 Hz
+    modes numerically, and only takes energy out (measured: 3.5e-4 of it in the 20 s).
+    """
     vehicle = truck('e')
     axles = tuple(replace(a, damping_n_s_per_m=0.0, tyre_vertical_damping_n_s_per_m=0.0,
                           tyre_lateral_damping_n_s_per_m=0.0, lateral_damping_n_s_per_m=0.0,
@@ -236,13 +246,17 @@ def test_energy_is_kept_over_20_s_of_lift_offs():
     n = model.n_coordinates
     for name, rate in (('sprung_z_m', 0.8), ('sprung_roll_rad', 0.4), ('front_z_m', 1.5)):
         x0[n + model.coordinate_names.index(name)] = rate
-    stepper = Stepper(model, x0, np.zeros(model.n_inputs))
+    stepper = Stepper(model, x0, np.zeros(model.n_inputs), method)
     states = stepper.run(np.zeros((20000, model.n_inputs)))
     counts = stepper.counts()
     assert all(counts[f'lift_offs_{w}'] >= 10 for w in vehicle.wheel_names)
-    energy = np.array([model.energy(x) for x in states[::20]] + [model.energy(x0)])
+    energy = np.array([model.energy(x0)] + [model.energy(x) for x in states[19::20]])
     excess = model.energy(x0) - model.energy(model.static_state())
-    assert np.ptp(energy) <= 1e-6 * excess
+    if method == 'dop853':
+        assert np.ptp(energy) <= 1e-6 * excess
+    else:
+        assert energy[0] - energy[-1] == pytest.approx(np.ptp(energy), rel=1e-3)
+        assert 1e-5 * excess < energy[0] - energy[-1] <= 1e-3 * excess
 
 
 def test_the_mass_matrix_and_forces_are_the_5_dof_models():
@@ -275,15 +289,15 @@ def test_the_fixed_step_integrator_matches_dop853_on_the_seeds_pothole():
     """
     Issue 25 item 6: <= 1e-6 of the peak roll against solve_ivp DOP853 at rtol 1e-11.
 
-    Load E, excitation V, the 50 mm pothole at 60 km/h: the second into it (measured: 3e-14).
-    The reference restarts at each of the inputs' samples (their kinks).
+    Load E, excitation V, the 50 mm pothole at 60 km/h: the second into it (measured: 3e-14
+    by DOP853, 3e-9 by RK4, each coordinate within 2e-7 of its range). The reference restarts
+    at each of the inputs' samples (their kinks).
     """
     vehicle = truck('e')
     model = NonlinearFullVehicleModel(vehicle)
     t = 12.65 + np.arange(1001) * DT
     u = seed_pothole_inputs(vehicle, 'V', 'w50_60', t)
     x0 = model.static_state(u[0])
-    fixed = np.vstack([x0, Stepper(model, x0, u[0]).run(u[1:])])
     grid = t - t[0]
 
     def inputs(s):
@@ -292,10 +306,41 @@ def test_the_fixed_step_integrator_matches_dop853_on_the_seeds_pothole():
     roll = model.coordinate_names.index('sprung_roll_rad')
     peak = np.abs(reference[:, roll] - reference[0, roll]).max()
     assert peak > np.radians(1.0)
-    assert np.abs(fixed[:, roll] - reference[:, roll]).max() <= 1e-6 * peak
-    for i, name in enumerate(model.coordinate_names[:-1]):   # (the beam barely pitches)
-        scale = np.ptp(reference[:, i])
-        assert np.abs(fixed[:, i] - reference[:, i]).max() <= 1e-6 * scale, name
+    for method, roll_tolerance in (('dop853', 1e-12), ('rk4', 1e-8)):
+        fixed = np.vstack([x0, Stepper(model, x0, u[0], method).run(u[1:])])
+        assert np.abs(fixed[:, roll] - reference[:, roll]).max() <= roll_tolerance * peak, method
+        for i, name in enumerate(model.coordinate_names[:-1]):   # (the beam barely pitches)
+            scale = np.ptp(reference[:, i])
+            assert np.abs(fixed[:, i] - reference[:, i]).max() <= 1e-6 * scale, (method, name)
+
+
+def test_rk4_keeps_dop853s_lift_offs_on_a_rough_road():
+    """
+    The bench's rough road at 60 km/h (load B, a 0.3 g lane change), 3 s and ~90 lift-offs.
+
+    RK4 locates every lift-off, landing and slide on its steps' cubic Hermite interpolants:
+    the same count per wheel as DOP853, and none left unresolved (measured: the states within
+    1e-4 of each coordinate's range of DOP853's, as DOP853's are of solve_ivp's).
+    """
+    vehicle = truck('b')
+    model = NonlinearFullVehicleModel(vehicle)
+    speed = 60 / 3.6
+    road = synthesize(thesis_road('rough', speed, 2.06, seed=1), 3.0, DT,
+                      min_frequency_hz=0.05, max_frequency_hz=50.0)
+    t = np.arange(len(road.left_m)) * DT
+    u = wheel_inputs(vehicle, t, road.left_m, road.right_m, speed,
+                     0.3 * 9.80665 * np.sin(2 * np.pi * 0.3 * t))
+    x0 = model.static_state(u[0])
+    runs = {}
+    for method in INTEGRATION_METHODS:
+        stepper = Stepper(model, x0, u[0], method)
+        runs[method] = stepper.run(u[1:]), stepper.counts()
+    (dop853, counted), (rk4, rk4_counted) = runs['dop853'], runs['rk4']
+    assert sum(counted[f'lift_offs_{w}'] for w in vehicle.wheel_names) >= 60
+    assert rk4_counted == pytest.approx(counted, rel=1e-3, abs=0)   # (airborne_s: to 1e-3)
+    assert rk4_counted['switches_unresolved'] == 0
+    scale = np.ptp(dop853[:, :model.n_coordinates], axis=0)
+    assert np.all(np.abs(rk4 - dop853)[:, :model.n_coordinates].max(axis=0) <= 1e-3 * scale)
 
 
 # Run in a fresh process: the truck on the seeds' pothole and a lane change, through the node's
@@ -313,11 +358,12 @@ model = NonlinearFullVehicleModel(vehicle)
 t = 12.5 + np.arange(2001) * 1e-3
 u = seed_pothole_inputs(vehicle, 'III', 'w50_60', t)
 u[:, -2] = 5.0 * np.sin(2 * np.pi * 0.5 * (t - t[0]))
-runner = RecordRunner(NonlinearDiscretisation(model, 1e-3, 'foh'))
-states = runner.run(model.static_state(u[0]), u)
-counts = runner.counts()
-print(hashlib.sha1(states.tobytes()).hexdigest(),
-      sum(v for name, v in counts.items() if name.startswith('lift_offs')))
+for method in ('dop853', 'rk4'):
+    runner = RecordRunner(NonlinearDiscretisation(model, 1e-3, 'foh', method))
+    states = runner.run(model.static_state(u[0]), u)
+    counts = runner.counts()
+    print(hashlib.sha1(states.tobytes()).hexdigest(),
+          sum(v for name, v in counts.items() if name.startswith('lift_offs')))
 """
 
 
@@ -325,4 +371,6 @@ print(hashlib.sha1(states.tobytes()).hexdigest(),
 def test_a_fresh_compile_and_its_cache_give_the_same_bits(tmp_path):
     """The kernel's flags (no reassociation): compiled fresh and loaded from the cache alike."""
     runs = compiled_then_cached(FRESH_PROCESS_RUN, tmp_path / 'cache')
-    assert runs[0] == runs[1] and int(runs[0].split()[1]) > 0   # through lift-offs
+    by_method = runs[0].splitlines()
+    assert runs[0] == runs[1] and len(by_method) == 2
+    assert all(int(line.split()[1]) > 0 for line in by_method)   # through lift-offs

@@ -7,6 +7,7 @@ from panhard_ros.physics import nonlinear_kernel as kernel
 from panhard_ros.physics.discretize import discretize
 from panhard_ros.physics.nonlinear import (
     COORDINATE_NAMES,
+    method_code,
     N_COORDINATES,
     NonlinearDiscretisation,
     NonlinearRollPlaneModel,
@@ -30,9 +31,9 @@ def model():
     return NonlinearRollPlaneModel(BUS)
 
 
-def run(model, x0, u, dt=DT):
+def run(model, x0, u, dt=DT, method='dop853'):
     """Run the node's integrator over rows of inputs: (states, the runner's event counts)."""
-    runner = RecordRunner(NonlinearDiscretisation(model, dt, 'foh'))
+    runner = RecordRunner(NonlinearDiscretisation(model, dt, 'foh', method))
     return runner.run(x0, u), runner.counts()
 
 
@@ -84,7 +85,8 @@ def test_the_fixed_step_integrator_matches_dop853_on_the_demo_scenario(name, dur
     Issue 13 item 5: <= 1e-6 of the peak roll against solve_ivp DOP853 at rtol 1e-11.
 
     Through lift-offs, landings and slides (measured: 6e-13 on the bus, 2e-11 on the truck,
-    whose light axle hops and lands sliding from t = 2 s on).
+    whose light axle hops and lands sliding from t = 2 s on). RK4 (`integration.method`), the
+    switches on its steps' interpolants: within `RK4_ERROR` of it, with the same switches.
     """
     model = NonlinearRollPlaneModel(load(vehicle_config(name))[0])
     source = ExcitationSource(ScenarioSettings(scenario='lane_change_rough_road',
@@ -92,6 +94,7 @@ def test_the_fixed_step_integrator_matches_dop853_on_the_demo_scenario(name, dur
     grid, u = source.model_inputs(duration, DT)
     x0 = model.static_state(u[0])
     fixed, counts = run(model, x0, u)
+    fast, fast_counts = run(model, x0, u, method='rk4')
 
     def inputs(t):
         return np.array([np.interp(t, grid, u[:, i]) for i in range(N_INPUTS)])
@@ -104,9 +107,43 @@ def test_the_fixed_step_integrator_matches_dop853_on_the_demo_scenario(name, dur
         1 for _, _, mode in switches if mode == 0)
     peak = np.abs(reference[:, ROLL_S]).max()
     assert np.abs(fixed[:, ROLL_S] - reference[:, ROLL_S]).max() <= 1e-6 * peak
-    for i, name in enumerate(COORDINATE_NAMES):
+    for i, coordinate in enumerate(COORDINATE_NAMES):
         scale = np.ptp(reference[:, i])
-        assert np.abs(fixed[:, i] - reference[:, i]).max() <= 1e-6 * scale, name
+        assert np.abs(fixed[:, i] - reference[:, i]).max() <= 1e-6 * scale, coordinate
+    assert fast_counts == pytest.approx(counts, rel=1e-3, abs=0)
+    error = np.abs(fast[:, ROLL_S] - reference[:, ROLL_S]).max() / peak
+    assert error <= RK4_ERROR[name]
+
+
+# RK4's largest roll error against solve_ivp on the demo scenario, of the peak roll (measured:
+# 1.2e-6 on the bus, 3.7e-5 on the truck, its axle hopping from one road bump to the next).
+RK4_ERROR = {'highway_bus': 3e-6, 'heavy_truck': 1e-4}
+
+
+def test_the_hermite_interpolant_is_the_cubic_through_the_steps_ends():
+    """`hermite`: the step's ends exactly, and a cubic path through them to round-off."""
+    work = kernel.make_work(kernel.RK4_METHOD)
+    h = 1e-3
+    coefficients = np.random.default_rng(5).normal(size=(4, kernel.N_STATES))
+
+    def path(t):
+        return coefficients[0] + t * (coefficients[1] + t * (coefficients[2]
+                                                             + t * coefficients[3]))
+
+    def rate(t):
+        return coefficients[1] + t * (2.0 * coefficients[2] + 3.0 * t * coefficients[3])
+    x = path(0.0)
+    work.end[:] = path(h)
+    work.stages[0] = rate(0.0)
+    work.stages[kernel.DENSE_ROW] = rate(h)
+    out = np.empty(kernel.N_STATES)
+    for tau in (0.0, 1e-16, 0.3 * h, 0.9 * h, h):
+        kernel.hermite(x, work, h, tau, out)
+        np.testing.assert_allclose(out, path(tau), rtol=1e-13, atol=1e-15)
+    kernel.hermite(x, work, h, h, out)
+    assert np.array_equal(out, work.end)
+    kernel.hermite(x, work, h, 0.0, out)
+    assert np.array_equal(out, x)
 
 
 def test_energy_is_kept_over_20_s_of_lift_offs_by_the_fixed_step_integrator():
@@ -412,9 +449,18 @@ def test_the_small_motion_limit_takes_the_tables_rates_at_rest():
     assert small_motion_limit(BUS).params == BUS
 
 
-def test_a_step_is_the_whole_dop853_tableau(model):
-    """rk_step is one step of the whole DOP853 tableau (against numpy and the Python model)."""
+# The classical 4th-order Runge-Kutta tableau (A, b, c), written out.
+CLASSICAL_RK4 = (np.array([[0.0, 0.0, 0.0, 0.0], [0.5, 0.0, 0.0, 0.0], [0.0, 0.5, 0.0, 0.0],
+                           [0.0, 0.0, 1.0, 0.0]]),
+                 np.array([1.0, 2.0, 2.0, 1.0]) / 6.0, np.array([0.0, 0.5, 0.5, 1.0]))
+
+
+@pytest.mark.parametrize('method', ['dop853', 'rk4'])
+def test_a_step_is_the_whole_tableau(model, method):
+    """rk_step is one step of the method's whole tableau (against numpy and the Python model)."""
     from scipy.integrate import DOP853
+    tableau_a, tableau_b, tableau_c = ((DOP853.A, DOP853.B, DOP853.C) if method == 'dop853'
+                                       else CLASSICAL_RK4)
     rng = np.random.default_rng(3)
     x = model.static_state()
     x[N_COORDINATES:2 * N_COORDINATES] = rng.normal(0.0, [0.1, 0.3, 0.2, 0.5, 0.4])
@@ -423,17 +469,19 @@ def test_a_step_is_the_whole_dop853_tableau(model):
     u1 = np.array([0.02, -0.01, 0.4, -0.2, 2.5, 0.0, 0.011, 0.06, 0.2, 800.0])
     dt, t0, h = 1e-3, 2e-4, 7e-4
     mode = np.ones(2, dtype=np.int64)
-    work = kernel.make_work()
+    work = kernel.make_work(method_code(method))
     fast = np.empty(kernel.N_STATES)
     kernel.rk_step(x, u0, u1, dt, True, t0, h, mode, model.parameter_vector, work, fast)
-    stages = np.zeros((len(DOP853.B), kernel.N_STATES))
-    for s in range(len(DOP853.B)):
-        fraction = (t0 + DOP853.C[s] * h) / dt
-        stages[s] = model.derivative(x + h * DOP853.A[s, :s] @ stages[:s],
+    stages = np.zeros((len(tableau_b), kernel.N_STATES))
+    for s in range(len(tableau_b)):
+        fraction = (t0 + tableau_c[s] * h) / dt
+        stages[s] = model.derivative(x + h * tableau_a[s, :s] @ stages[:s],
                                      u0 + fraction * (u1 - u0), mode)
-    slow = x + h * DOP853.B @ stages
+    slow = x + h * tableau_b @ stages
     np.testing.assert_allclose(fast, slow, rtol=1e-14, atol=1e-14 * np.abs(x - slow).max())
     assert np.abs(fast - x).max() > 1e-4   # a step that moved
+    # Its first stage, the start's rate, is what an RK4 step's interpolant starts from.
+    np.testing.assert_allclose(work.stages[0], stages[0], rtol=1e-14, atol=1e-12)
 
 
 # Run in a fresh process: the rough-road lane change through the node's integrator, its bits.

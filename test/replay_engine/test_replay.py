@@ -25,7 +25,9 @@ def recordings(tmp_path_factory):
     for kind, overrides in (('linear', [('imu.rate_hz', 200.0),
                                         ('imu.accelerometer_noise_m_per_s2', 0.05),
                                         ('imu.seed', 3)]),
-                            ('nonlinear', [('model.kind', 'nonlinear')])):
+                            ('nonlinear', [('model.kind', 'nonlinear')]),
+                            ('nonlinear_rk4', [('model.kind', 'nonlinear'),
+                                               ('integration.method', 'rk4')])):
         made[kind] = folder / f'{kind}.mcap'
         record_offline(made[kind], samples, 8.0, overrides=overrides)
     return made
@@ -59,6 +61,19 @@ def test_as_run_reproduces_the_sessions_states_to_the_bit(replayed, kind):
         assert imu['specific_force_m_per_s2'] == 0.0, imu
     else:
         assert result.summary()['tyre_contact_events']['switches_unresolved'] == 0
+
+
+def test_an_rk4_run_replays_as_run_to_the_bit_by_rk4(replayed):
+    """integration.method is recorded with the node's parameters, and the replay steps by it."""
+    fast, accurate = replayed('nonlinear_rk4'), replayed('nonlinear')
+    assert fast.deviation_as_run['sprung_y_m'] == 0.0 and fast.deviation_as_run[
+        'sprung_z_m'] == 0.0, fast.deviation_as_run
+    assert fast.deviation_as_run['sprung_roll_rad_relative'] < 1e-15
+    assert fast.summary()['tyre_contact_events']['switches_unresolved'] == 0
+    # The other method's run: near it (1e-6 of the roll's range), not the same bits.
+    roll = fast.run.to_pandas(['sprung_roll_rad'])['sprung_roll_rad'].to_numpy()
+    other = accurate.run.to_pandas(['sprung_roll_rad'])['sprung_roll_rad'].to_numpy()
+    assert 0.0 < np.abs(roll - other).max() <= 1e-5 * np.ptp(other)
 
 
 def test_the_run_holds_every_step_from_the_first_input_sample(replayed):
