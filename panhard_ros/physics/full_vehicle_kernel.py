@@ -456,27 +456,20 @@ def _evaluate(x, u, mode, data, extra_y, extra_z, work):
     for axle in range(n_axles):
         a = data.axles[axle]
         on_y = on_z = 0.0
-        # Springs and dampers along their axes, top on the body (or beam), bottom on the axle:
-        # the four axes first, before any store, so that their square roots and divisions
-        # overlap; then their forces, applied in the same order.
-        spring_left = _axis(a, A_SPRING_TOP, A_SPRING_BOTTOM, locals_, indices, x, n, state)
-        spring_right = _axis(a, A_SPRING_TOP + 1, A_SPRING_BOTTOM + 1, locals_, indices, x, n,
-                             state)
-        damper_left = _axis(a, A_DAMPER_TOP, A_DAMPER_BOTTOM, locals_, indices, x, n, state)
-        damper_right = _axis(a, A_DAMPER_TOP + 1, A_DAMPER_BOTTOM + 1, locals_, indices, x, n,
-                             state)
-        for side in range(2):
-            axis = spring_left if side == 0 else spring_right
-            f = _spring_force(axis[0], side, a)
-            forces[axle, F_SPRING + side] = f
-            on_y, on_z = _apply_axis(a, A_SPRING_TOP + side, A_SPRING_BOTTOM + side, axis, f,
-                                     locals_, indices, wrench, gen, on_y, on_z)
-        for side in range(2):
-            axis = damper_left if side == 0 else damper_right
-            f = -a[A_C] * axis[3]
-            forces[axle, F_DAMPER + side] = f
-            on_y, on_z = _apply_axis(a, A_DAMPER_TOP + side, A_DAMPER_BOTTOM + side, axis, f,
-                                     locals_, indices, wrench, gen, on_y, on_z)
+        # Springs and dampers along their axes, top on the body (or beam), bottom on the axle.
+        for element in range(4):
+            side = element % 2
+            top_field = (A_SPRING_TOP if element < 2 else A_DAMPER_TOP) + side
+            bottom_field = (A_SPRING_BOTTOM if element < 2 else A_DAMPER_BOTTOM) + side
+            axis = _axis(a, top_field, bottom_field, locals_, indices, x, n, state)
+            if element < 2:
+                f = _spring_force(axis[0], side, a)
+                forces[axle, F_SPRING + side] = f
+            else:
+                f = -a[A_C] * axis[3]
+                forces[axle, F_DAMPER + side] = f
+            on_y, on_z = _apply_axis(a, top_field, bottom_field, axis, f, locals_, indices,
+                                     wrench, gen, on_y, on_z)
         # Tyres: unilateral contacts on the road.
         for side in range(2):
             t = 2 * axle + side
@@ -565,16 +558,15 @@ def _evaluate(x, u, mode, data, extra_y, extra_z, work):
     _cholesky_solve(m, b, n)
 
 
-# The integrator's stages take it inlined (no call passing Data's and Work's arrays each stage);
-# statics, outputs and tests call it.
+# Called by statics, the outputs and tests; the stages (`_rk_stages`, compiled once for both
+# tableaux) take their own copy inlined: no call passing Data's and Work's arrays each stage.
 evaluate = _jit(_evaluate)
 _evaluate_inline = _inline(_evaluate)
 
 
 @_inline
-def derivative(x, u, mode, data, out, row, work):
-    """Fill out[row] = x' = [q', q'', the anchors' rates]."""
-    _evaluate_inline(x, u, mode, data, 0.0, 0.0, work)
+def _rates(x, out, row, work):
+    """Fill out[row] = x' = [q', q'', the anchors' rates] from an evaluation's results."""
     n = work.acc.shape[0]
     for i in range(n):
         out[row, i] = x[n + i]
@@ -582,6 +574,20 @@ def derivative(x, u, mode, data, out, row, work):
     for axle in range(work.forces.shape[0]):
         out[row, 2 * n + 2 * axle] = work.forces[axle, F_ANCHOR_RATE]
         out[row, 2 * n + 2 * axle + 1] = work.forces[axle, F_ANCHOR_RATE + 1]
+
+
+@_inline
+def derivative(x, u, mode, data, out, row, work):
+    """Fill out[row] = x' = [q', q'', the anchors' rates]."""
+    evaluate(x, u, mode, data, 0.0, 0.0, work)
+    _rates(x, out, row, work)
+
+
+@_inline
+def _stage_derivative(x, u, mode, data, out, row, work):
+    """Fill out[row] as `derivative` does, the evaluation inlined (the stages')."""
+    _evaluate_inline(x, u, mode, data, 0.0, 0.0, work)
+    _rates(x, out, row, work)
 
 
 @_inline
@@ -594,7 +600,7 @@ def _inputs_at(u0, u1, fraction, foh, u):
             u[i] = u0[i]
 
 
-@_inline
+@_jit
 def _rk_stages(x, u0, u1, dt, foh, t0, h, mode, data, work, x_out, rk_a, rk_b, rk_c):
     """One explicit Runge-Kutta step of the tableau (rk_a, rk_b, rk_c), its stages in work."""
     k = work.stages
@@ -610,7 +616,7 @@ def _rk_stages(x, u0, u1, dt, foh, t0, h, mode, data, work, x_out, rk_a, rk_b, r
         for i in range(n_states):
             xs[i] = x[i] + h * xs[i]
         _inputs_at(u0, u1, (t0 + rk_c[s] * h) / dt, foh, u)
-        derivative(xs, u, mode, data, k, s, work)
+        _stage_derivative(xs, u, mode, data, k, s, work)
     for i in range(n_states):
         x_out[i] = 0.0
     for s in range(rk_b.shape[0]):

@@ -55,9 +55,9 @@ STATE_NAMES = (COORDINATE_NAMES + tuple(f'{name}_rate' for name in COORDINATE_NA
 N_STATES = len(STATE_NAMES)
 ANCHORS = slice(2 * N_COORDINATES, N_STATES)
 # The fixed-step methods of both nonlinear models (`integration.method`; a kernel's code for one
-# is its index here): DOP853's 8th-order solution, each switch placed by stepping to each trial
-# time; the classical 4th-order Runge-Kutta, each switch placed on the step's cubic Hermite
-# interpolant.
+# is its index here, `nonlinear_kernel.DOP853_METHOD` and `RK4_METHOD`): DOP853's 8th-order
+# solution, each switch placed by stepping to each trial time; the classical 4th-order
+# Runge-Kutta, each switch placed on the step's cubic Hermite interpolant.
 INTEGRATION_METHODS = ('dop853', 'rk4')
 
 

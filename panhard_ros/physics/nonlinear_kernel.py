@@ -41,8 +41,6 @@ import numba
 import numpy as np
 from scipy.integrate import DOP853
 
-from .nonlinear import INTEGRATION_METHODS
-
 PARAMETER_NAMES = (
     'sprung_mass', 'unsprung_mass', 'sprung_inertia', 'unsprung_inertia', 'gravity',
     'axle_end_sign', 'rod_length', 'e_y', 'e_z', 'cg_y', 'cg_z',
@@ -123,10 +121,12 @@ RK4_A = np.array([[0.0, 0.0, 0.0, 0.0], [0.5, 0.0, 0.0, 0.0], [0.0, 0.5, 0.0, 0.
                   [0.0, 0.0, 1.0, 0.0]])
 RK4_B = np.array([1.0, 2.0, 2.0, 1.0]) / 6.0
 RK4_C = np.array([0.0, 0.5, 0.5, 1.0])
-# The methods by their codes (Work.method). DOP853 places a switch by stepping to each trial
-# time; RK4 on the step's cubic Hermite interpolant (its start's and end's states and
-# derivatives: one evaluation more, the end's, in Work.stages' row DENSE_ROW).
-DOP853_METHOD, RK4_METHOD = (INTEGRATION_METHODS.index(name) for name in ('dop853', 'rk4'))
+# The methods by their codes (Work.method: their places in `nonlinear.INTEGRATION_METHODS`, which
+# this module does not import, as bench_kernel_flags loads copies of it alone). DOP853 places a
+# switch by stepping to each trial time; RK4 on the step's cubic Hermite interpolant (its
+# start's and end's states and derivatives: one evaluation more, the end's, in Work.stages' row
+# DENSE_ROW).
+DOP853_METHOD, RK4_METHOD = range(2)
 DENSE_ROW = len(RK4_B)
 MAX_SWITCHES_PER_STEP = 16
 ROOT_TOLERANCE_S = 1e-14
@@ -457,7 +457,7 @@ def _inputs_at(u0, u1, fraction, foh, u):
             u[i] = u0[i]
 
 
-@_inline
+@_jit
 def _rk_stages(x, u0, u1, dt, foh, t0, h, mode, p, work, x_out, rk_a, rk_b, rk_c):
     """One explicit Runge-Kutta step of the tableau (rk_a, rk_b, rk_c), its stages in work."""
     k = work.stages

@@ -7,6 +7,7 @@ from panhard_ros.physics import nonlinear_kernel as kernel
 from panhard_ros.physics.discretize import discretize
 from panhard_ros.physics.nonlinear import (
     COORDINATE_NAMES,
+    INTEGRATION_METHODS,
     method_code,
     N_COORDINATES,
     NonlinearDiscretisation,
@@ -447,6 +448,13 @@ def test_the_small_motion_limit_takes_the_tables_rates_at_rest():
     assert linear.params.spring_rate_n_per_m == pytest.approx(480e3)
     assert linear.params.damping_n_s_per_m == pytest.approx(40e3)
     assert small_motion_limit(BUS).params == BUS
+
+
+def test_the_kernels_method_codes_are_the_methods_places():
+    codes = [method_code(name) for name in INTEGRATION_METHODS]
+    assert codes == [kernel.DOP853_METHOD, kernel.RK4_METHOD]
+    with pytest.raises(ValueError, match="integration.method = 'rk45': one of dop853, rk4"):
+        method_code('rk45')
 
 
 # The classical 4th-order Runge-Kutta tableau (A, b, c), written out.
