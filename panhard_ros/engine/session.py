@@ -37,6 +37,7 @@ from ..physics.kinetostatics import KinetostaticModel, RollCentreTable
 from ..physics.nonlinear import (
     compile_integrator,
     INTEGRATION_METHODS,
+    method_code,
     NonlinearDiscretisation,
     NonlinearRollPlaneModel,
     NonlinearStepper,
@@ -217,9 +218,7 @@ def build_model(vehicle, options, step_s, hold, max_lateral_acceleration_m_per_s
     model's static state too, or the model is refused: a parameter change is validated by
     building all of it. `actuators` must suit the model (ActuatorSettings.check_model).
     """
-    if method not in INTEGRATION_METHODS:
-        raise ParameterError(f'integration.method = {method!r}: one of '
-                             f'{", ".join(INTEGRATION_METHODS)}')
+    method_code(method)   # (a linear model's too: a misspelt method is refused everywhere)
     if isinstance(vehicle, FullVehicleParameters):
         if actuators is not None and actuators.enabled:
             raise ParameterError('actuator.*: a full vehicle has no actuators yet')

@@ -36,7 +36,7 @@ from typing import NamedTuple, Optional
 import numpy as np
 
 from .kinetostatics import KinetostaticModel
-from .parameters import ModelOptions, VehicleParameters
+from .parameters import ModelOptions, ParameterError, VehicleParameters
 from .roll_plane import (
     full_inputs,
     geometry,
@@ -62,10 +62,10 @@ INTEGRATION_METHODS = ('dop853', 'rk4')
 
 
 def method_code(method: str) -> int:
-    """Return a fixed-step method's code in the kernels; raise ValueError for another name."""
+    """Return a fixed-step method's code in the kernels; raise ParameterError for another name."""
     if method not in INTEGRATION_METHODS:
-        raise ValueError(f'integration.method = {method!r}: one of '
-                         f'{", ".join(INTEGRATION_METHODS)}')
+        raise ParameterError(f'integration.method = {method!r}: one of '
+                             f'{", ".join(INTEGRATION_METHODS)}')
     return INTEGRATION_METHODS.index(method)
 
 
