@@ -1,10 +1,53 @@
 """ament_python package setup for panhard_ros."""
 
 from glob import glob
+import os
+import subprocess
+import sys
 
 from setuptools import find_packages, setup
+from setuptools.command.develop import develop
+from setuptools.command.install import install
 
 package_name = 'panhard_ros'
+
+
+def prepare_kernels(command, name, path):
+    """
+    Compile the nonlinear models' kernels into numba's cache beside the installed sources.
+
+    Run after `setup.py install` or `develop` when asked for by name (a colcon build, with or
+    without --symlink-install), so that the first `ros2 run` of the install does not compile
+    first; not when a wheel is built (pip), whose files land elsewhere. PANHARD_ROS_PREPARE=0
+    skips it. A failure (numba missing) is reported and does not fail the install.
+    """
+    if name not in command.distribution.commands or os.environ.get('PANHARD_ROS_PREPARE') == '0':
+        return
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+        [path, *filter(None, [os.environ.get('PYTHONPATH')])]))
+    # From `path`: `-m` puts the working directory first on the module path.
+    result = subprocess.run([sys.executable, '-m', package_name + '.cli.prepare'], env=env,
+                            cwd=path, check=False)
+    if result.returncode != 0:
+        print(f'{package_name}: the kernels were not compiled ahead (exit {result.returncode}): '
+              'the first nonlinear run compiles its own', file=sys.stderr)
+
+
+class InstallPreparing(install):
+    """`install`, then the kernels compiled in the install."""
+
+    def run(self):
+        super().run()
+        prepare_kernels(self, 'install', self.install_lib)
+
+
+class DevelopPreparing(develop):
+    """`develop`, then the kernels compiled beside the sources."""
+
+    def run(self):
+        super().run()
+        prepare_kernels(self, 'develop', os.path.dirname(os.path.abspath(__file__)))
+
 
 # The ROS 2 Kilted wheels from PyPI, for use outside a ROS installation: pip install '.[ros]'.
 ros_wheels = [
@@ -71,6 +114,7 @@ setup(
     maintainer_email='panhard-ros@example.com',
     description='Real-time roll-plane dynamics of a Panhard-rod beam-axle vehicle for ROS 2.',
     license='Apache-2.0',
+    cmdclass={'install': InstallPreparing, 'develop': DevelopPreparing},
     entry_points={
         'console_scripts': [
             'sim_node = panhard_ros.ros.sim_node:main',
@@ -84,6 +128,8 @@ setup(
             'panhard-study = panhard_ros.cli.study:main',
             'panhard-closed-loop = panhard_ros.cli.closed_loop:main',
             'controller_node = panhard_ros.ros.controller_node:main',
+            'prepare = panhard_ros.cli.prepare:main',
+            'panhard-prepare = panhard_ros.cli.prepare:main',
         ],
     },
 )

@@ -64,9 +64,9 @@
       half_tyre_track_m: 0.9
       # axle cg height above ground R_0 [m]; assumed: not in Table 1; the rolling radius of a 22.5 in truck tyre
       unsprung_cg_height_m: 0.5
-      # sprung cg above the Panhard rod centre H [m]; assumed: not in Table 1; puts the laden cg 1.3 m above the road
+      # sprung cg above the rod's body-end joint S: H (the rod's centre only when level) [m]; assumed: not in Table 1; puts the laden cg 1.3 m above the road
       sprung_cg_above_rod_m: 0.7
-      # Panhard rod centre above the axle cg h (= d_2) [m]; assumed: as the bus (Yin 1997, Table 2.2)
+      # rod's axle-end joint E above the axle cg: h (= d_2; the rod's centre only when level) [m]; assumed: as the bus (Yin 1997, Table 2.2)
       rod_above_unsprung_cg_m: 0.1
       # lateral distance of the rod axle-end joint E from the axle cg e [m]; assumed: a 0.7 m rod, inside the 1 m spring track
       rod_axle_half_track_m: 0.35

@@ -58,15 +58,15 @@
       half_tyre_track_m: 1.03
       # axle cg height above ground R_0 [m]; Yin 1997, Table 2.2
       unsprung_cg_height_m: 0.5
-      # sprung cg above the Panhard rod centre H [m]; Yin 1997, Table 2.2
+      # sprung cg above the rod's body-end joint S: H (the rod's centre only when level) [m]; Yin 1997, Table 2.2
       sprung_cg_above_rod_m: 0.62
-      # Panhard rod centre above the axle cg h (= d_2) [m]; Yin 1997, Table 2.2
+      # rod's axle-end joint E above the axle cg: h (= d_2; the rod's centre only when level) [m]; Yin 1997, Table 2.2
       rod_above_unsprung_cg_m: 0.1
       # lateral distance of the rod axle-end joint E from the axle cg e [m]; Yin 1997, Table 2.2
       rod_axle_half_track_m: 0.4
       # lateral distance of the rod body-end joint S from the sprung cg's axis c [m]; Yin 1997, Table 2.2
       rod_body_half_track_m: 0.4
-      # elevation of the body-end joint S over the axle-end joint E, from horizontal [rad]; Yin 1997, ch. 2 (0 nominal, -3..+3 deg studied)
+      # angle of the rod (length e + c along it) from horizontal: S lies (e + c) sin a above E and the axle s (e + c)(1 - cos a) off the body's axis, on S's side [rad]; Yin 1997, ch. 2 (0 nominal, -3..+3 deg studied)
       rod_installation_angle_rad: 0.0
       # side (REP 103) of the rod axle-end joint E; "left" mirrors the vehicle [-]; Yin 1997, Fig. 2.3 (E at -X, i.e. on the right)
       rod_axle_end_side: 'right'

@@ -11,6 +11,7 @@ ROOT = Path(__file__).resolve().parents[1]
 # Each script's arguments for a run of seconds; a script without an entry fails the test below.
 SMOKE = {
     'bench_cold_tick.py': ['--ticks', '20'],
+    'bench_first_compile.py': ['--smoke'],
     'bench_full_vehicle.py': ['--minutes', '0.05', '--repeat', '1'],
     'bench_kernel_flags.py': ['--smoke'],
     'bench_nonlinear.py': ['--duration', '0.5', '--repeat', '1', '--energy-duration', '0.5'],

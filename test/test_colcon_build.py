@@ -21,7 +21,9 @@ import rclpy
 
 ROOT = Path(__file__).resolve().parents[1]
 EXECUTABLES = ('sim_node', 'excitation_node', 'controller_node', 'reproduce', 'replay', 'study',
-               'panhard-demo', 'panhard-closed-loop')
+               'panhard-demo', 'panhard-closed-loop', 'prepare')
+# What a user's shell has: no checkout on the path, numba's cache where it goes by default.
+USER_ENV = {k: v for k, v in os.environ.items() if k not in ('PYTHONPATH', 'NUMBA_CACHE_DIR')}
 
 
 def colcon():
@@ -35,7 +37,7 @@ def install(tmp_path_factory):
     result = subprocess.run(
         [colcon(), 'build', '--base-paths', str(ROOT), '--build-base', str(ws / 'build'),
          '--install-base', str(ws / 'install')],
-        cwd=ws, capture_output=True, text=True, timeout=600)
+        cwd=ws, capture_output=True, text=True, timeout=600, env=USER_ENV)
     assert result.returncode == 0, result.stdout + result.stderr
     return ws / 'install'
 
@@ -54,6 +56,23 @@ def test_install_tree_is_what_ros2_run_needs(install):
     assert (install / 'setup.bash').is_file()
 
 
+def first_odometry(context, proc, topic, deadline):
+    """Return the first Odometry on `topic` before the monotonic `deadline`, or fail."""
+    node = rclpy.create_node('probe', context=context)
+    got = []
+    node.create_subscription(Odometry, topic, got.append, 10)
+    executor = rclpy.executors.SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    try:
+        while not got and time.monotonic() < deadline and proc.poll() is None:
+            executor.spin_once(timeout_sec=0.05)
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+    assert got, proc.stderr.read() if proc.poll() is not None else f'no message on {topic}'
+    return got[0]
+
+
 @pytest.mark.colcon
 def test_installed_sim_node_runs_publishes_and_exits_cleanly_on_sigint(install, ros_context):
     # What `ros2 run panhard_ros sim_node` does: source the install, find <prefix>/lib/<pkg>/<exe>.
@@ -64,22 +83,12 @@ def test_installed_sim_node_runs_publishes_and_exits_cleanly_on_sigint(install, 
         'exec "$prefix/lib/panhard_ros/sim_node" --ros-args --params-file '
         '"$prefix/share/panhard_ros/config/highway_bus.yaml" -r __ns:=/colcon_test'
     )
-    env = {k: v for k, v in os.environ.items() if k != 'PYTHONPATH'}
-    proc = subprocess.Popen(['bash', '-c', script], env=env, cwd='/', stdout=subprocess.PIPE,
+    proc = subprocess.Popen(['bash', '-c', script], env=USER_ENV, cwd='/', stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     try:
-        node = rclpy.create_node('probe', context=ros_context)
-        got = []
-        node.create_subscription(Odometry, '/colcon_test/sprung/odometry', got.append, 10)
-        executor = rclpy.executors.SingleThreadedExecutor(context=ros_context)
-        executor.add_node(node)
-        end = time.monotonic() + 30
-        while not got and time.monotonic() < end and proc.poll() is None:
-            executor.spin_once(timeout_sec=0.05)
-        assert got, proc.stderr.read() if proc.poll() is not None else 'no message in 30 s'
-        assert got[0].header.frame_id == 'road' and got[0].child_frame_id == 'sprung_mass'
-        executor.shutdown()
-        node.destroy_node()
+        first = first_odometry(ros_context, proc, '/colcon_test/sprung/odometry', time.monotonic()
+                               + 30.0)
+        assert first.header.frame_id == 'road' and first.child_frame_id == 'sprung_mass'
         sent = time.monotonic()
         proc.send_signal(signal.SIGINT)
         out, err = proc.communicate(timeout=2)
@@ -90,12 +99,42 @@ def test_installed_sim_node_runs_publishes_and_exits_cleanly_on_sigint(install, 
             proc.kill()
 
 
+@pytest.mark.colcon
+def test_the_build_compiles_the_kernels_into_the_install(install):
+    """The build runs `prepare`: numba's cache of both kernels beside the installed sources."""
+    lib = install / 'panhard_ros/lib'
+    physics = next(lib.glob('python3*/site-packages/panhard_ros/physics'))
+    cached = {path.name.split('.')[0] for path in (physics / '__pycache__').glob('*.nbi')}
+    assert {'nonlinear_kernel', 'full_vehicle_kernel'} <= cached, cached
+    log = (install.parent / 'log/latest_build/panhard_ros/stdout.log').read_text()
+    assert "the nonlinear full vehicle's kernel: compiled in" in log, log[-2000:]
+
+
+@pytest.mark.colcon
+def test_the_first_ros2_run_of_the_nonlinear_truck_publishes_within_20_s(install, ros_context):
+    """A fresh install's first start of the nonlinear full vehicle: its kernel is ready."""
+    script = (f'source {install}/setup.bash && exec {install}/panhard_ros/lib/panhard_ros/'
+              f'sim_node --ros-args --params-file {install}/panhard_ros/share/panhard_ros/'
+              'config/three_axle_truck_load_b.yaml -p model.kind:=nonlinear -r __ns:=/first_run')
+    started = time.monotonic()
+    proc = subprocess.Popen(['bash', '-c', script], env=USER_ENV, cwd='/',
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        first_odometry(ros_context, proc, '/first_run/sprung/odometry', started + 20.0)
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=10)
+        assert proc.returncode == 0, err
+        assert 'compiling' not in err, err
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+
+
 def run_installed(install, exe, *args, timeout=120):
     """Run lib/panhard_ros/<exe> from the sourced install, without this checkout on the path."""
     script = f'source {install}/setup.bash && exec {install}/panhard_ros/lib/panhard_ros/{exe} '
     script += ' '.join(str(a) for a in args)
-    env = {k: v for k, v in os.environ.items() if k != 'PYTHONPATH'}
-    return subprocess.run(['bash', '-c', script], env=env, cwd='/', capture_output=True,
+    return subprocess.run(['bash', '-c', script], env=USER_ENV, cwd='/', capture_output=True,
                           text=True, timeout=timeout)
 
 

@@ -29,6 +29,13 @@ def test_every_doc_page_is_reached_from_the_readme_and_every_link_resolves():
                 assert (base / target).exists(), f'{page}: {target}'
 
 
+def test_every_speed_figure_in_the_readme_is_doc_performances():
+    """A speed quoted in the README (such as 205x) is one doc/performance.md measured."""
+    quoted = set(re.findall(r'(?<![\w.])(\d+(?:\.\d+)?) ?x\b', README))
+    measured = set(re.findall(r'(?<![\w.])(\d+(?:\.\d+)?) ?x\b', DOC['performance']))
+    assert quoted <= measured, sorted(quoted - measured)
+
+
 def test_parameters_doc_is_the_one_generated_from_the_specs():
     """doc/parameters.md: every parameter, description, unit, range and default, from the code."""
     from panhard_ros.ros import parameter_docs

@@ -17,13 +17,19 @@ from ..physics.full_vehicle_parameters import FullVehicleParameters
 
 @dataclass(frozen=True)
 class StaticPose:
-    """The chassis cg's displacement (m) and the body's roll and pitch (rad) at rest."""
+    """
+    The chassis cg's displacement (m) and the body's roll and pitch (rad) at rest.
+
+    The chassis is the bare body (Table 1's cg, without payloads), as seed 002's Table 3 gives
+    it; `laden_transverse_m` is the laden body's cg's (its `sprung_y_m`, the node's).
+    """
 
     transverse_m: float
     vertical_m: float
     vertical_from_free_pose_m: float
     roll_rad: float
     pitch_rad: float
+    laden_transverse_m: float
 
     @property
     def roll_axis_below_cg_m(self) -> float:
@@ -45,9 +51,11 @@ def chassis_cg_displacement(model: FullVehicleModel, q):
 def static_pose(vehicle: FullVehicleParameters) -> StaticPose:
     """Return the vehicle's rest pose on a level road."""
     model = FullVehicleModel(vehicle)
-    dy, dz, roll, pitch = chassis_cg_displacement(model, model.static_coordinates())
+    q = model.static_coordinates()
+    dy, dz, roll, pitch = chassis_cg_displacement(model, q)
     free = chassis_cg_displacement(model, model.settlement_from_free_pose())[1]
-    return StaticPose(dy, dz, free, roll, pitch)
+    laden = dict(zip(model.full_coordinate_names, model.full_coordinates(q)))['sprung_y_m']
+    return StaticPose(dy, dz, free, roll, pitch, laden)
 
 
 def lateral_offset_for_roll(vehicle: FullVehicleParameters, roll_rad: float) -> float:

@@ -35,10 +35,17 @@ from ..physics.roll_plane import LATERAL_ACCELERATION, N_INPUTS
 
 # A solution's residual, relative to the vehicle's weight (forces) and its weight times a metre
 # (moments). Round-off alone leaves about k_max * eps * |q| / W: 2e-9 for tyres a million times
-# stiffer than the bus's.
+# stiffer than the bus's, 1e-8 for the three-axle truck's. The bound is the larger of TOLERANCE
+# and ROUND_OFF_FACTOR times that floor (eps times the largest |d residual / d z| max(1, |z|)).
 TOLERANCE = 1e-8
-# Central differences of the scaled residual: this step, times max(1, |z|).
+ROUND_OFF_FACTOR = 64.0
+# Central differences of the scaled residual: this step, times max(1, |z|), or shorter where
+# that moves the residual by more than JACOBIAN_RESIDUAL_CHANGE: a stiff vehicle's elements
+# deflect by less than the step at rest (its tyres by 1e-7 m a million times stiffer than the
+# truck's), and a step past a friction limit's or a contact's kink gives a Jacobian that
+# converges only linearly, if at all.
 JACOBIAN_STEP = 1e-7
+JACOBIAN_RESIDUAL_CHANGE = 1e-6
 MAX_NEWTON_STEPS = 60
 # Tyre modes imposed (physics.nonlinear_kernel): both on the road (the inner one's load may go
 # negative), the inner (left) one off it. The inner tyre's lateral force is limited by friction
@@ -92,7 +99,8 @@ def newton(residual: Callable, z0, what: str) -> np.ndarray:
     """
     Solve residual(z) = 0 by Newton's method; return z, or raise ArithmeticError naming `what`.
 
-    The residual is scaled to O(1) (TOLERANCE is its bound), z to O(1) per unit of its entries.
+    The residual is scaled to O(1) (TOLERANCE is its bound, or its round-off floor where that is
+    larger), z to O(1) per unit of its entries.
     The Jacobian is by central differences; a backtracking line search keeps the residual falling;
     the iteration stops once the residual is within a thousandth of TOLERANCE or a step no longer
     changes z beyond its round-off.
@@ -100,15 +108,20 @@ def newton(residual: Callable, z0, what: str) -> np.ndarray:
     z = np.array(z0, float)
     r = residual(z)
     norm = float(np.max(np.abs(r)))
+    tolerance = TOLERANCE
     for _ in range(MAX_NEWTON_STEPS):
-        if norm <= 1e-3 * TOLERANCE:
+        if norm <= 1e-3 * tolerance:
             break
         jacobian = np.empty((len(r), len(z)))
+        magnitudes = np.empty(len(z))   # |d residual / d z_i| max(1, |z_i|)
         for i in range(len(z)):
             h = JACOBIAN_STEP * max(1.0, abs(z[i]))
-            step = np.zeros(len(z))
-            step[i] = h
-            jacobian[:, i] = (residual(z + step) - residual(z - step)) / (2.0 * h)
+            jacobian[:, i] = _column(residual, z, i, h)
+            change = float(np.max(np.abs(jacobian[:, i]))) * h
+            if change > JACOBIAN_RESIDUAL_CHANGE:
+                jacobian[:, i] = _column(residual, z, i, h * JACOBIAN_RESIDUAL_CHANGE / change)
+            magnitudes[i] = float(np.max(np.abs(jacobian[:, i]))) * max(1.0, abs(z[i]))
+        tolerance = max(TOLERANCE, ROUND_OFF_FACTOR * np.finfo(float).eps * magnitudes.max())
         try:
             step = np.linalg.solve(jacobian, -r)
         except np.linalg.LinAlgError as exc:
@@ -127,10 +140,17 @@ def newton(residual: Callable, z0, what: str) -> np.ndarray:
         z, r, norm = trial, r_trial, norm_trial
         if moved <= 8 * np.finfo(float).eps:
             break
-    if not norm <= TOLERANCE:
+    if not norm <= tolerance:
         raise ArithmeticError(f"{what}: Newton's method left a residual of {norm:.2e} of the "
-                              f'weight (tolerance {TOLERANCE:g})')
+                              f'weight (tolerance {tolerance:.3g})')
     return z
+
+
+def _column(residual: Callable, z, i: int, h: float) -> np.ndarray:
+    """Return d residual / d z_i by central differences of step h."""
+    step = np.zeros(len(z))
+    step[i] = h
+    return (residual(z + step) - residual(z - step)) / (2.0 * h)
 
 
 def _forces(model, q, a_y, mode):

@@ -29,6 +29,7 @@ import time
 from . import replay
 from ..excitation.scenarios import from_ros_names, SCENARIOS
 from ..physics.full_vehicle_parameters import FullVehicleParameters, load_vehicle_file
+from ..physics.kernels import kernel_for, prepare
 from ..physics.parameters import ParameterError
 from ..resources import vehicle_config
 
@@ -100,9 +101,7 @@ def main(argv=None):
     if full and scenario.pothole_wheels != 'track':
         settings.append(f'axles:=[{",".join(vehicle.axle_names)}]')
     elif full:
-        speed = (scenario.pothole_speed_m_per_s if scenario.road_kind == 'pothole'
-                 else scenario.road_speed_m_per_s)
-        road = ['-p', f'input.road_speed_m_per_s:={speed!r}']
+        road = ['-p', f'input.road_speed_m_per_s:={scenario.track_speed_m_per_s!r}']
 
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
@@ -111,6 +110,10 @@ def main(argv=None):
 
     from ..ros.message_batches import stamp_to_s
 
+    if 'nonlinear' in kinds:
+        # The nonlinear model's kernel compiled (or loaded) here first, as `panhard-prepare`
+        # does, so that its sim_node starts at once.
+        prepare([kernel_for('nonlinear', full)], report=lambda line: print(line, flush=True))
     env = dict(os.environ)
     env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     os.environ.update(env)
@@ -158,7 +161,6 @@ def main(argv=None):
             where = f', namespace {NAMESPACES[kind]}' if NAMESPACES[kind] else ''
             print(f'sim_node {kind} (pid {sim.pid}{where}): {vehicle_file}, recording to '
                   f'{folders[kind] / "recording"}/')
-        # A first nonlinear start compiles its integrator (numba caches it for the next).
         end = time.monotonic() + 60
         while watcher.count_subscribers('road_profile') < len(sims) and time.monotonic() < end:
             rclpy.spin_once(watcher, timeout_sec=0.05)

@@ -69,10 +69,12 @@ def seed_frequencies_table():
 
 def statics_table():
     """Return the static poses of the loads beside seed 002's Tables 3 and 4, markdown."""
-    lines = ['| load | roll, deg: model / Table 4 | transverse, mm: model / Table 3 | '
-             'roll axis below the chassis cg, m: model / Tables 3 and 4 | vertical from the free '
-             'pose, mm: model / Table 3 | vertical from the design pose, mm | pitch, deg |',
-             '| --- | --- | --- | --- | --- | --- | --- |']
+    lines = ['| load | roll, deg: model / Table 4 | the bare chassis cg sideways, mm: model / '
+             'Table 3 | the laden body cg sideways (sprung_y_m), mm | roll axis below the '
+             'chassis cg, m: model / Tables 3 and 4 | the chassis cg vertically from the free '
+             'pose, mm (+ up): model / Table 3 | the chassis cg vertically from the design pose, '
+             'mm | pitch, deg |',
+             '| --- | --- | --- | --- | --- | --- | --- | --- |']
     poses = {load: static_pose(truck(load)) for load in LOADS}
     for load, pose in poses.items():
         x, y, z = seeds.TABLE_3_COM_MM[load]
@@ -82,6 +84,7 @@ def statics_table():
         lines.append(
             f'| {load.upper()} | {math.degrees(pose.roll_rad):.4f} / {rx:g} | '
             f'{abs(pose.transverse_m) * 1e3:.3f} / {z:g} | '
+            f'{abs(pose.laden_transverse_m) * 1e3:.3f} | '
             + ('- / -' if math.isnan(lever) else f'{lever:.3f} / {seed_lever:.3f}')
             + f' | {pose.vertical_from_free_pose_m * 1e3:.1f} / {y:g} | '
             f'{pose.vertical_m * 1e3:.2f} | {math.degrees(pose.pitch_rad):.3f} |')

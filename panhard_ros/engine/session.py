@@ -54,6 +54,8 @@ from ..physics.stepping import discrete_model, ModalFilter, Stepper
 TOPICS = ('road_profile', 'lateral_acceleration')
 # A full vehicle's: the longitudinal acceleration as well (braking and driving pitch).
 FULL_VEHICLE_TOPICS = TOPICS + ('longitudinal_acceleration',)
+# A full vehicle's speed, with its road under the front wheels (input.road_speed_m_per_s > 0).
+ROAD_SPEED_TOPIC = 'road_speed'
 # The body's pitch among a full vehicle's outputs (zero for one axle, which has no pitch).
 PITCH_OUTPUTS = ('sprung_pitch_rad', 'sprung_vpitch_rate_rad_per_s', 'sprung_apitch_rad_per_s2')
 # The actuators' applied values among the outputs (`outputs`), from the inputs now.
@@ -355,7 +357,8 @@ class SimulationSession:
         self.road_speed_m_per_s = road_speed_m_per_s
         # The input topics: the excitation's (a full vehicle's road under its front wheels: its
         # speed too), then the enabled actuators' commands.
-        speed = ('road_speed',) if built.full_vehicle and road_speed_m_per_s is not None else ()
+        speed = ((ROAD_SPEED_TOPIC,) if built.full_vehicle and road_speed_m_per_s is not None
+                 else ())
         self.topics = built.topics + speed + tuple(COMMAND_TOPICS[name]
                                                    for name in self.actuators.enabled)
         self.command_topics = {COMMAND_TOPICS[name]: name for name in self.actuators.enabled}
@@ -570,6 +573,18 @@ class SimulationSession:
             if track.last_time is not None:
                 track.forget_before(track.last_time)
 
+    @property
+    def streamed_topics(self) -> tuple:
+        """
+        Return the inputs expected as streams: past input.max_age_s without a sample, stale.
+
+        The road and the accelerations. Not the held ones, whose last value stands by design
+        until the next: road_speed (the vehicle's speed, optional, often sent once) and the
+        actuators' commands (with their own time-out, actuator.command_timeout_s).
+        """
+        return tuple(topic for topic in self.topics
+                     if topic != ROAD_SPEED_TOPIC and topic not in self.command_topics)
+
     def last_sample_s(self, topic: str):
         """Return the stamp of the latest accepted sample of `topic`, or None."""
         return self._track(topic).last_time
@@ -579,7 +594,7 @@ class SimulationSession:
             return self.sim.actuation.commands[self.command_topics[topic]]
         if topic == 'longitudinal_acceleration':
             return self.sim.longitudinal
-        if topic == 'road_speed':
+        if topic == ROAD_SPEED_TOPIC:
             return self.sim.speed
         return self.sim.road if topic == 'road_profile' else self.sim.lateral
 

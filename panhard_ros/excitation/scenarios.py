@@ -168,6 +168,12 @@ class ScenarioSettings:
         return SCENARIOS[self.scenario][1]
 
     @property
+    def track_speed_m_per_s(self) -> float:
+        """Return the speed along the tracks: the pothole's, else the random road's (m/s)."""
+        return (self.pothole_speed_m_per_s if self.road_kind == 'pothole'
+                else self.road_speed_m_per_s)
+
+    @property
     def rate_hz(self) -> float:
         """Return the sample rate in use (resolving sample_rate_hz = 0)."""
         if self.sample_rate_hz > 0:
@@ -333,6 +339,34 @@ class ExcitationSource:
         dip, _, rate, _ = self._potholes(samples.time_s, 'both')
         on = np.array([w in moved for w in wheels])
         return samples, wheels, np.outer(dip, on), np.outer(rate, on)
+
+    def delayed_wheel_samples(self, k0: int, k1: int, axles, delays_s):
+        """
+        Return (samples, wheels, heights, rates): the two tracks under every axle, delayed.
+
+        `axles` are a full vehicle's, front to back, `delays_s` each one's distance behind the
+        front axle over the speed (`physics.full_vehicle_parameters.FullVehicleParameters
+        .axle_delays_s`): under each, the tracks where the front met them that much earlier, on
+        the samples' piecewise-linear interpolant, level before the first sample, as sim_node
+        delays the front tracks itself (`excitation.wheelbase.track_at`). `rates` (n, wheels)
+        are the tracks' rates so delayed, or None for a source without rates.
+        """
+        from .wheelbase import track_at
+        samples = self.samples(k0, k1)
+        t = samples.time_s
+        first = max(0, self.count_until(t[0] - max(delays_s)) - 1) if len(t) else k0
+        history = self.samples(min(first, k0), k1)
+        wheels, heights, rates = [], [], []
+        for axle, delay in zip(axles, delays_s):
+            for side in ('left', 'right'):
+                track_rates = getattr(history, f'{side}_rate_m_per_s')
+                value, rate = track_at(history.time_s, getattr(history, f'{side}_m'), t - delay,
+                                       track_rates)
+                wheels.append(f'{axle}_{side}')
+                heights.append(value)
+                rates.append(rate if track_rates is not None else None)
+        rates = None if rates[0] is None else np.column_stack(rates)
+        return samples, tuple(wheels), np.column_stack(heights), rates
 
     def model_inputs(self, duration_s: float, step_s: float):
         """

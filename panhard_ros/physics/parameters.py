@@ -183,10 +183,12 @@ class VehicleParameters(PanhardRodGeometry):
         0.5, 'm', 'axle cg height above ground R_0', f'{THESIS}, Table 2.2', **_POS
     )
     sprung_cg_above_rod_m: float = setting(
-        0.62, 'm', 'sprung cg above the Panhard rod centre H', f'{THESIS}, Table 2.2', **_POS
+        0.62, 'm', "sprung cg above the rod's body-end joint S: H (the rod's centre only when "
+        'level)', f'{THESIS}, Table 2.2', **_POS
     )
     rod_above_unsprung_cg_m: float = setting(
-        0.1, 'm', 'Panhard rod centre above the axle cg h (= d_2)', f'{THESIS}, Table 2.2'
+        0.1, 'm', "rod's axle-end joint E above the axle cg: h (= d_2; the rod's centre only "
+        'when level)', f'{THESIS}, Table 2.2'
     )
     rod_axle_half_track_m: float = setting(
         0.4,
@@ -205,7 +207,8 @@ class VehicleParameters(PanhardRodGeometry):
     rod_installation_angle_rad: float = setting(
         0.0,
         'rad',
-        'elevation of the body-end joint S over the axle-end joint E, from horizontal',
+        'angle of the rod (length e + c along it) from horizontal: S lies (e + c) sin a above E '
+        "and the axle s (e + c)(1 - cos a) off the body's axis, on S's side",
         f'{THESIS}, ch. 2 (0 nominal, -3..+3 deg studied)',
         low=-math.radians(30),
         high=math.radians(30),

@@ -124,7 +124,8 @@ def help_text() -> str:
 
 def main(args=None):
     """Run `ros2 run panhard_ros controller_node`: 0 on a signal, 2 on bad parameters."""
-    return run_node('controller_node', ControllerNode, args, help_text=help_text)
+    return run_node('controller_node', ControllerNode, args, help_text=help_text,
+                    restore_signals=False)
 
 
 if __name__ == '__main__':

@@ -94,9 +94,10 @@ class SimulationDiagnostics:
             if wrong:
                 problems.append(f'{topic}: publisher of another type ({"; ".join(wrong)}), '
                                 f'expected {entry.type_name}')
-            # Paused, the inputs are not in use: their age is reported, not a fault.
+            # Paused, the inputs are not in use: their age is reported, not a fault. A held
+            # input (SimulationSession.streamed_topics) is never stale.
             if (last is not None and age > settings['input.max_age_s'] and not session.paused
-                    and topic not in session.command_topics):
+                    and topic in session.streamed_topics):
                 stale.append(topic)
             for reason in REJECT_REASONS:
                 values.append((f'{topic}.rejected.{reason}', session.rejected[topic][reason]))

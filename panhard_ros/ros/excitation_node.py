@@ -13,7 +13,9 @@ and interpolates to it, as the offline replay does, instead of holding the last 
 late sample arrives (a timer tick can be several ms late on a loaded host). The scenarios and
 their parameters are in `excitation.scenarios`; `excitation_node --help` lists them. With
 `axles` (a full vehicle's, as its vehicle.axles lists them) the pothole's seeds' patterns
-(`pothole.wheels` I, III, V) come wheel by wheel: road_profile names every wheel.
+(`pothole.wheels` I, III, V) come wheel by wheel: road_profile names every wheel. With `vehicle`
+(a full vehicle's file) every scenario does: each axle meets the two tracks its wheelbase over
+the scenario's speed later, for a sim_node that takes the road under every wheel.
 """
 
 import sys
@@ -34,9 +36,11 @@ from ..excitation.scenarios import (
     SCENARIOS,
     settings_schema,
 )
+from ..physics.full_vehicle_parameters import FullVehicleParameters, load_vehicle_file
 from ..physics.full_vehicle_parameters import NAME_PATTERN
 from ..physics.parameters import ParameterError
 from ..physics.parameters import ParameterSpec as P
+from ..resources import vehicle_config
 
 # The node's own settings beside the scenario's (PARAMETERS has both); all read-only.
 FRAME_PARAMETERS = (
@@ -64,6 +68,12 @@ NODE_PARAMETERS = (
       'the wheels of pothole.wheels at once; empty: the two tracks, left and right (a roll '
       "plane, or a full vehicle's front tracks with sim_node's input.road_speed_m_per_s)",
       read_only=True, names=True),
+    P('vehicle', '',
+      "a full vehicle's params file (a name in config/, .yaml optional, or a path) for a "
+      'sim_node with input.road_speed_m_per_s 0: road_profile then names every wheel, each '
+      "axle meeting the scenario's two tracks its distance behind the front axle over the "
+      "scenario's speed later (pothole.speed_m_per_s, or road.speed_m_per_s), and a pothole "
+      'pattern (pothole.wheels) meets its axles; empty: as axles says', read_only=True),
     P('match_settle_s', 0.25,
       'with wait_for_subscribers, wait this long on the node clock between the match and the '
       'first sample: a subscriber can match the publisher a few ms after the publisher matched '
@@ -95,7 +105,15 @@ class ExcitationNode(Node):
             self.source = ExcitationSource(self.settings)
         except ValueError as exc:
             raise ParameterError(f'csv.path: {exc}') from exc
-        self.axles = wheel_axles(self.get_parameter('axles').value, self.settings)
+        self.vehicle = wheel_vehicle(self.get_parameter('vehicle').value,
+                                     self.get_parameter('axles').value)
+        self.axles = wheel_axles(self.get_parameter('axles').value or (
+            self.vehicle.axle_names if self.vehicle is not None else ()), self.settings,
+            delayed=self.vehicle is not None)
+        # The track scenarios under every wheel: each axle's delay behind the front one, s.
+        self.delays_s = (self.vehicle.axle_delays_s(self.settings.track_speed_m_per_s)
+                         if self.vehicle is not None and self.settings.pothole_wheels == 'track'
+                         else None)
         self._frames = {spec.name: self.get_parameter(spec.name).value
                         for spec in FRAME_PARAMETERS}
         self._road_pub = self.create_publisher(JointState, 'road_profile',
@@ -109,12 +127,15 @@ class ExcitationNode(Node):
         self._total = self.source.sample_count
         self._road_msg, self._lateral_msg = JointState(), AccelStamped()
         self._road_msg.name = (['left', 'right'] if not self.axles else
-                               list(self.source.wheel_samples(0, 0, self.axles)[1]))
+                               [f'{a}_{side}' for a in self.axles for side in ('left', 'right')])
         self._road_msg.header.frame_id = self._frames['road_frame_id']
         self._lateral_msg.header.frame_id = self._frames['acceleration_frame_id']
         self.tick_period_s = 1.0 / min(self.source.rate_hz, TICK_RATE_HZ)
         self.create_timer(self.tick_period_s, self._on_tick)
         wheels = f', wheel by wheel on axles {", ".join(self.axles)}' if self.axles else ''
+        if self.delays_s is not None:
+            wheels += (f' at {self.settings.track_speed_m_per_s:g} m/s (each axle the front '
+                       'tracks its distance behind them later)')
         self.get_logger().info(f'scenario {self.source.describe()}{wheels}')
 
     def _on_tick(self):
@@ -168,8 +189,14 @@ class ExcitationNode(Node):
 
     def _publish(self, k0, k1):
         if self.axles:
-            s, _, heights, wheel_rates = self.source.wheel_samples(k0, k1, self.axles)
-            positions, velocities = heights.tolist(), wheel_rates.tolist()
+            if self.delays_s is not None:
+                s, _, heights, wheel_rates = self.source.delayed_wheel_samples(
+                    k0, k1, self.axles, self.delays_s)
+            else:
+                s, _, heights, wheel_rates = self.source.wheel_samples(k0, k1, self.axles)
+            positions = heights.tolist()
+            velocities = (wheel_rates.tolist() if wheel_rates is not None
+                          else [[]] * (k1 - k0))
         else:
             s = self.source.samples(k0, k1)
             positions = np.column_stack([s.left_m, s.right_m]).tolist()
@@ -187,12 +214,36 @@ class ExcitationNode(Node):
             self._lateral_pub.publish(lateral)
 
 
-def wheel_axles(axles, settings) -> tuple:
+def wheel_vehicle(name, axles):
+    """
+    Return the `vehicle` parameter's full vehicle, or None; ParameterError says why not.
+
+    A roll plane's file is refused (its road is the two tracks), and so are `axles` that are
+    not its own.
+    """
+    if not name:
+        return None
+    try:
+        vehicle, _ = load_vehicle_file(vehicle_config(name))
+    except FileNotFoundError as exc:
+        raise ParameterError(f'vehicle = {name!r}: {exc}') from exc
+    if not isinstance(vehicle, FullVehicleParameters):
+        raise ParameterError(f'vehicle = {name!r} is a roll plane (no vehicle.axles): its '
+                             'road is the two tracks, left and right; leave vehicle empty')
+    if axles and tuple(axles) != vehicle.axle_names:
+        raise ParameterError(f'axles = {list(axles)} are not those of vehicle = {name!r}, '
+                             f'{list(vehicle.axle_names)}: give one of them')
+    return vehicle
+
+
+def wheel_axles(axles, settings, delayed=False) -> tuple:
     """
     Return the `axles` parameter checked against the scenario; ParameterError says why not.
 
-    Axles go with a pothole's pattern (`pothole.wheels` I, III, V) and a pattern with axles: a
-    road that every axle travels is the front tracks' (sim_node delays it to the axles behind).
+    Axles go with a pothole's pattern (`pothole.wheels` I, III, V) and a pattern with axles; a
+    road that every axle travels goes wheel by wheel only `delayed` (with the vehicle's axle
+    positions: the `vehicle` parameter), else it is the front tracks' (sim_node delays it to the
+    axles behind).
     """
     axles = tuple(axles or ())
     pattern = settings.pothole_wheels
@@ -200,15 +251,16 @@ def wheel_axles(axles, settings) -> tuple:
         if not NAME_PATTERN.match(name) or axles.count(name) > 1:
             raise ParameterError(f'axles = {list(axles)}: {name!r} is not a name (lower case, '
                                  'digits and _, from a letter) or is repeated')
-    if axles and pattern == 'track':
+    if axles and pattern == 'track' and not delayed:
         raise ParameterError(
             f'axles = {list(axles)}: a road wheel by wheel is a pothole pattern (scenario '
-            'pothole, pothole.wheels I, III or V); for a road every axle travels, leave axles '
-            'empty and give sim_node input.road_speed_m_per_s (it delays the front tracks)')
+            "pothole, pothole.wheels I, III or V) or a vehicle's (vehicle: its file); for a "
+            'road every axle travels, give vehicle, or leave axles empty and give sim_node '
+            'input.road_speed_m_per_s (it delays the front tracks)')
     if pattern != 'track' and not axles:
         raise ParameterError(f"pothole.wheels = {pattern!r}: name the full vehicle's axles "
-                             '(axles, as its vehicle.axles)')
-    if axles:
+                             '(axles, as its vehicle.axles, or vehicle: its file)')
+    if axles and pattern != 'track':
         try:
             pattern_wheels(axles, pattern)
         except ValueError as exc:
@@ -237,7 +289,7 @@ def help_text() -> str:
 def main(args=None):
     """Run `ros2 run panhard_ros excitation_node`: 0 when done or stopped, 2 on bad parameters."""
     return run_node('excitation_node', ExcitationNode, args, done=lambda node: node.finished,
-                    help_text=help_text)
+                    help_text=help_text, restore_signals=False)
 
 
 if __name__ == '__main__':

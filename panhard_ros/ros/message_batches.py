@@ -123,7 +123,8 @@ def road_layout(names: Sequence[str], n_position: int, n_velocity: int, wheels=R
     if sorted(names) != sorted(wheels):
         expected = ', '.join(f'"{w}"' for w in wheels)
         raise InputRejected(
-            'malformed', f'road_profile.name = {names!r}: expected [{expected}] in any order')
+            'malformed', f'road_profile.name = {names!r}: expected [{expected}] in any order'
+                         f'{_road_fix(names, wheels)}')
     if n_position != n:
         raise InputRejected(
             'malformed', f'road_profile.position has {n_position} values: expected {n}')
@@ -131,6 +132,20 @@ def road_layout(names: Sequence[str], n_position: int, n_velocity: int, wheels=R
         raise InputRejected(
             'malformed', f'road_profile.velocity has {n_velocity} values: expected 0 or {n}')
     return (*(names.index(w) for w in wheels), n_velocity == n)
+
+
+def _road_fix(names, wheels) -> str:
+    """Say how to feed a full vehicle the road it takes, when the names suggest the other one."""
+    if tuple(wheels) != ROAD_WHEELS:
+        return ('. This full vehicle takes the road under every wheel (input.road_speed_m_per_s '
+                '= 0). Either publish every wheel (excitation_node: vehicle:=<its file>, or '
+                'axles:=[...] with pothole.wheels), or give sim_node input.road_speed_m_per_s > 0 '
+                '(the speed) to take the front tracks "left", "right", each axle behind meeting '
+                'them its wheelbase later')
+    if len(names) > len(ROAD_WHEELS):
+        return ('. A full vehicle takes the road under every wheel with input.road_speed_m_per_s'
+                ' = 0; with a speed above 0 it takes the front tracks "left", "right"')
+    return ''
 
 
 def road_batch(sec, nanosec, names, position, velocity, wheels=ROAD_WHEELS) -> SampleBatch:

@@ -13,6 +13,7 @@ import rclpy
 from rclpy._rclpy_pybind11 import RCLError
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.signals import uninstall_signal_handlers
 import yaml
 
 from ..physics.parameters import ParameterError
@@ -116,7 +117,7 @@ def _sets_vehicle(entry, field=None) -> bool:
 
 
 def run_node(name, make_node, args=None, errors=(), done=None, failure=None, help_text=None,
-             full_vehicle=False):
+             full_vehicle=False, restore_signals=True):
     """
     Create a node with `make_node()` and spin it; return the process exit code.
 
@@ -126,6 +127,12 @@ def run_node(name, make_node, args=None, errors=(), done=None, failure=None, hel
     SIGINT/SIGTERM, or `done(node)` becoming true, give a clean 0; `failure(node)` returning a
     message (the node has stopped on an unexpected error) gives 1. A full vehicle's params
     file is refused unless `full_vehicle`.
+
+    From the first SIGINT or SIGTERM on, both are ignored, so that a second one (a double
+    Ctrl-C, or ros2 launch's SIGINT after the terminal's) cannot cut the node's destruction and
+    its recording's close short. A node's `main` passes ``restore_signals=False``: the process
+    ends with them still ignored, through the interpreter's exit, which would otherwise put
+    SIGINT back to its default action and be killed by the second one.
     """
     argv = sys.argv if args is None else args
     if help_text is not None and wants_help(argv):
@@ -170,21 +177,28 @@ def run_node(name, make_node, args=None, errors=(), done=None, failure=None, hel
         # while the first is being handled: still a clean stop.
         pass
     finally:
-        # Stopping: a second Ctrl-C (or SIGTERM) must not cut the node's destruction, and the
-        # recording's close, short with a KeyboardInterrupt.
-        previous = {}
-        while len(previous) < 2:
-            try:
-                for stop in (signal.SIGINT, signal.SIGTERM):
-                    if stop not in previous:
-                        previous[stop] = signal.signal(stop, signal.SIG_IGN)
-            except KeyboardInterrupt:
-                continue   # a second Ctrl-C before the signals were set aside: taken as done
+        _stop(node, restore_signals)
+    return code
+
+
+def _stop(node, restore_signals):
+    """Destroy `node` and shut rclpy down with SIGINT and SIGTERM ignored throughout."""
+    previous = {}
+    while len(previous) < 2:
         try:
-            if node is not None:
-                node.destroy_node()
-            rclpy.try_shutdown()
-        finally:
+            for stop in (signal.SIGINT, signal.SIGTERM):
+                if stop not in previous:
+                    previous[stop] = signal.signal(stop, signal.SIG_IGN)
+        except KeyboardInterrupt:
+            continue   # a second Ctrl-C before the signals were set aside: taken as done
+    try:
+        if node is not None:
+            node.destroy_node()
+        # Not rclpy's uninstall here: it puts back the handlers that rclpy's replaced at init
+        # (Python's for SIGINT, the default action for SIGTERM) while the process still runs.
+        rclpy.try_shutdown(uninstall_handlers=False)
+    finally:
+        if restore_signals:
+            uninstall_signal_handlers()
             for stop, handler in previous.items():
                 signal.signal(stop, handler)
-    return code

@@ -22,7 +22,9 @@ start-up the node prints it and exits with 2. A name that is not declared (a typ
 in a params file) also stops the node with 2, naming the closest declared names. Run-time
 changes of `vehicle.*` and `model.*` rebuild the model outside the stepping thread and swap it
 in only if the whole rebuild succeeded; otherwise the change is refused and the old model goes
-on. Units are SI unless the column says otherwise; read-only parameters are set at start only.
+on. Units are SI unless the column says otherwise; read-only parameters are set at start only:
+a `ros2 param dump` starts a node again as it was (`--params-file`), while `ros2 param load` of
+it onto a running node reports each read-only one as failed (ROS's rule) and sets the others.
 """
 
 

@@ -53,6 +53,7 @@ from .packed import PackedMessage, serialize
 from .parameter_descriptors import declare, help_lines, refuse_undeclared
 from .robot_model import full_vehicle_urdf, joint_positions, urdf
 from .session_recorder import SessionRecorder
+from .starting import StartingUp
 from ..engine.acceptance import INPUT_PARAMETERS, InputLimits
 from ..engine.actuators import ACTUATOR_PARAMETERS, ActuatorSettings, COMMAND_TOPICS
 from ..engine.clocked import ns_to_s, s_to_ns
@@ -63,6 +64,7 @@ from ..engine.session import INTEGRATION_PARAMETERS, LTR_WARNING_PARAMETER
 from ..engine.session import session_from_parameters
 from ..physics.drawing import roll_plane_drawing, spring_compressions
 from ..physics.full_vehicle_parameters import flat_specs, vehicle_from_flat
+from ..physics.kernels import kernel_for
 from ..physics.kinetostatics import ConvergenceError
 from ..physics.parameters import (
     ModelOptions,
@@ -167,13 +169,22 @@ def tighten_timer_slack(slack_ns: int = 1000) -> bool:
 class SimNode(Node):
     """The simulation node (see the module docstring and the README for the interface)."""
 
-    def __init__(self, vehicle_source=None, **kwargs):
-        """Start the node; `vehicle_source` names where its parameters came from (a file)."""
+    def __init__(self, vehicle_source=None, prepare_in_background=False, **kwargs):
+        """
+        Start the node; `vehicle_source` names where its parameters came from (a file).
+
+        A nonlinear model's kernel that numba has not cached yet is compiled first (tens of
+        seconds, `physics.kernels`): with `prepare_in_background` (the executable's) on another
+        thread while the node's parameter services answer and /diagnostics says "starting",
+        the simulation started when it is done; otherwise here.
+        """
         super().__init__('sim_node', **kwargs)
         self.failure = None   # the stepping thread's unexpected error, if it stopped on one
         self.finished = False   # lockstep: lockstep.end_time_s reached
+        self.starting = None   # a kernel being compiled before the simulation starts
         overrides = {name: p.value for name, p in self._parameter_overrides.items()}
-        if 'vehicle.axles' in overrides:
+        full_vehicle = 'vehicle.axles' in overrides
+        if full_vehicle:
             specs, node_specs = full_vehicle_parameters(overrides), FULL_VEHICLE_NODE_PARAMETERS
         else:
             specs, node_specs = PARAMETERS, NODE_PARAMETERS
@@ -192,6 +203,24 @@ class SimNode(Node):
             self._lockstep_ns = s_to_ns(self._settings['lockstep.start_time_s'])
         self._actuators = ActuatorSettings.from_parameters(self._settings)
         vehicle, options = self._vehicle_from_parameters()
+        # /diagnostics from the start: it says "starting" while a kernel compiles.
+        self._diagnostics_pub = self.create_publisher(
+            DiagnosticArray, '/diagnostics', QoSProfile(depth=10,
+                                                        reliability=ReliabilityPolicy.RELIABLE),
+            event_callbacks=PublisherEventCallbacks(use_default_callbacks=False))
+        self.add_on_set_parameters_callback(self._refuse_while_starting)
+        kernel = kernel_for(options.kind, full_vehicle)
+        if prepare_in_background and kernel is not None and not kernel.is_cached():
+            self.starting = StartingUp(self, kernel,
+                                       lambda: self._start(vehicle, options, vehicle_source),
+                                       self._diagnostics_pub,
+                                       self._settings['diagnostics_period_s'])
+        else:
+            self._start(vehicle, options, vehicle_source)
+
+    def _start(self, vehicle, options, vehicle_source):
+        """Build the session, the publishers, subscriptions and services; start stepping."""
+        self.starting = None
         self._warned = {}
         self._lock = threading.RLock()
         self._lift_offs = 0
@@ -225,12 +254,11 @@ class SimNode(Node):
             'joint_states': (JointState, 'joint_states'),
             'imu': (Imu, 'imu'),
             'suspension': (JointState, 'suspension'),
-            'diagnostics': (DiagnosticArray, '/diagnostics'),
         }
         if self._actuators.enabled:
             outputs['actuators'] = (JointState, 'actuators')
         if self._full_vehicle is not None:
-            outputs = {**self._full_vehicle.topics, 'diagnostics': outputs['diagnostics']}
+            outputs = self._full_vehicle.topics
         # The IMU's samples of a tick go out together: its queue holds two ticks' worth.
         per_tick = math.ceil(self._imu.rate_hz / self._settings['publish_rate_hz'])
         qos = {'imu': QoSProfile(depth=max(10, 2 * per_tick),
@@ -241,6 +269,7 @@ class SimNode(Node):
                 event_callbacks=PublisherEventCallbacks(use_default_callbacks=False))
             for key, (kind, topic) in outputs.items()
         }
+        self._pub['diagnostics'] = self._diagnostics_pub
         # The per-tick outputs are packed into serialised templates (see ros.packed).
         self._packed = {
             'sprung_odom': PackedMessage(messages.odometry_prototype(frame, 'sprung_mass'),
@@ -349,6 +378,15 @@ class SimNode(Node):
         self._loop.start()
 
     # --- parameters ---------------------------------------------------------------------------
+    def _refuse_while_starting(self, params):
+        """Refuse a parameter change while the node is starting (`starting`): none is applied."""
+        if self.starting is None:
+            return SetParametersResult(successful=True)
+        names = ', '.join(p.name for p in params)
+        return SetParametersResult(
+            successful=False, reason=f'refused ({names}): sim_node is {self.starting.doing}; '
+                                     'set it once the simulation runs')
+
     def _stepping_description(self, options):
         """Return the input hold, and a nonlinear model's method (`integration.*`)."""
         hold = self._settings['integration.hold']
@@ -904,9 +942,13 @@ def help_text() -> str:
 def main(args=None):
     """Run `ros2 run panhard_ros sim_node`: 0 on a signal, 2 on bad parameters, 1 on a failure."""
     source = vehicle_source(sys.argv if args is None else args)
-    return run_node('sim_node', lambda: SimNode(vehicle_source=source), args,
+
+    def make_node():
+        return SimNode(vehicle_source=source, prepare_in_background=True)
+    return run_node('sim_node', make_node, args,
                     errors=(ValueError, ConvergenceError), done=lambda node: node.finished,
-                    failure=lambda node: node.failure, help_text=help_text, full_vehicle=True)
+                    failure=lambda node: node.failure, help_text=help_text, full_vehicle=True,
+                    restore_signals=False)
 
 
 if __name__ == '__main__':

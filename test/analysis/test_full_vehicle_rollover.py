@@ -62,6 +62,22 @@ def test_the_rigid_truck_tips_at_the_rigid_body_bound():
     assert all(b / a == pytest.approx(10.0, rel=0.05) for a, b in zip(*shortfalls[::-1]))
 
 
+@pytest.mark.parametrize('load_name', [None, 'a', 'b', 'e'], ids=['bare', 'a', 'b', 'e'])
+def test_the_thresholds_stay_conditioned_up_to_a_million_times_stiffer(load_name):
+    """x1e4 to x1e6: each threshold within 1e-4 of the rigid bound, the shortfall as 1/factor."""
+    vehicle = truck(load_name)
+    shortfalls = []
+    for factor in (1e4, 1e5, 1e6):
+        r = rollover(NonlinearFullVehicleModel(stiffer(vehicle, factor)))
+        bound = r.rigid_bound_m_per_s2
+        shortfall = (1 - r.lifts[-1].value / bound, 1 - r.tip_over_m_per_s2 / bound,
+                     1 - math.tan(r.tilt_tip_rad) / math.tan(r.rigid_tilt_rad))
+        assert all(0 < s < 1e-4 for s in shortfall), (factor, shortfall)
+        shortfalls.append(shortfall)
+    for stiff, stiffer_ in zip(shortfalls, shortfalls[1:]):
+        assert all(a / b == pytest.approx(10.0, rel=1e-3) for a, b in zip(stiff, stiffer_))
+
+
 @pytest.mark.parametrize('load_name', ['a', 'b', 'e'])
 def test_the_compliant_truck_lifts_its_tandem_then_its_front_and_tips(load_name):
     vehicle = truck(load_name)

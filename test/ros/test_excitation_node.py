@@ -142,39 +142,56 @@ def test_sim_node_takes_every_sample_of_the_excitation_node(ros_context):
         sim.destroy_node()
 
 
-def test_a_seeds_pattern_dips_its_wheels_of_the_truck_in_sim_node(ros_context):
-    """Pattern V (left front and left rear wheels) on the truck: its left tyres unload."""
+def truck_sim_node(context, path):
+    """Return a sim_node of a full vehicle's file on /clock, stepping as far as each tick needs."""
     from panhard_ros.physics.full_vehicle_parameters import flat_parameters, ros_parameters
     import yaml
-    axles = ['front', 'rear1', 'rear2']
-    node = ExcitationNode(context=ros_context, parameter_overrides=[
-        Parameter('use_sim_time', value=True), Parameter('match_settle_s', value=0.0),
-        Parameter('scenario', value='pothole'), Parameter('pothole.wheels', value='V'),
-        Parameter('pothole.start_s', value=0.5), Parameter('pothole.length_m', value=2.0),
-        Parameter('axles', value=axles)])
-    truck = ros_parameters(yaml.safe_load(
-        (ROOT / 'config' / 'three_axle_truck.yaml').read_text()))
-    sim = SimNode(context=ros_context, parameter_overrides=[
+    truck = ros_parameters(yaml.safe_load(Path(path).read_text()))
+    return SimNode(context=context, parameter_overrides=[
         Parameter('use_sim_time', value=True),
         Parameter('integration.max_substeps_per_tick', value=100000),
         *(Parameter(k, value=v) for k, v in flat_parameters(truck).items())])
-    driver = ClockDriver(ros_context, [node, sim])
+
+
+def drive_a_truck(context, node, path, ticks, each_tick=lambda sim: None):
+    """
+    Run excitation `node` into a truck sim_node on /clock for `ticks` of 10 ms; return the driver.
+
+    Every road sample published is taken and none refused; `each_tick(sim)` after each tick.
+    """
+    sim = truck_sim_node(context, path)
+    driver = ClockDriver(context, [node, sim])
     try:
         assert driver.spin_until(lambda: node.count_subscribers('road_profile') >= 2
                                  and sim.count_publishers('/clock') > 0)
-        t0 = 20.0
-        tyres = []
-        for k in range(120):
-            t = t0 + 0.01 * k
+        for k in range(ticks):
+            t = 20.0 + 0.01 * k
             driver.tick(node, t, also=lambda: sim.session.sim.time_s >= t - 0.0011)
-            y = sim.outputs()
-            tyres.append([y[f'{a}_tyre_{side}'] for a in axles for side in ('left', 'right')])
+            each_tick(sim)
         assert driver.spin_until(lambda: sim.session.accepted['road_profile'] == node.published)
         assert sum(sim.session.rejected['road_profile'].values()) == 0
     finally:
         driver.close()
         node.destroy_node()
         sim.destroy_node()
+    return driver
+
+
+def test_a_seeds_pattern_dips_its_wheels_of_the_truck_in_sim_node(ros_context):
+    """Pattern V (left front and left rear wheels) on the truck: its left tyres unload."""
+    axles = ['front', 'rear1', 'rear2']
+    node = ExcitationNode(context=ros_context, parameter_overrides=[
+        Parameter('use_sim_time', value=True), Parameter('match_settle_s', value=0.0),
+        Parameter('scenario', value='pothole'), Parameter('pothole.wheels', value='V'),
+        Parameter('pothole.start_s', value=0.5), Parameter('pothole.length_m', value=2.0),
+        Parameter('axles', value=axles)])
+    tyres = []
+
+    def each_tick(sim):
+        y = sim.outputs()
+        tyres.append([y[f'{a}_tyre_{side}'] for a in axles for side in ('left', 'right')])
+    driver = drive_a_truck(ros_context, node, ROOT / 'config' / 'three_axle_truck.yaml', 120,
+                           each_tick)
     assert driver.road[0].name == [f'{a}_{side}' for a in axles for side in ('left', 'right')]
     dips = np.array([m.position for m in driver.road]).min(axis=0)
     np.testing.assert_allclose(dips, [-0.025, 0.0, -0.025, 0.0, -0.025, 0.0], atol=1e-4)
@@ -182,6 +199,34 @@ def test_a_seeds_pattern_dips_its_wheels_of_the_truck_in_sim_node(ros_context):
     # Each axle's left tyre unloads the more (the right ones through the body's heave and roll).
     drop = tyres[10] - tyres.min(axis=0)   # from rest, N
     assert all(drop[0::2] > drop[1::2] + 1000.0) and drop[0] > 3 * drop[1], drop
+
+
+def test_given_a_full_vehicles_file_it_feeds_every_wheel_each_axle_its_wheelbase_later(
+        ros_context):
+    """vehicle:=three_axle_truck_load_b, plain pothole: every wheel, the axles behind delayed."""
+    from panhard_ros.physics.full_vehicle_parameters import load_vehicle_file
+    node = ExcitationNode(context=ros_context, parameter_overrides=[
+        Parameter('use_sim_time', value=True), Parameter('match_settle_s', value=0.0),
+        Parameter('scenario', value='pothole'), Parameter('pothole.start_s', value=0.2),
+        Parameter('vehicle', value='three_axle_truck_load_b')])
+    path = ROOT / 'config' / 'three_axle_truck_load_b.yaml'
+    driver = drive_a_truck(ros_context, node, path, 80)
+    vehicle, _ = load_vehicle_file(path)
+    wheels = [f'{a}_{side}' for a in vehicle.axle_names for side in ('left', 'right')]
+    assert driver.road[0].name == wheels
+    heights = np.array([m.position for m in driver.road])
+    rates = np.array([m.velocity for m in driver.road])
+    times = node.source.times(0, len(heights))   # the scenario's (stamps: start + these)
+    front = heights[:, 0]
+    speed = node.settings.pothole_speed_m_per_s
+    for axle, delay in zip(vehicle.axle_names, vehicle.axle_delays_s(speed)):
+        left = heights[:, wheels.index(f'{axle}_left')]
+        # The front track's piecewise-linear interpolant, later by the axle's delay.
+        np.testing.assert_allclose(left, np.interp(times - delay, times, front, left=0.0),
+                                   rtol=0.0, atol=1e-15)
+        assert left.min() == pytest.approx(-0.025, abs=1e-3), axle
+        assert np.all(heights[:, wheels.index(f'{axle}_right')] == 0.0)   # a left pothole
+    assert rates.shape == heights.shape   # the pothole's rates, delayed likewise
 
 
 def test_the_scenario_waits_for_its_subscribers(ros_context):
@@ -244,6 +289,8 @@ def test_help_lists_every_scenario_and_parameter():
     ('match_settle_s:=-1.0', 'match_settle_s'),
     ('pothole.wheels:=V', "pothole.wheels = 'V'"),
     ('axles:=[front,rear]', 'a road wheel by wheel is a pothole pattern'),
+    ('vehicle:=highway_bus', 'is a roll plane (no vehicle.axles)'),
+    ('vehicle:=no_such_truck', "vehicle = 'no_such_truck'"),
 ])
 def test_invalid_parameter_exits_2_naming_it(override, fragment):
     out = run('--ros-args', '-p', override)

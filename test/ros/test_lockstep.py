@@ -143,6 +143,11 @@ def _closed_loop(path, numba_cache):
     return err
 
 
+# Published on the wall clock (a lockstep node's timers run on it), so neither their count nor
+# their presence in a short run is the run's: /diagnostics, each diagnostics_period_s of wall time.
+WALL_CLOCK_TOPICS = frozenset({'/diagnostics'})
+
+
 def _messages(path):
     """Return {topic: [(log time, bytes), ...]} of a recording, in file order."""
     topics = {}
@@ -157,7 +162,8 @@ def test_a_lockstep_closed_loop_across_processes_gives_the_same_recording_three_
     Run the same closed loop three times: every message of every topic, the same bytes.
 
     The first run starts on an empty numba cache (it compiles the kernel, the others load it).
-    /diagnostics is the exception: it reports wall-clock figures (the real-time factor).
+    /diagnostics is the exception (WALL_CLOCK_TOPICS): its figures, and when it comes, are the
+    wall clock's.
     """
     runs = []
     for i in range(3):
@@ -182,10 +188,8 @@ def test_a_lockstep_closed_loop_across_processes_gives_the_same_recording_three_
     assert as_run['sprung_y_m'] == 0.0 and as_run['sprung_z_m'] == 0.0, as_run
     assert as_run['sprung_roll_rad'] < 2e-17, as_run
     for run in runs[1:]:
-        assert set(run) == set(first)
-        for topic in first:
-            if topic == '/diagnostics':
-                continue
+        assert set(run) - WALL_CLOCK_TOPICS == set(first) - WALL_CLOCK_TOPICS
+        for topic in set(first) - WALL_CLOCK_TOPICS:
             assert [data for _, data in run[topic]] == [data for _, data in first[topic]], topic
             assert sorted(t for t, _ in run[topic]) == sorted(t for t, _ in first[topic]), topic
 

@@ -44,3 +44,23 @@ def test_the_full_vehicles_body_odometry_is_its_attitude_and_body_rates(roll, pi
                                atol=1e-15)
     rate, _ = body_reading((roll, pitch, 0.5, -0.8, 0.0, 0.0, 0.0, 0.0), 0.0, (0, 0, 0), 9.81)
     np.testing.assert_allclose(values[10:], rate, atol=1e-15)
+
+
+def test_a_full_vehicles_road_given_two_tracks_is_refused_saying_both_ways_to_feed_it():
+    """A pothole scenario's left/right on a truck that takes every wheel: the fix is named."""
+    from panhard_ros.engine.acceptance import InputRejected
+    from panhard_ros.ros.message_batches import road_layout
+    wheels = ('front_left', 'front_right', 'rear1_left', 'rear1_right', 'rear2_left',
+              'rear2_right')
+    with pytest.raises(InputRejected) as refused:
+        road_layout(['left', 'right'], 2, 0, wheels)
+    detail = str(refused.value)
+    assert refused.value.reason == 'malformed'
+    assert 'expected ["front_left", "front_right"' in detail
+    assert 'vehicle:=<its file>' in detail and 'input.road_speed_m_per_s > 0' in detail
+    # The other way round: every wheel's names to a node that takes the front tracks.
+    with pytest.raises(InputRejected) as refused:
+        road_layout(list(wheels), 6, 0)
+    assert 'with input.road_speed_m_per_s = 0' in str(refused.value)
+    # A roll plane's left and right in another order are no fault.
+    assert road_layout(['right', 'left'], 2, 2) == (1, 0, True)

@@ -18,11 +18,26 @@ ROOT = Path(__file__).resolve().parents[2]
 CONFIG = ROOT / 'config' / 'highway_bus.yaml'
 
 
-def start(*ros_args):
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
+def default_signals():
+    """Put SIGINT and SIGTERM at their default disposition in the child (before exec)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+def start(*ros_args, env=None):
+    # The signals at their default disposition, as a terminal's process has them: a child of a
+    # shell's background job would start with SIGINT ignored and never be killed by one.
+    env = dict(os.environ if env is None else env, PYTHONPATH=str(ROOT))
     return subprocess.Popen([sys.executable, '-m', 'panhard_ros.ros.sim_node', '--ros-args',
                              *ros_args], env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+                            stderr=subprocess.PIPE, text=True, preexec_fn=default_signals)
+
+
+def ignored_signals(pid) -> int:
+    """Return the process's mask of ignored signals (/proc/PID/status SigIgn)."""
+    status = Path(f'/proc/{pid}/status').read_text()
+    return int(next(line for line in status.splitlines() if line.startswith('SigIgn:'))
+               .split()[1], 16)
 
 
 @pytest.mark.parametrize('override,fragment', [
@@ -76,28 +91,37 @@ def test_signal_gives_clean_exit(sig):
     assert 'Traceback' not in err
 
 
-def test_a_second_sigint_while_stopping_still_gives_a_clean_exit_and_a_closed_recording(
-        tmp_path):
-    # Ctrl-C twice (or `timeout -s INT` after a terminal's Ctrl-C): the second lands while the
-    # node is being destroyed and its recording closed. Four tries, each a fresh process.
+@pytest.mark.parametrize('sig,gap_s,starts', [
+    (signal.SIGINT, 0.002, 3), (signal.SIGINT, 0.05, 10), (signal.SIGINT, 0.2, 10),
+    (signal.SIGTERM, 0.05, 5),
+], ids=['SIGINT-2ms', 'SIGINT-50ms', 'SIGINT-200ms', 'SIGTERM-50ms'])
+def test_a_second_signal_while_stopping_still_gives_a_clean_exit_and_a_whole_recording(
+        tmp_path, sig, gap_s, starts):
+    # A double Ctrl-C (or ros2 launch's SIGINT after the terminal's): the second lands while
+    # the node is destroyed and its recording closed, or while the interpreter exits, which
+    # puts a Python handler back to the default action. Each start a fresh process.
     from mcap.reader import make_reader
-    for attempt in range(4):
+    for attempt in range(starts):
         path = tmp_path / f'run{attempt}.mcap'
-        proc = start('--params-file', str(CONFIG), '-r', f'__ns:=/double_int{attempt}', '-p',
+        namespace = f'/double_{sig.name.lower()}{attempt}'
+        proc = start('--params-file', str(CONFIG), '-r', f'__ns:={namespace}', '-p',
                      f'recording.path:={path}')
         try:
-            assert wait_for_message(f'/double_int{attempt}/sprung/odometry') is not None
-            proc.send_signal(signal.SIGINT)
-            time.sleep(0.002 * attempt)
-            proc.send_signal(signal.SIGINT)
+            assert wait_for_message(f'{namespace}/sprung/odometry') is not None
+            assert not ignored_signals(proc.pid) & (1 << (sig - 1)), 'started with it ignored'
+            proc.send_signal(sig)
+            time.sleep(gap_s)
+            if proc.poll() is None:
+                proc.send_signal(sig)
             out, err = proc.communicate(timeout=10)
         finally:
             if proc.poll() is None:
                 proc.kill()
-        assert proc.returncode == 0, (attempt, err)
+        assert proc.returncode == 0, (attempt, proc.returncode, err)
         assert 'Traceback' not in err, (attempt, err)
         with open(path, 'rb') as f:   # closed: a summary and footer a seeking reader takes
-            assert make_reader(f).get_summary() is not None
+            summary = make_reader(f).get_summary()
+        assert summary is not None and summary.statistics.message_count > 0, attempt
 
 
 def test_namespace_puts_a_second_vehicle_beside_the_first(ros_context):
@@ -220,3 +244,73 @@ def test_a_lockstep_that_cannot_run_exits_2_naming_it(overrides, fragment):
     out, err = finish(proc, 30)
     assert proc.returncode == 2, (out, err)
     assert fragment in err
+
+
+def test_a_first_nonlinear_start_compiles_its_kernel_while_the_services_answer(tmp_path):
+    # On an empty numba cache: the log says at once what is being prepared, the parameter
+    # services answer, a change is refused with the reason, /diagnostics says "starting", and
+    # the simulation follows. (The roll plane's kernel, a few seconds; the full vehicle's takes
+    # the same path, for longer.)
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.srv import ListParameters, SetParameters
+    import threading
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / 'numba'))
+    proc = start('--params-file', str(CONFIG), '-p', 'model.kind:=nonlinear', '-r',
+                 '__ns:=/first_start', env=env)
+    lines = []
+    reader = threading.Thread(target=lambda: lines.extend(iter(proc.stderr.readline, '')),
+                              daemon=True)
+    reader.start()
+    started = time.monotonic()
+    from rclpy.context import Context
+    context = Context()
+    rclpy.init(context=context)
+    try:
+        node = rclpy.create_node('probe', context=context)
+        executor = rclpy.executors.SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        statuses, odometry = [], []
+        node.create_subscription(
+            DiagnosticArray, '/diagnostics',
+            lambda m: statuses.extend(s.message for s in m.status
+                                      if s.name == '/first_start/sim_node: simulation'), 10)
+        node.create_subscription(Odometry, '/first_start/sprung/odometry', odometry.append, 10)
+
+        def call(client, request):
+            assert client.wait_for_service(timeout_sec=10.0)
+            future = client.call_async(request)
+            executor.spin_until_future_complete(future, timeout_sec=10.0)
+            return future.result()
+
+        listed = call(node.create_client(ListParameters, '/first_start/sim_node/list_parameters'),
+                      ListParameters.Request())
+        assert 'vehicle.sprung_mass_kg' in listed.result.names
+        change = SetParameters.Request(parameters=[Parameter(
+            name='vehicle.spring_rate_n_per_m',
+            value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=5e5))])
+        result = call(node.create_client(SetParameters, '/first_start/sim_node/set_parameters'),
+                      change).results[0]
+        assert not odometry, 'the kernel was compiled before the probe asked'
+        assert not result.successful and 'starting: compiling' in result.reason, result
+        while not odometry and time.monotonic() < started + 120 and proc.poll() is None:
+            executor.spin_once(timeout_sec=0.05)
+        assert odometry, ''.join(lines)
+        assert statuses and statuses[0].startswith(
+            "starting: compiling the nonlinear roll plane's kernel"), statuses
+        executor.shutdown()
+        node.destroy_node()
+    finally:
+        rclpy.shutdown(context=context)
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGINT)
+        try:
+            proc.wait(timeout=10)
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+        reader.join(timeout=5)
+    assert proc.returncode == 0, ''.join(lines)
+    first = lines[0]
+    assert "preparing the nonlinear roll plane's kernel: compiling it" in first, lines
+    assert any("the nonlinear roll plane's kernel: compiled in" in line for line in lines)

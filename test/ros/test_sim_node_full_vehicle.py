@@ -360,6 +360,48 @@ def test_a_speed_on_road_speed_sets_when_each_axle_meets_the_front_tracks(ros_co
         h.close()
 
 
+def test_one_road_speed_sample_is_held_not_stale_while_the_streams_go_on(ros_context):
+    """road_speed is held by design: /diagnostics stays OK; a stream that stops goes stale."""
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+    from geometry_msgs.msg import TwistStamped
+    h = TruckHarness(ros_context, overrides={'input.road_speed_m_per_s': 10.0,
+                                             'diagnostics_period_s': 0.2})
+    speed_pub = h.driver.create_publisher(TwistStamped, 'road_speed', qos_profile_sensor_data)
+    reports = []
+    h.driver.create_subscription(
+        DiagnosticArray, '/diagnostics',
+        lambda m: reports.extend((h.now, s) for s in m.status if s.name.endswith(': simulation')),
+        100)
+    try:
+        assert h.spin_until(lambda: speed_pub.get_subscription_count() > 0)
+        t0 = h.start()
+        msg = TwistStamped()
+        msg.twist.linear.x = 12.0
+        messages.s_to_stamp(t0 + 0.01, msg.header.stamp)
+        h.deliver(lambda: speed_pub.publish(msg), 'road_speed')
+
+        def stream(start_s, end_s, lateral=True):
+            for k in range(round((end_s - start_s) / 0.02)):
+                t = start_s + 0.02 * (k + 1)
+                h.deliver(lambda: h.road(t, 0.0, 0.0), 'road_profile')
+                if lateral:
+                    h.deliver(lambda: h.lateral(t, 0.5), 'lateral_acceleration')
+                h.advance(t)
+        stream(t0, t0 + 2.0)   # 2 s: the speed sample is far older than input.max_age_s
+        assert h.spin_until(lambda: any(at > t0 + 1.2 for at, _ in reports))
+        late = [status for at, status in reports if at > t0 + 1.2]
+        assert all(s.level == DiagnosticStatus.OK and 'stale' not in s.message
+                   for s in late), [s.message for s in late]
+        ages = {kv.key: kv.value for kv in late[-1].values}
+        assert float(ages['road_speed.age_s']) > 1.0   # still reported, as held
+        stream(t0 + 2.0, t0 + 3.0, lateral=False)   # a stream that stops is stale
+        assert h.spin_until(lambda: any(
+            'stale input: lateral_acceleration' in s.message and 'road_speed' not in s.message
+            for at, s in reports if at > t0 + 2.7))
+    finally:
+        h.close()
+
+
 def test_a_one_axle_full_vehicle_runs_without_pitch(ros_context):
     """vehicle.axles:=[solo] and every default: no pitch coordinate, the IMU and odometry level."""
     h = Harness(ros_context, overrides=[('vehicle.axles', ['solo']), ('imu.rate_hz', 100.0)])
