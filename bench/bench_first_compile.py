@@ -63,7 +63,8 @@ for _ in range(repeat):
     start = time.perf_counter()
     runner.run(x0, u)
     best = min(best, time.perf_counter() - start)
-print(json.dumps({'cached': cached, 'compile_s': compile_s, 'real_time': seconds / best}))
+print(json.dumps({'cached': cached, 'compile_s': compile_s, 'real_time': seconds / best,
+                  'source': kernel._kernel_module().__file__}))
 """
 
 
@@ -71,9 +72,10 @@ def run_build(package_root, cache, name, args, extra_env=None):
     """Run RUN for kernel `name` from `package_root` on numba cache `cache`; return its figures."""
     env = dict(os.environ, PYTHONPATH=str(package_root), NUMBA_CACHE_DIR=str(cache),
                **(extra_env or {}))
+    # From package_root: `-c` puts the working directory first on the module path.
     result = subprocess.run([sys.executable, '-c', RUN, name, str(args.seconds),
-                             str(args.repeat)], env=env, capture_output=True, text=True,
-                            check=False)
+                             str(args.repeat)], env=env, cwd=package_root, capture_output=True,
+                            text=True, check=False)
     if result.returncode != 0:
         raise SystemExit(result.stderr[-3000:])
     return json.loads(result.stdout.strip().splitlines()[-1])
@@ -118,13 +120,16 @@ def main():
             loaded = run_build(ROOT, work / f'cache_{name}_0', name, args)
             shipped = figures[0][1]
             print(f'  {name}:')
+            for (label, root, _), (_, f) in zip(builds, figures):
+                assert f['source'].startswith(str(root)), (label, f['source'])
             for label, f in figures:
                 print(f'    {label}: compile {f["compile_s"]:.1f} s '
                       f'({f["compile_s"] / shipped["compile_s"]:.2f} of as shipped), '
                       f'{f["real_time"]:.0f}x real time '
                       f'({f["real_time"] / shipped["real_time"]:.2f} of as shipped)')
             assert loaded['cached']
-            print(f'    as shipped, loaded from the cache: {loaded["compile_s"]:.2f} s, '
+            print(f'    as shipped, loaded from the cache (numba imported): '
+                  f'{loaded["compile_s"]:.2f} s, '
                   f'{loaded["real_time"]:.0f}x real time')
 
 

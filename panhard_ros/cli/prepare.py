@@ -5,7 +5,7 @@ panhard-prepare: compile the nonlinear models' kernels into numba's cache ahead 
     python -m panhard_ros.cli.prepare
 
 Without it the first nonlinear run on a machine compiles its kernel first (the full vehicle's:
-about 40 s on a 2-core host); after it, every process loads the kernels in about a second. A
+about 35 s on a 2-core host); after it, every process loads the kernels in about a second. A
 colcon build of the package runs it (set PANHARD_ROS_PREPARE=0 to skip), as does panhard-demo.
 """
 

@@ -50,9 +50,9 @@ class Kernel:
 
 
 KERNELS = (
-    Kernel('roll_plane', "the nonlinear roll plane's kernel", 'nonlinear', 6.0),
+    Kernel('roll_plane', "the nonlinear roll plane's kernel", 'nonlinear', 5.0),
     Kernel('full_vehicle', "the nonlinear full vehicle's kernel", 'full_vehicle_nonlinear',
-           40.0),
+           35.0),
 )
 KERNEL_NAMES = tuple(kernel.name for kernel in KERNELS)
 

@@ -2,7 +2,7 @@
 A node's start held while a nonlinear model's kernel compiles, its services answering meanwhile.
 
 sim_node's first nonlinear run on a machine compiles the model's kernel (`physics.kernels`: the
-full vehicle's takes about 40 s on a 2-core host). StartingUp compiles it on another thread, says
+full vehicle's takes about 35 s on a 2-core host). StartingUp compiles it on another thread, says
 so in the log at once and on /diagnostics ("starting: compiling ...") until it is done, then
 starts the simulation on the executor's thread; the node's parameter services answer all along.
 """

@@ -21,7 +21,7 @@ def test_a_first_prepare_compiles_and_says_so_a_second_loads_the_cache(tmp_path)
     first = prepare('roll_plane', cache=tmp_path)
     assert first.returncode == 0, first.stderr
     lines = first.stdout.splitlines()
-    assert lines[0].startswith("compiling the nonlinear roll plane's kernel (about 6 s")
+    assert lines[0].startswith("compiling the nonlinear roll plane's kernel (about 5 s")
     assert str(tmp_path) in lines[0]
     assert lines[1].startswith("the nonlinear roll plane's kernel: compiled in")
     second = prepare('roll_plane', cache=tmp_path)
