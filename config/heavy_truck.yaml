@@ -72,7 +72,7 @@
       rod_axle_half_track_m: 0.35
       # lateral distance of the rod body-end joint S from the sprung cg's axis c [m]; assumed: as e
       rod_body_half_track_m: 0.35
-      # elevation of S over E, from horizontal [rad]; assumed: horizontal, as the bus
+      # angle of the rod (length e + c along it) from horizontal: S lies (e + c) sin a above E and the axle s (e + c)(1 - cos a) off the body's axis, on S's side [rad]; assumed: horizontal, as the bus
       rod_installation_angle_rad: 0.0
       # side (REP 103) of the rod axle-end joint E [-]; assumed: as the bus
       rod_axle_end_side: 'right'

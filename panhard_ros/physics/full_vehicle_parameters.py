@@ -135,7 +135,9 @@ class AxleParameters(PanhardRodGeometry):
         0.35, 'm', "lateral distance of the rod body-end joint S from the body's centre plane c",
         'user', **_POS)
     rod_installation_angle_rad: float = setting(
-        0.0, 'rad', 'elevation of S over E, from horizontal', 'user',
+        0.0, 'rad', 'angle of the rod (length e + c along it) from horizontal: S lies '
+        "(e + c) sin a above E and the axle s (e + c)(1 - cos a) off the body's centre plane, "
+        "on S's side", 'user',
         low=-math.radians(30), high=math.radians(30))
     rod_axle_end_side: str = setting('right', '', 'side (REP 103) of the rod axle-end joint E',
                                      'user', choices=('right', 'left'))
