@@ -19,6 +19,7 @@ import numpy as np
 
 from . import deterministic, road
 from ..engine.clocked import inputs_on_grid
+from ..physics.full_vehicle_parameters import wheel_names_of
 from ..physics.parameters import ParameterError, schema, setting, validate, VehicleParameters
 from ..physics.parameters import STANDARD_GRAVITY_M_PER_S2
 
@@ -334,7 +335,7 @@ class ExcitationSource:
         from .potholes import pattern_wheels
         s = self.settings
         samples = self.samples(k0, k1)
-        wheels = tuple(f'{a}_{side}' for a in axles for side in ('left', 'right'))
+        wheels = wheel_names_of(axles)
         moved = pattern_wheels(tuple(axles), s.pothole_wheels)
         dip, _, rate, _ = self._potholes(samples.time_s, 'both')
         on = np.array([w in moved for w in wheels])
@@ -352,21 +353,21 @@ class ExcitationSource:
         are the tracks' rates so delayed, or None for a source without rates.
         """
         from .wheelbase import track_at
-        samples = self.samples(k0, k1)
-        t = samples.time_s
-        first = max(0, self.count_until(t[0] - max(delays_s)) - 1) if len(t) else k0
-        history = self.samples(min(first, k0), k1)
-        wheels, heights, rates = [], [], []
-        for axle, delay in zip(axles, delays_s):
+        t = self.times(k0, k1)
+        first = min(k0, max(0, self.count_until(t[0] - max(delays_s)) - 1)) if len(t) else k0
+        history = self.samples(first, k1)   # back to the longest delay before k0
+        samples = Samples(*(None if v is None else v[k0 - first:] for v in (
+            getattr(history, field.name) for field in fields(Samples))))
+        heights, rates = [], []
+        for delay in delays_s:
             for side in ('left', 'right'):
                 track_rates = getattr(history, f'{side}_rate_m_per_s')
                 value, rate = track_at(history.time_s, getattr(history, f'{side}_m'), t - delay,
                                        track_rates)
-                wheels.append(f'{axle}_{side}')
                 heights.append(value)
-                rates.append(rate if track_rates is not None else None)
-        rates = None if rates[0] is None else np.column_stack(rates)
-        return samples, tuple(wheels), np.column_stack(heights), rates
+                rates.append(rate)
+        rates = None if history.left_rate_m_per_s is None else np.column_stack(rates)
+        return samples, wheel_names_of(axles), np.column_stack(heights), rates
 
     def model_inputs(self, duration_s: float, step_s: float):
         """

@@ -254,7 +254,7 @@ class FullVehicleParameters:
     @property
     def wheel_names(self) -> Tuple[str, ...]:
         """Return every wheel's name, axle by axle, left then right: `front_left`, ..."""
-        return tuple(f'{a}_{side}' for a in self.axle_names for side in ('left', 'right'))
+        return wheel_names_of(self.axle_names)
 
     def tyre_outputs(self, side: str) -> Tuple[str, ...]:
         """Return the vertical tyre forces' output names of one side, axle by axle."""
@@ -475,6 +475,11 @@ def vehicle_from_mapping(values: Mapping[str, Any]):
     """Build (vehicle, ModelOptions) of a roll-plane or a full-vehicle file's mapping."""
     body = ros_parameters(values)
     return full_vehicle_from_mapping(body) if is_full_vehicle(body) else from_mapping(values)
+
+
+def wheel_names_of(axle_names) -> Tuple[str, ...]:
+    """Return the wheels' names of these axles, axle by axle, left then right."""
+    return tuple(f'{a}_{side}' for a in axle_names for side in ('left', 'right'))
 
 
 def load_vehicle_file(path):

@@ -163,10 +163,8 @@ class SimulationDiagnostics:
             problems.insert(0, f'simulation stopped on an unexpected error: {failure}')
             level = DiagnosticStatus.ERROR
         hw = node.get_fully_qualified_name()
-        arr = DiagnosticArray()
-        messages.s_to_stamp(now_s, arr.header.stamp)
-        arr.status.append(messages.diagnostic_status(
-            f'{hw}: simulation', hw, level, '; '.join(problems + doing) or 'running', values))
+        arr = simulation_report(node, now_s, level, '; '.join(problems + doing) or 'running',
+                                values)
         rollover = abs(ltr) > threshold
         axles = session.model.vehicle.axle_names if session.built.full_vehicle else ()
         predicted = messages.preview_values(preview, max(len(axles), 1))
@@ -197,6 +195,16 @@ class SimulationDiagnostics:
         self.wall_s, self.clock_s = wall, now_s
         self.steps, self.overruns, self.rejected = sim.steps_total, sim.overruns, rejected_total
         return arr
+
+
+def simulation_report(node, now_s, level, message, values) -> DiagnosticArray:
+    """Return a DiagnosticArray stamped `now_s` with `node`'s `<node>: simulation` status."""
+    hw = node.get_fully_qualified_name()
+    report = DiagnosticArray()
+    messages.s_to_stamp(now_s, report.header.stamp)
+    report.status.append(messages.diagnostic_status(f'{hw}: simulation', hw, level, message,
+                                                    values))
+    return report
 
 
 def model_dof(session) -> int:

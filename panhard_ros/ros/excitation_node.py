@@ -27,6 +27,7 @@ from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import JointState
 
 from . import messages
+from .message_batches import ROAD_WHEELS
 from .node_main import run_node
 from .parameter_descriptors import declare, help_lines, refuse_undeclared
 from ..excitation.potholes import pattern_wheels
@@ -37,7 +38,7 @@ from ..excitation.scenarios import (
     settings_schema,
 )
 from ..physics.full_vehicle_parameters import FullVehicleParameters, load_vehicle_file
-from ..physics.full_vehicle_parameters import NAME_PATTERN
+from ..physics.full_vehicle_parameters import NAME_PATTERN, wheel_names_of
 from ..physics.parameters import ParameterError
 from ..physics.parameters import ParameterSpec as P
 from ..resources import vehicle_config
@@ -105,11 +106,11 @@ class ExcitationNode(Node):
             self.source = ExcitationSource(self.settings)
         except ValueError as exc:
             raise ParameterError(f'csv.path: {exc}') from exc
-        self.vehicle = wheel_vehicle(self.get_parameter('vehicle').value,
-                                     self.get_parameter('axles').value)
-        self.axles = wheel_axles(self.get_parameter('axles').value or (
-            self.vehicle.axle_names if self.vehicle is not None else ()), self.settings,
-            delayed=self.vehicle is not None)
+        axles = self.get_parameter('axles').value
+        self.vehicle = wheel_vehicle(self.get_parameter('vehicle').value, axles)
+        self.axles = wheel_axles(axles or (self.vehicle.axle_names if self.vehicle is not None
+                                           else ()), self.settings,
+                                 delayed=self.vehicle is not None)
         # The track scenarios under every wheel: each axle's delay behind the front one, s.
         self.delays_s = (self.vehicle.axle_delays_s(self.settings.track_speed_m_per_s)
                          if self.vehicle is not None and self.settings.pothole_wheels == 'track'
@@ -126,8 +127,7 @@ class ExcitationNode(Node):
         self.finished = False
         self._total = self.source.sample_count
         self._road_msg, self._lateral_msg = JointState(), AccelStamped()
-        self._road_msg.name = (['left', 'right'] if not self.axles else
-                               [f'{a}_{side}' for a in self.axles for side in ('left', 'right')])
+        self._road_msg.name = list(wheel_names_of(self.axles) if self.axles else ROAD_WHEELS)
         self._road_msg.header.frame_id = self._frames['road_frame_id']
         self._lateral_msg.header.frame_id = self._frames['acceleration_frame_id']
         self.tick_period_s = 1.0 / min(self.source.rate_hz, TICK_RATE_HZ)

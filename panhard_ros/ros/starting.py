@@ -10,9 +10,9 @@ starts the simulation on the executor's thread; the node's parameter services an
 import threading
 import time
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from diagnostic_msgs.msg import DiagnosticStatus
 
-from . import messages
+from .diagnostics import simulation_report
 
 POLL_PERIOD_S = 0.1
 
@@ -67,12 +67,8 @@ class StartingUp:
     def publish_diagnostics(self):
         """Publish the node's simulation status as "starting: compiling ..."."""
         node = self.node
-        hw = node.get_fully_qualified_name()
-        report = DiagnosticArray()
-        messages.s_to_stamp(node.get_clock().now().nanoseconds * 1e-9, report.header.stamp)
-        report.status.append(messages.diagnostic_status(
-            f'{hw}: simulation', hw, DiagnosticStatus.OK, self.doing,
+        self._diagnostics.publish(simulation_report(
+            node, node.get_clock().now().nanoseconds * 1e-9, DiagnosticStatus.OK, self.doing,
             [('starting', 'compiling'), ('kernel', self.kernel.name),
              ('compile_elapsed_s', time.monotonic() - self._since),
              ('kernel_cache', self.kernel.cache_directory())]))
-        self._diagnostics.publish(report)
